@@ -1,0 +1,39 @@
+configure_file(include/jointkin/version.h.in
+               ${PROJECT_BINARY_DIR}/plugin/include/jointkin/version.h @ONLY)
+
+add_library(jointkin SHARED
+  src/error.cpp
+  src/units.cpp
+  src/marker_trial.cpp
+  src/mat_reader.cpp
+  src/trc_reader.cpp
+  src/c3d_reader.cpp
+  src/trial_io.cpp
+  src/rotation_sequence.cpp
+  src/frames.cpp
+  src/model.cpp
+  src/xml_reader.cpp
+  src/model_xml.cpp
+  src/kinematics.cpp
+  src/sha256.cpp
+  src/result_file.cpp
+)
+add_library(jointkin::jointkin ALIAS jointkin)
+set_target_properties(jointkin PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+target_include_directories(jointkin PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/plugin/include>
+  $<INSTALL_INTERFACE:include>)
+# Public headers expose SimTK::Transform and Eigen matrices.
+target_link_libraries(jointkin
+  PUBLIC SimTKcommon Eigen3::Eigen
+  PRIVATE tinyxml2::tinyxml2 PkgConfig::MATIO ${HDF5_C_LIBRARIES} jointkin_warnings)
+target_include_directories(jointkin SYSTEM PRIVATE ${HDF5_C_INCLUDE_DIRS})
+target_compile_definitions(jointkin PRIVATE ${HDF5_C_DEFINITIONS})
+
+add_executable(jointkin_cli
+  cli/main.cpp
+  cli/cmd_run.cpp
+)
+set_target_properties(jointkin_cli PROPERTIES OUTPUT_NAME jointkin)
+target_link_libraries(jointkin_cli PRIVATE jointkin jointkin_warnings)

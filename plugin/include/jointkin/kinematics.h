@@ -1,0 +1,85 @@
+// Calibration on the static trial and joint angles of dynamic trials, after
+// the source document (lecture notes "Quantifying Movement", knee angles of a
+// vertical jump). Metres, radians. Notation: docs/notation.md.
+#pragma once
+
+#include <SimTKcommon.h>
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "jointkin/marker_trial.h"
+#include "jointkin/model.h"
+
+namespace jointkin {
+
+/// Per joint, per frame: why its angles are NaN or doubtful. Bit mask.
+enum JointFlag : unsigned char {
+    JointOk = 0,
+    JointProximalInvalid = 1,  ///< proximal segment frame not built
+    JointDistalInvalid = 2,    ///< distal segment frame not built
+    /// Bit (kJointGimbalBit0 + k): angle set k is within its gimbal margin.
+};
+constexpr int kJointGimbalBit0 = 2;
+
+/// One segment in the static trial.
+struct SegmentCalibration {
+    SimTK::Transform X_GcsLcs;  ///< technical frame in the lab, static posture
+    SimTK::Transform X_GcsAcs;  ///< anatomical frame in the lab, static posture
+    SimTK::Transform X_LcsAcs;  ///< fixed from now on: ~X_GcsLcs * X_GcsAcs
+};
+
+/// Joint angles of N frames: for each angle set, N x 3 clinical angles
+/// (radians, columns in AngleSetDef::angles order), plus per-frame flags.
+struct JointAngles {
+    std::vector<Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>> sets;
+    std::vector<unsigned char> flags;  ///< JointFlag bits, one per frame
+    /// True when frame f has finite angles (both segments built).
+    bool isValid(long f) const {
+        return (flags[f] & (JointProximalInvalid | JointDistalInvalid)) == 0;
+    }
+};
+
+struct Calibration {
+    std::vector<double> landmarkValues_m;            ///< flattened Vec3 per landmark, Gcs
+    std::vector<SegmentCalibration> segments;        ///< in Model::segments order
+    std::vector<JointAngles> staticAngles;           ///< static posture, one frame
+};
+
+/// Calibrates every segment on a one-frame static trial (use calcStaticMean()
+/// first for several frames). Throws Error naming the static file and the
+/// segment or marker when a marker is absent or NaN, or a frame degenerate:
+/// calibration never proceeds on invented numbers.
+Calibration calcCalibration(const Model& model, const MarkerTrial& staticTrial);
+
+struct SegmentTrack {
+    std::vector<SimTK::Transform> X_GcsLcs;  ///< per frame; NaN where flagged
+    std::vector<SimTK::Transform> X_GcsAcs;  ///< X_GcsLcs * X_LcsAcs
+    std::vector<unsigned char> flags;        ///< FrameFlag bits
+};
+
+struct TrialKinematics {
+    std::vector<SegmentTrack> segments;  ///< Model::segments order
+    std::vector<JointAngles> joints;     ///< Model::joints order
+};
+
+/// Progress callback: frames done so far, of total.
+using ProgressFn = std::function<void(long done, long total)>;
+
+/// Every frame of `trial`: X_GcsLcs from the markers, X_GcsAcs, and for each
+/// joint X_ProxDist = ~X_GcsProxAcs * X_GcsDistAcs and its angles. Throws
+/// Error if the trial lacks a marker the model needs (naming file and marker);
+/// NaN samples only flag their frames.
+TrialKinematics calcTrialKinematics(const Model& model, const Calibration& calibration,
+                                    const MarkerTrial& trial, const ProgressFn& progress = {});
+
+/// Clinical angles of one rotation, per AngleSetDef: sign * q + offset.
+SimTK::Vec3 calcClinicalAngles(const SimTK::Rotation& R_ProxDist, const AngleSetDef& set);
+
+/// Checks that `trial` holds every marker in `names`; throws one Error naming
+/// the trial file and all absent markers otherwise.
+void checkMarkersPresent(const MarkerTrial& trial, const std::vector<std::string>& names,
+                         const std::string& what);
+
+}  // namespace jointkin

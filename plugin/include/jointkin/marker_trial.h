@@ -1,0 +1,38 @@
+// Marker trajectories of one trial, as read from a file. Metres, lab frame.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "jointkin/units.h"
+
+namespace jointkin {
+
+/// One trial of marker trajectories in the lab frame (Gcs), in metres.
+/// A missing sample is NaN in all three coordinates, never zero.
+struct MarkerTrial {
+    std::string sourceFile;           ///< path as given by the user
+    std::vector<std::string> labels;  ///< marker names, unique
+    /// positions[m].col(f) = position of marker m at frame f, metres in Gcs.
+    /// Column-major, so one frame's x, y, z are contiguous.
+    std::vector<Eigen::Matrix3Xd> positions;
+    std::vector<double> time_s;  ///< one per frame, seconds
+    LengthUnit fileUnit = LengthUnit::Metre;  ///< unit the file was stored in
+    std::string unitSource;  ///< how fileUnit was decided: "file header", "--units", ...
+
+    int frameCount() const { return static_cast<int>(time_s.size()); }
+    int markerCount() const { return static_cast<int>(labels.size()); }
+    /// Index of `label` in labels, or -1.
+    int findMarker(const std::string& label) const;
+    /// Appends a marker (positions in metres) after checking the name is new
+    /// and the frame count matches. Throws Error naming sourceFile otherwise.
+    void addMarker(const std::string& label, Eigen::Matrix3Xd positions_m);
+};
+
+/// Reduces a multi-frame static trial to one frame: the NaN-aware mean of
+/// each marker coordinate (frames where the marker is missing are ignored;
+/// a marker missing in every frame stays NaN). Time becomes the mean time.
+MarkerTrial calcStaticMean(const MarkerTrial& trial);
+
+}  // namespace jointkin

@@ -1,0 +1,71 @@
+// The HDF5 result file (layout: docs/hdf5-layout.md). Written to a temporary
+// name and renamed on commit(), so a failed run never leaves a file that looks
+// complete.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "jointkin/kinematics.h"
+#include "jointkin/model.h"
+#include "jointkin/units.h"
+
+namespace jointkin {
+
+/// Version of the layout in docs/hdf5-layout.md, written as root attributes.
+constexpr int kFormatVersionMajor = 1;
+constexpr int kFormatVersionMinor = 0;
+
+/// A file the run read, for provenance.
+struct InputFile {
+    std::string path;
+    std::string sha256;  ///< hex digest of the bytes
+};
+
+struct TrialResult {
+    std::string name;  ///< group name under trials/
+    InputFile source;
+    const MarkerTrial* markers = nullptr;  ///< time and the source unit
+    TrialKinematics kinematics;
+};
+
+struct SubjectResult {
+    std::string id;
+    InputFile staticSource;
+    const MarkerTrial* staticMarkers = nullptr;
+    Calibration calibration;
+    std::vector<TrialResult> trials;
+};
+
+struct ResultOptions {
+    AngleUnit angleUnit = AngleUnit::Degree;
+    bool writePoses = true;      ///< per-frame X_GcsLcs and X_GcsAcs of each segment
+    std::string commandLine;     ///< how the run was started
+    std::string setupText;       ///< setup document text, if any
+};
+
+class ResultFile {
+public:
+    /// Creates `path`'s temporary sibling. Throws Error naming the path.
+    ResultFile(const std::string& path, const Model& model, const InputFile& modelSource,
+               const ResultOptions& options);
+    ~ResultFile();  ///< without commit(): removes the temporary file
+    ResultFile(const ResultFile&) = delete;
+    ResultFile& operator=(const ResultFile&) = delete;
+
+    void writeSubject(const SubjectResult& subject);
+    /// Closes the file and renames it to its final path.
+    void commit();
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
+
+/// SHA-256 of a file's bytes as lowercase hex. Throws Error if unreadable.
+std::string calcFileSha256(const std::string& path);
+/// SHA-256 of a byte string as lowercase hex.
+std::string calcSha256(const std::string& bytes);
+
+}  // namespace jointkin

@@ -1,0 +1,32 @@
+// Reading marker trials from files. One reader per format; readTrial() picks
+// one by the file extension. Every reader converts to metres on input.
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include "jointkin/marker_trial.h"
+#include "jointkin/units.h"
+
+namespace jointkin {
+
+struct TrialReadOptions {
+    /// Unit of the coordinates when the file does not say (e.g. .mat without a
+    /// `units` variable). If the file does declare a unit and this is set to a
+    /// different one, reading fails: a silent override hides mm/m mix-ups.
+    std::optional<LengthUnit> unit;
+    std::string unitSource = "setup";  ///< how `unit` was chosen, for messages
+};
+
+/// MATLAB .mat, v5 or v7.3 (matio). One variable per marker, 1x3 (static) or
+/// Nx3 (dynamic), plus `time` (N x 1 or 1 x N, seconds; may be absent for a
+/// single frame) and an optional char variable `units` ("mm", "cm", "m").
+MarkerTrial readMatTrial(const std::string& path, const TrialReadOptions& options);
+
+/// OpenSim .trc. Units come from the header; blank or NaN fields are missing.
+MarkerTrial readTrcTrial(const std::string& path, const TrialReadOptions& options);
+
+/// Dispatch on the extension (.mat, .trc; case-insensitive).
+MarkerTrial readTrial(const std::string& path, const TrialReadOptions& options);
+
+}  // namespace jointkin

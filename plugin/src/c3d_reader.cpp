@@ -1,0 +1,1 @@
+#include "jointkin/c3d_reader.h"

@@ -1,0 +1,53 @@
+#include "jointkin/marker_trial.h"
+
+#include <cmath>
+#include <limits>
+
+#include "jointkin/error.h"
+
+namespace jointkin {
+
+int MarkerTrial::findMarker(const std::string& label) const {
+    for (int m = 0; m < markerCount(); ++m)
+        if (labels[m] == label) return m;
+    return -1;
+}
+
+void MarkerTrial::addMarker(const std::string& label, Eigen::Matrix3Xd positions_m) {
+    if (findMarker(label) >= 0)
+        throw Error({sourceFile, 0, label, -1}, "marker appears twice in the trial");
+    if (positions_m.cols() != frameCount())
+        throw Error({sourceFile, 0, label, -1},
+                    "marker has " + std::to_string(positions_m.cols()) +
+                        " frames, the trial has " + std::to_string(frameCount()));
+    labels.push_back(label);
+    positions.push_back(std::move(positions_m));
+}
+
+MarkerTrial calcStaticMean(const MarkerTrial& trial) {
+    MarkerTrial mean;
+    mean.sourceFile = trial.sourceFile;
+    mean.fileUnit = trial.fileUnit;
+    mean.unitSource = trial.unitSource;
+    double timeSum = 0;
+    for (double t : trial.time_s) timeSum += t;
+    mean.time_s = {trial.frameCount() > 0 ? timeSum / trial.frameCount() : 0.0};
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    for (int m = 0; m < trial.markerCount(); ++m) {
+        const Eigen::Matrix3Xd& p = trial.positions[m];
+        Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+        long count = 0;
+        for (long f = 0; f < p.cols(); ++f) {
+            if (p.col(f).array().isNaN().any()) continue;
+            sum += p.col(f);
+            ++count;
+        }
+        Eigen::Matrix3Xd one(3, 1);
+        one.col(0) = count > 0 ? Eigen::Vector3d(sum / static_cast<double>(count))
+                               : Eigen::Vector3d(nan, nan, nan);
+        mean.addMarker(trial.labels[m], std::move(one));
+    }
+    return mean;
+}
+
+}  // namespace jointkin

@@ -1,0 +1,51 @@
+find_package(GTest REQUIRED)
+# Debian's python3 carries numpy/h5py/scipy; prefer it over any other python3 on PATH.
+find_program(JOINTKIN_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT JOINTKIN_PYTHON)
+  find_program(JOINTKIN_PYTHON NAMES python3)
+endif()
+
+add_library(jointkin_test_support STATIC support/test_support.cpp)
+target_include_directories(jointkin_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(jointkin_test_support PUBLIC jointkin GTest::gtest PRIVATE jointkin_warnings)
+target_compile_definitions(jointkin_test_support PUBLIC
+  JOINTKIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  JOINTKIN_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
+  JOINTKIN_CLI_PATH="$<TARGET_FILE:jointkin_cli>")
+add_dependencies(jointkin_test_support jointkin_cli)
+
+set(JOINTKIN_UNIT_TESTS
+  rotation_sequence_test
+  frames_test
+  model_xml_test
+  kinematics_test
+  mat_reader_test
+  trc_reader_test
+  c3d_reader_test
+  result_file_test
+  cli_test
+)
+include(GoogleTest)
+foreach(test_name IN LISTS JOINTKIN_UNIT_TESTS)
+  add_executable(${test_name} ${test_name}.cpp)
+  target_link_libraries(${test_name} PRIVATE jointkin_test_support GTest::gtest_main
+                        jointkin_warnings)
+  gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 60
+                       PROPERTIES ENVIRONMENT "JOINTKIN_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp")
+endforeach()
+# The tests that write .mat files use matio directly as an independent writer.
+target_link_libraries(mat_reader_test PRIVATE PkgConfig::MATIO)
+target_link_libraries(result_file_test PRIVATE ${HDF5_C_LIBRARIES})
+target_include_directories(result_file_test SYSTEM PRIVATE ${HDF5_C_INCLUDE_DIRS})
+
+# Python checks: h5py reads our file; numpy reference agrees with the library.
+if(JOINTKIN_PYTHON)
+  add_test(NAME python_h5py_reference
+           COMMAND ${JOINTKIN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/check_against_numpy.py
+                   --cli $<TARGET_FILE:jointkin_cli> --source ${PROJECT_SOURCE_DIR}
+                   --work ${CMAKE_CURRENT_BINARY_DIR}/tmp/python_h5py_reference)
+endif()
+
+if(JOINTKIN_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()

@@ -1,0 +1,106 @@
+#include "support/test_support.h"
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace fs = std::filesystem;
+
+namespace jointkin::test {
+
+std::string makeTestDir(const std::string& name) {
+    const char* root = std::getenv("JOINTKIN_TEST_TMP");
+    fs::path dir = root ? fs::path(root) : fs::temp_directory_path() / "jointkin_tests";
+    const ::testing::TestInfo* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    std::string leaf = info ? std::string(info->test_suite_name()) + "." + info->name() : "no_test";
+    for (char& c : leaf)
+        if (c == '/') c = '_';
+    dir /= leaf;
+    if (!name.empty()) dir /= name;
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    return dir.string();
+}
+
+std::string sourcePath(const std::string& relative) {
+    return (fs::path(JOINTKIN_SOURCE_DIR) / relative).string();
+}
+
+std::string sharedDataPath(const std::string& relative) {
+    return (fs::path(JOINTKIN_SHARED_DATA_DIR) / relative).string();
+}
+
+std::string readTextFile(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) ADD_FAILURE() << "cannot read " << path;
+    std::ostringstream text;
+    text << in.rdbuf();
+    return text.str();
+}
+
+void writeTextFile(const std::string& path, const std::string& text) {
+    std::ofstream out(path, std::ios::binary);
+    out << text;
+    if (!out) ADD_FAILURE() << "cannot write " << path;
+}
+
+double calcAngleBetween(const SimTK::Rotation& a, const SimTK::Rotation& b) {
+    const SimTK::Rotation R = ~a * b;
+    const double cosAngle = (R[0][0] + R[1][1] + R[2][2] - 1) / 2;
+    // acos loses precision near 0; use the sine from the skew part as well.
+    const double s = 0.5 * std::sqrt(SimTK::square(R[2][1] - R[1][2]) +
+                                     SimTK::square(R[0][2] - R[2][0]) +
+                                     SimTK::square(R[1][0] - R[0][1]));
+    return std::atan2(s, cosAngle);
+}
+
+::testing::AssertionResult rotationsNear(const SimTK::Rotation& a, const SimTK::Rotation& b,
+                                         double tol_rad) {
+    const double angle = calcAngleBetween(a, b);
+    if (angle <= tol_rad) return ::testing::AssertionSuccess();
+    return ::testing::AssertionFailure() << "rotations differ by " << angle << " rad (tolerance "
+                                         << tol_rad << ")\n"
+                                         << a << "\nvs\n"
+                                         << b;
+}
+
+SimTK::Rotation makeRandomRotation(std::mt19937_64& rng) {
+    std::normal_distribution<double> normal;
+    SimTK::Vec4 q(normal(rng), normal(rng), normal(rng), normal(rng));
+    q /= q.norm();
+    return SimTK::Rotation(SimTK::Quaternion(q));
+}
+
+CliResult runCli(const std::vector<std::string>& args) {
+    const std::string dir = makeTestDir("cli_capture");
+    const std::string outPath = dir + "/stdout.txt", errPath = dir + "/stderr.txt";
+    CliResult result;
+    const pid_t pid = fork();
+    if (pid == 0) {
+        FILE* o = std::freopen(outPath.c_str(), "w", stdout);
+        FILE* e = std::freopen(errPath.c_str(), "w", stderr);
+        (void)o;
+        (void)e;
+        std::vector<char*> argv;
+        std::string exe = JOINTKIN_CLI_PATH;
+        argv.push_back(exe.data());
+        std::vector<std::string> copy = args;
+        for (std::string& a : copy) argv.push_back(a.data());
+        argv.push_back(nullptr);
+        execv(exe.c_str(), argv.data());
+        _exit(127);
+    }
+    int status = 0;
+    waitpid(pid, &status, 0);
+    result.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    result.out = readTextFile(outPath);
+    result.err = readTextFile(errPath);
+    return result;
+}
+
+}  // namespace jointkin::test

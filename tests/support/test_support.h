@@ -1,0 +1,48 @@
+// Shared test helpers: temporary folders, paths, rotation matchers, named
+// tolerances, random rotations and running the command-line tool.
+#pragma once
+
+#include <SimTKcommon.h>
+#include <gtest/gtest.h>
+
+#include <random>
+#include <string>
+#include <vector>
+
+namespace jointkin::test {
+
+/// Named tolerances, each with its reason.
+namespace tol {
+/// Noise-free synthetic data: only floating-point rounding separates the
+/// recovered angles from the generating ones (the issue asks for <= 1e-9 deg).
+constexpr double kExactAngle_deg = 1e-9;
+constexpr double kExactAngle_rad = kExactAngle_deg * 3.14159265358979323846 / 180;
+/// Two double computations of the same closed form differ by a few ulps.
+constexpr double kRoundoff = 1e-12;
+}  // namespace tol
+
+/// A fresh, empty folder for this test only:
+/// $JOINTKIN_TEST_TMP/<suite>.<test>[/<name>]. Created, emptied if it exists.
+std::string makeTestDir(const std::string& name = "");
+/// Path inside the source tree / ../shared/data.
+std::string sourcePath(const std::string& relative);
+std::string sharedDataPath(const std::string& relative);
+std::string readTextFile(const std::string& path);
+void writeTextFile(const std::string& path, const std::string& text);
+
+/// Angle (radians) of the rotation ~a * b: 0 when the rotations are equal.
+double calcAngleBetween(const SimTK::Rotation& a, const SimTK::Rotation& b);
+::testing::AssertionResult rotationsNear(const SimTK::Rotation& a, const SimTK::Rotation& b,
+                                         double tol_rad);
+
+/// Uniformly distributed random rotation (via a normalised Gaussian quaternion).
+SimTK::Rotation makeRandomRotation(std::mt19937_64& rng);
+
+/// Runs the jointkin command-line tool with `args` (no shell), capturing output.
+struct CliResult {
+    int exitCode = -1;
+    std::string out, err;
+};
+CliResult runCli(const std::vector<std::string>& args);
+
+}  // namespace jointkin::test
