@@ -25,6 +25,9 @@ pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
 add_library(jointkin_warnings INTERFACE)
 target_compile_options(jointkin_warnings INTERFACE
   -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
+  # GCC 12 misreads SimTK's strided diagonal fill in Rotation() and Mat33(x)
+  # as out of bounds once inlined (a false positive inside Simbody's headers).
+  $<$<CXX_COMPILER_ID:GNU>:-Wno-array-bounds>
   $<$<BOOL:${JOINTKIN_WERROR}>:-Werror>)
 
 add_subdirectory(plugin)

@@ -16,6 +16,7 @@ add_library(jointkin SHARED
   src/model_xml.cpp
   src/kinematics.cpp
   src/sha256.cpp
+  src/hdf5_util.cpp
   src/result_file.cpp
 )
 add_library(jointkin::jointkin ALIAS jointkin)

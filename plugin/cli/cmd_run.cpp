@@ -1,1 +1,235 @@
+// jointkin run: one subject from the command line.
+#include <unistd.h>
 
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "commands.h"
+#include "jointkin/error.h"
+#include "jointkin/kinematics.h"
+#include "jointkin/model_xml.h"
+#include "jointkin/result_file.h"
+#include "jointkin/trial_io.h"
+
+namespace jointkin::cli {
+namespace {
+
+struct RunOptions {
+    std::string model, staticTrial, out, subject = "subject01";
+    std::vector<std::string> trials;
+    std::optional<LengthUnit> unit;
+    AngleUnit angleUnit = AngleUnit::Degree;
+    bool writePoses = true;
+    bool quiet = false;
+};
+
+class UsageError : public std::runtime_error {
+public:
+    using std::runtime_error::runtime_error;
+};
+
+RunOptions parseRunOptions(const std::vector<std::string>& args) {
+    RunOptions o;
+    for (size_t i = 0; i < args.size(); ++i) {
+        const std::string& a = args[i];
+        auto value = [&]() -> std::string {
+            if (i + 1 >= args.size()) throw UsageError("option " + a + " needs a value");
+            return args[++i];
+        };
+        if (a == "--model") {
+            o.model = value();
+        } else if (a == "--static") {
+            o.staticTrial = value();
+        } else if (a == "--trial") {
+            o.trials.push_back(value());
+        } else if (a == "--subject") {
+            o.subject = value();
+        } else if (a == "--out") {
+            o.out = value();
+        } else if (a == "--units") {
+            const std::string text = value();
+            o.unit = parseLengthUnit(text);
+            if (!o.unit) throw UsageError("--units '" + text + "' is not mm, cm or m");
+        } else if (a == "--angle-units") {
+            const std::string text = value();
+            const std::optional<AngleUnit> unit = parseAngleUnit(text);
+            if (!unit) throw UsageError("--angle-units '" + text + "' is not deg or rad");
+            o.angleUnit = *unit;
+        } else if (a == "--no-poses") {
+            o.writePoses = false;
+        } else if (a == "--quiet" || a == "-q") {
+            o.quiet = true;
+        } else if (a.rfind("-", 0) == 0) {
+            throw UsageError("unknown option '" + a + "'");
+        } else {
+            throw UsageError("unexpected argument '" + a +
+                             "' (setup documents are not supported yet; use --model/--static/--trial)");
+        }
+    }
+    if (o.model.empty()) throw UsageError("--model is required");
+    if (o.staticTrial.empty()) throw UsageError("--static is required");
+    if (o.trials.empty()) throw UsageError("at least one --trial is required");
+    if (o.out.empty()) throw UsageError("--out is required");
+    if (o.subject.empty() || o.subject.find('/') != std::string::npos || o.subject[0] == '.')
+        throw UsageError("--subject '" + o.subject + "' cannot be an HDF5 group name");
+    return o;
+}
+
+// Progress on a terminal: one line rewritten in place.
+class Progress {
+public:
+    explicit Progress(bool enabled) : enabled_(enabled && ::isatty(STDERR_FILENO)) {}
+    void show(const std::string& label, long done, long total) {
+        if (!enabled_) return;
+        std::fprintf(stderr, "\r  %s: %3.0f%% (%ld of %ld frames)", label.c_str(),
+                     total > 0 ? 100.0 * static_cast<double>(done) / static_cast<double>(total) : 100.0,
+                     done, total);
+        if (done == total) std::fprintf(stderr, "\n");
+        std::fflush(stderr);
+    }
+
+private:
+    bool enabled_;
+};
+
+void printAngleRow(const char* label, const JointAngles& angles, long frame,
+                   const AngleSetDef& set, double scale) {
+    std::printf("    %-14s", label);
+    for (int c = 0; c < 3; ++c)
+        std::printf(" %s %8.2f", set.angles[c].name.c_str(), angles.sets[0](frame, c) * scale);
+    std::printf("\n");
+}
+
+void printSummary(const Model& model, const SubjectResult& subject, const RunOptions& o,
+                  double seconds) {
+    const double scale = 1 / radiansPer(o.angleUnit);
+    const char* unit = toString(o.angleUnit);
+    std::printf("subject %s: static posture from %s\n", subject.id.c_str(),
+                subject.staticSource.path.c_str());
+    for (size_t j = 0; j < model.joints.size(); ++j) {
+        const AngleSetDef& set = model.joints[j].angleSets[0];
+        std::printf("  %s (%s, %s %s, %s):\n", model.joints[j].name.c_str(), set.name.c_str(),
+                    set.sequence.typeName(), set.sequence.axesName().c_str(), unit);
+        printAngleRow("static", subject.calibration.staticAngles[j], 0, set, scale);
+    }
+    for (const TrialResult& trial : subject.trials) {
+        const long n = trial.markers->frameCount();
+        std::printf("trial %s: %ld frames, %.3f s to %.3f s\n", trial.name.c_str(), n,
+                    trial.markers->time_s.front(), trial.markers->time_s.back());
+        for (size_t j = 0; j < model.joints.size(); ++j) {
+            const JointDef& joint = model.joints[j];
+            const JointAngles& angles = trial.kinematics.joints[j];
+            long valid = 0;
+            for (long f = 0; f < n; ++f) valid += angles.isValid(f) ? 1 : 0;
+            std::printf("  %s: %ld of %ld frames valid\n", joint.name.c_str(), valid, n);
+            for (size_t k = 0; k < joint.angleSets.size(); ++k) {
+                const AngleSetDef& set = joint.angleSets[k];
+                std::printf("    %s (%s %s, %s):\n", set.name.c_str(), set.sequence.typeName(),
+                            set.sequence.axesName().c_str(), unit);
+                for (int c = 0; c < 3; ++c) {
+                    double lo = INFINITY, hi = -INFINITY;
+                    long at = -1;
+                    for (long f = 0; f < n; ++f) {
+                        const double v = angles.sets[k](f, c);
+                        if (!std::isfinite(v)) continue;
+                        lo = std::min(lo, v);
+                        if (v > hi) hi = v, at = f;
+                    }
+                    if (at < 0) {
+                        std::printf("      %-18s no valid frame\n", set.angles[c].name.c_str());
+                        continue;
+                    }
+                    std::printf("      %-18s min %8.2f  peak %8.2f at %.3f s\n",
+                                set.angles[c].name.c_str(), lo * scale, hi * scale,
+                                trial.markers->time_s[at]);
+                }
+            }
+        }
+    }
+    std::printf("wrote %s in %.2f s\n", o.out.c_str(), seconds);
+}
+
+}  // namespace
+
+void printRunHelp() {
+    std::printf(
+        "usage: jointkin run --model MODEL.xml --static STATIC --trial DYNAMIC [--trial DYNAMIC ...]\n"
+        "                    [--subject ID] --out OUT.h5 [options]\n\n"
+        "Calibrates every segment of MODEL on the static trial (several frames are\n"
+        "averaged, ignoring missing samples), computes the joint angles of every frame\n"
+        "of each dynamic trial and writes one HDF5 file (layout: docs/hdf5-layout.md).\n"
+        "Trial files: .mat (v5 or v7.3), .trc. Trials are named by their file stem.\n\n"
+        "options:\n"
+        "  --subject ID         subject group name (default subject01)\n"
+        "  --units mm|cm|m      unit of files that do not declare one (a file that does\n"
+        "                       declare a different unit is an error)\n"
+        "  --angle-units deg|rad  angle unit of the output (default deg)\n"
+        "  --no-poses           leave out the per-frame segment poses\n"
+        "  -q, --quiet          no progress and no summary\n");
+}
+
+int runRun(const std::vector<std::string>& args, const std::string& commandLine) {
+    for (const std::string& a : args)
+        if (a == "--help" || a == "-h") {
+            printRunHelp();
+            return kExitOk;
+        }
+    RunOptions o;
+    try {
+        o = parseRunOptions(args);
+    } catch (const UsageError& e) {
+        std::fprintf(stderr, "jointkin run: %s (see jointkin run --help)\n", e.what());
+        return kExitUsage;
+    }
+    const auto start = std::chrono::steady_clock::now();
+    try {
+        const Model model = readModelFile(o.model);
+        TrialReadOptions readOptions;
+        readOptions.unit = o.unit;
+        readOptions.unitSource = "--units";
+
+        const MarkerTrial staticTrial = readTrial(o.staticTrial, readOptions);
+        SubjectResult subject;
+        subject.id = o.subject;
+        subject.staticSource = {o.staticTrial, calcFileSha256(o.staticTrial)};
+        subject.staticMarkers = &staticTrial;
+        subject.calibration = calcCalibration(model, staticTrial);
+
+        std::vector<MarkerTrial> dynamicTrials;
+        dynamicTrials.reserve(o.trials.size());
+        Progress progress(!o.quiet);
+        for (const std::string& path : o.trials) {
+            dynamicTrials.push_back(readTrial(path, readOptions));
+            TrialResult trial;
+            trial.name = std::filesystem::path(path).stem().string();
+            trial.source = {path, calcFileSha256(path)};
+            trial.markers = &dynamicTrials.back();
+            trial.kinematics =
+                calcTrialKinematics(model, subject.calibration, dynamicTrials.back(),
+                                    [&](long done, long total) { progress.show(trial.name, done, total); });
+            subject.trials.push_back(std::move(trial));
+        }
+
+        ResultOptions resultOptions;
+        resultOptions.angleUnit = o.angleUnit;
+        resultOptions.writePoses = o.writePoses;
+        resultOptions.commandLine = commandLine;
+        ResultFile out(o.out, model, {o.model, calcFileSha256(o.model)}, resultOptions);
+        out.writeSubject(subject);
+        out.commit();
+        const double seconds =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        if (!o.quiet) printSummary(model, subject, o, seconds);
+        return kExitOk;
+    } catch (const Error& e) {
+        std::fprintf(stderr, "jointkin: error: %s\n", e.what());
+        return kExitFailed;
+    }
+}
+
+}  // namespace jointkin::cli

@@ -1,1 +1,76 @@
-// being written
+#include "jointkin/model.h"
+
+#include <algorithm>
+
+namespace jointkin {
+
+ThreeMarkerFrameRule::ThreeMarkerFrameRule(std::string origin, std::string axis,
+                                           std::string plane, double minAngle_rad)
+    : markers_{std::move(origin), std::move(axis), std::move(plane)},
+      minAngle_rad_(minAngle_rad) {}
+
+void ThreeMarkerFrameRule::calcPoses(const double* const* markers, long n,
+                                     SimTK::Transform* X_GcsLcs, unsigned char* flags) const {
+    const double* origin = markers[0];
+    const double* axis = markers[1];
+    const double* plane = markers[2];
+    for (long f = 0; f < n; ++f) {
+        const long o = 3 * f;
+        flags[f] = calcThreeMarkerFrame(SimTK::Vec3(origin[o], origin[o + 1], origin[o + 2]),
+                                        SimTK::Vec3(axis[o], axis[o + 1], axis[o + 2]),
+                                        SimTK::Vec3(plane[o], plane[o + 1], plane[o + 2]),
+                                        minAngle_rad_, X_GcsLcs[f]);
+    }
+}
+
+const char* toString(Side side) {
+    switch (side) {
+        case Side::Right: return "right";
+        case Side::Left: return "left";
+        case Side::None: return "none";
+    }
+    return "none";
+}
+
+int Model::findSegment(const std::string& segmentName) const {
+    for (size_t s = 0; s < segments.size(); ++s)
+        if (segments[s].name == segmentName) return static_cast<int>(s);
+    return -1;
+}
+
+int Model::findLandmark(const std::string& landmarkName) const {
+    for (size_t l = 0; l < landmarks.size(); ++l)
+        if (landmarks[l].name == landmarkName) return static_cast<int>(l);
+    return -1;
+}
+
+namespace {
+void addUnique(std::vector<std::string>& names, const std::string& name) {
+    if (std::find(names.begin(), names.end(), name) == names.end()) names.push_back(name);
+}
+}  // namespace
+
+std::vector<std::string> Model::calcDynamicMarkers() const {
+    std::vector<std::string> names;
+    for (const SegmentDef& s : segments)
+        for (const std::string& m : s.technical->markerNames()) addUnique(names, m);
+    return names;
+}
+
+std::vector<std::string> Model::calcStaticMarkers() const {
+    std::vector<std::string> names = calcDynamicMarkers();
+    auto addPoint = [&](const std::string& point) {
+        if (findLandmark(point) < 0) addUnique(names, point);
+    };
+    for (const LandmarkDef& l : landmarks)
+        for (const std::string& p : l.points) addPoint(p);
+    for (const SegmentDef& s : segments) {
+        const AnatomicalFrameDef& a = s.anatomical;
+        for (const std::string* p : {&a.origin, &a.primary.from, &a.primary.to,
+                                     &a.secondary.from, &a.secondary.to})
+            addPoint(*p);
+    }
+    return names;
+}
+
+}  // namespace jointkin

@@ -1,1 +1,275 @@
-// being written
+// The HDF5 result file, layout docs/hdf5-layout.md.
+#include "jointkin/result_file.h"
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+
+#include "hdf5_util.h"
+#include "jointkin/error.h"
+#include "jointkin/version.h"
+
+namespace jointkin {
+namespace {
+
+const char* const kSegmentFlagBits = "1: a cluster marker is missing (NaN); 2: cluster degenerate "
+                                     "(coincident or collinear markers)";
+const char* const kJointFlagBits = "1: proximal segment not built; 2: distal segment not built; "
+                                   "4 << k: angle set k (attribute angle_sets) near gimbal lock";
+
+std::string makeUtcTimestamp() {
+    const std::time_t now = std::time(nullptr);
+    std::tm utc{};
+    gmtime_r(&now, &utc);
+    char text[32];
+    std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%SZ", &utc);
+    return text;
+}
+
+// Row-major 4x4 [R p; 0 0 0 1] of each pose into `out` (16 doubles each).
+void packPoses(const SimTK::Transform* X, size_t n, std::vector<double>& out) {
+    out.resize(16 * n);
+    double* o = out.data();
+    for (size_t f = 0; f < n; ++f, o += 16) {
+        const SimTK::Mat33& R = X[f].R().asMat33();
+        const SimTK::Vec3& p = X[f].p();
+        for (int r = 0; r < 3; ++r) {
+            o[4 * r] = R(r, 0);
+            o[4 * r + 1] = R(r, 1);
+            o[4 * r + 2] = R(r, 2);
+            o[4 * r + 3] = p[r];
+        }
+        o[12] = o[13] = o[14] = 0;
+        o[15] = 1;
+    }
+}
+
+void writePose(const h5::Location& at, const std::string& name, const SimTK::Transform& X,
+               const char* meaning) {
+    std::vector<double> buffer;
+    packPoses(&X, 1, buffer);
+    h5::Handle set;
+    h5::writeDoubles(at, name, {4, 4}, buffer.data(), &set);
+    h5::writeAttribute(set.get(), at, "units", std::string("m"));
+    h5::writeAttribute(set.get(), at, "meaning", std::string(meaning));
+}
+
+}  // namespace
+
+struct ResultFile::Impl {
+    std::string finalPath, tempPath;
+    const Model& model;
+    ResultOptions options;
+    h5::Handle file;
+    h5::Handle subjectsGroup;
+    h5::Location subjects;
+    bool committed = false;
+    std::vector<double> buffer;  // reused for packing datasets
+
+    Impl(const std::string& path, const Model& m, const ResultOptions& o)
+        : finalPath(path), model(m), options(o) {}
+
+    h5::Location root() const { return {file.get(), finalPath, "/"}; }
+
+    void writeAngleAttributes(hid_t set, const h5::Location& at, const JointDef& joint,
+                              const AngleSetDef& def) const {
+        const double scale = 1 / radiansPer(options.angleUnit);
+        std::vector<std::string> columns, positive;
+        std::vector<long> rotations;
+        std::vector<double> signs, offsets;
+        for (const AngleDef& a : def.angles) {
+            columns.push_back(a.name);
+            positive.push_back(a.positive);
+            rotations.push_back(a.rotation + 1);
+            signs.push_back(a.sign);
+            offsets.push_back(a.offset_rad * scale);
+        }
+        h5::writeAttribute(set, at, "units", std::string(toString(options.angleUnit)));
+        h5::writeAttribute(set, at, "sequence", def.sequence.axesName());
+        h5::writeAttribute(set, at, "rotation_type", std::string(def.sequence.typeName()));
+        h5::writeAttribute(set, at, "columns", columns);
+        h5::writeAttribute(set, at, "sequence_rotation", rotations);
+        h5::writeAttribute(set, at, "signs", signs);
+        h5::writeAttribute(set, at, "offsets", offsets);
+        h5::writeAttribute(set, at, "positive", positive);
+        h5::writeAttribute(set, at, "gimbal_margin", def.gimbalMargin_rad * scale);
+        h5::writeAttribute(set, at, "side", std::string(toString(joint.side)));
+    }
+
+    void writeJoints(const h5::Location& parent, const std::vector<JointAngles>& joints) {
+        h5::Handle keepJoints;
+        const h5::Location jointsAt = h5::makeChild(parent, "joints", keepJoints);
+        const double scale = 1 / radiansPer(options.angleUnit);
+        for (size_t j = 0; j < model.joints.size(); ++j) {
+            const JointDef& joint = model.joints[j];
+            const JointAngles& angles = joints[j];
+            h5::Handle keep;
+            const h5::Location at = h5::makeChild(jointsAt, joint.name, keep);
+            std::vector<std::string> setNames;
+            for (const AngleSetDef& def : joint.angleSets) setNames.push_back(def.name);
+            h5::writeAttribute(at.id, at, "proximal", model.segments[joint.proximal].name);
+            h5::writeAttribute(at.id, at, "distal", model.segments[joint.distal].name);
+            h5::writeAttribute(at.id, at, "side", std::string(toString(joint.side)));
+            h5::writeAttribute(at.id, at, "angle_sets", setNames);
+            const size_t n = angles.flags.size();
+            for (size_t k = 0; k < joint.angleSets.size(); ++k) {
+                buffer.resize(3 * n);
+                const double* raw = angles.sets[k].data();
+                for (size_t i = 0; i < 3 * n; ++i) buffer[i] = raw[i] * scale;
+                h5::Handle set;
+                h5::writeDoubles(at, joint.angleSets[k].name, {n, 3}, buffer.data(), &set);
+                writeAngleAttributes(set.get(), at, joint, joint.angleSets[k]);
+            }
+            std::vector<unsigned char> valid(n);
+            for (size_t f = 0; f < n; ++f) valid[f] = angles.isValid(static_cast<long>(f)) ? 1 : 0;
+            h5::Handle validSet, flagSet;
+            h5::writeBytes(at, "valid", n, valid.data(), &validSet);
+            h5::writeAttribute(validSet.get(), at, "meaning",
+                               std::string("1 where both segments were built and angles are finite"));
+            h5::writeBytes(at, "flags", n, angles.flags.data(), &flagSet);
+            h5::writeAttribute(flagSet.get(), at, "flag_bits", std::string(kJointFlagBits));
+        }
+    }
+
+    void writeTrial(const h5::Location& trials, const TrialResult& trial) {
+        h5::Handle keep;
+        const h5::Location at = h5::makeChild(trials, trial.name, keep);
+        const MarkerTrial& markers = *trial.markers;
+        const size_t n = markers.time_s.size();
+        h5::writeAttribute(at.id, at, "source_file", trial.source.path);
+        h5::writeAttribute(at.id, at, "source_sha256", trial.source.sha256);
+        h5::writeAttribute(at.id, at, "source_unit", std::string(toString(markers.fileUnit)));
+        h5::writeAttribute(at.id, at, "frame_count", static_cast<long>(n));
+        h5::Handle timeSet;
+        h5::writeDoubles(at, "time", {n}, markers.time_s.data(), &timeSet);
+        h5::writeAttribute(timeSet.get(), at, "units", std::string("s"));
+
+        h5::Handle keepSegments;
+        const h5::Location segmentsAt = h5::makeChild(at, "segments", keepSegments);
+        for (size_t s = 0; s < model.segments.size(); ++s) {
+            const SegmentTrack& track = trial.kinematics.segments[s];
+            h5::Handle keepSegment;
+            const h5::Location seg = h5::makeChild(segmentsAt, model.segments[s].name, keepSegment);
+            if (options.writePoses) {
+                for (const auto& [name, poses] :
+                     {std::pair<const char*, const std::vector<SimTK::Transform>*>{"X_GcsLcs", &track.X_GcsLcs},
+                      {"X_GcsAcs", &track.X_GcsAcs}}) {
+                    packPoses(poses->data(), n, buffer);
+                    h5::Handle set;
+                    h5::writeDoubles(seg, name, {n, 4, 4}, buffer.data(), &set);
+                    h5::writeAttribute(set.get(), seg, "units", std::string("m"));
+                }
+            }
+            h5::Handle flagSet;
+            h5::writeBytes(seg, "flags", n, track.flags.data(), &flagSet);
+            h5::writeAttribute(flagSet.get(), seg, "flag_bits", std::string(kSegmentFlagBits));
+        }
+        writeJoints(at, trial.kinematics.joints);
+    }
+};
+
+ResultFile::ResultFile(const std::string& path, const Model& model, const InputFile& modelSource,
+                       const ResultOptions& options)
+    : impl_(std::make_unique<Impl>(path, model, options)) {
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // errors are reported through Error
+    const std::filesystem::path target(path);
+    const std::filesystem::path folder =
+        target.has_parent_path() ? target.parent_path() : std::filesystem::path(".");
+    if (!std::filesystem::is_directory(folder))
+        throw Error(ErrorContext{path, 0, "", -1},
+                    "the output folder '" + folder.string() + "' does not exist");
+    impl_->tempPath = path + ".partial-" + std::to_string(::getpid());
+    const hid_t file = H5Fcreate(impl_->tempPath.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    if (file < 0) h5::throwError(path, "/", "cannot create the output file " + impl_->tempPath);
+    impl_->file = h5::Handle(file, H5Fclose);
+
+    const h5::Location root = impl_->root();
+    h5::writeAttribute(file, root, "format", std::string("jointkin-results"));
+    h5::writeAttribute(file, root, "format_version_major", static_cast<long>(kFormatVersionMajor));
+    h5::writeAttribute(file, root, "format_version_minor", static_cast<long>(kFormatVersionMinor));
+    h5::writeAttribute(file, root, "program", std::string("jointkin"));
+    h5::writeAttribute(file, root, "program_version", std::string(kVersion));
+    h5::writeAttribute(file, root, "created_utc", makeUtcTimestamp());
+    h5::writeAttribute(file, root, "angle_unit", std::string(toString(options.angleUnit)));
+    h5::writeAttribute(file, root, "length_unit", std::string("m"));
+    h5::writeAttribute(file, root, "time_unit", std::string("s"));
+
+    h5::Handle keep;
+    const h5::Location provenance = h5::makeChild(root, "provenance", keep);
+    h5::writeStringDataset(provenance, "model_xml", model.sourceText);
+    h5::writeStringDataset(provenance, "setup_xml", options.setupText);
+    h5::writeAttribute(provenance.id, provenance, "model_file", modelSource.path);
+    h5::writeAttribute(provenance.id, provenance, "model_sha256", modelSource.sha256);
+    h5::writeAttribute(provenance.id, provenance, "command_line", options.commandLine);
+    impl_->subjects = h5::makeChild(root, "subjects", impl_->subjectsGroup);
+}
+
+ResultFile::~ResultFile() {
+    if (impl_->committed) return;
+    impl_->subjectsGroup.reset();
+    impl_->file.reset();
+    std::remove(impl_->tempPath.c_str());
+}
+
+void ResultFile::writeSubject(const SubjectResult& subject) {
+    Impl& m = *impl_;
+    if (H5Lexists(m.subjects.id, subject.id.c_str(), H5P_DEFAULT) > 0)
+        throw Error(ErrorContext{m.finalPath, 0, "subject '" + subject.id + "'", -1},
+                    "the subject is written twice");
+    h5::Handle keep;
+    const h5::Location at = h5::makeChild(m.subjects, subject.id, keep);
+    h5::writeAttribute(at.id, at, "static_file", subject.staticSource.path);
+    h5::writeAttribute(at.id, at, "static_sha256", subject.staticSource.sha256);
+    h5::writeAttribute(at.id, at, "static_unit", std::string(toString(subject.staticMarkers->fileUnit)));
+    h5::writeAttribute(at.id, at, "static_frames", static_cast<long>(subject.staticMarkers->frameCount()));
+
+    h5::Handle keepCalibration;
+    const h5::Location calibration = h5::makeChild(at, "calibration", keepCalibration);
+    for (size_t s = 0; s < m.model.segments.size(); ++s) {
+        const SegmentCalibration& c = subject.calibration.segments[s];
+        h5::Handle keepSegment;
+        const h5::Location seg = h5::makeChild(calibration, m.model.segments[s].name, keepSegment);
+        writePose(seg, "X_LcsAcs", c.X_LcsAcs, "anatomical frame in the technical frame (fixed)");
+        writePose(seg, "X_GcsLcs", c.X_GcsLcs, "technical frame in the lab, static posture");
+        writePose(seg, "X_GcsAcs", c.X_GcsAcs, "anatomical frame in the lab, static posture");
+    }
+    if (!m.model.landmarks.empty()) {
+        std::vector<std::string> names;
+        for (const LandmarkDef& l : m.model.landmarks) names.push_back(l.name);
+        h5::Handle set;
+        h5::writeDoubles(calibration, "landmarks", {names.size(), 3},
+                         subject.calibration.landmarkValues_m.data(), &set);
+        h5::writeAttribute(set.get(), calibration, "names", names);
+        h5::writeAttribute(set.get(), calibration, "units", std::string("m"));
+    }
+    h5::Handle keepStatic;
+    const h5::Location staticAt = h5::makeChild(at, "static", keepStatic);
+    m.writeJoints(staticAt, subject.calibration.staticAngles);
+
+    h5::Handle keepTrials;
+    const h5::Location trials = h5::makeChild(at, "trials", keepTrials);
+    for (const TrialResult& trial : subject.trials) {
+        if (H5Lexists(trials.id, trial.name.c_str(), H5P_DEFAULT) > 0)
+            throw Error(ErrorContext{trial.source.path, 0, "trial '" + trial.name + "'", -1},
+                        "two trials of subject '" + subject.id + "' have this name");
+        m.writeTrial(trials, trial);
+    }
+}
+
+void ResultFile::commit() {
+    Impl& m = *impl_;
+    m.subjectsGroup.reset();
+    if (H5Fflush(m.file.get(), H5F_SCOPE_GLOBAL) < 0)
+        h5::throwError(m.finalPath, "/", "cannot flush the output file");
+    m.file.reset();
+    std::error_code error;
+    std::filesystem::rename(m.tempPath, m.finalPath, error);
+    if (error)
+        throw Error(ErrorContext{m.finalPath, 0, "", -1},
+                    "cannot move the finished file into place: " + error.message());
+    m.committed = true;
+}
+
+}  // namespace jointkin

@@ -1,0 +1,17 @@
+// Subcommands of the jointkin tool. The tool is thin: parsing arguments and
+// printing; all behaviour lives in the library.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace jointkin::cli {
+
+/// Exit codes shared by all subcommands.
+enum ExitCode { kExitOk = 0, kExitFailed = 1, kExitUsage = 2 };
+
+/// `jointkin run ...`; `args` excludes "run". Returns the exit code.
+int runRun(const std::vector<std::string>& args, const std::string& commandLine);
+void printRunHelp();
+
+}  // namespace jointkin::cli

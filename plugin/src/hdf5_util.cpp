@@ -1,0 +1,189 @@
+#include "hdf5_util.h"
+
+#include "jointkin/error.h"
+
+namespace jointkin::h5 {
+namespace {
+
+herr_t collectMessage(unsigned n, const H5E_error2_t* e, void* data) {
+    auto* text = static_cast<std::string*>(data);
+    if (n > 0) *text += "; ";
+    *text += e->desc ? e->desc : "";
+    if (e->func_name) *text += std::string(" (") + e->func_name + ")";
+    return 0;
+}
+
+std::string join(const Location& at, const std::string& name) {
+    return at.path == "/" ? "/" + name : at.path + "/" + name;
+}
+
+void check(herr_t status, const Location& at, const std::string& name, const char* what) {
+    if (status < 0) throwError(at.file, join(at, name), what);
+}
+
+hid_t checkId(hid_t id, const Location& at, const std::string& name, const char* what) {
+    if (id < 0) throwError(at.file, join(at, name), what);
+    return id;
+}
+
+Handle makeStringType() {
+    Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
+    H5Tset_size(type.get(), H5T_VARIABLE);
+    H5Tset_cset(type.get(), H5T_CSET_UTF8);
+    return type;
+}
+
+void writeAttributeRaw(hid_t object, const Location& at, const std::string& name, hid_t type,
+                       hid_t space, const void* data) {
+    Handle attr(checkId(H5Acreate2(object, name.c_str(), type, space, H5P_DEFAULT, H5P_DEFAULT), at,
+                        name, "cannot create attribute"),
+                H5Aclose);
+    check(H5Awrite(attr.get(), type, data), at, name, "cannot write attribute");
+}
+
+Handle makeSpace(const std::vector<hsize_t>& dims) {
+    return Handle(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose);
+}
+
+}  // namespace
+
+Handle& Handle::operator=(Handle&& other) noexcept {
+    if (this != &other) {
+        reset();
+        id_ = other.id_;
+        closer_ = other.closer_;
+        other.id_ = -1;
+    }
+    return *this;
+}
+
+void Handle::reset() {
+    if (id_ >= 0 && closer_) closer_(id_);
+    id_ = -1;
+}
+
+void throwError(const std::string& file, const std::string& path, const std::string& what) {
+    std::string detail;
+    H5Ewalk2(H5E_DEFAULT, H5E_WALK_DOWNWARD, collectMessage, &detail);
+    H5Eclear2(H5E_DEFAULT);
+    throw Error(ErrorContext{file, 0, path, -1},
+                what + (detail.empty() ? "" : " (HDF5: " + detail + ")"));
+}
+
+Handle createGroup(const Location& parent, const std::string& name) {
+    Handle lcpl(H5Pcreate(H5P_LINK_CREATE), H5Pclose);
+    H5Pset_create_intermediate_group(lcpl.get(), 1);
+    return Handle(checkId(H5Gcreate2(parent.id, name.c_str(), lcpl.get(), H5P_DEFAULT, H5P_DEFAULT),
+                          parent, name, "cannot create group"),
+                  H5Gclose);
+}
+
+Location makeChild(const Location& parent, const std::string& name, Handle& keep) {
+    keep = createGroup(parent, name);
+    return Location{keep.get(), parent.file, join(parent, name)};
+}
+
+void writeDoubles(const Location& at, const std::string& name, const std::vector<hsize_t>& dims,
+                  const double* data, Handle* dataset) {
+    Handle space = makeSpace(dims);
+    Handle set(checkId(H5Dcreate2(at.id, name.c_str(), H5T_IEEE_F64LE, space.get(), H5P_DEFAULT,
+                                  H5P_DEFAULT, H5P_DEFAULT),
+                       at, name, "cannot create dataset"),
+               H5Dclose);
+    check(H5Dwrite(set.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), at, name,
+          "cannot write dataset");
+    if (dataset) *dataset = std::move(set);
+}
+
+void writeBytes(const Location& at, const std::string& name, hsize_t n, const unsigned char* data,
+                Handle* dataset) {
+    // Flags are mostly zero: deflate shrinks them by 100x or more at little cost.
+    constexpr hsize_t kChunk = 1 << 16;
+    Handle space = makeSpace({n});
+    Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+    if (n >= 4096) {
+        const hsize_t chunk = n < kChunk ? n : kChunk;
+        H5Pset_chunk(dcpl.get(), 1, &chunk);
+        H5Pset_deflate(dcpl.get(), 4);
+    }
+    Handle set(checkId(H5Dcreate2(at.id, name.c_str(), H5T_STD_U8LE, space.get(), H5P_DEFAULT,
+                                  dcpl.get(), H5P_DEFAULT),
+                       at, name, "cannot create dataset"),
+               H5Dclose);
+    check(H5Dwrite(set.get(), H5T_NATIVE_UCHAR, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), at, name,
+          "cannot write dataset");
+    if (dataset) *dataset = std::move(set);
+}
+
+void writeStringDataset(const Location& at, const std::string& name, const std::string& text) {
+    Handle type = makeStringType();
+    Handle space(H5Screate(H5S_SCALAR), H5Sclose);
+    Handle set(checkId(H5Dcreate2(at.id, name.c_str(), type.get(), space.get(), H5P_DEFAULT,
+                                  H5P_DEFAULT, H5P_DEFAULT),
+                       at, name, "cannot create dataset"),
+               H5Dclose);
+    const char* data = text.c_str();
+    check(H5Dwrite(set.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, &data), at, name,
+          "cannot write dataset");
+}
+
+void writeAttribute(hid_t object, const Location& at, const std::string& name,
+                    const std::string& value) {
+    Handle type = makeStringType();
+    Handle space(H5Screate(H5S_SCALAR), H5Sclose);
+    const char* data = value.c_str();
+    writeAttributeRaw(object, at, name, type.get(), space.get(), &data);
+}
+
+void writeAttribute(hid_t object, const Location& at, const std::string& name,
+                    const std::vector<std::string>& values) {
+    Handle type = makeStringType();
+    Handle space = makeSpace({values.size()});
+    std::vector<const char*> data;
+    for (const std::string& v : values) data.push_back(v.c_str());
+    writeAttributeRaw(object, at, name, type.get(), space.get(), data.data());
+}
+
+void writeAttribute(hid_t object, const Location& at, const std::string& name, double value) {
+    Handle space(H5Screate(H5S_SCALAR), H5Sclose);
+    Handle attr(checkId(H5Acreate2(object, name.c_str(), H5T_IEEE_F64LE, space.get(), H5P_DEFAULT,
+                                   H5P_DEFAULT),
+                        at, name, "cannot create attribute"),
+                H5Aclose);
+    check(H5Awrite(attr.get(), H5T_NATIVE_DOUBLE, &value), at, name, "cannot write attribute");
+}
+
+void writeAttribute(hid_t object, const Location& at, const std::string& name,
+                    const std::vector<double>& values) {
+    Handle space = makeSpace({values.size()});
+    Handle attr(checkId(H5Acreate2(object, name.c_str(), H5T_IEEE_F64LE, space.get(), H5P_DEFAULT,
+                                   H5P_DEFAULT),
+                        at, name, "cannot create attribute"),
+                H5Aclose);
+    check(H5Awrite(attr.get(), H5T_NATIVE_DOUBLE, values.data()), at, name,
+          "cannot write attribute");
+}
+
+namespace {
+void writeInts(hid_t object, const Location& at, const std::string& name,
+               const std::vector<long>& values, bool scalar) {
+    std::vector<int> ints(values.begin(), values.end());
+    Handle space = scalar ? Handle(H5Screate(H5S_SCALAR), H5Sclose) : makeSpace({values.size()});
+    Handle attr(checkId(H5Acreate2(object, name.c_str(), H5T_STD_I32LE, space.get(), H5P_DEFAULT,
+                                   H5P_DEFAULT),
+                        at, name, "cannot create attribute"),
+                H5Aclose);
+    check(H5Awrite(attr.get(), H5T_NATIVE_INT, ints.data()), at, name, "cannot write attribute");
+}
+}  // namespace
+
+void writeAttribute(hid_t object, const Location& at, const std::string& name, long value) {
+    writeInts(object, at, name, {value}, true);
+}
+
+void writeAttribute(hid_t object, const Location& at, const std::string& name,
+                    const std::vector<long>& values) {
+    writeInts(object, at, name, values, false);
+}
+
+}  // namespace jointkin::h5

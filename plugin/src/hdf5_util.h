@@ -1,0 +1,65 @@
+// Thin checked wrappers over the HDF5 C API (private to the library): every
+// call is checked once, failures throw Error with the object path and HDF5's
+// own message, and ids live in RAII handles.
+#pragma once
+
+#include <hdf5.h>
+
+#include <string>
+#include <vector>
+
+namespace jointkin::h5 {
+
+/// Owns an HDF5 id and closes it with the matching H5*close.
+class Handle {
+public:
+    using Closer = herr_t (*)(hid_t);
+    Handle() = default;
+    Handle(hid_t id, Closer closer) : id_(id), closer_(closer) {}
+    ~Handle() { reset(); }
+    Handle(Handle&& other) noexcept : id_(other.id_), closer_(other.closer_) { other.id_ = -1; }
+    Handle& operator=(Handle&& other) noexcept;
+    Handle(const Handle&) = delete;
+    Handle& operator=(const Handle&) = delete;
+    hid_t get() const { return id_; }
+    void reset();
+
+private:
+    hid_t id_ = -1;
+    Closer closer_ = nullptr;
+};
+
+/// Throws Error naming `file`, `path` and `what` with HDF5's error stack text.
+[[noreturn]] void throwError(const std::string& file, const std::string& path, const std::string& what);
+
+/// A location (file or group) with its path for messages.
+struct Location {
+    hid_t id;
+    std::string file;
+    std::string path;
+};
+
+Handle createGroup(const Location& parent, const std::string& name);
+/// Group at `parent/name`, creating intermediate groups as needed.
+Location makeChild(const Location& parent, const std::string& name, Handle& keep);
+
+/// Writes a float64 dataset of shape `dims` (row-major data).
+void writeDoubles(const Location& at, const std::string& name, const std::vector<hsize_t>& dims,
+                  const double* data, Handle* dataset = nullptr);
+/// Writes a uint8 dataset of length n, chunked and deflated when large.
+void writeBytes(const Location& at, const std::string& name, hsize_t n, const unsigned char* data,
+                Handle* dataset = nullptr);
+/// A scalar variable-length UTF-8 string dataset.
+void writeStringDataset(const Location& at, const std::string& name, const std::string& text);
+
+void writeAttribute(hid_t object, const Location& at, const std::string& name, const std::string& value);
+void writeAttribute(hid_t object, const Location& at, const std::string& name,
+                    const std::vector<std::string>& values);
+void writeAttribute(hid_t object, const Location& at, const std::string& name, double value);
+void writeAttribute(hid_t object, const Location& at, const std::string& name,
+                    const std::vector<double>& values);
+void writeAttribute(hid_t object, const Location& at, const std::string& name, long value);
+void writeAttribute(hid_t object, const Location& at, const std::string& name,
+                    const std::vector<long>& values);
+
+}  // namespace jointkin::h5
