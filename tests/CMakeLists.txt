@@ -30,7 +30,7 @@ foreach(test_name IN LISTS JOINTKIN_UNIT_TESTS)
   add_executable(${test_name} ${test_name}.cpp)
   target_link_libraries(${test_name} PRIVATE jointkin_test_support GTest::gtest_main
                         jointkin_warnings)
-  gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 60
+  gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 60 TEST_PREFIX "${test_name}."
                        PROPERTIES ENVIRONMENT "JOINTKIN_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp")
 endforeach()
 # The tests that write .mat files use matio directly as an independent writer.

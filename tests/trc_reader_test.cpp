@@ -1,1 +1,224 @@
+// readTrcTrial on .trc text written by hand here, and readTrial's dispatch.
 #include <gtest/gtest.h>
+
+#include <Eigen/Core>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "jointkin/error.h"
+#include "jointkin/trial_io.h"
+#include "support/test_support.h"
+
+namespace {
+
+using jointkin::Error;
+using jointkin::LengthUnit;
+using jointkin::MarkerTrial;
+using jointkin::readTrcTrial;
+using jointkin::TrialReadOptions;
+
+// Header lines 1-5 (tab separated, the standard) for `markers` and `units`.
+std::string makeTrcHeader(const std::vector<std::string>& markers, const std::string& units,
+                          int frameCount) {
+    std::string names = "Frame#\tTime", axes = "\t";
+    for (size_t m = 0; m < markers.size(); ++m) {
+        names += "\t" + markers[m] + "\t\t";
+        const std::string n = std::to_string(m + 1);
+        axes += "\tX" + n + "\tY" + n + "\tZ" + n;
+    }
+    return "PathFileType\t4\t(X/Y/Z)\ttrial.trc\n"
+           "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\t"
+           "OrigDataStartFrame\tOrigNumFrames\n"
+           "100\t100\t" +
+           std::to_string(frameCount) + "\t" + std::to_string(markers.size()) + "\t" + units +
+           "\t100\t1\t" + std::to_string(frameCount) + "\n" + names + "\n" + axes + "\n";
+}
+
+// Writes `text` to <test dir>/<name> and returns the path.
+std::string writeTrc(const std::string& text, const std::string& name = "trial.trc") {
+    const std::string path = jointkin::test::makeTestDir() + "/" + name;
+    jointkin::test::writeTextFile(path, text);
+    return path;
+}
+
+// Three frames of two markers, mm, tab separated; row 2 ends in stray tabs.
+const std::string kTabTrc = makeTrcHeader({"LAT_KNEE", "MED_KNEE"}, "mm", 3) +
+                            "\n"
+                            "1\t0.000\t293.3926\t495.8734\t499.9116\t406.9175\t495.8\t486.6986\n"
+                            "2\t0.010\t294.5\t496.25\t498.125\t407.0\t496.0\t486.5\t\t\n"
+                            "3\t0.020\t295\t497\t497\t408.0625\t497.5\t-1.5e2\n";
+
+const double kLatKnee_mm[3][3] = {
+    {293.3926, 495.8734, 499.9116}, {294.5, 496.25, 498.125}, {295, 497, 497}};
+const double kMedKnee_mm[3][3] = {
+    {406.9175, 495.8, 486.6986}, {407.0, 496.0, 486.5}, {408.0625, 497.5, -150}};
+
+template <class Read>
+void expectError(Read read, const std::vector<std::string>& parts) {
+    try {
+        read();
+        ADD_FAILURE() << "expected jointkin::Error";
+    } catch (const Error& e) {
+        const std::string message = e.what();
+        for (const std::string& part : parts)
+            EXPECT_NE(message.find(part), std::string::npos)
+                << "message '" << message << "' lacks '" << part << "'";
+    } catch (const std::exception& e) {
+        ADD_FAILURE() << "expected jointkin::Error, got " << e.what();
+    }
+}
+
+void expectKneeValues(const MarkerTrial& trial) {
+    ASSERT_EQ(trial.labels, (std::vector<std::string>{"LAT_KNEE", "MED_KNEE"}));
+    EXPECT_EQ(trial.time_s, (std::vector<double>{0.0, 0.01, 0.02}));
+    EXPECT_EQ(trial.fileUnit, LengthUnit::Millimetre);
+    EXPECT_EQ(trial.unitSource, "file");
+    for (int f = 0; f < 3; ++f)
+        for (int c = 0; c < 3; ++c) {
+            EXPECT_EQ(trial.positions[0](c, f), kLatKnee_mm[f][c] * 1e-3) << f << "," << c;
+            EXPECT_EQ(trial.positions[1](c, f), kMedKnee_mm[f][c] * 1e-3) << f << "," << c;
+        }
+}
+
+// Replaces every tab of `text` with `blanks`.
+std::string replaceTabs(const std::string& text, const std::string& blanks) {
+    std::string out;
+    for (char c : text) out += c == '\t' ? blanks : std::string(1, c);
+    return out;
+}
+
+TEST(TrcReader, ReadsTabSeparatedFileInMetres) {
+    const std::string path = writeTrc(kTabTrc);
+    const MarkerTrial trial = readTrcTrial(path, {});
+    EXPECT_EQ(trial.sourceFile, path);
+    expectKneeValues(trial);
+}
+
+TEST(TrcReader, ReadsSpaceSeparatedFile) {
+    // No blank cells in this copy: runs of spaces cannot hold an empty field.
+    expectKneeValues(readTrcTrial(writeTrc(replaceTabs(kTabTrc, "  ")), {}));
+}
+
+TEST(TrcReader, AcceptsCrlfAndTrailingEmptyLines) {
+    std::string crlf;
+    for (char c : kTabTrc + "\n\n") crlf += c == '\n' ? std::string("\r\n") : std::string(1, c);
+    expectKneeValues(readTrcTrial(writeTrc(crlf), {}));
+}
+
+TEST(TrcReader, MetreFileKeepsNumbers) {
+    const std::string path = writeTrc(makeTrcHeader({"A"}, "m", 1) + "1\t0.5\t0.25\t-1.125\t3\n");
+    const MarkerTrial trial = readTrcTrial(path, {});
+    EXPECT_EQ(trial.fileUnit, LengthUnit::Metre);
+    EXPECT_EQ(trial.positions[0].col(0), Eigen::Vector3d(0.25, -1.125, 3));
+    EXPECT_EQ(trial.time_s, std::vector<double>{0.5});
+}
+
+TEST(TrcReader, BlankAndNanFieldsAreMissing) {
+    const std::string path = writeTrc(makeTrcHeader({"A", "B"}, "mm", 4) +
+                                      "1\t0\t1\t2\t3\t4\t5\t6\n"
+                                      "2\t0.01\t1\t\t3\t4\t5\t6\n"
+                                      "3\t0.02\tNaN\tNaN\tNaN\t4\t5\t6\n"
+                                      "4\t0.03\t1\t2\t3\tnan\t5\t6\n");
+    const MarkerTrial trial = readTrcTrial(path, {});
+    const Eigen::Matrix3Xd& a = trial.positions[0];
+    const Eigen::Matrix3Xd& b = trial.positions[1];
+    EXPECT_FALSE(a.col(0).array().isNaN().any());
+    // One missing coordinate makes the whole sample missing.
+    EXPECT_TRUE(a.col(1).array().isNaN().all());
+    EXPECT_TRUE(a.col(2).array().isNaN().all());
+    EXPECT_FALSE(a.col(3).array().isNaN().any());
+    EXPECT_FALSE(b.leftCols(3).array().isNaN().any());
+    EXPECT_TRUE(b.col(3).array().isNaN().all());
+    EXPECT_EQ(b.col(2), Eigen::Vector3d(4e-3, 5e-3, 6e-3));
+}
+
+TEST(TrcReader, MissingTrailingColumnsAreMissingSamples) {
+    const std::string path = writeTrc(makeTrcHeader({"A", "B"}, "mm", 2) +
+                                      "1\t0\t1\t2\t3\n"
+                                      "2\t0.01\t1\t2\t3\t4\n");
+    const MarkerTrial trial = readTrcTrial(path, {});
+    EXPECT_EQ(trial.positions[0].col(0), Eigen::Vector3d(1e-3, 2e-3, 3e-3));
+    EXPECT_TRUE(trial.positions[1].array().isNaN().all());
+}
+
+TEST(TrcReader, ZerosAreKeptAsPositions) {
+    const std::string path = writeTrc(makeTrcHeader({"A"}, "mm", 1) + "1\t0\t0\t0\t0\n");
+    EXPECT_EQ(readTrcTrial(path, {}).positions[0].col(0), Eigen::Vector3d::Zero());
+}
+
+TEST(TrcReader, UsesAgreeingOption) {
+    TrialReadOptions options;
+    options.unit = LengthUnit::Millimetre;
+    expectKneeValues(readTrcTrial(writeTrc(kTabTrc), options));
+}
+
+TEST(TrcReader, BadNumberIsErrorWithLineAndColumn) {
+    // Header 5 lines + blank line 6; the bad field is on line 8, column 5.
+    const std::string path = writeTrc(makeTrcHeader({"A"}, "mm", 2) +
+                                      "\n"
+                                      "1\t0\t1\t2\t3\n"
+                                      "2\t0.01\t1\t2\t3.x\n");
+    expectError([&] { readTrcTrial(path, {}); }, {path + ":8", "column 5", "A Z", "'3.x'"});
+}
+
+TEST(TrcReader, BadTimeIsError) {
+    const std::string path = writeTrc(makeTrcHeader({"A"}, "mm", 1) + "1\tnoon\t1\t2\t3\n");
+    expectError([&] { readTrcTrial(path, {}); }, {path + ":6", "column 2 (Time)"});
+}
+
+TEST(TrcReader, TooManyFieldsIsError) {
+    const std::string path = writeTrc(makeTrcHeader({"A"}, "mm", 1) + "1\t0\t1\t2\t3\t4\n");
+    expectError([&] { readTrcTrial(path, {}); }, {path + ":6", "column 6", "6 fields"});
+}
+
+TEST(TrcReader, UnknownUnitsIsError) {
+    const std::string path = writeTrc(makeTrcHeader({"A"}, "furlong", 1) + "1\t0\t1\t2\t3\n");
+    expectError([&] { readTrcTrial(path, {}); }, {path + ":3", "Units", "'furlong'"});
+}
+
+TEST(TrcReader, ConflictingUnitsIsError) {
+    TrialReadOptions options;
+    options.unit = LengthUnit::Metre;
+    options.unitSource = "--units";
+    const std::string path = writeTrc(kTabTrc);
+    expectError([&] { readTrcTrial(path, options); }, {path, "'mm'", "'m'", "--units"});
+}
+
+TEST(TrcReader, NumFramesMismatchIsError) {
+    const std::string path = writeTrc(makeTrcHeader({"A"}, "mm", 3) + "1\t0\t1\t2\t3\n");
+    expectError([&] { readTrcTrial(path, {}); }, {path, "NumFrames", "3 frames", "1 data rows"});
+}
+
+TEST(TrcReader, NumMarkersMismatchIsError) {
+    std::string text = makeTrcHeader({"A", "B"}, "mm", 1) + "1\t0\t1\t2\t3\t4\t5\t6\n";
+    text.replace(text.find("\t2\tmm"), 5, "\t3\tmm");
+    const std::string path = writeTrc(text);
+    expectError([&] { readTrcTrial(path, {}); }, {path + ":4", "NumMarkers"});
+}
+
+TEST(TrcReader, TruncatedHeaderIsError) {
+    const std::string path = writeTrc("PathFileType\t4\t(X/Y/Z)\ttrial.trc\nDataRate\n");
+    expectError([&] { readTrcTrial(path, {}); }, {path + ":3", "header"});
+}
+
+TEST(TrcReader, NotATrcFileIsError) {
+    const std::string path = writeTrc("x,y,z\n1,2,3\n");
+    expectError([&] { readTrcTrial(path, {}); }, {path + ":1", "PathFileType"});
+}
+
+TEST(TrcReader, MissingFileIsError) {
+    const std::string path = jointkin::test::makeTestDir() + "/absent.trc";
+    expectError([&] { readTrcTrial(path, {}); }, {path, "cannot open"});
+}
+
+TEST(TrialIo, DispatchesOnExtensionInAnyCase) {
+    expectKneeValues(jointkin::readTrial(writeTrc(kTabTrc, "TRIAL.TRC"), {}));
+}
+
+TEST(TrialIo, UnsupportedExtensionIsError) {
+    const std::string path = writeTrc(kTabTrc, "trial.csv");
+    expectError([&] { jointkin::readTrial(path, {}); }, {path, "'.csv'", ".c3d", ".mat", ".trc"});
+}
+
+}  // namespace

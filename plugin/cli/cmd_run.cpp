@@ -29,7 +29,7 @@ struct RunOptions {
 };
 
 class UsageError : public std::runtime_error {
-public:
+  public:
     using std::runtime_error::runtime_error;
 };
 
@@ -67,8 +67,9 @@ RunOptions parseRunOptions(const std::vector<std::string>& args) {
         } else if (a.rfind("-", 0) == 0) {
             throw UsageError("unknown option '" + a + "'");
         } else {
-            throw UsageError("unexpected argument '" + a +
-                             "' (setup documents are not supported yet; use --model/--static/--trial)");
+            throw UsageError(
+                "unexpected argument '" + a +
+                "' (setup documents are not supported yet; use --model/--static/--trial)");
         }
     }
     if (o.model.empty()) throw UsageError("--model is required");
@@ -82,23 +83,24 @@ RunOptions parseRunOptions(const std::vector<std::string>& args) {
 
 // Progress on a terminal: one line rewritten in place.
 class Progress {
-public:
+  public:
     explicit Progress(bool enabled) : enabled_(enabled && ::isatty(STDERR_FILENO)) {}
     void show(const std::string& label, long done, long total) {
         if (!enabled_) return;
-        std::fprintf(stderr, "\r  %s: %3.0f%% (%ld of %ld frames)", label.c_str(),
-                     total > 0 ? 100.0 * static_cast<double>(done) / static_cast<double>(total) : 100.0,
-                     done, total);
+        std::fprintf(
+            stderr, "\r  %s: %3.0f%% (%ld of %ld frames)", label.c_str(),
+            total > 0 ? 100.0 * static_cast<double>(done) / static_cast<double>(total) : 100.0,
+            done, total);
         if (done == total) std::fprintf(stderr, "\n");
         std::fflush(stderr);
     }
 
-private:
+  private:
     bool enabled_;
 };
 
-void printAngleRow(const char* label, const JointAngles& angles, long frame,
-                   const AngleSetDef& set, double scale) {
+void printAngleRow(const char* label, const JointAngles& angles, long frame, const AngleSetDef& set,
+                   double scale) {
     std::printf("    %-14s", label);
     for (int c = 0; c < 3; ++c)
         std::printf(" %s %8.2f", set.angles[c].name.c_str(), angles.sets[0](frame, c) * scale);
@@ -158,7 +160,8 @@ void printSummary(const Model& model, const SubjectResult& subject, const RunOpt
 
 void printRunHelp() {
     std::printf(
-        "usage: jointkin run --model MODEL.xml --static STATIC --trial DYNAMIC [--trial DYNAMIC ...]\n"
+        "usage: jointkin run --model MODEL.xml --static STATIC --trial DYNAMIC [--trial DYNAMIC "
+        "...]\n"
         "                    [--subject ID] --out OUT.h5 [options]\n\n"
         "Calibrates every segment of MODEL on the static trial (several frames are\n"
         "averaged, ignoring missing samples), computes the joint angles of every frame\n"
@@ -209,9 +212,9 @@ int runRun(const std::vector<std::string>& args, const std::string& commandLine)
             trial.name = std::filesystem::path(path).stem().string();
             trial.source = {path, calcFileSha256(path)};
             trial.markers = &dynamicTrials.back();
-            trial.kinematics =
-                calcTrialKinematics(model, subject.calibration, dynamicTrials.back(),
-                                    [&](long done, long total) { progress.show(trial.name, done, total); });
+            trial.kinematics = calcTrialKinematics(
+                model, subject.calibration, dynamicTrials.back(),
+                [&](long done, long total) { progress.show(trial.name, done, total); });
             subject.trials.push_back(std::move(trial));
         }
 

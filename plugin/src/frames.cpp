@@ -31,7 +31,9 @@ SimTK::Rotation makeNaNRotation() {
 }
 }  // namespace
 
-SimTK::Transform makeNaNTransform() { return SimTK::Transform(makeNaNRotation(), SimTK::Vec3(kNaN)); }
+SimTK::Transform makeNaNTransform() {
+    return SimTK::Transform(makeNaNRotation(), SimTK::Vec3(kNaN));
+}
 
 FrameFlag calcThreeMarkerFrame(const SimTK::Vec3& p_origin, const SimTK::Vec3& p_axis,
                                const SimTK::Vec3& p_plane, double minAngle_rad,

@@ -12,7 +12,7 @@ namespace jointkin::h5 {
 
 /// Owns an HDF5 id and closes it with the matching H5*close.
 class Handle {
-public:
+  public:
     using Closer = herr_t (*)(hid_t);
     Handle() = default;
     Handle(hid_t id, Closer closer) : id_(id), closer_(closer) {}
@@ -24,13 +24,14 @@ public:
     hid_t get() const { return id_; }
     void reset();
 
-private:
+  private:
     hid_t id_ = -1;
     Closer closer_ = nullptr;
 };
 
 /// Throws Error naming `file`, `path` and `what` with HDF5's error stack text.
-[[noreturn]] void throwError(const std::string& file, const std::string& path, const std::string& what);
+[[noreturn]] void throwError(const std::string& file, const std::string& path,
+                             const std::string& what);
 
 /// A location (file or group) with its path for messages.
 struct Location {
@@ -52,7 +53,8 @@ void writeBytes(const Location& at, const std::string& name, hsize_t n, const un
 /// A scalar variable-length UTF-8 string dataset.
 void writeStringDataset(const Location& at, const std::string& name, const std::string& text);
 
-void writeAttribute(hid_t object, const Location& at, const std::string& name, const std::string& value);
+void writeAttribute(hid_t object, const Location& at, const std::string& name,
+                    const std::string& value);
 void writeAttribute(hid_t object, const Location& at, const std::string& name,
                     const std::vector<std::string>& values);
 void writeAttribute(hid_t object, const Location& at, const std::string& name, double value);

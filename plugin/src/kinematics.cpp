@@ -28,7 +28,8 @@ std::string describeMarkerUse(const Model& model, const std::string& marker) {
     }
     for (const LandmarkDef& l : model.landmarks)
         if (std::find(l.points.begin(), l.points.end(), marker) != l.points.end())
-            return "landmark '" + l.name + "' (" + l.where.file + ":" + std::to_string(l.where.line) + ")";
+            return "landmark '" + l.name + "' (" + l.where.file + ":" +
+                   std::to_string(l.where.line) + ")";
     for (const SegmentDef& s : model.segments) {
         const AnatomicalFrameDef& a = s.anatomical;
         for (const std::string* p :
@@ -69,7 +70,7 @@ bool isFinite(const SimTK::Vec3& v) {
 
 // Points of the static posture: markers and the landmarks derived from them.
 class StaticPoints {
-public:
+  public:
     StaticPoints(const Model& model, const MarkerTrial& trial) : model_(model), trial_(trial) {
         for (const LandmarkDef& l : model.landmarks) {
             SimTK::Vec3 sum(0);
@@ -95,7 +96,7 @@ public:
 
     const std::vector<SimTK::Vec3>& landmarks() const { return landmarks_; }
 
-private:
+  private:
     const Model& model_;
     const MarkerTrial& trial_;
     std::vector<SimTK::Vec3> landmarks_;
@@ -121,7 +122,8 @@ SimTK::Transform calcAnatomicalPose(const SegmentDef& segment, const StaticPoint
     const AnatomicalFrameDef& a = segment.anatomical;
     const std::string user = "the anatomical frame of segment '" + segment.name + "'";
     const SimTK::Vec3 origin = points.find(a.origin, user);
-    const SimTK::Vec3 d_primary = points.find(a.primary.to, user) - points.find(a.primary.from, user);
+    const SimTK::Vec3 d_primary =
+        points.find(a.primary.to, user) - points.find(a.primary.from, user);
     const SimTK::Vec3 d_secondary =
         points.find(a.secondary.to, user) - points.find(a.secondary.from, user);
     SimTK::Rotation R_GcsAcs;
@@ -179,7 +181,8 @@ SimTK::Vec3 calcClinicalAngles(const SimTK::Rotation& R_ProxDist, const AngleSet
 
 Calibration calcCalibration(const Model& model, const MarkerTrial& staticInput) {
     if (staticInput.frameCount() < 1)
-        throw Error(ErrorContext{staticInput.sourceFile, 0, "", -1}, "the static trial has no frames");
+        throw Error(ErrorContext{staticInput.sourceFile, 0, "", -1},
+                    "the static trial has no frames");
     const MarkerTrial staticTrial =
         staticInput.frameCount() == 1 ? staticInput : calcStaticMean(staticInput);
     checkModelMarkers(model, staticTrial, model.calcStaticMarkers(), "static");
@@ -195,9 +198,10 @@ Calibration calcCalibration(const Model& model, const MarkerTrial& staticInput) 
         if (flag != FrameOk) {
             std::string markers;
             for (const std::string& m : segment.technical->markerNames()) markers += " " + m;
-            throw Error(ErrorContext{staticTrial.sourceFile, 0, "segment '" + segment.name + "'", 0},
-                        std::string("cannot build the technical frame in the static trial: ") +
-                            describeFrameFlag(flag) + " (markers" + markers + ")");
+            throw Error(
+                ErrorContext{staticTrial.sourceFile, 0, "segment '" + segment.name + "'", 0},
+                std::string("cannot build the technical frame in the static trial: ") +
+                    describeFrameFlag(flag) + " (markers" + markers + ")");
         }
         c.X_GcsAcs = calcAnatomicalPose(segment, points);
         c.X_LcsAcs = ~c.X_GcsLcs * c.X_GcsAcs;

@@ -17,9 +17,9 @@ void MarkerTrial::addMarker(const std::string& label, Eigen::Matrix3Xd positions
     if (findMarker(label) >= 0)
         throw Error({sourceFile, 0, label, -1}, "marker appears twice in the trial");
     if (positions_m.cols() != frameCount())
-        throw Error({sourceFile, 0, label, -1},
-                    "marker has " + std::to_string(positions_m.cols()) +
-                        " frames, the trial has " + std::to_string(frameCount()));
+        throw Error({sourceFile, 0, label, -1}, "marker has " + std::to_string(positions_m.cols()) +
+                                                    " frames, the trial has " +
+                                                    std::to_string(frameCount()));
     labels.push_back(label);
     positions.push_back(std::move(positions_m));
 }

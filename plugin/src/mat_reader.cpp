@@ -1,1 +1,265 @@
-// being written
+// MATLAB .mat marker trials (v5 and v7.3) through matio's C API.
+//
+// Layout, as in the homework of the source document: one real double variable
+// per marker, 1x3 (static trial) or Nx3 (dynamic trial, MATLAB column-major so
+// the data are the x column, then y, then z), a `time` vector (Nx1 or 1xN,
+// seconds; may be absent only for a single frame) and an optional char
+// variable `units` ("mm", "cm", "m").
+#include <matio.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "jointkin/error.h"
+#include "jointkin/trial_io.h"
+
+namespace jointkin {
+namespace {
+
+// RAII for matio objects, so every path (including throws) frees them.
+struct MatFileCloser {
+    void operator()(mat_t* mat) const { Mat_Close(mat); }
+};
+struct MatVarFreer {
+    void operator()(matvar_t* var) const { Mat_VarFree(var); }
+};
+using MatFilePtr = std::unique_ptr<mat_t, MatFileCloser>;
+using MatVarPtr = std::unique_ptr<matvar_t, MatVarFreer>;
+
+// What the directory pass learns about one variable (no data).
+struct VarInfo {
+    matio_classes classType = MAT_C_EMPTY;
+    bool isComplex = false;
+    std::vector<size_t> dims;
+};
+
+VarInfo getInfo(const matvar_t& var) {
+    VarInfo info;
+    info.classType = var.class_type;
+    info.isComplex = var.isComplex != 0;
+    if (var.dims) info.dims.assign(var.dims, var.dims + std::max(var.rank, 0));
+    return info;
+}
+
+bool isRealDoubleMatrix(const VarInfo& info) {
+    return info.classType == MAT_C_DOUBLE && !info.isComplex && info.dims.size() == 2;
+}
+
+size_t countElements(const VarInfo& info) {
+    size_t n = info.dims.empty() ? 0 : 1;
+    for (size_t d : info.dims) n *= d;
+    return n;
+}
+
+// "247x3 double", "1x2 char", "3x3x2 complex double".
+std::string describeVariable(const VarInfo& info) {
+    std::string shape;
+    for (size_t i = 0; i < info.dims.size(); ++i)
+        shape += (i > 0 ? "x" : "") + std::to_string(info.dims[i]);
+    const char* className = "other";
+    switch (info.classType) {
+        case MAT_C_DOUBLE:
+            className = "double";
+            break;
+        case MAT_C_SINGLE:
+            className = "single";
+            break;
+        case MAT_C_CHAR:
+            className = "char";
+            break;
+        case MAT_C_STRUCT:
+            className = "struct";
+            break;
+        case MAT_C_CELL:
+            className = "cell";
+            break;
+        case MAT_C_SPARSE:
+            className = "sparse";
+            break;
+        case MAT_C_INT8:
+        case MAT_C_UINT8:
+        case MAT_C_INT16:
+        case MAT_C_UINT16:
+        case MAT_C_INT32:
+        case MAT_C_UINT32:
+        case MAT_C_INT64:
+        case MAT_C_UINT64:
+            className = "integer";
+            break;
+        default:
+            break;
+    }
+    return shape + " " + (info.isComplex ? "complex " : "") + className;
+}
+
+MatVarPtr readVariable(mat_t* mat, const std::string& path, const std::string& name) {
+    MatVarPtr var(Mat_VarRead(mat, name.c_str()));
+    if (!var || !var->data) throw Error({path, 0, name, -1}, "cannot read the variable's data");
+    return var;
+}
+
+// Text of a char variable. matio hands chars over as 8-, 16- or 32-bit code
+// units depending on version and writer (MATLAB writes UTF-16); units are
+// ASCII, so anything else becomes '?' and fails the unit parse with the text.
+std::string readCharText(const matvar_t& var, size_t count) {
+    std::string text;
+    text.reserve(count);
+    for (size_t i = 0; i < count; ++i) {
+        std::uint32_t code = 0;
+        switch (var.data_type) {
+            case MAT_T_UINT8:
+            case MAT_T_INT8:
+            case MAT_T_UTF8:
+                code = static_cast<const std::uint8_t*>(var.data)[i];
+                break;
+            case MAT_T_UINT16:
+            case MAT_T_INT16:
+            case MAT_T_UTF16:
+                code = static_cast<const std::uint16_t*>(var.data)[i];
+                break;
+            case MAT_T_UINT32:
+            case MAT_T_INT32:
+            case MAT_T_UTF32:
+                code = static_cast<const std::uint32_t*>(var.data)[i];
+                break;
+            default:
+                code = '?';
+                break;
+        }
+        text += code < 128 ? static_cast<char>(code) : '?';
+    }
+    // A char matrix may be padded with blanks or NULs.
+    const auto isPad = [](char c) {
+        return c == '\0' || std::isspace(static_cast<unsigned char>(c));
+    };
+    while (!text.empty() && isPad(text.back())) text.pop_back();
+    text.erase(text.begin(), std::find_if_not(text.begin(), text.end(), isPad));
+    return text;
+}
+
+bool isIgnoredName(const std::string& name) {
+    return name.rfind("__", 0) == 0 || name == "rate";
+}
+
+}  // namespace
+
+MarkerTrial readMatTrial(const std::string& path, const TrialReadOptions& options) {
+    MatFilePtr mat(Mat_Open(path.c_str(), MAT_ACC_RDONLY));
+    if (!mat)
+        throw Error({path, 0, "", -1},
+                    "cannot open the file as a MATLAB .mat file (missing, unreadable or "
+                    "not a MAT file)");
+
+    // Directory pass: names and shapes only. std::map sorts the markers by
+    // name, so the order does not depend on how the file was written.
+    std::map<std::string, VarInfo> markers;
+    std::optional<VarInfo> timeInfo, unitsInfo;
+    ErrorCollector problems;
+    while (MatVarPtr var{Mat_VarReadNextInfo(mat.get())}) {
+        const std::string name = var->name ? var->name : "";
+        const VarInfo info = getInfo(*var);
+        if (name.empty() || isIgnoredName(name)) continue;
+        if (name == "time") {
+            const bool isVector =
+                isRealDoubleMatrix(info) && (info.dims[0] == 1 || info.dims[1] == 1);
+            if (!isVector || countElements(info) == 0)
+                problems.add({path, 0, name, -1},
+                             "must be a double vector (N x 1 or 1 x N, seconds), got " +
+                                 describeVariable(info));
+            timeInfo = info;
+        } else if (name == "units") {
+            if (info.classType != MAT_C_CHAR)
+                problems.add({path, 0, name, -1},
+                             "must be a char array (\"mm\", \"cm\" or \"m\"), got " +
+                                 describeVariable(info));
+            unitsInfo = info;
+        } else if (!isRealDoubleMatrix(info) || info.dims[1] != 3 || info.dims[0] == 0) {
+            problems.add(
+                {path, 0, name, -1},
+                "is not a marker (a double N x 3 matrix, N >= 1): got " + describeVariable(info));
+        } else {
+            markers[name] = info;
+        }
+    }
+    problems.throwIfAny();
+    if (markers.empty())
+        throw Error({path, 0, "", -1}, "no marker variables (double N x 3 matrices) in the file");
+
+    // Every marker and the time vector must agree on N (the first marker by
+    // name is the reference).
+    const std::string& firstName = markers.begin()->first;
+    const size_t frameCount = markers.begin()->second.dims[0];
+    for (const auto& [name, info] : markers)
+        if (info.dims[0] != frameCount)
+            problems.add({path, 0, name, -1}, "has " + std::to_string(info.dims[0]) +
+                                                  " frames, marker '" + firstName + "' has " +
+                                                  std::to_string(frameCount));
+    if (timeInfo && countElements(*timeInfo) != frameCount)
+        problems.add({path, 0, "time", -1}, "has " + std::to_string(countElements(*timeInfo)) +
+                                                " samples, the markers have " +
+                                                std::to_string(frameCount) + " frames");
+    if (!timeInfo && frameCount != 1)
+        problems.add({path, 0, "time", -1},
+                     "missing; it may be left out only for a single-frame trial, this one has " +
+                         std::to_string(frameCount) + " frames");
+    problems.throwIfAny();
+
+    // Unit rule: the file's own `units` wins; an option that disagrees with it
+    // is an error rather than a silent override.
+    MarkerTrial trial;
+    trial.sourceFile = path;
+    if (unitsInfo) {
+        const MatVarPtr var = readVariable(mat.get(), path, "units");
+        const std::string text = readCharText(*var, countElements(*unitsInfo));
+        const std::optional<LengthUnit> fileUnit = parseLengthUnit(text);
+        if (!fileUnit)
+            throw Error({path, 0, "units", -1},
+                        "unknown length unit '" + text + "' (expected mm, cm or m)");
+        if (options.unit && *options.unit != *fileUnit)
+            throw Error({path, 0, "units", -1},
+                        std::string("the file declares '") + toString(*fileUnit) + "' but the " +
+                            options.unitSource + " gives '" + toString(*options.unit) + "'");
+        trial.fileUnit = *fileUnit;
+        trial.unitSource = "file";
+    } else if (options.unit) {
+        trial.fileUnit = *options.unit;
+        trial.unitSource = options.unitSource;
+    } else {
+        throw Error({path, 0, "", -1},
+                    "the file declares no units (no `units` variable); the setup or the command "
+                    "line must give them (--units mm|cm|m)");
+    }
+    const double scale = metresPer(trial.fileUnit);
+
+    const auto n = static_cast<Eigen::Index>(frameCount);
+    if (timeInfo) {
+        const MatVarPtr var = readVariable(mat.get(), path, "time");
+        const auto* data = static_cast<const double*>(var->data);
+        trial.time_s.assign(data, data + frameCount);
+    } else {
+        trial.time_s = {0.0};
+    }
+
+    // NaN stays NaN. A row of three exact zeros is kept as a real position:
+    // MATLAB users mark gaps with NaN, and the origin is a legal position.
+    for (const auto& [name, info] : markers) {
+        const MatVarPtr var = readVariable(mat.get(), path, name);
+        if (var->data_type != MAT_T_DOUBLE ||
+            Mat_VarGetSize(var.get()) < 3 * frameCount * sizeof(double))
+            throw Error({path, 0, name, -1}, "variable data are not N x 3 doubles");
+        const auto* data = static_cast<const double*>(var->data);
+        Eigen::Matrix3Xd positions_m(3, n);
+        for (Eigen::Index c = 0; c < 3; ++c)
+            for (Eigen::Index f = 0; f < n; ++f) positions_m(c, f) = data[c * n + f] * scale;
+        trial.addMarker(name, std::move(positions_m));
+    }
+    return trial;
+}
+
+}  // namespace jointkin

@@ -4,10 +4,9 @@
 
 namespace jointkin {
 
-ThreeMarkerFrameRule::ThreeMarkerFrameRule(std::string origin, std::string axis,
-                                           std::string plane, double minAngle_rad)
-    : markers_{std::move(origin), std::move(axis), std::move(plane)},
-      minAngle_rad_(minAngle_rad) {}
+ThreeMarkerFrameRule::ThreeMarkerFrameRule(std::string origin, std::string axis, std::string plane,
+                                           double minAngle_rad)
+    : markers_{std::move(origin), std::move(axis), std::move(plane)}, minAngle_rad_(minAngle_rad) {}
 
 void ThreeMarkerFrameRule::calcPoses(const double* const* markers, long n,
                                      SimTK::Transform* X_GcsLcs, unsigned char* flags) const {
@@ -25,9 +24,12 @@ void ThreeMarkerFrameRule::calcPoses(const double* const* markers, long n,
 
 const char* toString(Side side) {
     switch (side) {
-        case Side::Right: return "right";
-        case Side::Left: return "left";
-        case Side::None: return "none";
+        case Side::Right:
+            return "right";
+        case Side::Left:
+            return "left";
+        case Side::None:
+            return "none";
     }
     return "none";
 }
@@ -66,8 +68,8 @@ std::vector<std::string> Model::calcStaticMarkers() const {
         for (const std::string& p : l.points) addPoint(p);
     for (const SegmentDef& s : segments) {
         const AnatomicalFrameDef& a = s.anatomical;
-        for (const std::string* p : {&a.origin, &a.primary.from, &a.primary.to,
-                                     &a.secondary.from, &a.secondary.to})
+        for (const std::string* p :
+             {&a.origin, &a.primary.from, &a.primary.to, &a.secondary.from, &a.secondary.to})
             addPoint(*p);
     }
     return names;

@@ -24,15 +24,15 @@ constexpr double kDefaultGimbalMargin_deg = 1.0;
 bool isValidItemName(const std::string& name) {
     if (name.empty() || name[0] == '.') return false;
     for (char c : name) {
-        const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
-                        c == '_' || c == '-' || c == '.';
+        const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') ||
+                        (c >= '0' && c <= '9') || c == '_' || c == '-' || c == '.';
         if (!ok) return false;
     }
     return true;
 }
 
 class ModelParser {
-public:
+  public:
     ModelParser(const std::string& file, Model& model) : file_(file), model_(model) {}
 
     void parseRoot(const tinyxml2::XMLElement& root) {
@@ -64,26 +64,30 @@ public:
         }
         checkLandmarkOrder();
         if (model_.segments.empty())
-            errors_.add({file_, root.GetLineNum(), "<JointkinModel>", -1}, "the model has no <Segment>");
+            errors_.add({file_, root.GetLineNum(), "<JointkinModel>", -1},
+                        "the model has no <Segment>");
         if (model_.joints.empty())
-            errors_.add({file_, root.GetLineNum(), "<JointkinModel>", -1}, "the model has no <Joint>");
+            errors_.add({file_, root.GetLineNum(), "<JointkinModel>", -1},
+                        "the model has no <Joint>");
         errors_.throwIfAny();
     }
 
-private:
+  private:
     // Landmarks are evaluated in document order, so one may only use those above it.
     void checkLandmarkOrder() {
         for (size_t l = 0; l < model_.landmarks.size(); ++l)
             for (const std::string& p : model_.landmarks[l].points)
                 if (const int used = model_.findLandmark(p); used >= static_cast<int>(l))
-                    errors_.add({file_, model_.landmarks[l].where.line, model_.landmarks[l].name, -1},
-                                "uses landmark '" + p + "', which is declared at or below it");
+                    errors_.add(
+                        {file_, model_.landmarks[l].where.line, model_.landmarks[l].name, -1},
+                        "uses landmark '" + p + "', which is declared at or below it");
     }
 
     void addUnknownChild(const tinyxml2::XMLElement& child, const char* parent,
                          const char* allowed) {
-        errors_.add({file_, child.GetLineNum(), "<" + std::string(child.Name()) + ">", -1},
-                    std::string("unknown element inside <") + parent + "> (expected " + allowed + ")");
+        errors_.add(
+            {file_, child.GetLineNum(), "<" + std::string(child.Name()) + ">", -1},
+            std::string("unknown element inside <") + parent + "> (expected " + allowed + ")");
     }
 
     std::string requireItemName(XmlElementReader& r, const char* attribute) {
@@ -108,7 +112,8 @@ private:
     void parseDescription(const tinyxml2::XMLElement& e) {
         XmlElementReader r(e, file_, errors_);
         r.finish();
-        if (!r.children().empty()) addUnknownChild(*r.children().front(), "Description", "text only");
+        if (!r.children().empty())
+            addUnknownChild(*r.children().front(), "Description", "text only");
         model_.description = e.GetText() ? e.GetText() : "";
     }
 
@@ -175,8 +180,9 @@ private:
         std::shared_ptr<const TechnicalFrameRule> rule;
         const std::vector<const tinyxml2::XMLElement*> children = r.children();
         if (children.size() != 1)
-            r.addError("a <TechnicalFrame> holds exactly one frame rule (ThreeMarkerFrame), found " +
-                       std::to_string(children.size()));
+            r.addError(
+                "a <TechnicalFrame> holds exactly one frame rule (ThreeMarkerFrame), found " +
+                std::to_string(children.size()));
         for (const tinyxml2::XMLElement* c : children) {
             if (std::string(c->Name()) != "ThreeMarkerFrame") {
                 addUnknownChild(*c, "TechnicalFrame", "ThreeMarkerFrame");
@@ -239,7 +245,8 @@ private:
             }
         }
         if (primaries != 1 || secondaries != 1)
-            r.addError("an <AnatomicalFrame> needs exactly one <PrimaryAxis> and one <SecondaryAxis>");
+            r.addError(
+                "an <AnatomicalFrame> needs exactly one <PrimaryAxis> and one <SecondaryAxis>");
         else if (a.primary.label == a.secondary.label)
             r.addError("the primary and secondary axes are both '" +
                        std::string(1, toChar(a.primary.label)) + "'");
@@ -331,9 +338,8 @@ private:
             else if (!rotationsSeen.insert(rotation).second)
                 ar.addError("rotation " + std::to_string(rotation) + " is named twice", "rotation");
             a.rotation = static_cast<int>(rotation) - 1;
-            if (const std::optional<std::string> axis = ar.findString("axis"); axis && sequence &&
-                                                                              a.rotation >= 0 &&
-                                                                              a.rotation < 3) {
+            if (const std::optional<std::string> axis = ar.findString("axis");
+                axis && sequence && a.rotation >= 0 && a.rotation < 3) {
                 const std::optional<Axis> parsed = jointkin::parseAxis(*axis);
                 if (!parsed || *parsed != sequence->axes[a.rotation])
                     ar.addError("axis '" + *axis + "' does not match rotation " +

@@ -3,9 +3,12 @@
 
 #include <unistd.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
+#include <limits>
 
 #include "hdf5_util.h"
 #include "jointkin/error.h"
@@ -14,10 +17,12 @@
 namespace jointkin {
 namespace {
 
-const char* const kSegmentFlagBits = "1: a cluster marker is missing (NaN); 2: cluster degenerate "
-                                     "(coincident or collinear markers)";
-const char* const kJointFlagBits = "1: proximal segment not built; 2: distal segment not built; "
-                                   "4 << k: angle set k (attribute angle_sets) near gimbal lock";
+const char* const kSegmentFlagBits =
+    "1: a cluster marker is missing (NaN); 2: cluster degenerate "
+    "(coincident or collinear markers)";
+const char* const kJointFlagBits =
+    "1: proximal segment not built; 2: distal segment not built; "
+    "4 << k: angle set k (attribute angle_sets) near gimbal lock";
 
 std::string makeUtcTimestamp() {
     const std::time_t now = std::time(nullptr);
@@ -28,13 +33,19 @@ std::string makeUtcTimestamp() {
     return text;
 }
 
-// Row-major 4x4 [R p; 0 0 0 1] of each pose into `out` (16 doubles each).
+// Row-major 4x4 [R p; 0 0 0 1] of each pose into `out` (16 doubles each). A
+// pose that could not be built (NaN) is NaN in all 16 elements, so no part of
+// it looks valid.
 void packPoses(const SimTK::Transform* X, size_t n, std::vector<double>& out) {
     out.resize(16 * n);
     double* o = out.data();
     for (size_t f = 0; f < n; ++f, o += 16) {
         const SimTK::Mat33& R = X[f].R().asMat33();
         const SimTK::Vec3& p = X[f].p();
+        if (std::isnan(p[0]) || std::isnan(R(0, 0))) {
+            std::fill(o, o + 16, std::numeric_limits<double>::quiet_NaN());
+            continue;
+        }
         for (int r = 0; r < 3; ++r) {
             o[4 * r] = R(r, 0);
             o[4 * r + 1] = R(r, 1);
@@ -126,8 +137,9 @@ struct ResultFile::Impl {
             for (size_t f = 0; f < n; ++f) valid[f] = angles.isValid(static_cast<long>(f)) ? 1 : 0;
             h5::Handle validSet, flagSet;
             h5::writeBytes(at, "valid", n, valid.data(), &validSet);
-            h5::writeAttribute(validSet.get(), at, "meaning",
-                               std::string("1 where both segments were built and angles are finite"));
+            h5::writeAttribute(
+                validSet.get(), at, "meaning",
+                std::string("1 where both segments were built and angles are finite"));
             h5::writeBytes(at, "flags", n, angles.flags.data(), &flagSet);
             h5::writeAttribute(flagSet.get(), at, "flag_bits", std::string(kJointFlagBits));
         }
@@ -154,7 +166,8 @@ struct ResultFile::Impl {
             const h5::Location seg = h5::makeChild(segmentsAt, model.segments[s].name, keepSegment);
             if (options.writePoses) {
                 for (const auto& [name, poses] :
-                     {std::pair<const char*, const std::vector<SimTK::Transform>*>{"X_GcsLcs", &track.X_GcsLcs},
+                     {std::pair<const char*, const std::vector<SimTK::Transform>*>{"X_GcsLcs",
+                                                                                   &track.X_GcsLcs},
                       {"X_GcsAcs", &track.X_GcsAcs}}) {
                     packPoses(poses->data(), n, buffer);
                     h5::Handle set;
@@ -222,8 +235,10 @@ void ResultFile::writeSubject(const SubjectResult& subject) {
     const h5::Location at = h5::makeChild(m.subjects, subject.id, keep);
     h5::writeAttribute(at.id, at, "static_file", subject.staticSource.path);
     h5::writeAttribute(at.id, at, "static_sha256", subject.staticSource.sha256);
-    h5::writeAttribute(at.id, at, "static_unit", std::string(toString(subject.staticMarkers->fileUnit)));
-    h5::writeAttribute(at.id, at, "static_frames", static_cast<long>(subject.staticMarkers->frameCount()));
+    h5::writeAttribute(at.id, at, "static_unit",
+                       std::string(toString(subject.staticMarkers->fileUnit)));
+    h5::writeAttribute(at.id, at, "static_frames",
+                       static_cast<long>(subject.staticMarkers->frameCount()));
 
     h5::Handle keepCalibration;
     const h5::Location calibration = h5::makeChild(at, "calibration", keepCalibration);

@@ -9,10 +9,14 @@ namespace jointkin {
 namespace {
 
 // +1 when (i, j, k) is a cyclic permutation of (0, 1, 2), -1 otherwise.
-double calcParity(int i, int j, int k) { return ((i + 1) % 3 == j && (j + 1) % 3 == k) ? 1 : -1; }
+double calcParity(int i, int j, int k) {
+    return ((i + 1) % 3 == j && (j + 1) % 3 == k) ? 1 : -1;
+}
 
 // atan2 that maps -0 arguments to +0, so an exact zero pair gives 0, not pi.
-double atan2Clean(double y, double x) { return std::atan2(y + 0.0, x + 0.0); }
+double atan2Clean(double y, double x) {
+    return std::atan2(y + 0.0, x + 0.0);
+}
 
 // Body-fixed R = R_i(q1) R_j(q2) R_k(q3), i != j != k != i.
 // q2 = atan2(e r_ik, sqrt(r_ii^2 + r_ij^2)), q1 = atan2(-e r_jk, r_kk),
@@ -58,21 +62,29 @@ SimTK::Vec3 calcBodyAngles(const SimTK::Mat33& R, int a1, int a2, int a3) {
     return calcCardanBodyAngles(R, a1, a2, a3);
 }
 
-SimTK::CoordinateAxis toSimTK(Axis axis) { return SimTK::CoordinateAxis(static_cast<int>(axis)); }
+SimTK::CoordinateAxis toSimTK(Axis axis) {
+    return SimTK::CoordinateAxis(static_cast<int>(axis));
+}
 
 }  // namespace
 
 std::optional<Axis> parseAxis(const std::string& text) {
     if (text.size() != 1) return std::nullopt;
     switch (std::tolower(static_cast<unsigned char>(text[0]))) {
-        case 'x': return Axis::X;
-        case 'y': return Axis::Y;
-        case 'z': return Axis::Z;
-        default: return std::nullopt;
+        case 'x':
+            return Axis::X;
+        case 'y':
+            return Axis::Y;
+        case 'z':
+            return Axis::Z;
+        default:
+            return std::nullopt;
     }
 }
 
-char toChar(Axis axis) { return "xyz"[static_cast<int>(axis)]; }
+char toChar(Axis axis) {
+    return "xyz"[static_cast<int>(axis)];
+}
 
 std::string RotationSequence::axesName() const {
     std::string name;

@@ -22,10 +22,12 @@ constexpr std::array<uint32_t, 64> kRoundConstants = {
     0x19a4c116, 0x1e376c08, 0x2748774c, 0x34b0bcb5, 0x391c0cb3, 0x4ed8aa4a, 0x5b9cca4f, 0x682e6ff3,
     0x748f82ee, 0x78a5636f, 0x84c87814, 0x8cc70208, 0x90befffa, 0xa4506ceb, 0xbef9a3f7, 0xc67178f2};
 
-uint32_t rotr(uint32_t x, int n) { return (x >> n) | (x << (32 - n)); }
+uint32_t rotr(uint32_t x, int n) {
+    return (x >> n) | (x << (32 - n));
+}
 
 class Sha256 {
-public:
+  public:
     void update(const unsigned char* data, size_t size) {
         length_ += size;
         for (size_t i = 0; i < size; ++i) {
@@ -43,7 +45,8 @@ public:
         update(&pad, 1);
         while (fill_ != 56) update(&zero, 1);
         unsigned char lengthBytes[8];
-        for (int i = 0; i < 8; ++i) lengthBytes[i] = static_cast<unsigned char>(bits >> (56 - 8 * i));
+        for (int i = 0; i < 8; ++i)
+            lengthBytes[i] = static_cast<unsigned char>(bits >> (56 - 8 * i));
         update(lengthBytes, 8);
         std::string hex;
         char buffer[9];
@@ -54,7 +57,7 @@ public:
         return hex;
     }
 
-private:
+  private:
     void compress() {
         uint32_t w[64];
         for (int t = 0; t < 16; ++t)

@@ -36,9 +36,12 @@ std::optional<AngleUnit> parseAngleUnit(const std::string& text) {
 
 double metresPer(LengthUnit unit) {
     switch (unit) {
-        case LengthUnit::Millimetre: return 1e-3;
-        case LengthUnit::Centimetre: return 1e-2;
-        case LengthUnit::Metre: return 1.0;
+        case LengthUnit::Millimetre:
+            return 1e-3;
+        case LengthUnit::Centimetre:
+            return 1e-2;
+        case LengthUnit::Metre:
+            return 1.0;
     }
     return 1.0;
 }
@@ -49,13 +52,18 @@ double radiansPer(AngleUnit unit) {
 
 const char* toString(LengthUnit unit) {
     switch (unit) {
-        case LengthUnit::Millimetre: return "mm";
-        case LengthUnit::Centimetre: return "cm";
-        case LengthUnit::Metre: return "m";
+        case LengthUnit::Millimetre:
+            return "mm";
+        case LengthUnit::Centimetre:
+            return "cm";
+        case LengthUnit::Metre:
+            return "m";
     }
     return "m";
 }
 
-const char* toString(AngleUnit unit) { return unit == AngleUnit::Degree ? "deg" : "rad"; }
+const char* toString(AngleUnit unit) {
+    return unit == AngleUnit::Degree ? "deg" : "rad";
+}
 
 }  // namespace jointkin

@@ -93,8 +93,9 @@ void XmlElementReader::rejectText() {
         if (!text) continue;
         const std::string value = text->Value();
         if (value.find_first_not_of(" \t\r\n") != std::string::npos)
-            errors_.add(ErrorContext{file_, n->GetLineNum(), "<" + std::string(element_.Name()) + ">", -1},
-                        "unexpected text '" + value.substr(0, 40) + "'");
+            errors_.add(
+                ErrorContext{file_, n->GetLineNum(), "<" + std::string(element_.Name()) + ">", -1},
+                "unexpected text '" + value.substr(0, 40) + "'");
     }
 }
 
@@ -103,9 +104,11 @@ void XmlElementReader::finish() {
         if (asked_.count(a->Name())) continue;
         std::string known;
         for (const std::string& k : asked_) known += (known.empty() ? "" : ", ") + k;
-        errors_.add(ErrorContext{file_, a->GetLineNum(), "<" + std::string(element_.Name()) + ">", -1},
-                    "unknown attribute '" + std::string(a->Name()) + "'" +
-                        (known.empty() ? " (this element takes none)" : " (expected one of: " + known + ")"));
+        errors_.add(
+            ErrorContext{file_, a->GetLineNum(), "<" + std::string(element_.Name()) + ">", -1},
+            "unknown attribute '" + std::string(a->Name()) + "'" +
+                (known.empty() ? " (this element takes none)"
+                               : " (expected one of: " + known + ")"));
     }
 }
 

@@ -15,7 +15,7 @@
 namespace jointkin {
 
 class XmlElementReader {
-public:
+  public:
     XmlElementReader(const tinyxml2::XMLElement& element, const std::string& file,
                      ErrorCollector& errors);
 
@@ -40,7 +40,7 @@ public:
     /// Reports every attribute not asked for.
     void finish();
 
-private:
+  private:
     const tinyxml2::XMLElement& element_;
     std::string file_;
     ErrorCollector& errors_;

@@ -53,9 +53,9 @@ double calcAngleBetween(const SimTK::Rotation& a, const SimTK::Rotation& b) {
     const SimTK::Rotation R = ~a * b;
     const double cosAngle = (R[0][0] + R[1][1] + R[2][2] - 1) / 2;
     // acos loses precision near 0; use the sine from the skew part as well.
-    const double s = 0.5 * std::sqrt(SimTK::square(R[2][1] - R[1][2]) +
-                                     SimTK::square(R[0][2] - R[2][0]) +
-                                     SimTK::square(R[1][0] - R[0][1]));
+    const double s =
+        0.5 * std::sqrt(SimTK::square(R[2][1] - R[1][2]) + SimTK::square(R[0][2] - R[2][0]) +
+                        SimTK::square(R[1][0] - R[0][1]));
     return std::atan2(s, cosAngle);
 }
 
@@ -63,10 +63,10 @@ double calcAngleBetween(const SimTK::Rotation& a, const SimTK::Rotation& b) {
                                          double tol_rad) {
     const double angle = calcAngleBetween(a, b);
     if (angle <= tol_rad) return ::testing::AssertionSuccess();
-    return ::testing::AssertionFailure() << "rotations differ by " << angle << " rad (tolerance "
-                                         << tol_rad << ")\n"
-                                         << a << "\nvs\n"
-                                         << b;
+    return ::testing::AssertionFailure()
+           << "rotations differ by " << angle << " rad (tolerance " << tol_rad << ")\n"
+           << a << "\nvs\n"
+           << b;
 }
 
 SimTK::Rotation makeRandomRotation(std::mt19937_64& rng) {

@@ -19,7 +19,7 @@ struct ErrorContext {
 /// Internal bugs are asserts, never this type. The message reads
 /// "file:line: item: what (frame N)" so editors can jump to it.
 class Error : public std::runtime_error {
-public:
+  public:
     Error(const ErrorContext& where, const std::string& what);
     explicit Error(const std::string& what) : Error(ErrorContext{}, what) {}
 
@@ -27,7 +27,7 @@ public:
     /// The message without the location prefix.
     const std::string& detail() const { return detail_; }
 
-private:
+  private:
     ErrorContext where_;
     std::string detail_;
 };
@@ -35,13 +35,13 @@ private:
 /// Collects every problem of one document before throwing, so a user fixes
 /// them all in one pass. throwIfAny() throws one Error listing them all.
 class ErrorCollector {
-public:
+  public:
     void add(const ErrorContext& where, const std::string& what);
     bool empty() const { return errors_.empty(); }
     const std::vector<Error>& errors() const { return errors_; }
     void throwIfAny() const;
 
-private:
+  private:
     std::vector<Error> errors_;
 };
 

@@ -10,8 +10,8 @@ namespace jointkin {
 /// Why a frame could not be built in one sample of a trial. Bit mask.
 enum FrameFlag : unsigned char {
     FrameOk = 0,
-    FrameMissingMarker = 1,     ///< a marker the rule needs is NaN in this frame
-    FrameDegenerate = 2,        ///< markers coincide or are (nearly) collinear
+    FrameMissingMarker = 1,  ///< a marker the rule needs is NaN in this frame
+    FrameDegenerate = 2,     ///< markers coincide or are (nearly) collinear
 };
 
 /// The source document's three-marker rule, returning X_GcsLcs:

@@ -42,9 +42,9 @@ struct JointAngles {
 };
 
 struct Calibration {
-    std::vector<double> landmarkValues_m;            ///< flattened Vec3 per landmark, Gcs
-    std::vector<SegmentCalibration> segments;        ///< in Model::segments order
-    std::vector<JointAngles> staticAngles;           ///< static posture, one frame
+    std::vector<double> landmarkValues_m;      ///< flattened Vec3 per landmark, Gcs
+    std::vector<SegmentCalibration> segments;  ///< in Model::segments order
+    std::vector<JointAngles> staticAngles;     ///< static posture, one frame
 };
 
 /// Calibrates every segment on a one-frame static trial (use calcStaticMean()

@@ -17,7 +17,7 @@ struct MarkerTrial {
     /// positions[m].col(f) = position of marker m at frame f, metres in Gcs.
     /// Column-major, so one frame's x, y, z are contiguous.
     std::vector<Eigen::Matrix3Xd> positions;
-    std::vector<double> time_s;  ///< one per frame, seconds
+    std::vector<double> time_s;               ///< one per frame, seconds
     LengthUnit fileUnit = LengthUnit::Metre;  ///< unit the file was stored in
     std::string unitSource;  ///< how fileUnit was decided: "file header", "--units", ...
 

@@ -36,7 +36,7 @@ struct LandmarkDef {
 /// How a segment's technical frame (Lcs) is built from its cluster markers in
 /// each sample. Subclasses are the frame rules the model language offers.
 class TechnicalFrameRule {
-public:
+  public:
     virtual ~TechnicalFrameRule() = default;
     /// XML element name of the rule, e.g. "ThreeMarkerFrame".
     virtual const char* typeName() const = 0;
@@ -51,7 +51,7 @@ public:
 
 /// The source document's rule: origin marker, x-axis marker, plane marker.
 class ThreeMarkerFrameRule final : public TechnicalFrameRule {
-public:
+  public:
     ThreeMarkerFrameRule(std::string origin, std::string axis, std::string plane,
                          double minAngle_rad);
     const char* typeName() const override { return "ThreeMarkerFrame"; }
@@ -60,7 +60,7 @@ public:
                    unsigned char* flags) const override;
     double getMinAngle() const { return minAngle_rad_; }
 
-private:
+  private:
     std::vector<std::string> markers_;  // origin, axis, plane
     double minAngle_rad_;
 };

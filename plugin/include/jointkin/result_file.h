@@ -40,13 +40,13 @@ struct SubjectResult {
 
 struct ResultOptions {
     AngleUnit angleUnit = AngleUnit::Degree;
-    bool writePoses = true;      ///< per-frame X_GcsLcs and X_GcsAcs of each segment
-    std::string commandLine;     ///< how the run was started
-    std::string setupText;       ///< setup document text, if any
+    bool writePoses = true;   ///< per-frame X_GcsLcs and X_GcsAcs of each segment
+    std::string commandLine;  ///< how the run was started
+    std::string setupText;    ///< setup document text, if any
 };
 
 class ResultFile {
-public:
+  public:
     /// Creates `path`'s temporary sibling. Throws Error naming the path.
     ResultFile(const std::string& path, const Model& model, const InputFile& modelSource,
                const ResultOptions& options);
@@ -58,7 +58,7 @@ public:
     /// Closes the file and renames it to its final path.
     void commit();
 
-private:
+  private:
     struct Impl;
     std::unique_ptr<Impl> impl_;
 };

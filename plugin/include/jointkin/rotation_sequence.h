@@ -33,8 +33,7 @@ struct RotationSequence {
     const char* typeName() const;
     /// Parses "XYZ"/"zyx" and "body-fixed"/"space-fixed". nullopt if the axes do
     /// not form one of the twelve sequences (no axis twice in a row).
-    static std::optional<RotationSequence> parse(const std::string& axes,
-                                                 const std::string& type);
+    static std::optional<RotationSequence> parse(const std::string& axes, const std::string& type);
 };
 
 /// The three angles q of `R_PD` in `sequence`, radians. For the two sequences
