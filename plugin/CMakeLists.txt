@@ -16,6 +16,7 @@ add_library(jointkin SHARED
   src/model_xml.cpp
   src/kinematics.cpp
   src/sha256.cpp
+  src/bulk_math.cpp
   src/hdf5_util.cpp
   src/result_file.cpp
 )
@@ -28,7 +29,7 @@ target_include_directories(jointkin PUBLIC
 # Public headers expose SimTK::Transform and Eigen matrices.
 target_link_libraries(jointkin
   PUBLIC SimTKcommon Eigen3::Eigen
-  PRIVATE tinyxml2::tinyxml2 PkgConfig::MATIO ${HDF5_C_LIBRARIES} jointkin_warnings)
+  PRIVATE tinyxml2::tinyxml2 PkgConfig::MATIO ${HDF5_C_LIBRARIES} mvec jointkin_warnings)
 target_include_directories(jointkin SYSTEM PRIVATE ${HDF5_C_INCLUDE_DIRS})
 target_compile_definitions(jointkin PRIVATE ${HDF5_C_DEFINITIONS})
 
@@ -37,4 +38,5 @@ add_executable(jointkin_cli
   cli/cmd_run.cpp
 )
 set_target_properties(jointkin_cli PROPERTIES OUTPUT_NAME jointkin)
-target_link_libraries(jointkin_cli PRIVATE jointkin jointkin_warnings)
+find_package(Threads REQUIRED)
+target_link_libraries(jointkin_cli PRIVATE jointkin Threads::Threads jointkin_warnings)

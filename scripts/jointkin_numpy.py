@@ -398,7 +398,6 @@ def write_results(out_path, model, subject, static_trial, calib, trial, kin, mod
         tg.create_dataset("time", data=trial["time"])
         for seg, s in kin["segments"].items():
             g = tg.create_group("segments/" + seg)
-            g.create_dataset("X_GcsLcs", data=s["X_GcsLcs"])
             g.create_dataset("X_GcsAcs", data=s["X_GcsAcs"])
             d = g.create_dataset("flags", data=s["flags"])
             d.attrs["flag_bits"] = _strings(["1: a cluster marker is missing",

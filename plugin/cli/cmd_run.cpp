@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <future>
 #include <optional>
 #include <string>
 #include <vector>
@@ -191,6 +192,15 @@ int runRun(const std::vector<std::string>& args, const std::string& commandLine)
     }
     const auto start = std::chrono::steady_clock::now();
     try {
+        // Checksums of every input on the second core while the first reads
+        // and computes: hashing a large trial costs as much as reading it.
+        std::vector<std::string> inputs = {o.model, o.staticTrial};
+        inputs.insert(inputs.end(), o.trials.begin(), o.trials.end());
+        std::future<std::vector<std::string>> checksums = std::async(std::launch::async, [inputs] {
+            std::vector<std::string> digests;
+            for (const std::string& path : inputs) digests.push_back(calcFileSha256(path));
+            return digests;
+        });
         const Model model = readModelFile(o.model);
         TrialReadOptions readOptions;
         readOptions.unit = o.unit;
@@ -199,7 +209,7 @@ int runRun(const std::vector<std::string>& args, const std::string& commandLine)
         const MarkerTrial staticTrial = readTrial(o.staticTrial, readOptions);
         SubjectResult subject;
         subject.id = o.subject;
-        subject.staticSource = {o.staticTrial, calcFileSha256(o.staticTrial)};
+        subject.staticSource = {o.staticTrial, ""};
         subject.staticMarkers = &staticTrial;
         subject.calibration = calcCalibration(model, staticTrial);
 
@@ -210,7 +220,7 @@ int runRun(const std::vector<std::string>& args, const std::string& commandLine)
             dynamicTrials.push_back(readTrial(path, readOptions));
             TrialResult trial;
             trial.name = std::filesystem::path(path).stem().string();
-            trial.source = {path, calcFileSha256(path)};
+            trial.source = {path, ""};
             trial.markers = &dynamicTrials.back();
             trial.kinematics = calcTrialKinematics(
                 model, subject.calibration, dynamicTrials.back(),
@@ -218,11 +228,16 @@ int runRun(const std::vector<std::string>& args, const std::string& commandLine)
             subject.trials.push_back(std::move(trial));
         }
 
+        const std::vector<std::string> digests = checksums.get();
+        subject.staticSource.sha256 = digests[1];
+        for (size_t t = 0; t < subject.trials.size(); ++t)
+            subject.trials[t].source.sha256 = digests[2 + t];
+
         ResultOptions resultOptions;
         resultOptions.angleUnit = o.angleUnit;
         resultOptions.writePoses = o.writePoses;
         resultOptions.commandLine = commandLine;
-        ResultFile out(o.out, model, {o.model, calcFileSha256(o.model)}, resultOptions);
+        ResultFile out(o.out, model, {o.model, digests[0]}, resultOptions);
         out.writeSubject(subject);
         out.commit();
         const double seconds =

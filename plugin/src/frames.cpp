@@ -38,6 +38,12 @@ SimTK::Transform makeNaNTransform() {
 FrameFlag calcThreeMarkerFrame(const SimTK::Vec3& p_origin, const SimTK::Vec3& p_axis,
                                const SimTK::Vec3& p_plane, double minAngle_rad,
                                SimTK::Transform& X_GcsLcs) {
+    return calcThreeMarkerFrameSine(p_origin, p_axis, p_plane, std::sin(minAngle_rad), X_GcsLcs);
+}
+
+FrameFlag calcThreeMarkerFrameSine(const SimTK::Vec3& p_origin, const SimTK::Vec3& p_axis,
+                                   const SimTK::Vec3& p_plane, double sinMinAngle,
+                                   SimTK::Transform& X_GcsLcs) {
     if (!isFinite(p_origin) || !isFinite(p_axis) || !isFinite(p_plane)) {
         X_GcsLcs = makeNaNTransform();
         return FrameMissingMarker;
@@ -47,7 +53,7 @@ FrameFlag calcThreeMarkerFrame(const SimTK::Vec3& p_origin, const SimTK::Vec3& p
     const SimTK::Vec3 x = u / lu;
     const SimTK::Vec3 c = SimTK::cross(w, x);  // |c| = lw * sin(angle at origin)
     const double lc = c.norm();
-    if (!(lu >= kMinEdge_m && lw >= kMinEdge_m && lc >= lw * std::sin(minAngle_rad))) {
+    if (!(lu >= kMinEdge_m && lw >= kMinEdge_m && lc >= lw * sinMinAngle)) {
         X_GcsLcs = makeNaNTransform();
         return FrameDegenerate;
     }

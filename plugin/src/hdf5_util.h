@@ -5,6 +5,7 @@
 
 #include <hdf5.h>
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -47,6 +48,14 @@ Location makeChild(const Location& parent, const std::string& name, Handle& keep
 /// Writes a float64 dataset of shape `dims` (row-major data).
 void writeDoubles(const Location& at, const std::string& name, const std::vector<hsize_t>& dims,
                   const double* data, Handle* dataset = nullptr);
+/// Writes a float64 dataset of shape `dims` block by block: fill(row, rows, out)
+/// writes rows [row, row + rows) (row-major, the product of the other
+/// dimensions per row) into out. Keeps memory at one block for any size.
+void writeDoublesByRows(const Location& at, const std::string& name,
+                        const std::vector<hsize_t>& dims,
+                        const std::function<void(hsize_t, hsize_t, double*)>& fill,
+                        Handle* dataset = nullptr);
+
 /// Writes a uint8 dataset of length n, chunked and deflated when large.
 void writeBytes(const Location& at, const std::string& name, hsize_t n, const unsigned char* data,
                 Handle* dataset = nullptr);

@@ -10,6 +10,7 @@
 #include <limits>
 #include <sstream>
 
+#include "bulk_math.h"
 #include "jointkin/error.h"
 
 namespace jointkin {
@@ -136,18 +137,29 @@ SimTK::Transform calcAnatomicalPose(const SegmentDef& segment, const StaticPoint
     return SimTK::Transform(R_GcsAcs, origin);
 }
 
-// Angles of every set of `joint` for one frame into row `f` of `angles`.
-void storeJointAngles(const JointDef& joint, const SimTK::Rotation& R_ProxDist, long f,
-                      JointAngles& angles) {
-    for (size_t k = 0; k < joint.angleSets.size(); ++k) {
-        const AngleSetDef& set = joint.angleSets[k];
-        const SimTK::Vec3 q = calcSequenceAngles(R_ProxDist, set.sequence);
+// Clinical angles of one angle set for frames [begin, begin + count) into
+// `angles`, from the joint rotations R_ProxDist[0, count). Frames already
+// flagged invalid get NaN; valid ones near gimbal lock get the set's flag bit.
+void storeAngleSetBlock(const AngleSetDef& set, size_t setIndex, const SimTK::Mat33* R_ProxDist,
+                        long begin, long count, std::vector<double>& q,
+                        std::vector<double>& scratch, JointAngles& angles) {
+    q.resize(3 * count);
+    calcSequenceAnglesBatch(R_ProxDist, count, set.sequence, q.data(), scratch);
+    auto& out = angles.sets[setIndex];
+    const auto gimbalBit = static_cast<unsigned char>(1u << (kJointGimbalBit0 + setIndex));
+    for (long f = 0; f < count; ++f) {
+        const long g = begin + f;
+        if (!angles.isValid(g)) {
+            out.row(g).setConstant(kNaN);
+            continue;
+        }
+        const double* qf = &q[3 * f];
         for (int c = 0; c < 3; ++c) {
             const AngleDef& a = set.angles[c];
-            angles.sets[k](f, c) = a.sign * q[a.rotation] + a.offset_rad;
+            out(g, c) = a.sign * qf[a.rotation] + a.offset_rad;
         }
-        if (isNearGimbalLock(q[1], set.sequence, set.gimbalMargin_rad))
-            angles.flags[f] |= static_cast<unsigned char>(1u << (kJointGimbalBit0 + k));
+        if (isNearGimbalLock(qf[1], set.sequence, set.gimbalMargin_rad))
+            angles.flags[g] |= gimbalBit;
     }
 }
 
@@ -209,9 +221,12 @@ Calibration calcCalibration(const Model& model, const MarkerTrial& staticInput) 
     }
     for (const JointDef& joint : model.joints) {
         JointAngles angles = makeJointAngles(joint, 1);
-        const SimTK::Rotation R_ProxDist = ~calibration.segments[joint.proximal].X_GcsAcs.R() *
-                                           calibration.segments[joint.distal].X_GcsAcs.R();
-        storeJointAngles(joint, R_ProxDist, 0, angles);
+        const SimTK::Mat33 R_ProxDist = (~calibration.segments[joint.proximal].X_GcsAcs.R() *
+                                         calibration.segments[joint.distal].X_GcsAcs.R())
+                                            .asMat33();
+        std::vector<double> q, scratch;
+        for (size_t k = 0; k < joint.angleSets.size(); ++k)
+            storeAngleSetBlock(joint.angleSets[k], k, &R_ProxDist, 0, 1, q, scratch, angles);
         calibration.staticAngles.push_back(std::move(angles));
     }
     return calibration;
@@ -224,38 +239,42 @@ TrialKinematics calcTrialKinematics(const Model& model, const Calibration& calib
     TrialKinematics result;
     result.segments.resize(model.segments.size());
     for (SegmentTrack& track : result.segments) {
-        track.X_GcsLcs.resize(n);
-        track.X_GcsAcs.resize(n);
+        track.X_GcsAcs.reserve(n);
+        adviseHugePages(track.X_GcsAcs.data(), n * sizeof(SimTK::Transform));
         track.flags.resize(n);
     }
     for (const JointDef& joint : model.joints) result.joints.push_back(makeJointAngles(joint, n));
 
+    // Working memory for one block, reused: technical poses, joint rotations,
+    // raw angles and the batch atan2's scratch.
+    std::vector<SimTK::Transform> X_GcsLcs(std::min(kBlockFrames, n));
+    std::vector<SimTK::Mat33> R_ProxDist(X_GcsLcs.size());
+    std::vector<double> q(3 * X_GcsLcs.size()), scratch;
     for (long begin = 0; begin < n; begin += kBlockFrames) {
         const long count = std::min(kBlockFrames, n - begin);
         for (size_t s = 0; s < model.segments.size(); ++s) {
             SegmentTrack& track = result.segments[s];
-            calcTechnicalPoses(model.segments[s], trial, begin, count, &track.X_GcsLcs[begin],
+            calcTechnicalPoses(model.segments[s], trial, begin, count, X_GcsLcs.data(),
                                &track.flags[begin]);
             const SimTK::Transform& X_LcsAcs = calibration.segments[s].X_LcsAcs;
-            for (long f = begin; f < begin + count; ++f)
-                track.X_GcsAcs[f] = track.X_GcsLcs[f] * X_LcsAcs;
+            for (long f = 0; f < count; ++f) track.X_GcsAcs.push_back(X_GcsLcs[f] * X_LcsAcs);
         }
         for (size_t j = 0; j < model.joints.size(); ++j) {
             const JointDef& joint = model.joints[j];
             const SegmentTrack& prox = result.segments[joint.proximal];
             const SegmentTrack& dist = result.segments[joint.distal];
             JointAngles& angles = result.joints[j];
-            for (long f = begin; f < begin + count; ++f) {
+            for (long f = 0; f < count; ++f) {
+                const long g = begin + f;
                 unsigned char flag = JointOk;
-                if (prox.flags[f] != FrameOk) flag |= JointProximalInvalid;
-                if (dist.flags[f] != FrameOk) flag |= JointDistalInvalid;
-                angles.flags[f] = flag;
-                if (flag != JointOk) {
-                    for (auto& set : angles.sets) set.row(f).setConstant(kNaN);
-                    continue;
-                }
-                storeJointAngles(joint, ~prox.X_GcsAcs[f].R() * dist.X_GcsAcs[f].R(), f, angles);
+                if (prox.flags[g] != FrameOk) flag |= JointProximalInvalid;
+                if (dist.flags[g] != FrameOk) flag |= JointDistalInvalid;
+                angles.flags[g] = flag;
+                R_ProxDist[f] = (~prox.X_GcsAcs[g].R() * dist.X_GcsAcs[g].R()).asMat33();
             }
+            for (size_t k = 0; k < joint.angleSets.size(); ++k)
+                storeAngleSetBlock(joint.angleSets[k], k, R_ProxDist.data(), begin, count, q,
+                                   scratch, angles);
         }
         if (progress) progress(begin + count, n);
     }

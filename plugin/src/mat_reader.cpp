@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "bulk_math.h"
 #include "jointkin/error.h"
 #include "jointkin/trial_io.h"
 
@@ -255,6 +256,7 @@ MarkerTrial readMatTrial(const std::string& path, const TrialReadOptions& option
             throw Error({path, 0, name, -1}, "variable data are not N x 3 doubles");
         const auto* data = static_cast<const double*>(var->data);
         Eigen::Matrix3Xd positions_m(3, n);
+        adviseHugePages(positions_m.data(), sizeof(double) * 3 * static_cast<size_t>(n));
         for (Eigen::Index c = 0; c < 3; ++c)
             for (Eigen::Index f = 0; f < n; ++f) positions_m(c, f) = data[c * n + f] * scale;
         trial.addMarker(name, std::move(positions_m));

@@ -33,12 +33,10 @@ std::string makeUtcTimestamp() {
     return text;
 }
 
-// Row-major 4x4 [R p; 0 0 0 1] of each pose into `out` (16 doubles each). A
+// Row-major 4x4 [R p; 0 0 0 1] of each pose into `o` (16 doubles each). A
 // pose that could not be built (NaN) is NaN in all 16 elements, so no part of
 // it looks valid.
-void packPoses(const SimTK::Transform* X, size_t n, std::vector<double>& out) {
-    out.resize(16 * n);
-    double* o = out.data();
+void packPoses(const SimTK::Transform* X, size_t n, double* o) {
     for (size_t f = 0; f < n; ++f, o += 16) {
         const SimTK::Mat33& R = X[f].R().asMat33();
         const SimTK::Vec3& p = X[f].p();
@@ -59,10 +57,10 @@ void packPoses(const SimTK::Transform* X, size_t n, std::vector<double>& out) {
 
 void writePose(const h5::Location& at, const std::string& name, const SimTK::Transform& X,
                const char* meaning) {
-    std::vector<double> buffer;
+    double buffer[16];
     packPoses(&X, 1, buffer);
     h5::Handle set;
-    h5::writeDoubles(at, name, {4, 4}, buffer.data(), &set);
+    h5::writeDoubles(at, name, {4, 4}, buffer, &set);
     h5::writeAttribute(set.get(), at, "units", std::string("m"));
     h5::writeAttribute(set.get(), at, "meaning", std::string(meaning));
 }
@@ -77,7 +75,6 @@ struct ResultFile::Impl {
     h5::Handle subjectsGroup;
     h5::Location subjects;
     bool committed = false;
-    std::vector<double> buffer;  // reused for packing datasets
 
     Impl(const std::string& path, const Model& m, const ResultOptions& o)
         : finalPath(path), model(m), options(o) {}
@@ -126,11 +123,14 @@ struct ResultFile::Impl {
             h5::writeAttribute(at.id, at, "angle_sets", setNames);
             const size_t n = angles.flags.size();
             for (size_t k = 0; k < joint.angleSets.size(); ++k) {
-                buffer.resize(3 * n);
                 const double* raw = angles.sets[k].data();
-                for (size_t i = 0; i < 3 * n; ++i) buffer[i] = raw[i] * scale;
                 h5::Handle set;
-                h5::writeDoubles(at, joint.angleSets[k].name, {n, 3}, buffer.data(), &set);
+                h5::writeDoublesByRows(
+                    at, joint.angleSets[k].name, {n, 3},
+                    [&](hsize_t row, hsize_t rows, double* out) {
+                        for (hsize_t i = 0; i < 3 * rows; ++i) out[i] = raw[3 * row + i] * scale;
+                    },
+                    &set);
                 writeAngleAttributes(set.get(), at, joint, joint.angleSets[k]);
             }
             std::vector<unsigned char> valid(n);
@@ -165,15 +165,17 @@ struct ResultFile::Impl {
             h5::Handle keepSegment;
             const h5::Location seg = h5::makeChild(segmentsAt, model.segments[s].name, keepSegment);
             if (options.writePoses) {
-                for (const auto& [name, poses] :
-                     {std::pair<const char*, const std::vector<SimTK::Transform>*>{"X_GcsLcs",
-                                                                                   &track.X_GcsLcs},
-                      {"X_GcsAcs", &track.X_GcsAcs}}) {
-                    packPoses(poses->data(), n, buffer);
-                    h5::Handle set;
-                    h5::writeDoubles(seg, name, {n, 4, 4}, buffer.data(), &set);
-                    h5::writeAttribute(set.get(), seg, "units", std::string("m"));
-                }
+                h5::Handle set;
+                h5::writeDoublesByRows(
+                    seg, "X_GcsAcs", {n, 4, 4},
+                    [&](hsize_t row, hsize_t rows, double* out) {
+                        packPoses(track.X_GcsAcs.data() + row, rows, out);
+                    },
+                    &set);
+                h5::writeAttribute(set.get(), seg, "units", std::string("m"));
+                h5::writeAttribute(set.get(), seg, "meaning",
+                                   std::string("anatomical frame in the lab per frame; the "
+                                               "technical frame is X_GcsAcs * inv(X_LcsAcs)"));
             }
             h5::Handle flagSet;
             h5::writeBytes(seg, "flags", n, track.flags.data(), &flagSet);

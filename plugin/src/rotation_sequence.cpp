@@ -5,6 +5,8 @@
 #include <cctype>
 #include <cmath>
 
+#include "bulk_math.h"
+
 namespace jointkin {
 namespace {
 
@@ -13,53 +15,63 @@ double calcParity(int i, int j, int k) {
     return ((i + 1) % 3 == j && (j + 1) % 3 == k) ? 1 : -1;
 }
 
-// atan2 that maps -0 arguments to +0, so an exact zero pair gives 0, not pi.
-double atan2Clean(double y, double x) {
-    return std::atan2(y + 0.0, x + 0.0);
-}
+// The three atan2 argument pairs (y_k, x_k) whose angles are q1, q2, q3 of a
+// body-fixed sequence a1, a2, a3. Each argument gets +0.0, which turns -0 into
+// +0, so an exact zero pair gives angle 0 rather than pi.
+struct AngleArguments {
+    double y[3], x[3];
+};
 
 // Body-fixed R = R_i(q1) R_j(q2) R_k(q3), i != j != k != i.
 // q2 = atan2(e r_ik, sqrt(r_ii^2 + r_ij^2)), q1 = atan2(-e r_jk, r_kk),
 // q3 = atan2(-e r_ij, r_ii), with e the parity of (i, j, k). For XYZ (e = +1)
-// and ZYX (e = -1) these are the source document's formulas. q3 is computed
-// from the first rotation removed, R_i(-q1) R = R_j(q2) R_k(q3), which equals
-// the direct formula away from gimbal lock and keeps R exactly reproducible
-// near it (Shoemake, Graphics Gems IV, 1994, uses the same idea).
-SimTK::Vec3 calcCardanBodyAngles(const SimTK::Mat33& R, int i, int j, int k) {
+// and ZYX (e = -1) these are the source document's formulas. q3 is taken from
+// the first rotation removed, R_i(-q1) R = R_j(q2) R_k(q3), which equals the
+// direct formula away from gimbal lock and keeps R exactly reproducible near
+// it (the idea of Shoemake, Graphics Gems IV, 1994).
+AngleArguments calcCardanArguments(const SimTK::Mat33& R, int i, int j, int k) {
     const double e = calcParity(i, j, k);
     const double y1 = -e * R(j, k), x1 = R(k, k);
-    const double cos2 = std::sqrt(R(i, i) * R(i, i) + R(i, j) * R(i, j));
-    const double q2 = std::atan2(e * R(i, k), cos2);
-    const double q1 = atan2Clean(y1, x1);
     const double h = std::sqrt(y1 * y1 + x1 * x1);
     const double c1 = h > 0 ? x1 / h : 1.0, s1 = h > 0 ? y1 / h : 0.0;
     // Row j of R_i(-q1) R.
     const double m_ji = c1 * R(j, i) + e * s1 * R(k, i);
     const double m_jj = c1 * R(j, j) + e * s1 * R(k, j);
-    const double q3 = atan2Clean(e * m_ji, m_jj);
-    return {q1, q2, q3};
+    const double cos2 = std::sqrt(R(i, i) * R(i, i) + R(i, j) * R(i, j));
+    return {{y1 + 0.0, e * R(i, k) + 0.0, e * m_ji + 0.0}, {x1 + 0.0, cos2, m_jj + 0.0}};
 }
 
 // Body-fixed R = R_i(q1) R_j(q2) R_i(q3), k the axis not used.
 // q2 = atan2(sqrt(r_ij^2 + r_ik^2), r_ii), q1 = atan2(r_ji, -e r_ki), q3 from
 // R_i(-q1) R = R_j(q2) R_i(q3) as above.
-SimTK::Vec3 calcEulerBodyAngles(const SimTK::Mat33& R, int i, int j, int k) {
+AngleArguments calcEulerArguments(const SimTK::Mat33& R, int i, int j, int k) {
     const double e = calcParity(i, j, k);
     const double y1 = R(j, i), x1 = -e * R(k, i);
-    const double sin2 = std::sqrt(R(i, j) * R(i, j) + R(i, k) * R(i, k));
-    const double q2 = std::atan2(sin2, R(i, i));
-    const double q1 = atan2Clean(y1, x1);
     const double h = std::sqrt(y1 * y1 + x1 * x1);
     const double c1 = h > 0 ? x1 / h : 1.0, s1 = h > 0 ? y1 / h : 0.0;
     const double m_jk = c1 * R(j, k) + e * s1 * R(k, k);
     const double m_jj = c1 * R(j, j) + e * s1 * R(k, j);
-    const double q3 = atan2Clean(-e * m_jk, m_jj);
-    return {q1, q2, q3};
+    const double sin2 = std::sqrt(R(i, j) * R(i, j) + R(i, k) * R(i, k));
+    return {{y1 + 0.0, sin2, -e * m_jk + 0.0}, {x1 + 0.0, R(i, i) + 0.0, m_jj + 0.0}};
 }
 
-SimTK::Vec3 calcBodyAngles(const SimTK::Mat33& R, int a1, int a2, int a3) {
-    if (a1 == a3) return calcEulerBodyAngles(R, a1, a2, 3 - a1 - a2);
-    return calcCardanBodyAngles(R, a1, a2, a3);
+// The axes as a body-fixed sequence: space-fixed a1, a2, a3 with angles q is
+// body-fixed a3, a2, a1 with the angles reversed, R = R_a3(q3) R_a2(q2) R_a1(q1).
+struct BodyOrder {
+    int a1, a2, a3;
+    bool reversed;
+};
+
+BodyOrder makeBodyOrder(const RotationSequence& s) {
+    const int a1 = static_cast<int>(s.axes[0]), a2 = static_cast<int>(s.axes[1]),
+              a3 = static_cast<int>(s.axes[2]);
+    if (s.type == RotationType::BodyFixed) return {a1, a2, a3, false};
+    return {a3, a2, a1, true};
+}
+
+AngleArguments calcArguments(const SimTK::Mat33& R, const BodyOrder& o) {
+    if (o.a1 == o.a3) return calcEulerArguments(R, o.a1, o.a2, 3 - o.a1 - o.a2);
+    return calcCardanArguments(R, o.a1, o.a2, o.a3);
 }
 
 SimTK::CoordinateAxis toSimTK(Axis axis) {
@@ -116,14 +128,31 @@ std::optional<RotationSequence> RotationSequence::parse(const std::string& axes,
 }
 
 SimTK::Vec3 calcSequenceAngles(const SimTK::Mat33& R_PD, const RotationSequence& sequence) {
-    const int a1 = static_cast<int>(sequence.axes[0]);
-    const int a2 = static_cast<int>(sequence.axes[1]);
-    const int a3 = static_cast<int>(sequence.axes[2]);
-    if (sequence.type == RotationType::BodyFixed) return calcBodyAngles(R_PD, a1, a2, a3);
-    // Space-fixed a1, a2, a3 with angles q is body-fixed a3, a2, a1 with the
-    // angles reversed: R = R_a3(q3) R_a2(q2) R_a1(q1).
-    const SimTK::Vec3 q = calcBodyAngles(R_PD, a3, a2, a1);
-    return {q[2], q[1], q[0]};
+    const BodyOrder order = makeBodyOrder(sequence);
+    const AngleArguments a = calcArguments(R_PD, order);
+    SimTK::Vec3 q;
+    for (int k = 0; k < 3; ++k) q[order.reversed ? 2 - k : k] = std::atan2(a.y[k], a.x[k]);
+    return q;
+}
+
+void calcSequenceAnglesBatch(const SimTK::Mat33* R_PD, std::size_t n,
+                             const RotationSequence& sequence, double* q,
+                             std::vector<double>& scratch) {
+    const BodyOrder order = makeBodyOrder(sequence);
+    scratch.resize(9 * n);
+    double* y = scratch.data();  // y[k * n + f]
+    double* x = y + 3 * n;
+    double* angle = x + 3 * n;
+    for (std::size_t f = 0; f < n; ++f) {
+        const AngleArguments a = calcArguments(R_PD[f], order);
+        for (int k = 0; k < 3; ++k) {
+            y[k * n + f] = a.y[k];
+            x[k * n + f] = a.x[k];
+        }
+    }
+    calcAtan2(y, x, angle, 3 * n);
+    for (std::size_t f = 0; f < n; ++f)
+        for (int k = 0; k < 3; ++k) q[3 * f + (order.reversed ? 2 - k : k)] = angle[k * n + f];
 }
 
 SimTK::Rotation calcRotationFromAngles(const SimTK::Vec3& q, const RotationSequence& sequence) {
@@ -137,8 +166,8 @@ SimTK::Rotation calcRotationFromAngles(const SimTK::Vec3& q, const RotationSeque
 }
 
 bool isNearGimbalLock(double q2, const RotationSequence& sequence, double margin_rad) {
-    if (sequence.isEuler()) return std::abs(std::sin(q2)) <= std::sin(margin_rad);
-    return std::abs(std::cos(q2)) <= std::sin(margin_rad);
+    if (sequence.isEuler()) return q2 <= margin_rad || q2 >= SimTK::Pi - margin_rad;
+    return std::abs(q2) >= SimTK::Pi / 2 - margin_rad;
 }
 
 }  // namespace jointkin

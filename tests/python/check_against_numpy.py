@@ -11,7 +11,7 @@
    REPO/scripts/jointkin_numpy.py writes WORKDIR/numpy.h5 from the same inputs.
 4. With h5py: angles (both sets) within 1e-9 deg where valid and NaN at the same
    frames, which must be exactly the frames with a NaN marker; valid and flags
-   equal; X_GcsAcs, X_GcsLcs and X_LcsAcs within 1e-12; angles within 1e-9 deg of
+   equal; per-frame X_GcsAcs and the calibration poses within 1e-12; angles within 1e-9 deg of
    the truth csv; root attributes and the angle datasets' attributes.
 Exit 0 on success, 1 with a message at the first failure. Standard library +
 numpy, scipy, h5py only.
@@ -203,7 +203,7 @@ def check_files(cli_path, numpy_path, truth_path, nan_frames):
         # Segments: per-frame poses and flags, calibration.
         for role, (seg_c, seg_n) in roles.items():
             sc_path, sn_path = trial + "/segments/" + seg_c, trial + "/segments/" + seg_n
-            for key in ("X_GcsAcs", "X_GcsLcs"):
+            for key in ("X_GcsAcs",):
                 xc = get(c, "%s/%s" % (sc_path, key), "cli.h5")[()]
                 xn = get(n, "%s/%s" % (sn_path, key), "numpy.h5")[()]
                 if xc.shape != (frames, 4, 4):

@@ -25,6 +25,12 @@ FrameFlag calcThreeMarkerFrame(const SimTK::Vec3& p_origin, const SimTK::Vec3& p
                                const SimTK::Vec3& p_plane, double minAngle_rad,
                                SimTK::Transform& X_GcsLcs);
 
+/// calcThreeMarkerFrame() with the limit given as sin(minAngle_rad), for
+/// callers that build many frames with one limit.
+FrameFlag calcThreeMarkerFrameSine(const SimTK::Vec3& p_origin, const SimTK::Vec3& p_axis,
+                                   const SimTK::Vec3& p_plane, double sinMinAngle,
+                                   SimTK::Transform& X_GcsLcs);
+
 /// A right-handed rotation whose `primary` axis is along d_primary exactly and
 /// whose `secondary` axis lies in the plane of d_primary and d_secondary, on
 /// the side of d_secondary (Gram-Schmidt in the declared order). The third

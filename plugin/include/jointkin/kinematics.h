@@ -53,9 +53,10 @@ struct Calibration {
 /// calibration never proceeds on invented numbers.
 Calibration calcCalibration(const Model& model, const MarkerTrial& staticTrial);
 
+/// One segment through a trial. The technical frame is not kept: it is
+/// X_GcsLcs = X_GcsAcs * ~X_LcsAcs, with X_LcsAcs fixed by the calibration.
 struct SegmentTrack {
-    std::vector<SimTK::Transform> X_GcsLcs;  ///< per frame; NaN where flagged
-    std::vector<SimTK::Transform> X_GcsAcs;  ///< X_GcsLcs * X_LcsAcs
+    std::vector<SimTK::Transform> X_GcsAcs;  ///< per frame: X_GcsLcs * X_LcsAcs; NaN where flagged
     std::vector<unsigned char> flags;        ///< FrameFlag bits
 };
 

@@ -63,6 +63,7 @@ class ThreeMarkerFrameRule final : public TechnicalFrameRule {
   private:
     std::vector<std::string> markers_;  // origin, axis, plane
     double minAngle_rad_;
+    double sinMinAngle_;
 };
 
 /// A direction from one point to another (marker or landmark names).

@@ -7,6 +7,7 @@
 #include <array>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace jointkin {
 
@@ -45,11 +46,18 @@ struct RotationSequence {
 /// separable; the result still reproduces R, see isNearGimbalLock().
 SimTK::Vec3 calcSequenceAngles(const SimTK::Mat33& R_PD, const RotationSequence& sequence);
 
+/// calcSequenceAngles() for n rotations: q[3 * i + k] is angle k of R_PD[i].
+/// The atan2 arguments are the same; the atan2 itself may be glibc's vector
+/// version (within 4 ulp). `scratch` is reused working memory.
+void calcSequenceAnglesBatch(const SimTK::Mat33* R_PD, std::size_t n,
+                             const RotationSequence& sequence, double* q,
+                             std::vector<double>& scratch);
+
 /// The rotation that `sequence` and angles `q` (radians) describe.
 SimTK::Rotation calcRotationFromAngles(const SimTK::Vec3& q, const RotationSequence& sequence);
 
-/// True when the middle angle is within `margin_rad` of the singular value
-/// (+-pi/2 for Cardan, 0 or pi for Euler).
+/// True when the middle angle q2 (in its principal range) is within
+/// `margin_rad` of the singular value: +-pi/2 for Cardan, 0 or pi for Euler.
 bool isNearGimbalLock(double q2, const RotationSequence& sequence, double margin_rad);
 
 }  // namespace jointkin

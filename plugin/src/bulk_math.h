@@ -1,0 +1,18 @@
+// Bulk helpers for the per-frame kernel (private to the library).
+#pragma once
+
+#include <cstddef>
+
+namespace jointkin {
+
+/// out[i] = atan2(y[i], x[i]) for i < n. Uses glibc's vector math library
+/// (libmvec, AVX2, at most 4 ulp from the correctly rounded value) where the
+/// processor has AVX2, std::atan2 otherwise. Same special cases as std::atan2.
+void calcAtan2(const double* y, const double* x, double* out, std::size_t n);
+
+/// Asks the kernel to back [data, data + bytes) with transparent huge pages
+/// before first touch: a million-frame trial otherwise costs about a hundred
+/// thousand page faults. A no-op for small buffers or where unsupported.
+void adviseHugePages(const void* data, std::size_t bytes);
+
+}  // namespace jointkin
