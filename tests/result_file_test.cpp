@@ -1,1 +1,693 @@
+// The HDF5 result file (docs/hdf5-layout.md), read back with the HDF5 C API as
+// an independent reader: layout, shapes, attributes, values, provenance, the
+// temporary-name-then-rename rule, and the SHA-256 used for provenance.
+//
+// The run is the bundled right-knee model on a synthetic subject: the static
+// trial is the source document's table (SPEC.md) in metres, the dynamic trial
+// moves the whole leg rigidly and flexes the shank about the knee centre, with
+// one frame lacking T1.
+#include "jointkin/result_file.h"
+
 #include <gtest/gtest.h>
+#include <hdf5.h>
+
+#include <cmath>
+#include <filesystem>
+#include <limits>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "jointkin/error.h"
+#include "jointkin/kinematics.h"
+#include "jointkin/model_xml.h"
+#include "jointkin/version.h"
+#include "support/test_support.h"
+
+namespace fs = std::filesystem;
+
+namespace jointkin {
+namespace {
+
+const double kNaN = std::numeric_limits<double>::quiet_NaN();
+const double kDegPerRad = 180 / SimTK::Pi;
+/// Written angles are the library's radians times one constant: a few ulps.
+constexpr double kWrittenAngle_deg = test::tol::kRoundoff;
+/// A position through two stored transforms (one inverted): rounding of
+/// metre-sized values, a few 1e-16 each.
+constexpr double kRebuiltPosition_m = 1e-12;
+
+// FIPS 180-2 test vectors (Appendix B) and the digest of the empty string.
+const char* const kSha256Abc = "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad";
+const char* const kSha256Empty = "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855";
+const char* const kSha256TwoBlocks =
+    "248d6a61d20638b8e5c026930c3e6039a33ce45964ff2167f6ecedd419db06c1";
+const char* const kSha256MillionA =
+    "cdc76e5c9914fb9281a1c7e284d73e67f1809a48a497200e046d39ccc7112cd0";
+
+// ---------------------------------------------------------------------------
+// Synthetic subject.
+
+struct NamedPoint {
+    const char* name;
+    double x_mm, y_mm, z_mm;
+};
+
+// The source document's static trial (SPEC.md), mm, lab Z up.
+const NamedPoint kStaticMarkers_mm[] = {
+    {"ASIS", 325.0862, 522.0791, 1027.1},       {"PSIS", 337.5655, 695.8406, 1052.7},
+    {"LAT_KNEE", 293.3926, 495.8734, 499.9116}, {"MED_KNEE", 406.9175, 495.8000, 486.6986},
+    {"LAT_ANKLE", 315.9144, 544.0333, 78.1969}, {"MED_ANKLE", 402.7979, 526.1310, 103.6250},
+    {"T1", 263.9885, 520.7175, 708.1314},       {"T2", 328.6312, 452.4911, 675.8262},
+    {"T3", 292.6235, 470.0835, 622.2356},       {"S1", 270.4434, 522.7805, 322.9194},
+    {"S2", 331.8686, 472.3892, 283.1944},       {"S3", 300.1669, 508.5782, 219.0040},
+};
+
+SimTK::Vec3 findStaticMarker_m(const std::string& name) {
+    for (const NamedPoint& p : kStaticMarkers_mm)
+        if (name == p.name) return SimTK::Vec3(p.x_mm, p.y_mm, p.z_mm) * 1e-3;
+    ADD_FAILURE() << "no static marker " << name;
+    return SimTK::Vec3(kNaN);
+}
+
+MarkerTrial makeStaticTrial(const std::string& sourceFile) {
+    MarkerTrial trial;
+    trial.sourceFile = sourceFile;
+    trial.fileUnit = LengthUnit::Millimetre;
+    trial.unitSource = "file";
+    trial.time_s = {0};
+    for (const NamedPoint& p : kStaticMarkers_mm) {
+        Eigen::Matrix3Xd positions(3, 1);
+        positions << p.x_mm * 1e-3, p.y_mm * 1e-3, p.z_mm * 1e-3;
+        trial.addMarker(p.name, positions);
+    }
+    return trial;
+}
+
+constexpr int kDynamicFrames = 6;
+constexpr int kFrameWithoutT1 = 3;
+
+// Frame f: the leg turns by 3 deg per frame about a tilted axis and shifts;
+// the shank also flexes by 10 deg per frame about the lab x axis through the
+// knee centre (midpoint of the epicondyles). Each returns the rigid motion
+// that carries the segment's static points (m, Gcs) to frame f.
+SimTK::Transform calcThighMotion(int f) {
+    const SimTK::Rotation R(3.0 * f / kDegPerRad, SimTK::UnitVec3(0.2, 0.3, 1));
+    return SimTK::Transform(R, SimTK::Vec3(0.01 * f, -0.02 * f, 0.005 * f));
+}
+
+SimTK::Transform calcShankMotion(int f) {
+    const SimTK::Vec3 kjc = (findStaticMarker_m("LAT_KNEE") + findStaticMarker_m("MED_KNEE")) / 2;
+    const SimTK::Rotation R_flex(-10.0 * f / kDegPerRad, SimTK::XAxis);
+    const SimTK::Transform X_flex(R_flex, kjc - R_flex * kjc);  // fixes the knee centre
+    return calcThighMotion(f) * X_flex;
+}
+
+MarkerTrial makeDynamicTrial(const std::string& sourceFile) {
+    MarkerTrial trial;
+    trial.sourceFile = sourceFile;
+    trial.fileUnit = LengthUnit::Millimetre;
+    trial.unitSource = "file";
+    for (int f = 0; f < kDynamicFrames; ++f) trial.time_s.push_back(0.01 * f);
+    for (const char* name : {"T1", "T2", "T3", "S1", "S2", "S3"}) {
+        const bool isThigh = name[0] == 'T';
+        Eigen::Matrix3Xd positions(3, kDynamicFrames);
+        for (int f = 0; f < kDynamicFrames; ++f) {
+            const SimTK::Vec3 p =
+                (isThigh ? calcThighMotion(f) : calcShankMotion(f)) * findStaticMarker_m(name);
+            positions.col(f) << p[0], p[1], p[2];
+        }
+        if (std::string(name) == "T1") positions.col(kFrameWithoutT1).setConstant(kNaN);
+        trial.addMarker(name, positions);
+    }
+    return trial;
+}
+
+// ---------------------------------------------------------------------------
+// Independent reading with the HDF5 C API.
+
+class H5Id {
+  public:
+    using Closer = herr_t (*)(hid_t);
+    H5Id(hid_t id, Closer closer) : id_(id), closer_(closer) {}
+    ~H5Id() {
+        if (id_ >= 0) closer_(id_);
+    }
+    H5Id(H5Id&& other) noexcept : id_(other.id_), closer_(other.closer_) { other.id_ = -1; }
+    H5Id(const H5Id&) = delete;
+    H5Id& operator=(const H5Id&) = delete;
+    H5Id& operator=(H5Id&&) = delete;
+    hid_t get() const { return id_; }
+    bool isValid() const { return id_ >= 0; }
+
+  private:
+    hid_t id_;
+    Closer closer_;
+};
+
+H5Id openFile(const std::string& path) {
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+    H5Id file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+    if (!file.isValid()) ADD_FAILURE() << "cannot open " << path;
+    return file;
+}
+
+bool hasLink(hid_t file, const std::string& path) {
+    return H5Lexists(file, path.c_str(), H5P_DEFAULT) > 0;
+}
+
+std::vector<hsize_t> readShape(hid_t file, const std::string& path) {
+    H5Id set(H5Dopen2(file, path.c_str(), H5P_DEFAULT), H5Dclose);
+    if (!set.isValid()) {
+        ADD_FAILURE() << "no dataset " << path;
+        return {};
+    }
+    H5Id space(H5Dget_space(set.get()), H5Sclose);
+    std::vector<hsize_t> dims(static_cast<size_t>(H5Sget_simple_extent_ndims(space.get())));
+    H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr);
+    return dims;
+}
+
+std::vector<double> readDoubles(hid_t file, const std::string& path) {
+    H5Id set(H5Dopen2(file, path.c_str(), H5P_DEFAULT), H5Dclose);
+    if (!set.isValid()) {
+        ADD_FAILURE() << "no dataset " << path;
+        return {};
+    }
+    H5Id type(H5Dget_type(set.get()), H5Tclose);
+    EXPECT_EQ(H5Tget_class(type.get()), H5T_FLOAT) << path;
+    EXPECT_EQ(H5Tget_size(type.get()), 8u) << path;
+    H5Id space(H5Dget_space(set.get()), H5Sclose);
+    std::vector<double> values(static_cast<size_t>(H5Sget_simple_extent_npoints(space.get())));
+    EXPECT_GE(H5Dread(set.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()),
+              0)
+        << path;
+    return values;
+}
+
+std::vector<unsigned char> readBytes(hid_t file, const std::string& path) {
+    H5Id set(H5Dopen2(file, path.c_str(), H5P_DEFAULT), H5Dclose);
+    if (!set.isValid()) {
+        ADD_FAILURE() << "no dataset " << path;
+        return {};
+    }
+    H5Id type(H5Dget_type(set.get()), H5Tclose);
+    EXPECT_EQ(H5Tget_class(type.get()), H5T_INTEGER) << path;
+    EXPECT_EQ(H5Tget_size(type.get()), 1u) << path;
+    EXPECT_EQ(H5Tget_sign(type.get()), H5T_SGN_NONE) << path;
+    H5Id space(H5Dget_space(set.get()), H5Sclose);
+    std::vector<unsigned char> values(
+        static_cast<size_t>(H5Sget_simple_extent_npoints(space.get())));
+    EXPECT_GE(H5Dread(set.get(), H5T_NATIVE_UCHAR, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()), 0)
+        << path;
+    return values;
+}
+
+H5Id openAttribute(hid_t file, const std::string& object, const std::string& name) {
+    H5Id attr(H5Aopen_by_name(file, object.c_str(), name.c_str(), H5P_DEFAULT, H5P_DEFAULT),
+              H5Aclose);
+    if (!attr.isValid()) ADD_FAILURE() << "no attribute " << name << " on " << object;
+    return attr;
+}
+
+// Variable-length UTF-8 strings (the layout's only string kind) of a dataset
+// or attribute, read through `read`.
+template <class Read>
+std::vector<std::string> readVariableStrings(hid_t type, hid_t space, Read read,
+                                             const std::string& what) {
+    EXPECT_EQ(H5Tget_class(type), H5T_STRING) << what;
+    EXPECT_GT(H5Tis_variable_str(type), 0) << what;
+    EXPECT_EQ(H5Tget_cset(type), H5T_CSET_UTF8) << what;
+    H5Id memType(H5Tcopy(H5T_C_S1), H5Tclose);
+    H5Tset_size(memType.get(), H5T_VARIABLE);
+    H5Tset_cset(memType.get(), H5T_CSET_UTF8);
+    std::vector<char*> raw(static_cast<size_t>(H5Sget_simple_extent_npoints(space)), nullptr);
+    EXPECT_GE(read(memType.get(), raw.data()), 0) << what;
+    std::vector<std::string> values;
+    for (char* s : raw) {
+        values.emplace_back(s ? s : "");
+        H5free_memory(s);
+    }
+    return values;
+}
+
+std::vector<std::string> readStringsAttribute(hid_t file, const std::string& object,
+                                              const std::string& name) {
+    const H5Id attr = openAttribute(file, object, name);
+    if (!attr.isValid()) return {};
+    H5Id type(H5Aget_type(attr.get()), H5Tclose);
+    H5Id space(H5Aget_space(attr.get()), H5Sclose);
+    return readVariableStrings(
+        type.get(), space.get(),
+        [&](hid_t memType, char** data) { return H5Aread(attr.get(), memType, data); },
+        object + "@" + name);
+}
+
+std::string readStringAttribute(hid_t file, const std::string& object, const std::string& name) {
+    const std::vector<std::string> values = readStringsAttribute(file, object, name);
+    if (values.size() != 1) {
+        ADD_FAILURE() << object << "@" << name << " holds " << values.size() << " strings";
+        return "";
+    }
+    return values.front();
+}
+
+std::string readStringDataset(hid_t file, const std::string& path) {
+    H5Id set(H5Dopen2(file, path.c_str(), H5P_DEFAULT), H5Dclose);
+    if (!set.isValid()) {
+        ADD_FAILURE() << "no dataset " << path;
+        return "";
+    }
+    H5Id type(H5Dget_type(set.get()), H5Tclose);
+    H5Id space(H5Dget_space(set.get()), H5Sclose);
+    const std::vector<std::string> values = readVariableStrings(
+        type.get(), space.get(),
+        [&](hid_t memType, char** data) {
+            return H5Dread(set.get(), memType, H5S_ALL, H5S_ALL, H5P_DEFAULT, data);
+        },
+        path);
+    return values.size() == 1 ? values.front() : "";
+}
+
+std::vector<double> readDoublesAttribute(hid_t file, const std::string& object,
+                                         const std::string& name) {
+    const H5Id attr = openAttribute(file, object, name);
+    if (!attr.isValid()) return {};
+    H5Id space(H5Aget_space(attr.get()), H5Sclose);
+    std::vector<double> values(static_cast<size_t>(H5Sget_simple_extent_npoints(space.get())));
+    EXPECT_GE(H5Aread(attr.get(), H5T_NATIVE_DOUBLE, values.data()), 0);
+    return values;
+}
+
+/// Integer attribute values; also checks they are stored as 32-bit integers.
+std::vector<int> readIntsAttribute(hid_t file, const std::string& object, const std::string& name) {
+    const H5Id attr = openAttribute(file, object, name);
+    if (!attr.isValid()) return {};
+    H5Id type(H5Aget_type(attr.get()), H5Tclose);
+    EXPECT_EQ(H5Tget_class(type.get()), H5T_INTEGER) << name;
+    EXPECT_EQ(H5Tget_size(type.get()), 4u) << name;
+    H5Id space(H5Aget_space(attr.get()), H5Sclose);
+    std::vector<int> values(static_cast<size_t>(H5Sget_simple_extent_npoints(space.get())));
+    EXPECT_GE(H5Aread(attr.get(), H5T_NATIVE_INT, values.data()), 0);
+    return values;
+}
+
+using Shape = std::vector<hsize_t>;
+
+/// Both NaN, or within `tolerance`.
+::testing::AssertionResult isSameValue(double got, double expected, double tolerance) {
+    if (std::isnan(got) && std::isnan(expected)) return ::testing::AssertionSuccess();
+    if (std::abs(got - expected) <= tolerance) return ::testing::AssertionSuccess();
+    return ::testing::AssertionFailure() << "got " << got << ", expected " << expected;
+}
+
+/// `values[16 * f ...]` is the row-major [R p; 0 0 0 1] of X, exactly; a
+/// missing pose (NaN) is sixteen NaNs.
+void expectPose(const std::vector<double>& values, size_t f, const SimTK::Transform& X,
+                const std::string& what) {
+    ASSERT_GE(values.size(), 16 * (f + 1)) << what;
+    const double* m = values.data() + 16 * f;
+    const SimTK::Mat33& R = X.R().asMat33();
+    if (std::isnan(X.p()[0])) {
+        for (int i = 0; i < 16; ++i) EXPECT_TRUE(std::isnan(m[i])) << what << " element " << i;
+        return;
+    }
+    for (int r = 0; r < 3; ++r) {
+        for (int c = 0; c < 3; ++c)
+            EXPECT_TRUE(isSameValue(m[4 * r + c], R(r, c), 0)) << what << " R" << r << c;
+        EXPECT_TRUE(isSameValue(m[4 * r + 3], X.p()[r], 0)) << what << " p" << r;
+    }
+    EXPECT_EQ(m[12], 0) << what;
+    EXPECT_EQ(m[13], 0) << what;
+    EXPECT_EQ(m[14], 0) << what;
+    EXPECT_EQ(m[15], 1) << what;
+}
+
+/// Names of the entries of `folder` that contain ".partial-".
+std::vector<std::string> findPartialFiles(const std::string& folder) {
+    std::vector<std::string> names;
+    for (const fs::directory_entry& e : fs::directory_iterator(folder))
+        if (e.path().filename().string().find(".partial-") != std::string::npos)
+            names.push_back(e.path().filename().string());
+    return names;
+}
+
+// ---------------------------------------------------------------------------
+
+class ResultFileTest : public ::testing::Test {
+  protected:
+    void SetUp() override {
+        dir_ = test::makeTestDir();
+        modelPath_ = test::sourcePath("models/knee_right.xml");
+        model_ = readModelFile(modelPath_);
+        // Stand-ins for the trial files, for the provenance checksums.
+        staticPath_ = dir_ + "/static.trc";
+        dynamicPath_ = dir_ + "/jump.trc";
+        test::writeTextFile(staticPath_, "");
+        test::writeTextFile(dynamicPath_, "abc");
+        static_ = std::make_unique<MarkerTrial>(makeStaticTrial(staticPath_));
+        dynamic_ = std::make_unique<MarkerTrial>(makeDynamicTrial(dynamicPath_));
+
+        subject_.id = "s01";
+        subject_.staticSource = {staticPath_, calcFileSha256(staticPath_)};
+        subject_.staticMarkers = static_.get();
+        subject_.calibration = calcCalibration(model_, *static_);
+        TrialResult trial;
+        trial.name = "jump";
+        trial.source = {dynamicPath_, calcFileSha256(dynamicPath_)};
+        trial.markers = dynamic_.get();
+        trial.kinematics = calcTrialKinematics(model_, subject_.calibration, *dynamic_);
+        subject_.trials.push_back(std::move(trial));
+    }
+
+    InputFile getModelSource() const { return {modelPath_, calcFileSha256(modelPath_)}; }
+
+    /// Writes the subject to <test dir>/<name> and commits.
+    std::string writeCommitted(const std::string& name, const ResultOptions& options = {}) {
+        const std::string path = dir_ + "/" + name;
+        ResultFile out(path, model_, getModelSource(), options);
+        out.writeSubject(subject_);
+        out.commit();
+        return path;
+    }
+
+    const TrialKinematics& getKinematics() const { return subject_.trials[0].kinematics; }
+
+    std::string dir_, modelPath_, staticPath_, dynamicPath_;
+    Model model_;
+    std::unique_ptr<MarkerTrial> static_, dynamic_;
+    SubjectResult subject_;
+};
+
+const std::string kSubject = "/subjects/s01";
+const std::string kTrial = kSubject + "/trials/jump";
+const std::string kKnee = kTrial + "/joints/knee";
+
+TEST_F(ResultFileTest, WritesTheRootAttributes) {
+    const std::string path = writeCommitted("out.h5");
+    const H5Id file = openFile(path);
+    ASSERT_TRUE(file.isValid());
+    EXPECT_EQ(readStringAttribute(file.get(), "/", "format"), "jointkin-results");
+    EXPECT_EQ(readIntsAttribute(file.get(), "/", "format_version_major"), std::vector<int>{1});
+    EXPECT_EQ(readIntsAttribute(file.get(), "/", "format_version_minor"), std::vector<int>{0});
+    EXPECT_EQ(readStringAttribute(file.get(), "/", "program"), "jointkin");
+    EXPECT_EQ(readStringAttribute(file.get(), "/", "program_version"), kVersion);
+    EXPECT_EQ(readStringAttribute(file.get(), "/", "angle_unit"), "deg");
+    EXPECT_EQ(readStringAttribute(file.get(), "/", "length_unit"), "m");
+    EXPECT_EQ(readStringAttribute(file.get(), "/", "time_unit"), "s");
+    const std::string created = readStringAttribute(file.get(), "/", "created_utc");
+    ASSERT_EQ(created.size(), 20u) << created;  // 2026-12-13T07:00:00Z
+    EXPECT_EQ(created[10], 'T');
+    EXPECT_EQ(created[19], 'Z');
+}
+
+TEST_F(ResultFileTest, WritesEveryDatasetWithItsShape) {
+    const H5Id file = openFile(writeCommitted("out.h5"));
+    ASSERT_TRUE(file.isValid());
+    const hsize_t n = kDynamicFrames;
+    EXPECT_EQ(readShape(file.get(), kTrial + "/time"), Shape{n});
+    EXPECT_EQ(readShape(file.get(), kKnee + "/grood_suntay"), (Shape{n, 3}));
+    EXPECT_EQ(readShape(file.get(), kKnee + "/cardan_zyx"), (Shape{n, 3}));
+    EXPECT_EQ(readShape(file.get(), kKnee + "/valid"), Shape{n});
+    EXPECT_EQ(readShape(file.get(), kKnee + "/flags"), Shape{n});
+    for (const char* segment : {"thigh", "shank"}) {
+        const std::string at = kTrial + "/segments/" + segment;
+        EXPECT_EQ(readShape(file.get(), at + "/X_GcsAcs"), (Shape{n, 4, 4}));
+        // The per-frame technical frame follows from X_LcsAcs; it is not stored.
+        EXPECT_FALSE(hasLink(file.get(), at + "/X_GcsLcs"));
+        EXPECT_EQ(readShape(file.get(), at + "/flags"), Shape{n});
+        const std::string calibration = kSubject + "/calibration/" + segment;
+        for (const char* pose : {"/X_LcsAcs", "/X_GcsLcs", "/X_GcsAcs"})
+            EXPECT_EQ(readShape(file.get(), calibration + pose), (Shape{4, 4}));
+    }
+    EXPECT_EQ(readShape(file.get(), kSubject + "/calibration/landmarks"), (Shape{2, 3}));
+    EXPECT_EQ(readStringsAttribute(file.get(), kSubject + "/calibration/landmarks", "names"),
+              (std::vector<std::string>{"KJC", "AJC"}));
+    EXPECT_EQ(readShape(file.get(), kSubject + "/static/joints/knee/grood_suntay"), (Shape{1, 3}));
+    EXPECT_EQ(readShape(file.get(), kSubject + "/static/joints/knee/cardan_zyx"), (Shape{1, 3}));
+}
+
+TEST_F(ResultFileTest, WritesTheAnglesInDegreesWithTheirConventions) {
+    const H5Id file = openFile(writeCommitted("out.h5"));
+    ASSERT_TRUE(file.isValid());
+    const JointAngles& knee = getKinematics().joints[0];
+    for (size_t k = 0; k < 2; ++k) {
+        const AngleSetDef& def = model_.joints[0].angleSets[k];
+        const std::string at = kKnee + "/" + def.name;
+        const std::vector<double> values = readDoubles(file.get(), at);
+        ASSERT_EQ(values.size(), 3u * kDynamicFrames);
+        for (int f = 0; f < kDynamicFrames; ++f)
+            for (int c = 0; c < 3; ++c)
+                EXPECT_TRUE(isSameValue(values[3 * f + c], knee.sets[k](f, c) * kDegPerRad,
+                                        kWrittenAngle_deg))
+                    << at << " frame " << f << " column " << c;
+        EXPECT_EQ(readStringAttribute(file.get(), at, "units"), "deg");
+        EXPECT_EQ(readStringAttribute(file.get(), at, "sequence"), k == 0 ? "XYZ" : "ZYX");
+        EXPECT_EQ(readStringAttribute(file.get(), at, "rotation_type"), "body-fixed");
+        EXPECT_EQ(readStringsAttribute(file.get(), at, "columns"),
+                  (std::vector<std::string>{"flexion", "adduction", "internal_rotation"}));
+        EXPECT_EQ(readIntsAttribute(file.get(), at, "sequence_rotation"),
+                  k == 0 ? (std::vector<int>{1, 2, 3}) : (std::vector<int>{3, 2, 1}));
+        EXPECT_EQ(readDoublesAttribute(file.get(), at, "signs"), (std::vector<double>{-1, 1, 1}));
+        EXPECT_EQ(readDoublesAttribute(file.get(), at, "offsets"), (std::vector<double>{0, 0, 0}));
+        EXPECT_EQ(readStringsAttribute(file.get(), at, "positive")[0], "knee flexed");
+        const std::vector<double> margin = readDoublesAttribute(file.get(), at, "gimbal_margin");
+        ASSERT_EQ(margin.size(), 1u);
+        EXPECT_NEAR(margin[0], 1.0, kWrittenAngle_deg);
+    }
+    EXPECT_EQ(readStringAttribute(file.get(), kKnee, "proximal"), "thigh");
+    EXPECT_EQ(readStringAttribute(file.get(), kKnee, "distal"), "shank");
+    EXPECT_EQ(readStringAttribute(file.get(), kKnee, "side"), "right");
+    EXPECT_EQ(readStringsAttribute(file.get(), kKnee, "angle_sets"),
+              (std::vector<std::string>{"grood_suntay", "cardan_zyx"}));
+
+    const std::vector<double> staticAngles =
+        readDoubles(file.get(), kSubject + "/static/joints/knee/grood_suntay");
+    ASSERT_EQ(staticAngles.size(), 3u);
+    for (int c = 0; c < 3; ++c)
+        EXPECT_NEAR(staticAngles[c],
+                    subject_.calibration.staticAngles[0].sets[0](0, c) * kDegPerRad,
+                    kWrittenAngle_deg);
+}
+
+TEST_F(ResultFileTest, MarksTheFrameWithoutAClusterMarker) {
+    const H5Id file = openFile(writeCommitted("out.h5"));
+    ASSERT_TRUE(file.isValid());
+    const std::vector<unsigned char> valid = readBytes(file.get(), kKnee + "/valid");
+    const std::vector<unsigned char> jointFlags = readBytes(file.get(), kKnee + "/flags");
+    const std::vector<unsigned char> thighFlags =
+        readBytes(file.get(), kTrial + "/segments/thigh/flags");
+    const std::vector<unsigned char> shankFlags =
+        readBytes(file.get(), kTrial + "/segments/shank/flags");
+    const std::vector<double> angles = readDoubles(file.get(), kKnee + "/grood_suntay");
+    const std::vector<double> thighPoses =
+        readDoubles(file.get(), kTrial + "/segments/thigh/X_GcsAcs");
+    ASSERT_EQ(valid.size(), static_cast<size_t>(kDynamicFrames));
+    ASSERT_EQ(thighPoses.size(), 16u * kDynamicFrames);
+    ASSERT_EQ(angles.size(), 3u * kDynamicFrames);
+    for (int f = 0; f < kDynamicFrames; ++f) {
+        const bool isGap = f == kFrameWithoutT1;
+        EXPECT_EQ(valid[f], isGap ? 0 : 1) << f;
+        EXPECT_EQ(thighFlags[f], isGap ? FrameMissingMarker : FrameOk) << f;
+        EXPECT_EQ(shankFlags[f], FrameOk) << f;
+        EXPECT_EQ(jointFlags[f], isGap ? JointProximalInvalid : JointOk) << f;
+        EXPECT_EQ(std::isnan(angles[3 * f]), isGap) << f;
+        EXPECT_EQ(std::isnan(thighPoses[16 * f]), isGap) << f;
+    }
+}
+
+TEST_F(ResultFileTest, WritesPosesRowMajor) {
+    const H5Id file = openFile(writeCommitted("out.h5"));
+    ASSERT_TRUE(file.isValid());
+    for (size_t s = 0; s < model_.segments.size(); ++s) {
+        const std::string segment = model_.segments[s].name;
+        const SegmentTrack& track = getKinematics().segments[s];
+        const std::vector<double> acs =
+            readDoubles(file.get(), kTrial + "/segments/" + segment + "/X_GcsAcs");
+        for (size_t f = 0; f < kDynamicFrames; ++f)
+            expectPose(acs, f, track.X_GcsAcs[f], segment + " X_GcsAcs frame " + std::to_string(f));
+        const SegmentCalibration& c = subject_.calibration.segments[s];
+        const std::string at = kSubject + "/calibration/" + segment;
+        expectPose(readDoubles(file.get(), at + "/X_LcsAcs"), 0, c.X_LcsAcs, at + "/X_LcsAcs");
+        expectPose(readDoubles(file.get(), at + "/X_GcsLcs"), 0, c.X_GcsLcs, at + "/X_GcsLcs");
+        expectPose(readDoubles(file.get(), at + "/X_GcsAcs"), 0, c.X_GcsAcs, at + "/X_GcsAcs");
+    }
+    // Row-major means p sits in the last column: the thigh's technical frame
+    // rebuilt from the file, X_GcsAcs * inv(X_LcsAcs), has its origin at T2.
+    const std::vector<double> acs = readDoubles(file.get(), kTrial + "/segments/thigh/X_GcsAcs");
+    const std::vector<double> lcsAcs =
+        readDoubles(file.get(), kSubject + "/calibration/thigh/X_LcsAcs");
+    ASSERT_EQ(acs.size(), 16u * kDynamicFrames);
+    ASSERT_EQ(lcsAcs.size(), 16u);
+    const auto makeTransform = [](const double* m) {
+        const SimTK::Mat33 R(m[0], m[1], m[2], m[4], m[5], m[6], m[8], m[9], m[10]);
+        return SimTK::Transform(SimTK::Rotation(R, true), SimTK::Vec3(m[3], m[7], m[11]));
+    };
+    const int f = 1;
+    const SimTK::Transform X_GcsLcs =
+        makeTransform(acs.data() + 16 * f) * ~makeTransform(lcsAcs.data());
+    const SimTK::Vec3 t2 = calcThighMotion(f) * findStaticMarker_m("T2");
+    for (int r = 0; r < 3; ++r) EXPECT_NEAR(X_GcsLcs.p()[r], t2[r], kRebuiltPosition_m) << r;
+}
+
+TEST_F(ResultFileTest, WritesLandmarksTimeAndSubjectAttributes) {
+    const H5Id file = openFile(writeCommitted("out.h5"));
+    ASSERT_TRUE(file.isValid());
+    const std::vector<double> landmarks =
+        readDoubles(file.get(), kSubject + "/calibration/landmarks");
+    ASSERT_EQ(landmarks.size(), 6u);
+    const SimTK::Vec3 kjc = (findStaticMarker_m("LAT_KNEE") + findStaticMarker_m("MED_KNEE")) / 2;
+    const SimTK::Vec3 ajc = (findStaticMarker_m("LAT_ANKLE") + findStaticMarker_m("MED_ANKLE")) / 2;
+    for (int c = 0; c < 3; ++c) {
+        EXPECT_NEAR(landmarks[c], kjc[c], test::tol::kRoundoff);
+        EXPECT_NEAR(landmarks[3 + c], ajc[c], test::tol::kRoundoff);
+    }
+    EXPECT_EQ(readDoubles(file.get(), kTrial + "/time"), dynamic_->time_s);
+    EXPECT_EQ(readStringAttribute(file.get(), kTrial + "/time", "units"), "s");
+    EXPECT_EQ(readIntsAttribute(file.get(), kTrial, "frame_count"),
+              std::vector<int>{kDynamicFrames});
+    EXPECT_EQ(readStringAttribute(file.get(), kTrial, "source_file"), dynamicPath_);
+    EXPECT_EQ(readStringAttribute(file.get(), kTrial, "source_unit"), "mm");
+    EXPECT_EQ(readStringAttribute(file.get(), kSubject, "static_file"), staticPath_);
+    EXPECT_EQ(readStringAttribute(file.get(), kSubject, "static_unit"), "mm");
+    EXPECT_EQ(readIntsAttribute(file.get(), kSubject, "static_frames"), std::vector<int>{1});
+}
+
+TEST_F(ResultFileTest, WritesProvenance) {
+    ResultOptions options;
+    options.commandLine = "jointkin run --model knee_right.xml";
+    const H5Id file = openFile(writeCommitted("out.h5", options));
+    ASSERT_TRUE(file.isValid());
+    EXPECT_EQ(readStringDataset(file.get(), "/provenance/model_xml"),
+              test::readTextFile(modelPath_));
+    EXPECT_EQ(readStringDataset(file.get(), "/provenance/setup_xml"), "");
+    EXPECT_EQ(readStringAttribute(file.get(), "/provenance", "model_file"), modelPath_);
+    EXPECT_EQ(readStringAttribute(file.get(), "/provenance", "model_sha256"),
+              calcFileSha256(modelPath_));
+    EXPECT_EQ(readStringAttribute(file.get(), "/provenance", "command_line"), options.commandLine);
+    // The stand-in files hold "abc" and nothing: their digests are known.
+    EXPECT_EQ(readStringAttribute(file.get(), kTrial, "source_sha256"),
+              calcFileSha256(dynamicPath_));
+    EXPECT_EQ(readStringAttribute(file.get(), kTrial, "source_sha256"), kSha256Abc);
+    EXPECT_EQ(readStringAttribute(file.get(), kSubject, "static_sha256"), kSha256Empty);
+}
+
+TEST_F(ResultFileTest, RadiansWhenAsked) {
+    ResultOptions options;
+    options.angleUnit = AngleUnit::Radian;
+    const H5Id file = openFile(writeCommitted("out_rad.h5", options));
+    ASSERT_TRUE(file.isValid());
+    EXPECT_EQ(readStringAttribute(file.get(), "/", "angle_unit"), "rad");
+    const std::string at = kKnee + "/grood_suntay";
+    EXPECT_EQ(readStringAttribute(file.get(), at, "units"), "rad");
+    const std::vector<double> values = readDoubles(file.get(), at);
+    ASSERT_EQ(values.size(), 3u * kDynamicFrames);
+    const JointAngles& knee = getKinematics().joints[0];
+    for (int f = 0; f < kDynamicFrames; ++f)
+        for (int c = 0; c < 3; ++c)
+            EXPECT_TRUE(isSameValue(values[3 * f + c], knee.sets[0](f, c), test::tol::kRoundoff))
+                << f << "," << c;
+    const std::vector<double> margin = readDoublesAttribute(file.get(), at, "gimbal_margin");
+    ASSERT_EQ(margin.size(), 1u);
+    EXPECT_NEAR(margin[0], 1 / kDegPerRad, test::tol::kRoundoff);
+}
+
+TEST_F(ResultFileTest, WithoutCommitLeavesNoFile) {
+    const std::string path = dir_ + "/out.h5";
+    {
+        ResultFile out(path, model_, getModelSource(), {});
+        out.writeSubject(subject_);
+        EXPECT_EQ(findPartialFiles(dir_).size(), 1u);  // the temporary exists meanwhile
+        EXPECT_FALSE(fs::exists(path));
+    }
+    EXPECT_FALSE(fs::exists(path));
+    EXPECT_EQ(findPartialFiles(dir_), std::vector<std::string>{});
+}
+
+TEST_F(ResultFileTest, CommitLeavesOnlyTheFinalFile) {
+    const std::string path = writeCommitted("out.h5");
+    EXPECT_TRUE(fs::exists(path));
+    EXPECT_EQ(findPartialFiles(dir_), std::vector<std::string>{});
+}
+
+TEST_F(ResultFileTest, SameSubjectTwiceIsAnError) {
+    const std::string path = dir_ + "/out.h5";
+    {
+        ResultFile out(path, model_, getModelSource(), {});
+        out.writeSubject(subject_);
+        try {
+            out.writeSubject(subject_);
+            FAIL() << "no Error";
+        } catch (const Error& e) {
+            EXPECT_NE(std::string(e.what()).find("s01"), std::string::npos) << e.what();
+        }
+    }
+    EXPECT_FALSE(fs::exists(path));
+    EXPECT_EQ(findPartialFiles(dir_), std::vector<std::string>{});
+}
+
+TEST_F(ResultFileTest, CommitOntoAFolderIsAnErrorAndLeavesNoPartial) {
+    const std::string path = dir_ + "/taken.h5";
+    fs::create_directories(path);
+    {
+        ResultFile out(path, model_, getModelSource(), {});
+        out.writeSubject(subject_);
+        try {
+            out.commit();
+            FAIL() << "no Error";
+        } catch (const Error& e) {
+            EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+        }
+    }
+    EXPECT_TRUE(fs::is_directory(path));
+    EXPECT_EQ(findPartialFiles(dir_), std::vector<std::string>{});
+}
+
+TEST_F(ResultFileTest, MissingOutputFolderIsAnErrorNamingIt) {
+    const std::string folder = dir_ + "/no_such_folder";
+    try {
+        ResultFile out(folder + "/out.h5", model_, getModelSource(), {});
+        FAIL() << "no Error";
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find(folder), std::string::npos) << e.what();
+    }
+    EXPECT_FALSE(fs::exists(folder));
+}
+
+// ---------------------------------------------------------------------------
+// SHA-256 against the FIPS 180-2 vectors.
+
+TEST(Sha256, MatchesFips180Vectors) {
+    EXPECT_EQ(calcSha256("abc"), kSha256Abc);
+    EXPECT_EQ(calcSha256(""), kSha256Empty);
+    // 448 bits: the padding needs a second block.
+    EXPECT_EQ(calcSha256("abcdbcdecdefdefgefghfghighijhijkijkljklmklmnlmnomnopnopq"),
+              kSha256TwoBlocks);
+    EXPECT_EQ(calcSha256(std::string(1000000, 'a')), kSha256MillionA);
+}
+
+TEST(Sha256, FileDigestEqualsByteDigest) {
+    const std::string dir = test::makeTestDir();
+    test::writeTextFile(dir + "/abc.txt", "abc");
+    EXPECT_EQ(calcFileSha256(dir + "/abc.txt"), kSha256Abc);
+    test::writeTextFile(dir + "/million.txt", std::string(1000000, 'a'));
+    EXPECT_EQ(calcFileSha256(dir + "/million.txt"), kSha256MillionA);
+    // Longer than the reader's buffer, so the file is hashed in pieces.
+    std::string bytes(3 * (1 << 20) + 17, '\0');
+    for (size_t i = 0; i < bytes.size(); ++i) bytes[i] = static_cast<char>((i * 131) % 251);
+    test::writeTextFile(dir + "/long.bin", bytes);
+    EXPECT_EQ(calcFileSha256(dir + "/long.bin"), calcSha256(bytes));
+}
+
+TEST(Sha256, UnreadableFileIsAnErrorNamingIt) {
+    const std::string path = test::makeTestDir() + "/missing.bin";
+    try {
+        calcFileSha256(path);
+        FAIL() << "no Error";
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+    }
+}
+
+}  // namespace
+}  // namespace jointkin

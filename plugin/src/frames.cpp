@@ -1,6 +1,8 @@
 // Segment frames from points. Notation: docs/notation.md.
 #include "jointkin/frames.h"
 
+#include "jointkin/model.h"
+
 #include <cmath>
 #include <limits>
 
@@ -44,23 +46,32 @@ FrameFlag calcThreeMarkerFrame(const SimTK::Vec3& p_origin, const SimTK::Vec3& p
 FrameFlag calcThreeMarkerFrameSine(const SimTK::Vec3& p_origin, const SimTK::Vec3& p_axis,
                                    const SimTK::Vec3& p_plane, double sinMinAngle,
                                    SimTK::Transform& X_GcsLcs) {
-    if (!isFinite(p_origin) || !isFinite(p_axis) || !isFinite(p_plane)) {
-        X_GcsLcs = makeNaNTransform();
-        return FrameMissingMarker;
-    }
-    const SimTK::Vec3 u = p_axis - p_origin, w = p_plane - p_origin;
-    const double lu = u.norm(), lw = w.norm();
-    const SimTK::Vec3 x = u / lu;
-    const SimTK::Vec3 c = SimTK::cross(w, x);  // |c| = lw * sin(angle at origin)
-    const double lc = c.norm();
+    // Written out in scalars: this runs for every segment of every frame.
+    const double u0 = p_axis[0] - p_origin[0], u1 = p_axis[1] - p_origin[1],
+                 u2 = p_axis[2] - p_origin[2];
+    const double w0 = p_plane[0] - p_origin[0], w1 = p_plane[1] - p_origin[1],
+                 w2 = p_plane[2] - p_origin[2];
+    const double lu = std::sqrt(u0 * u0 + u1 * u1 + u2 * u2);
+    const double lw = std::sqrt(w0 * w0 + w1 * w1 + w2 * w2);
+    const double iu = 1 / lu;
+    const double x0 = u0 * iu, x1 = u1 * iu, x2 = u2 * iu;  // x = unit(axis - origin)
+    // c = w x x, |c| = lw * sin(angle at the origin)
+    const double c0 = w1 * x2 - w2 * x1, c1 = w2 * x0 - w0 * x2, c2 = w0 * x1 - w1 * x0;
+    const double lc = std::sqrt(c0 * c0 + c1 * c1 + c2 * c2);
+    // One test catches NaN markers too: every comparison with NaN is false.
     if (!(lu >= kMinEdge_m && lw >= kMinEdge_m && lc >= lw * sinMinAngle)) {
         X_GcsLcs = makeNaNTransform();
-        return FrameDegenerate;
+        return isFinite(p_origin) && isFinite(p_axis) && isFinite(p_plane) ? FrameDegenerate
+                                                                           : FrameMissingMarker;
     }
-    const SimTK::Vec3 y = c / lc;
-    const SimTK::Vec3 zRaw = SimTK::cross(x, y);
-    const SimTK::Vec3 z = zRaw / zRaw.norm();
-    X_GcsLcs = SimTK::Transform(makeRotationFromColumns(x, y, z), p_origin);
+    const double ic = 1 / lc;
+    const double y0 = c0 * ic, y1 = c1 * ic, y2 = c2 * ic;  // y = unit(c)
+    const double z0r = x1 * y2 - x2 * y1, z1r = x2 * y0 - x0 * y2, z2r = x0 * y1 - x1 * y0;
+    const double iz = 1 / std::sqrt(z0r * z0r + z1r * z1r + z2r * z2r);  // z = unit(x x y)
+    const SimTK::Mat33 R(x0, y0, z0r * iz,  //
+                         x1, y1, z1r * iz,  //
+                         x2, y2, z2r * iz);
+    X_GcsLcs = SimTK::Transform(SimTK::Rotation(R, true), p_origin);
     return FrameOk;
 }
 
@@ -89,6 +100,21 @@ bool calcRotationFromTwoAxes(Axis primary, const SimTK::Vec3& d_primary, Axis se
     cols[t] = et;
     R = makeRotationFromColumns(cols[0], cols[1], cols[2]);
     return true;
+}
+
+// Here rather than in model.cpp so the per-frame rule inlines into the loop.
+void ThreeMarkerFrameRule::calcPoses(const double* const* markers, long n,
+                                     SimTK::Transform* X_GcsLcs, unsigned char* flags) const {
+    const double* origin = markers[0];
+    const double* axis = markers[1];
+    const double* plane = markers[2];
+    for (long f = 0; f < n; ++f) {
+        const long o = 3 * f;
+        flags[f] = calcThreeMarkerFrameSine(SimTK::Vec3(origin[o], origin[o + 1], origin[o + 2]),
+                                            SimTK::Vec3(axis[o], axis[o + 1], axis[o + 2]),
+                                            SimTK::Vec3(plane[o], plane[o + 1], plane[o + 2]),
+                                            sinMinAngle_, X_GcsLcs[f]);
+    }
 }
 
 }  // namespace jointkin

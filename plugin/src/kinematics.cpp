@@ -16,7 +16,7 @@
 namespace jointkin {
 namespace {
 
-constexpr long kBlockFrames = 1 << 14;  // frames per pass: keeps a block in cache
+constexpr long kBlockFrames = 1 << 12;  // frames per pass: a block's working memory stays in L2
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // Where the model uses `marker`, for error messages: "segment 'thigh' (file:line)".
@@ -234,16 +234,33 @@ Calibration calcCalibration(const Model& model, const MarkerTrial& staticInput) 
 
 TrialKinematics calcTrialKinematics(const Model& model, const Calibration& calibration,
                                     const MarkerTrial& trial, const ProgressFn& progress) {
+    TrialKinematics result;
+    calcTrialKinematics(model, calibration, trial, result, progress);
+    return result;
+}
+
+void calcTrialKinematics(const Model& model, const Calibration& calibration,
+                         const MarkerTrial& trial, TrialKinematics& result,
+                         const ProgressFn& progress) {
     checkModelMarkers(model, trial, model.calcDynamicMarkers(), "dynamic");
     const long n = trial.frameCount();
-    TrialKinematics result;
     result.segments.resize(model.segments.size());
     for (SegmentTrack& track : result.segments) {
-        track.X_GcsAcs.reserve(n);
-        adviseHugePages(track.X_GcsAcs.data(), n * sizeof(SimTK::Transform));
+        track.X_GcsAcs.clear();
+        if (track.X_GcsAcs.capacity() < static_cast<size_t>(n)) {
+            track.X_GcsAcs = std::vector<SimTK::Transform>();
+            track.X_GcsAcs.reserve(n);
+            adviseHugePages(track.X_GcsAcs.data(), n * sizeof(SimTK::Transform));
+        }
         track.flags.resize(n);
     }
-    for (const JointDef& joint : model.joints) result.joints.push_back(makeJointAngles(joint, n));
+    result.joints.resize(model.joints.size());
+    for (size_t j = 0; j < model.joints.size(); ++j) {
+        JointAngles& angles = result.joints[j];
+        angles.sets.resize(model.joints[j].angleSets.size());
+        for (auto& set : angles.sets) set.resize(n, 3);  // keeps the memory when n is unchanged
+        angles.flags.assign(n, JointOk);
+    }
 
     // Working memory for one block, reused: technical poses, joint rotations,
     // raw angles and the batch atan2's scratch.
@@ -278,7 +295,6 @@ TrialKinematics calcTrialKinematics(const Model& model, const Calibration& calib
         }
         if (progress) progress(begin + count, n);
     }
-    return result;
 }
 
 }  // namespace jointkin

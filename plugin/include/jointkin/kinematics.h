@@ -75,6 +75,11 @@ using ProgressFn = std::function<void(long done, long total)>;
 TrialKinematics calcTrialKinematics(const Model& model, const Calibration& calibration,
                                     const MarkerTrial& trial, const ProgressFn& progress = {});
 
+/// The same into `result`, reusing its memory (for many trials in a row).
+void calcTrialKinematics(const Model& model, const Calibration& calibration,
+                         const MarkerTrial& trial, TrialKinematics& result,
+                         const ProgressFn& progress = {});
+
 /// Clinical angles of one rotation, per AngleSetDef: sign * q + offset.
 SimTK::Vec3 calcClinicalAngles(const SimTK::Rotation& R_ProxDist, const AngleSetDef& set);
 
