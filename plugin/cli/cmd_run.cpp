@@ -194,7 +194,7 @@ int runRun(const std::vector<std::string>& args, const std::string& commandLine)
     try {
         // Checksums of every input on the second core while the first reads
         // and computes: hashing a large trial costs as much as reading it.
-        std::vector<std::string> inputs = {o.model, o.staticTrial};
+        std::vector<std::string> inputs = {o.staticTrial};
         inputs.insert(inputs.end(), o.trials.begin(), o.trials.end());
         std::future<std::vector<std::string>> checksums = std::async(std::launch::async, [inputs] {
             std::vector<std::string> digests;
@@ -202,6 +202,12 @@ int runRun(const std::vector<std::string>& args, const std::string& commandLine)
             return digests;
         });
         const Model model = readModelFile(o.model);
+        // Opened before any trial is read, so a bad output path fails at once.
+        ResultOptions resultOptions;
+        resultOptions.angleUnit = o.angleUnit;
+        resultOptions.writePoses = o.writePoses;
+        resultOptions.commandLine = commandLine;
+        ResultFile out(o.out, model, {o.model, calcSha256(model.sourceText)}, resultOptions);
         TrialReadOptions readOptions;
         readOptions.unit = o.unit;
         readOptions.unitSource = "--units";
@@ -229,15 +235,9 @@ int runRun(const std::vector<std::string>& args, const std::string& commandLine)
         }
 
         const std::vector<std::string> digests = checksums.get();
-        subject.staticSource.sha256 = digests[1];
+        subject.staticSource.sha256 = digests[0];
         for (size_t t = 0; t < subject.trials.size(); ++t)
-            subject.trials[t].source.sha256 = digests[2 + t];
-
-        ResultOptions resultOptions;
-        resultOptions.angleUnit = o.angleUnit;
-        resultOptions.writePoses = o.writePoses;
-        resultOptions.commandLine = commandLine;
-        ResultFile out(o.out, model, {o.model, digests[0]}, resultOptions);
+            subject.trials[t].source.sha256 = digests[1 + t];
         out.writeSubject(subject);
         out.commit();
         const double seconds =

@@ -1052,24 +1052,8 @@ MarkerTrial readC3dTrial(const std::string& path, const TrialReadOptions& option
     trial.sourceFile = path;
 
     // Unit: the file's POINT:UNITS, else the caller's.
-    if (!file.units.empty()) {
-        const std::optional<LengthUnit> unit = parseLengthUnit(file.units);
-        if (!unit)
-            throwC3dError(path, "POINT:UNITS",
-                          "unknown length unit '" + file.units + "', expected mm, cm or m");
-        if (options.unit && *options.unit != *unit)
-            throwC3dError(path, "POINT:UNITS",
-                          "the file says '" + file.units + "' but the " + options.unitSource +
-                              " says '" + toString(*options.unit) + "'");
-        trial.fileUnit = *unit;
-        trial.unitSource = "file POINT:UNITS";
-    } else if (options.unit) {
-        trial.fileUnit = *options.unit;
-        trial.unitSource = options.unitSource;
-    } else {
-        throwC3dError(path, "POINT:UNITS",
-                      "the file does not give a unit and none was set (mm, cm or m)");
-    }
+    resolveTrialUnit(file.units.empty() ? std::nullopt : std::optional<std::string>(file.units),
+                     options, {path, 0, "POINT:UNITS", -1}, trial);
     const double toMetres = metresPer(trial.fileUnit);
 
     // Labels: keep subject prefixes only to tell several subjects apart.

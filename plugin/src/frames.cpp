@@ -68,8 +68,8 @@ FrameFlag calcThreeMarkerFrameSine(const SimTK::Vec3& p_origin, const SimTK::Vec
     const double y0 = c0 * ic, y1 = c1 * ic, y2 = c2 * ic;  // y = unit(c)
     const double z0r = x1 * y2 - x2 * y1, z1r = x2 * y0 - x0 * y2, z2r = x0 * y1 - x1 * y0;
     const double iz = 1 / std::sqrt(z0r * z0r + z1r * z1r + z2r * z2r);  // z = unit(x x y)
-    const SimTK::Mat33 R(x0, y0, z0r * iz,  //
-                         x1, y1, z1r * iz,  //
+    const SimTK::Mat33 R(x0, y0, z0r * iz,                               //
+                         x1, y1, z1r * iz,                               //
                          x2, y2, z2r * iz);
     X_GcsLcs = SimTK::Transform(SimTK::Rotation(R, true), p_origin);
     return FrameOk;

@@ -215,27 +215,12 @@ MarkerTrial readMatTrial(const std::string& path, const TrialReadOptions& option
     // is an error rather than a silent override.
     MarkerTrial trial;
     trial.sourceFile = path;
+    std::optional<std::string> declared;
     if (unitsInfo) {
         const MatVarPtr var = readVariable(mat.get(), path, "units");
-        const std::string text = readCharText(*var, countElements(*unitsInfo));
-        const std::optional<LengthUnit> fileUnit = parseLengthUnit(text);
-        if (!fileUnit)
-            throw Error({path, 0, "units", -1},
-                        "unknown length unit '" + text + "' (expected mm, cm or m)");
-        if (options.unit && *options.unit != *fileUnit)
-            throw Error({path, 0, "units", -1},
-                        std::string("the file declares '") + toString(*fileUnit) + "' but the " +
-                            options.unitSource + " gives '" + toString(*options.unit) + "'");
-        trial.fileUnit = *fileUnit;
-        trial.unitSource = "file";
-    } else if (options.unit) {
-        trial.fileUnit = *options.unit;
-        trial.unitSource = options.unitSource;
-    } else {
-        throw Error({path, 0, "", -1},
-                    "the file declares no units (no `units` variable); the setup or the command "
-                    "line must give them (--units mm|cm|m)");
+        declared = readCharText(*var, countElements(*unitsInfo));
     }
+    resolveTrialUnit(declared, options, {path, 0, "units", -1}, trial);
     const double scale = metresPer(trial.fileUnit);
 
     const auto n = static_cast<Eigen::Index>(frameCount);

@@ -334,7 +334,8 @@ class ModelParser {
             if (!c->Attribute("rotation"))
                 ar.addError("required attribute 'rotation' (1, 2 or 3) is missing");
             else if (rotation < 1 || rotation > 3)
-                ar.addError("rotation must be 1, 2 or 3", "rotation");
+                ar.addError("rotation must be 1, 2 or 3, not " + std::to_string(rotation),
+                            "rotation");
             else if (!rotationsSeen.insert(rotation).second)
                 ar.addError("rotation " + std::to_string(rotation) + " is named twice", "rotation");
             a.rotation = static_cast<int>(rotation) - 1;
@@ -351,7 +352,9 @@ class ModelParser {
             a.name = requireItemName(ar, "name");
             checkUnique(angleNames, a.name, ar, "angle");
             const double sign = ar.requireDouble("sign");
-            if (sign != 1 && sign != -1) ar.addError("sign must be 1 or -1", "sign");
+            if (c->Attribute("sign") && sign != 1 && sign != -1)
+                ar.addError("sign must be 1 or -1, not " + std::string(c->Attribute("sign")),
+                            "sign");
             a.sign = sign < 0 ? -1 : 1;
             a.offset_rad = ar.findDouble("offset_deg").value_or(0) * kDegToRad;
             a.positive = ar.findString("positive").value_or("");

@@ -154,26 +154,8 @@ MarkerTrial readTrcTrial(const std::string& path, const TrialReadOptions& option
     // error rather than a silent override.
     MarkerTrial trial;
     trial.sourceFile = path;
-    if (const std::optional<std::string> unitText =
-            findHeaderValue(headerNames, headerValues, "Units")) {
-        const std::optional<LengthUnit> fileUnit = parseLengthUnit(*unitText);
-        if (!fileUnit)
-            throw Error({path, 3, "Units", -1},
-                        "unknown length unit '" + *unitText + "' (expected mm, cm or m)");
-        if (options.unit && *options.unit != *fileUnit)
-            throw Error({path, 3, "Units", -1},
-                        std::string("the file declares '") + toString(*fileUnit) + "' but the " +
-                            options.unitSource + " gives '" + toString(*options.unit) + "'");
-        trial.fileUnit = *fileUnit;
-        trial.unitSource = "file";
-    } else if (options.unit) {
-        trial.fileUnit = *options.unit;
-        trial.unitSource = options.unitSource;
-    } else {
-        throw Error({path, 2, "", -1},
-                    "the header declares no units (no Units column); the setup or the command "
-                    "line must give them (--units mm|cm|m)");
-    }
+    const std::optional<std::string> unitText = findHeaderValue(headerNames, headerValues, "Units");
+    resolveTrialUnit(unitText, options, {path, unitText ? 3 : 2, "Units", -1}, trial);
     const std::optional<long> declaredFrames = parseHeaderCount(
         path, findHeaderValue(headerNames, headerValues, "NumFrames"), "NumFrames");
     const std::optional<long> declaredMarkers = parseHeaderCount(

@@ -23,4 +23,26 @@ MarkerTrial readTrial(const std::string& path, const TrialReadOptions& options) 
                     "); supported extensions are .c3d, .mat and .trc (any case)");
 }
 
+void resolveTrialUnit(const std::optional<std::string>& declared, const TrialReadOptions& options,
+                      const ErrorContext& where, MarkerTrial& trial) {
+    if (declared) {
+        const std::optional<LengthUnit> fileUnit = parseLengthUnit(*declared);
+        if (!fileUnit)
+            throw Error(where, "unknown length unit '" + *declared + "' (expected mm, cm or m)");
+        if (options.unit && *options.unit != *fileUnit)
+            throw Error(where, std::string("the file declares '") + toString(*fileUnit) +
+                                   "' but the " + options.unitSource + " gives '" +
+                                   toString(*options.unit) + "'");
+        trial.fileUnit = *fileUnit;
+        trial.unitSource = "file";
+        return;
+    }
+    if (!options.unit)
+        throw Error(where,
+                    "the file declares no units; the setup or the command line must give them "
+                    "(--units mm|cm|m)");
+    trial.fileUnit = *options.unit;
+    trial.unitSource = options.unitSource;
+}
+
 }  // namespace jointkin

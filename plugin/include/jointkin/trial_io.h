@@ -5,6 +5,7 @@
 #include <optional>
 #include <string>
 
+#include "jointkin/error.h"
 #include "jointkin/marker_trial.h"
 #include "jointkin/units.h"
 
@@ -17,6 +18,14 @@ struct TrialReadOptions {
     std::optional<LengthUnit> unit;
     std::string unitSource = "setup";  ///< how `unit` was chosen, for messages
 };
+
+/// The unit rule every reader follows. `declared` is the file's own unit text
+/// (nullopt if the file has none); `where` locates it for messages. The file's
+/// declaration wins; options.unit fills in when the file is silent; a file and
+/// an option that disagree, unknown text, or neither is an Error. Sets
+/// trial.fileUnit and trial.unitSource.
+void resolveTrialUnit(const std::optional<std::string>& declared, const TrialReadOptions& options,
+                      const ErrorContext& where, MarkerTrial& trial);
 
 /// MATLAB .mat, v5 or v7.3 (matio). One variable per marker, 1x3 (static) or
 /// Nx3 (dynamic), plus `time` (N x 1 or 1 x N, seconds; may be absent for a
