@@ -8,6 +8,9 @@ add_library(jointkin SHARED
   src/mat_reader.cpp
   src/trc_reader.cpp
   src/c3d_reader.cpp
+  src/csv_reader.cpp
+  src/trial_checks.cpp
+  src/signal.cpp
   src/trial_io.cpp
   src/rotation_sequence.cpp
   src/frames.cpp
@@ -36,6 +39,7 @@ target_compile_definitions(jointkin PRIVATE ${HDF5_C_DEFINITIONS})
 add_executable(jointkin_cli
   cli/main.cpp
   cli/cmd_run.cpp
+  cli/cmd_inspect.cpp
 )
 set_target_properties(jointkin_cli PROPERTIES OUTPUT_NAME jointkin)
 find_package(Threads REQUIRED)

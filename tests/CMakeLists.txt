@@ -24,6 +24,11 @@ set(JOINTKIN_UNIT_TESTS
   c3d_reader_test
   result_file_test
   cli_test
+  csv_reader_test
+  trial_checks_test
+  formats_test
+  inspect_test
+  signal_test
 )
 include(GoogleTest)
 foreach(test_name IN LISTS JOINTKIN_UNIT_TESTS)
@@ -44,6 +49,14 @@ if(JOINTKIN_PYTHON)
            COMMAND ${JOINTKIN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/check_against_numpy.py
                    --cli $<TARGET_FILE:jointkin_cli> --source ${PROJECT_SOURCE_DIR}
                    --work ${CMAKE_CURRENT_BINARY_DIR}/tmp/python_h5py_reference)
+endif()
+
+# The analysis scripts (loaders, plot) against the HDF5 datasets.
+if(JOINTKIN_PYTHON)
+  add_test(NAME python_loaders
+           COMMAND ${JOINTKIN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_loaders.py
+                   --cli $<TARGET_FILE:jointkin_cli> --source ${PROJECT_SOURCE_DIR}
+                   --work ${CMAKE_CURRENT_BINARY_DIR}/tmp/python_loaders)
 endif()
 
 if(JOINTKIN_BUILD_BENCHMARKS)

@@ -14,4 +14,7 @@ enum ExitCode { kExitOk = 0, kExitFailed = 1, kExitUsage = 2 };
 int runRun(const std::vector<std::string>& args, const std::string& commandLine);
 void printRunHelp();
 
+/// `jointkin inspect FILE [--csv OUT.csv]`: what a trial file holds.
+int runInspect(const std::vector<std::string>& args);
+
 }  // namespace jointkin::cli

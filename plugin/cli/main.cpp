@@ -15,7 +15,9 @@ void printHelp() {
         "usage: jointkin [--help] [--version] <command> [options]\n\n"
         "commands:\n"
         "  run    calibrate on a static trial and compute joint angles of dynamic trials\n"
-        "         into an HDF5 file (jointkin run --help)\n\n"
+        "         into an HDF5 file (jointkin run --help)\n"
+        "  inspect  labels, frames, rate, units and missing samples of a trial file\n"
+        "         (jointkin inspect --help)\n\n"
         "Exit status: 0 on success, 1 when the run failed, 2 on a usage error.\n"
         "Documentation: README.md, docs/hdf5-layout.md, models/README.md.\n",
         jointkin::kVersion);
@@ -43,6 +45,7 @@ int main(int argc, char** argv) {
     try {
         if (command == "run")
             return jointkin::cli::runRun({args.begin() + 1, args.end()}, commandLine);
+        if (command == "inspect") return jointkin::cli::runInspect({args.begin() + 1, args.end()});
     } catch (const std::exception& e) {
         std::fprintf(stderr, "jointkin: internal error: %s\n", e.what());
         return jointkin::cli::kExitFailed;
