@@ -15,7 +15,9 @@ add_library(jointkin SHARED
   src/rotation_sequence.cpp
   src/frames.cpp
   src/model.cpp
-  src/xml_reader.cpp
+  src/registry.cpp
+  src/document.cpp
+  src/setup.cpp
   src/model_xml.cpp
   src/kinematics.cpp
   src/sha256.cpp

@@ -128,13 +128,13 @@ TEST(ModelXml, ReadsTheBundledRightKnee) {
 
     const AngleSetDef& gs = knee.angleSets[0];
     EXPECT_EQ(gs.name, "grood_suntay");
-    EXPECT_EQ(gs.sequence.axesName(), "XYZ");
-    EXPECT_EQ(gs.sequence.type, RotationType::BodyFixed);
+    EXPECT_EQ(gs.findSequence()->axesName(), "XYZ");
+    EXPECT_EQ(gs.findSequence()->type, RotationType::BodyFixed);
     EXPECT_NEAR(gs.gimbalMargin_rad, 1 * kDegToRad, test::tol::kRoundoff);
     const AngleSetDef& zyx = knee.angleSets[1];
     EXPECT_EQ(zyx.name, "cardan_zyx");
-    EXPECT_EQ(zyx.sequence.axesName(), "ZYX");
-    EXPECT_EQ(zyx.sequence.type, RotationType::BodyFixed);
+    EXPECT_EQ(zyx.findSequence()->axesName(), "ZYX");
+    EXPECT_EQ(zyx.findSequence()->type, RotationType::BodyFixed);
 
     const std::vector<std::string> names = {"flexion", "adduction", "internal_rotation"};
     const double signs[3] = {-1, 1, 1};
@@ -354,7 +354,7 @@ TEST(ModelXmlError, ThreeErrorsAreReportedTogether) {
         EXPECT_TRUE(contains(message, std::string(kInlineFile) + ":" + std::to_string(line) + ":"));
     EXPECT_TRUE(contains(message, "'one'"));
     EXPECT_TRUE(contains(message, "'shin'"));
-    EXPECT_TRUE(contains(message, "sign must be 1 or -1"));
+    EXPECT_TRUE(contains(message, "'2' is not one of: 1, -1"));
 }
 
 }  // namespace

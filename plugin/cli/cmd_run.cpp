@@ -116,8 +116,8 @@ void printSummary(const Model& model, const SubjectResult& subject, const RunOpt
                 subject.staticSource.path.c_str());
     for (size_t j = 0; j < model.joints.size(); ++j) {
         const AngleSetDef& set = model.joints[j].angleSets[0];
-        std::printf("  %s (%s, %s %s, %s):\n", model.joints[j].name.c_str(), set.name.c_str(),
-                    set.sequence.typeName(), set.sequence.axesName().c_str(), unit);
+        std::printf("  %s (%s, %s, %s):\n", model.joints[j].name.c_str(), set.name.c_str(),
+                    set.convention->describeBriefly().c_str(), unit);
         printAngleRow("static", subject.calibration.staticAngles[j], 0, set, scale);
     }
     for (const TrialResult& trial : subject.trials) {
@@ -132,8 +132,8 @@ void printSummary(const Model& model, const SubjectResult& subject, const RunOpt
             std::printf("  %s: %ld of %ld frames valid\n", joint.name.c_str(), valid, n);
             for (size_t k = 0; k < joint.angleSets.size(); ++k) {
                 const AngleSetDef& set = joint.angleSets[k];
-                std::printf("    %s (%s %s, %s):\n", set.name.c_str(), set.sequence.typeName(),
-                            set.sequence.axesName().c_str(), unit);
+                std::printf("    %s (%s, %s):\n", set.name.c_str(),
+                            set.convention->describeBriefly().c_str(), unit);
                 for (int c = 0; c < 3; ++c) {
                     double lo = INFINITY, hi = -INFINITY;
                     long at = -1;

@@ -144,7 +144,7 @@ void storeAngleSetBlock(const AngleSetDef& set, size_t setIndex, const SimTK::Ma
                         long begin, long count, std::vector<double>& q,
                         std::vector<double>& scratch, JointAngles& angles) {
     q.resize(3 * count);
-    calcSequenceAnglesBatch(R_ProxDist, count, set.sequence, q.data(), scratch);
+    set.convention->calcAngles(R_ProxDist, count, q.data(), scratch);
     auto& out = angles.sets[setIndex];
     const auto gimbalBit = static_cast<unsigned char>(1u << (kJointGimbalBit0 + setIndex));
     for (long f = 0; f < count; ++f) {
@@ -158,7 +158,7 @@ void storeAngleSetBlock(const AngleSetDef& set, size_t setIndex, const SimTK::Ma
             const AngleDef& a = set.angles[c];
             out(g, c) = a.sign * qf[a.rotation] + a.offset_rad;
         }
-        if (isNearGimbalLock(qf[1], set.sequence, set.gimbalMargin_rad))
+        if (set.convention->isNearSingularity(qf, set.gimbalMargin_rad))
             angles.flags[g] |= gimbalBit;
     }
 }
@@ -184,7 +184,9 @@ void checkMarkersPresent(const MarkerTrial& trial, const std::vector<std::string
 }
 
 SimTK::Vec3 calcClinicalAngles(const SimTK::Rotation& R_ProxDist, const AngleSetDef& set) {
-    const SimTK::Vec3 q = calcSequenceAngles(R_ProxDist, set.sequence);
+    double q[3];
+    std::vector<double> scratch;
+    set.convention->calcAngles(&R_ProxDist.asMat33(), 1, q, scratch);
     SimTK::Vec3 clinical;
     for (int c = 0; c < 3; ++c)
         clinical[c] = set.angles[c].sign * q[set.angles[c].rotation] + set.angles[c].offset_rad;

@@ -11,6 +11,30 @@ ThreeMarkerFrameRule::ThreeMarkerFrameRule(std::string origin, std::string axis,
       minAngle_rad_(minAngle_rad),
       sinMinAngle_(std::sin(minAngle_rad)) {}
 
+void SequenceConvention::calcAngles(const SimTK::Mat33* R_ProxDist, size_t n, double* q,
+                                    std::vector<double>& scratch) const {
+    calcSequenceAnglesBatch(R_ProxDist, n, sequence_, q, scratch);
+}
+
+bool SequenceConvention::isNearSingularity(const double* q, double margin_rad) const {
+    return isNearGimbalLock(q[1], sequence_, margin_rad);
+}
+
+std::vector<std::pair<std::string, std::string>> SequenceConvention::describe() const {
+    return {{"convention", "Euler/Cardan sequence"},
+            {"sequence", sequence_.axesName()},
+            {"rotation_type", sequence_.typeName()}};
+}
+
+std::string SequenceConvention::describeBriefly() const {
+    return std::string(sequence_.typeName()) + " " + sequence_.axesName();
+}
+
+const RotationSequence* AngleSetDef::findSequence() const {
+    const auto* s = dynamic_cast<const SequenceConvention*>(convention.get());
+    return s ? &s->getSequence() : nullptr;
+}
+
 const char* toString(Side side) {
     switch (side) {
         case Side::Right:

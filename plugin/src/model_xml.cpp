@@ -1,400 +1,392 @@
-// Model documents (XML) into plain model types. The element and attribute
-// vocabulary is documented in models/README.md; every model file shipped in
-// models/ is an example.
+// Model documents: the built-in model types of the registry, and building the
+// plain model types from a validated document. The structure (known elements
+// and attributes, kinds of values, required ones) is checked by document.cpp;
+// this file checks meaning: references between items, unique names, complete
+// angle sets. Every shipped model in models/ is an example.
 #include "jointkin/model_xml.h"
-
-#include <tinyxml2.h>
 
 #include <fstream>
 #include <set>
 #include <sstream>
 
+#include "builtin_types.h"
+#include "jointkin/document.h"
 #include "jointkin/error.h"
-#include "xml_reader.h"
 
 namespace jointkin {
 namespace {
 
 const double kDegToRad = SimTK::Pi / 180;
-constexpr double kDefaultMinClusterAngle_deg = 1.0;
-constexpr double kDefaultMinAxisAngle_deg = 1.0;
-constexpr double kDefaultGimbalMargin_deg = 1.0;
 
-// Names that become HDF5 group names: letters, digits, '_', '-', '.'.
-bool isValidItemName(const std::string& name) {
-    if (name.empty() || name[0] == '.') return false;
-    for (char c : name) {
-        const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') ||
-                        (c >= '0' && c <= '9') || c == '_' || c == '-' || c == '.';
-        if (!ok) return false;
-    }
-    return true;
+PropertyInfo makeName(const std::string& doc) {
+    return {"name", ValueKind::Name, "", true, "", {}, -1e300, 1e300, doc};
+}
+PropertyInfo makeLabel(const std::string& name, const std::string& doc) {
+    return {name, ValueKind::Label, "", true, "", {}, -1e300, 1e300, doc};
+}
+PropertyInfo makeNumber(const std::string& name, const std::string& unit, const std::string& def,
+                        double lo, double hi, const std::string& doc) {
+    return {name, ValueKind::Number, unit, def.empty(), def, {}, lo, hi, doc};
+}
+PropertyInfo makeChoice(const std::string& name, std::vector<std::string> choices,
+                        const std::string& def, const std::string& doc) {
+    return {name, ValueKind::Choice, "", def.empty(), def, std::move(choices), -1e300, 1e300, doc};
 }
 
-class ModelParser {
-  public:
-    ModelParser(const std::string& file, Model& model) : file_(file), model_(model) {}
+std::vector<std::string> makeSequenceNames() {
+    return {"XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX", "XYX", "XZX", "YXY", "YZY", "ZXZ", "ZYZ"};
+}
 
-    void parseRoot(const tinyxml2::XMLElement& root) {
-        if (std::string(root.Name()) != "JointkinModel") {
-            errors_.add({file_, root.GetLineNum(), "<" + std::string(root.Name()) + ">", -1},
-                        "the root element of a model must be <JointkinModel>");
-            errors_.throwIfAny();
-        }
-        XmlElementReader r(root, file_, errors_);
-        model_.name = requireItemName(r, "name");
-        if (const std::optional<long> v = r.findInteger("format_version"); v && *v != 1)
-            r.addError("format_version " + std::to_string(*v) +
-                           " is not supported (this jointkin reads version 1)",
-                       "format_version");
-        r.rejectText();
-        r.finish();
-        for (const tinyxml2::XMLElement* c : r.children()) {
-            const std::string name = c->Name();
-            if (name == "Description")
-                parseDescription(*c);
-            else if (name == "Landmarks")
-                parseLandmarks(*c);
-            else if (name == "Segment")
-                parseSegment(*c);
-            else if (name == "Joint")
-                parseJoint(*c);
-            else
-                addUnknownChild(*c, "JointkinModel", "Description, Landmarks, Segment, Joint");
-        }
-        checkLandmarkOrder();
-        if (model_.segments.empty())
-            errors_.add({file_, root.GetLineNum(), "<JointkinModel>", -1},
-                        "the model has no <Segment>");
-        if (model_.joints.empty())
-            errors_.add({file_, root.GetLineNum(), "<JointkinModel>", -1},
-                        "the model has no <Joint>");
-        errors_.throwIfAny();
+std::shared_ptr<const TechnicalFrameRule> makeThreeMarkerRule(const Element& e) {
+    return std::make_shared<ThreeMarkerFrameRule>(e.getText("origin"), e.getText("axis"),
+                                                  e.getText("plane"),
+                                                  e.getNumber("min_angle_deg") * kDegToRad);
+}
+
+std::shared_ptr<const AngleConvention> makeSequenceConvention(const Element& e) {
+    const std::optional<RotationSequence> s =
+        RotationSequence::parse(e.getText("sequence"), e.getText("rotation_type"));
+    if (!s)
+        throw Error(e.at("sequence"),
+                    "not one of the twelve sequences");  // the choice list prevents it
+    return std::make_shared<SequenceConvention>(*s);
+}
+
+}  // namespace
+
+void registerModelTypes(Registry& r) {
+    r.add(makeTypeInfo("JointkinModel", "Document",
+                       "A model: landmarks, segments with technical and anatomical frames, joints "
+                       "with their angle "
+                       "conventions. Lengths in metres, angles in degrees in the document.",
+                       {makeName("model name"),
+                        {"format_version",
+                         ValueKind::Integer,
+                         "",
+                         false,
+                         "1",
+                         {},
+                         1,
+                         1,
+                         "model format version (1)"}},
+                       {{"Description", 0, 1, "free text"},
+                        {"Landmarks", 0, 1, "points derived from static-trial markers"},
+                        {"Segment", 1, -1, "a rigid segment"},
+                        {"Joint", 1, -1, "a joint between two segments"}}));
+    r.add(makeTypeInfo("Description", "Documentation", "Free text describing the enclosing item.",
+                       {}, {}, true));
+    r.add(makeTypeInfo("Landmarks", "Landmarks",
+                       "Points of the static trial derived from markers, evaluated in order.", {},
+                       {{"<Landmark>", 0, -1, "a landmark"}}));
+    r.add(makeTypeInfo("Midpoint", "Landmark",
+                       "The mean of two or more points (markers or landmarks above it).",
+                       {makeName("landmark name, usable wherever a marker name is"),
+                        {"points",
+                         ValueKind::Labels,
+                         "",
+                         true,
+                         "",
+                         {},
+                         -1e300,
+                         1e300,
+                         "markers or earlier landmarks, space separated"}},
+                       {}));
+    r.add(makeTypeInfo(
+        "Segment", "Segment",
+        "A rigid segment: a technical frame from its cluster and an anatomical frame.",
+        {makeName("segment name")},
+        {{"TechnicalFrame", 1, 1, "the cluster frame (Lcs)"},
+         {"AnatomicalFrame", 1, 1, "the anatomical frame (Acs), calibrated on the static trial"}}));
+    r.add(makeTypeInfo("TechnicalFrame", "Frame",
+                       "The technical frame (Lcs), rebuilt from markers in every frame.", {},
+                       {{"<TechnicalFrameRule>", 1, 1, "how the frame is built"}}));
+    TypeInfo three = makeTypeInfo(
+        "ThreeMarkerFrame", "TechnicalFrameRule",
+        "The source document's rule: origin at the origin marker; x = unit(axis - origin); "
+        "y = unit((plane - origin) x x); z = unit(x x y).",
+        {makeLabel("origin", "origin marker"), makeLabel("axis", "marker the x axis points to"),
+         makeLabel("plane", "marker fixing the x-z plane (on the +z side)"),
+         makeNumber("min_angle_deg", "deg", "1", 0.001, 89.999,
+                    "frames whose markers are within this angle of a line are flagged degenerate")},
+        {});
+    three.makeFrameRule = makeThreeMarkerRule;
+    r.add(std::move(three));
+    r.add(makeTypeInfo("AnatomicalFrame", "Frame",
+                       "The anatomical frame (Acs) in the static trial: origin at a point, the "
+                       "primary axis exactly along "
+                       "its direction, the secondary orthogonalised against it, the third "
+                       "completing a right-handed set.",
+                       {makeLabel("origin", "marker or landmark")},
+                       {{"PrimaryAxis", 1, 1, "kept exactly"},
+                        {"SecondaryAxis", 1, 1, "orthogonalised against the primary"}}));
+    for (const char* axis : {"PrimaryAxis", "SecondaryAxis"})
+        r.add(makeTypeInfo(
+            axis, "Axis", "A frame axis along the direction from one point to another.",
+            {makeChoice("axis", {"x", "y", "z"}, "", "which axis of the frame"),
+             makeLabel("from", "marker or landmark"), makeLabel("to", "marker or landmark")},
+            {}));
+    r.add(makeTypeInfo(
+        "Joint", "Joint", "The distal segment's anatomical frame in the proximal one's, as angles.",
+        {makeName("joint name"),
+         {"proximal", ValueKind::Name, "", true, "", {}, -1e300, 1e300, "proximal segment"},
+         {"distal", ValueKind::Name, "", true, "", {}, -1e300, 1e300, "distal segment"},
+         makeChoice("side", {"right", "left", "none"}, "",
+                    "body side (left models mirror right ones)")},
+        {{"<AngleConvention>", 1, kMaxAngleSetsPerJoint, "angle sets, one dataset each"}}));
+    TypeInfo set = makeTypeInfo(
+        "AngleSet", "AngleConvention",
+        "An Euler/Cardan sequence of the joint rotation with a clinical name, sign and offset per "
+        "angle.",
+        {makeName("dataset name"),
+         makeChoice("sequence", makeSequenceNames(), "", "rotation axes, first to last"),
+         makeChoice("rotation_type", {"body-fixed", "space-fixed"}, "body-fixed",
+                    "body-fixed: R = R1 R2 R3 about moving axes; space-fixed: R = R3 R2 R1"),
+         makeNumber("gimbal_margin_deg", "deg", "1", 0, 44.999,
+                    "frames this close to gimbal lock are flagged")},
+        {{"Angle", 3, 3, "one per rotation, in output column order"}});
+    set.makeAngleConvention = makeSequenceConvention;
+    r.add(std::move(set));
+    r.add(makeTypeInfo(
+        "Angle", "Angle", "One clinical angle: clinical = sign * raw + offset.",
+        {{"rotation", ValueKind::Integer, "", true, "", {}, 1, 3, "which raw angle (1, 2 or 3)"},
+         {"axis",
+          ValueKind::Choice,
+          "",
+          false,
+          "",
+          {"x", "y", "z"},
+          -1e300,
+          1e300,
+          "the rotation's axis, checked against the sequence (optional)"},
+         makeName("clinical name, e.g. flexion"),
+         makeChoice("sign", {"1", "-1"}, "", "clinical sign"),
+         makeNumber("offset_deg", "deg", "0", -360, 360, "added after the sign"),
+         {"positive",
+          ValueKind::Text,
+          "",
+          false,
+          "",
+          {},
+          -1e300,
+          1e300,
+          "what a positive value means"}},
+        {}));
+}
+
+namespace {
+
+class ModelBuilder {
+  public:
+    ModelBuilder(Model& model, ErrorCollector& errors) : model_(model), errors_(errors) {}
+
+    void build(const Element& root) {
+        model_.name = root.getText("name");
+        if (const Element* d = root.findChild("Description")) model_.description = d->getBody();
+        if (const Element* landmarks = root.findChild("Landmarks"))
+            for (const Element* l : landmarks->findChildren("<Landmark>")) buildLandmark(*l);
+        for (const Element* s : root.findChildren("Segment")) buildSegment(*s);
+        for (const Element* j : root.findChildren("Joint")) buildJoint(*j);
     }
 
   private:
-    // Landmarks are evaluated in document order, so one may only use those above it.
-    void checkLandmarkOrder() {
-        for (size_t l = 0; l < model_.landmarks.size(); ++l)
-            for (const std::string& p : model_.landmarks[l].points)
-                if (const int used = model_.findLandmark(p); used >= static_cast<int>(l))
-                    errors_.add(
-                        {file_, model_.landmarks[l].where.line, model_.landmarks[l].name, -1},
-                        "uses landmark '" + p + "', which is declared at or below it");
-    }
-
-    void addUnknownChild(const tinyxml2::XMLElement& child, const char* parent,
-                         const char* allowed) {
-        errors_.add(
-            {file_, child.GetLineNum(), "<" + std::string(child.Name()) + ">", -1},
-            std::string("unknown element inside <") + parent + "> (expected " + allowed + ")");
-    }
-
-    std::string requireItemName(XmlElementReader& r, const char* attribute) {
-        const std::string name = r.requireString(attribute);
-        if (!name.empty() && !isValidItemName(name))
-            r.addError("'" + name + "' is not a valid name (use letters, digits, '_', '-', '.')",
-                       attribute);
-        return name;
-    }
-
-    void checkUnique(std::set<std::string>& seen, const std::string& name, XmlElementReader& r,
-                     const char* what) {
-        if (!name.empty() && !seen.insert(name).second)
-            r.addError(std::string(what) + " '" + name + "' is declared twice", "name");
-    }
-
-    // A point name: a landmark declared above, or a marker of the static trial.
-    std::string requirePoint(XmlElementReader& r, const char* attribute) {
-        return r.requireString(attribute);
-    }
-
-    void parseDescription(const tinyxml2::XMLElement& e) {
-        XmlElementReader r(e, file_, errors_);
-        r.finish();
-        if (!r.children().empty())
-            addUnknownChild(*r.children().front(), "Description", "text only");
-        model_.description = e.GetText() ? e.GetText() : "";
-    }
-
-    void parseLandmarks(const tinyxml2::XMLElement& e) {
-        XmlElementReader r(e, file_, errors_);
-        r.rejectText();
-        r.finish();
-        for (const tinyxml2::XMLElement* c : r.children()) {
-            if (std::string(c->Name()) != "Midpoint") {
-                addUnknownChild(*c, "Landmarks", "Midpoint");
-                continue;
-            }
-            XmlElementReader lr(*c, file_, errors_);
-            LandmarkDef l;
-            l.kind = LandmarkDef::Kind::Midpoint;
-            l.name = requireItemName(lr, "name");
-            l.where = {file_, c->GetLineNum()};
-            std::istringstream points(lr.requireString("points"));
-            for (std::string p; points >> p;) {
-                if (p == l.name) lr.addError("landmark '" + p + "' refers to itself", "points");
-                l.points.push_back(p);
-            }
-            if (l.points.size() < 2 && !l.name.empty())
-                lr.addError("a midpoint needs at least two points (space separated)", "points");
-            checkUnique(pointNames_, l.name, lr, "landmark");
-            lr.rejectText();
-            lr.finish();
-            model_.landmarks.push_back(std::move(l));
+    void buildLandmark(const Element& e) {
+        LandmarkDef l;
+        l.name = e.getText("name");
+        l.kind = LandmarkDef::Kind::Midpoint;
+        l.points = e.getLabels("points");
+        l.where = {e.getFile(), e.getLine()};
+        if (l.points.size() < 2)
+            errors_.add(e.at("points"), "landmark '" + l.name + "' needs at least two points");
+        for (const std::string& p : l.points) {
+            if (p == l.name)
+                errors_.add(e.at("points"), "landmark '" + l.name + "' refers to itself");
+            else if (declaredLater(p, model_.landmarks.size()))
+                errors_.add(e.at("points"), "landmark '" + l.name + "' uses landmark '" + p +
+                                                "', which is declared below it");
         }
+        if (!pointNames_.insert(l.name).second)
+            errors_.add(e.at("name"), "landmark '" + l.name + "' is declared twice");
+        model_.landmarks.push_back(std::move(l));
     }
 
-    void parseSegment(const tinyxml2::XMLElement& e) {
-        XmlElementReader r(e, file_, errors_);
+    // Whether `name` is a landmark declared at index >= `index` (not yet known).
+    bool declaredLater(const std::string& name, size_t index) const {
+        (void)index;
+        return laterLandmarks_.count(name) > 0 && !pointNames_.count(name);
+    }
+
+    void buildSegment(const Element& e) {
         SegmentDef s;
-        s.name = requireItemName(r, "name");
-        s.where = {file_, e.GetLineNum()};
-        checkUnique(segmentNames_, s.name, r, "segment");
-        r.rejectText();
-        r.finish();
-        bool haveTechnical = false, haveAnatomical = false;
-        for (const tinyxml2::XMLElement* c : r.children()) {
-            const std::string name = c->Name();
-            if (name == "TechnicalFrame") {
-                if (haveTechnical) addUnknownChild(*c, "Segment", "one TechnicalFrame only");
-                haveTechnical = true;
-                s.technical = parseTechnicalFrame(*c);
-            } else if (name == "AnatomicalFrame") {
-                if (haveAnatomical) addUnknownChild(*c, "Segment", "one AnatomicalFrame only");
-                haveAnatomical = true;
-                s.anatomical = parseAnatomicalFrame(*c);
-            } else {
-                addUnknownChild(*c, "Segment", "TechnicalFrame, AnatomicalFrame");
-            }
+        s.name = e.getText("name");
+        s.where = {e.getFile(), e.getLine()};
+        if (!segmentNames_.insert(s.name).second)
+            errors_.add(e.at("name"), "segment '" + s.name + "' is declared twice");
+        // Missing pieces were reported by the document reader; build what is there.
+        const Element* technical = e.findChild("TechnicalFrame");
+        const Element* rule = technical ? technical->findChild("<TechnicalFrameRule>") : nullptr;
+        s.technical =
+            rule ? buildFrameRule(*rule) : std::make_shared<ThreeMarkerFrameRule>("", "", "", 1.0);
+        if (const Element* a = e.findChild("AnatomicalFrame")) {
+            s.anatomical.origin = a->getText("origin");
+            s.anatomical.where = {a->getFile(), a->getLine()};
+            const Element* primary = a->findChild("PrimaryAxis");
+            const Element* secondary = a->findChild("SecondaryAxis");
+            if (primary) s.anatomical.primary = buildAxis(*primary);
+            if (secondary) s.anatomical.secondary = buildAxis(*secondary);
+            if (primary && secondary && s.anatomical.primary.label == s.anatomical.secondary.label)
+                errors_.add(a->at(), "the primary and secondary axes are both '" +
+                                         std::string(1, toChar(s.anatomical.primary.label)) + "'");
         }
-        if (!haveTechnical) r.addError("segment '" + s.name + "' has no <TechnicalFrame>");
-        if (!haveAnatomical) r.addError("segment '" + s.name + "' has no <AnatomicalFrame>");
         model_.segments.push_back(std::move(s));
     }
 
-    std::shared_ptr<const TechnicalFrameRule> parseTechnicalFrame(const tinyxml2::XMLElement& e) {
-        XmlElementReader r(e, file_, errors_);
-        r.rejectText();
-        r.finish();
-        std::shared_ptr<const TechnicalFrameRule> rule;
-        const std::vector<const tinyxml2::XMLElement*> children = r.children();
-        if (children.size() != 1)
-            r.addError(
-                "a <TechnicalFrame> holds exactly one frame rule (ThreeMarkerFrame), found " +
-                std::to_string(children.size()));
-        for (const tinyxml2::XMLElement* c : children) {
-            if (std::string(c->Name()) != "ThreeMarkerFrame") {
-                addUnknownChild(*c, "TechnicalFrame", "ThreeMarkerFrame");
-                continue;
-            }
-            XmlElementReader fr(*c, file_, errors_);
-            const std::string origin = requirePoint(fr, "origin");
-            const std::string axis = requirePoint(fr, "axis");
-            const std::string plane = requirePoint(fr, "plane");
-            const double minAngle_deg =
-                fr.findDouble("min_angle_deg").value_or(kDefaultMinClusterAngle_deg);
-            if (minAngle_deg <= 0 || minAngle_deg >= 90)
-                fr.addError("min_angle_deg must lie in (0, 90)", "min_angle_deg");
-            if (!origin.empty() && (origin == axis || origin == plane || axis == plane))
-                fr.addError("origin, axis and plane must be three different markers");
-            fr.rejectText();
-            fr.finish();
-            rule = std::make_shared<ThreeMarkerFrameRule>(origin, axis, plane,
-                                                          minAngle_deg * kDegToRad);
+    std::shared_ptr<const TechnicalFrameRule> buildFrameRule(const Element& e) {
+        try {
+            if (!e.getTypeInfo().makeFrameRule)
+                throw Error(e.at(), "the type has no frame-rule factory");
+            std::shared_ptr<const TechnicalFrameRule> rule = e.getTypeInfo().makeFrameRule(e);
+            const std::vector<std::string>& m = rule->markerNames();
+            for (size_t i = 0; i < m.size(); ++i)
+                for (size_t k = i + 1; k < m.size(); ++k)
+                    if (m[i] == m[k])
+                        errors_.add(e.at(), "marker '" + m[i] + "' is used twice in one cluster");
+            return rule;
+        } catch (const Error& error) {
+            errors_.add(error.where().file.empty() ? e.at() : error.where(), error.detail());
+        } catch (const std::exception& error) {
+            errors_.add(e.at(), std::string("the frame rule failed: ") + error.what());
         }
-        if (!rule) rule = std::make_shared<ThreeMarkerFrameRule>("", "", "", 1.0);
-        return rule;
+        return std::make_shared<ThreeMarkerFrameRule>("", "", "", 1.0);
     }
 
-    AxisDef parseAxis(const tinyxml2::XMLElement& e) {
-        XmlElementReader r(e, file_, errors_);
+    AxisDef buildAxis(const Element& e) {
         AxisDef a;
-        a.where = {file_, e.GetLineNum()};
-        const std::string label = r.requireString("axis");
-        if (const std::optional<Axis> axis = jointkin::parseAxis(label))
-            a.label = *axis;
-        else if (!label.empty())
-            r.addError("axis '" + label + "' is not x, y or z", "axis");
-        a.from = requirePoint(r, "from");
-        a.to = requirePoint(r, "to");
-        if (!a.from.empty() && a.from == a.to) r.addError("'from' and 'to' are the same point");
-        r.rejectText();
-        r.finish();
+        a.label =
+            parseAxis(e.getText("axis")).value_or(Axis::X);  // a bad value is reported already
+        a.from = e.getText("from");
+        a.to = e.getText("to");
+        a.where = {e.getFile(), e.getLine()};
+        if (a.from == a.to)
+            errors_.add(e.at(), "'from' and 'to' are the same point '" + a.from + "'");
         return a;
     }
 
-    AnatomicalFrameDef parseAnatomicalFrame(const tinyxml2::XMLElement& e) {
-        XmlElementReader r(e, file_, errors_);
-        AnatomicalFrameDef a;
-        a.where = {file_, e.GetLineNum()};
-        a.origin = requirePoint(r, "origin");
-        r.rejectText();
-        r.finish();
-        int primaries = 0, secondaries = 0;
-        for (const tinyxml2::XMLElement* c : r.children()) {
-            const std::string name = c->Name();
-            if (name == "PrimaryAxis") {
-                a.primary = parseAxis(*c);
-                ++primaries;
-            } else if (name == "SecondaryAxis") {
-                a.secondary = parseAxis(*c);
-                ++secondaries;
-            } else {
-                addUnknownChild(*c, "AnatomicalFrame", "PrimaryAxis, SecondaryAxis");
-            }
-        }
-        if (primaries != 1 || secondaries != 1)
-            r.addError(
-                "an <AnatomicalFrame> needs exactly one <PrimaryAxis> and one <SecondaryAxis>");
-        else if (a.primary.label == a.secondary.label)
-            r.addError("the primary and secondary axes are both '" +
-                       std::string(1, toChar(a.primary.label)) + "'");
-        return a;
+    int findSegment(const Element& e, const char* role) {
+        const std::string name = e.getText(role);
+        const int index = model_.findSegment(name);
+        if (index < 0)
+            errors_.add(e.at(role), "no segment '" + name + "' is declared above this joint");
+        return index;
     }
 
-    void parseJoint(const tinyxml2::XMLElement& e) {
-        XmlElementReader r(e, file_, errors_);
+    void buildJoint(const Element& e) {
         JointDef j;
-        j.where = {file_, e.GetLineNum()};
-        j.name = requireItemName(r, "name");
-        checkUnique(jointNames_, j.name, r, "joint");
-        const std::string proximal = r.requireString("proximal");
-        const std::string distal = r.requireString("distal");
-        j.proximal = model_.findSegment(proximal);
-        j.distal = model_.findSegment(distal);
-        if (!proximal.empty() && j.proximal < 0)
-            r.addError("no segment '" + proximal + "' is declared above this joint", "proximal");
-        if (!distal.empty() && j.distal < 0)
-            r.addError("no segment '" + distal + "' is declared above this joint", "distal");
+        j.name = e.getText("name");
+        j.where = {e.getFile(), e.getLine()};
+        if (!jointNames_.insert(j.name).second)
+            errors_.add(e.at("name"), "joint '" + j.name + "' is declared twice");
+        j.proximal = findSegment(e, "proximal");
+        j.distal = findSegment(e, "distal");
         if (j.proximal >= 0 && j.proximal == j.distal)
-            r.addError("proximal and distal are the same segment");
-        const std::string side = r.requireString("side");
-        if (side == "right")
-            j.side = Side::Right;
-        else if (side == "left")
-            j.side = Side::Left;
-        else if (side == "none")
-            j.side = Side::None;
-        else if (!side.empty())
-            r.addError("side '" + side + "' is not right, left or none", "side");
-        r.rejectText();
-        r.finish();
+            errors_.add(e.at(), "proximal and distal are the same segment");
+        const std::string side = e.getText("side");
+        j.side = side == "right" ? Side::Right : side == "left" ? Side::Left : Side::None;
         std::set<std::string> setNames;
-        for (const tinyxml2::XMLElement* c : r.children()) {
-            if (std::string(c->Name()) != "AngleSet") {
-                addUnknownChild(*c, "Joint", "AngleSet");
-                continue;
-            }
-            j.angleSets.push_back(parseAngleSet(*c, setNames));
-        }
-        if (j.angleSets.empty()) r.addError("joint '" + j.name + "' has no <AngleSet>");
-        if (j.angleSets.size() > static_cast<size_t>(kMaxAngleSetsPerJoint))
-            r.addError("a joint holds at most " + std::to_string(kMaxAngleSetsPerJoint) +
-                       " angle sets");
+        for (const Element* s : e.findChildren("<AngleConvention>"))
+            j.angleSets.push_back(buildAngleSet(*s, setNames));
         model_.joints.push_back(std::move(j));
     }
 
-    AngleSetDef parseAngleSet(const tinyxml2::XMLElement& e, std::set<std::string>& setNames) {
-        XmlElementReader r(e, file_, errors_);
+    AngleSetDef buildAngleSet(const Element& e, std::set<std::string>& setNames) {
         AngleSetDef s;
-        s.where = {file_, e.GetLineNum()};
-        s.name = requireItemName(r, "name");
+        s.name = e.getText("name");
+        s.where = {e.getFile(), e.getLine()};
         if (s.name == "valid" || s.name == "flags")
-            r.addError("'" + s.name + "' is reserved for the joint's per-frame datasets", "name");
-        checkUnique(setNames, s.name, r, "angle set");
-        const std::string axes = r.requireString("sequence");
-        const std::string type = r.findString("rotation_type").value_or("body-fixed");
-        const std::optional<RotationSequence> sequence = RotationSequence::parse(axes, type);
-        if (sequence)
-            s.sequence = *sequence;
-        else if (!axes.empty())
-            r.addError("sequence '" + axes + "' with rotation_type '" + type +
-                       "' is not one of the twelve Euler/Cardan sequences (e.g. XYZ, ZYX, ZXZ) "
-                       "with rotation_type body-fixed or space-fixed");
-        const double margin_deg =
-            r.findDouble("gimbal_margin_deg").value_or(kDefaultGimbalMargin_deg);
-        if (margin_deg < 0 || margin_deg >= 45)
-            r.addError("gimbal_margin_deg must lie in [0, 45)", "gimbal_margin_deg");
-        s.gimbalMargin_rad = margin_deg * kDegToRad;
-        r.rejectText();
-        r.finish();
-        std::set<long> rotationsSeen;
-        std::set<std::string> angleNames;
-        int count = 0;
-        for (const tinyxml2::XMLElement* c : r.children()) {
-            if (std::string(c->Name()) != "Angle") {
-                addUnknownChild(*c, "AngleSet", "Angle");
-                continue;
-            }
-            XmlElementReader ar(*c, file_, errors_);
-            AngleDef a;
-            a.where = {file_, c->GetLineNum()};
-            const long rotation = ar.findInteger("rotation").value_or(0);
-            if (!c->Attribute("rotation"))
-                ar.addError("required attribute 'rotation' (1, 2 or 3) is missing");
-            else if (rotation < 1 || rotation > 3)
-                ar.addError("rotation must be 1, 2 or 3, not " + std::to_string(rotation),
-                            "rotation");
-            else if (!rotationsSeen.insert(rotation).second)
-                ar.addError("rotation " + std::to_string(rotation) + " is named twice", "rotation");
-            a.rotation = static_cast<int>(rotation) - 1;
-            if (const std::optional<std::string> axis = ar.findString("axis");
-                axis && sequence && a.rotation >= 0 && a.rotation < 3) {
-                const std::optional<Axis> parsed = jointkin::parseAxis(*axis);
-                if (!parsed || *parsed != sequence->axes[a.rotation])
-                    ar.addError("axis '" + *axis + "' does not match rotation " +
-                                    std::to_string(rotation) + " of sequence " +
-                                    sequence->axesName() + " (axis '" +
-                                    toChar(sequence->axes[a.rotation]) + "')",
-                                "axis");
-            }
-            a.name = requireItemName(ar, "name");
-            checkUnique(angleNames, a.name, ar, "angle");
-            const double sign = ar.requireDouble("sign");
-            if (c->Attribute("sign") && sign != 1 && sign != -1)
-                ar.addError("sign must be 1 or -1, not " + std::string(c->Attribute("sign")),
-                            "sign");
-            a.sign = sign < 0 ? -1 : 1;
-            a.offset_rad = ar.findDouble("offset_deg").value_or(0) * kDegToRad;
-            a.positive = ar.findString("positive").value_or("");
-            ar.rejectText();
-            ar.finish();
-            if (count < 3) s.angles[count] = a;
-            ++count;
+            errors_.add(e.at("name"),
+                        "'" + s.name + "' is reserved for the joint's per-frame datasets");
+        if (!setNames.insert(s.name).second)
+            errors_.add(e.at("name"), "angle set '" + s.name + "' is declared twice");
+        s.gimbalMargin_rad = e.getNumber("gimbal_margin_deg") * kDegToRad;
+        try {
+            if (e.getTypeInfo().makeAngleConvention)
+                s.convention = e.getTypeInfo().makeAngleConvention(e);
+        } catch (const Error& error) {
+            errors_.add(error.where().file.empty() ? e.at() : error.where(), error.detail());
+        } catch (const std::exception& error) {
+            errors_.add(e.at(), std::string("the angle convention failed: ") + error.what());
         }
-        if (count != 3)
-            r.addError("an <AngleSet> needs exactly three <Angle> elements, found " +
-                       std::to_string(count));
+        const RotationSequence* sequence = s.findSequence();
+        std::set<long> rotations;
+        std::set<std::string> names;
+        const std::vector<const Element*> angles = e.findChildren("Angle");
+        for (size_t c = 0; c < angles.size() && c < 3; ++c) {
+            const Element& a = *angles[c];
+            AngleDef& d = s.angles[c];
+            const long rotation = a.getInteger("rotation");
+            if (rotation < 1 || rotation > 3) continue;  // reported by the document reader
+            if (!rotations.insert(rotation).second)
+                errors_.add(a.at("rotation"),
+                            "rotation " + std::to_string(rotation) + " is named twice");
+            d.rotation = static_cast<int>(rotation) - 1;
+            d.name = a.getText("name");
+            if (!names.insert(d.name).second)
+                errors_.add(a.at("name"), "angle '" + d.name + "' is declared twice");
+            d.sign = a.getText("sign") == "-1" ? -1 : 1;
+            d.offset_rad = a.getNumber("offset_deg") * kDegToRad;
+            d.positive = a.getText("positive");
+            d.where = {a.getFile(), a.getLine()};
+            if (a.isGiven("axis") && sequence && d.rotation >= 0 && d.rotation < 3 &&
+                parseAxis(a.getText("axis")) != sequence->axes[d.rotation])
+                errors_.add(a.at("axis"),
+                            "axis '" + a.getText("axis") + "' does not match rotation " +
+                                std::to_string(rotation) + " of sequence " + sequence->axesName() +
+                                " (axis '" + toChar(sequence->axes[d.rotation]) + "')");
+        }
         return s;
     }
 
-    std::string file_;
+  public:
+    std::set<std::string> laterLandmarks_;
+
+  private:
     Model& model_;
-    ErrorCollector errors_;
+    ErrorCollector& errors_;
     std::set<std::string> segmentNames_, jointNames_, pointNames_;
 };
 
 }  // namespace
 
-Model readModelText(const std::string& text, const std::string& path) {
-    tinyxml2::XMLDocument document;
-    parseXmlDocument(document, text, path);
-    const tinyxml2::XMLElement* root = document.RootElement();
-    if (!root) throw Error(ErrorContext{path, 0, "", -1}, "the document has no root element");
-    Model model;
-    model.sourceFile = path;
+void buildModel(const Element& root, const std::string& text, Model& model,
+                ErrorCollector& errors) {
+    model.sourceFile = root.getFile();
     model.sourceText = text;
-    ModelParser(path, model).parseRoot(*root);
+    if (root.getType() != "JointkinModel") return;  // no usable root: reported already
+    ModelBuilder builder(model, errors);
+    if (const Element* landmarks = root.findChild("Landmarks"))
+        for (const Element* l : landmarks->findChildren("<Landmark>"))
+            builder.laterLandmarks_.insert(l->getText("name"));
+    builder.build(root);
+}
+
+Model buildModel(const Element& root, const std::string& text) {
+    Model model;
+    ErrorCollector errors;
+    buildModel(root, text, model, errors);
+    errors.throwIfAny();
+    return model;
+}
+
+Model readModelText(const std::string& text, const std::string& path) {
+    ErrorCollector errors;
+    const Element root = readDocumentText(text, path, "JointkinModel", errors);
+    Model model;
+    buildModel(root, text, model, errors);
+    errors.throwIfAny();
     return model;
 }
 
 Model readModelFile(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw Error(ErrorContext{path, 0, "", -1}, "cannot open the model file");
-    std::ostringstream text;
-    text << in.rdbuf();
-    return readModelText(text.str(), path);
+    return readModelText(readDocumentSource(path), path);
 }
 
 }  // namespace jointkin

@@ -95,8 +95,8 @@ struct ResultFile::Impl {
             offsets.push_back(a.offset_rad * scale);
         }
         h5::writeAttribute(set, at, "units", std::string(toString(options.angleUnit)));
-        h5::writeAttribute(set, at, "sequence", def.sequence.axesName());
-        h5::writeAttribute(set, at, "rotation_type", std::string(def.sequence.typeName()));
+        for (const auto& [name, value] : def.convention->describe())
+            h5::writeAttribute(set, at, name, value);
         h5::writeAttribute(set, at, "columns", columns);
         h5::writeAttribute(set, at, "sequence_rotation", rotations);
         h5::writeAttribute(set, at, "signs", signs);

@@ -103,13 +103,51 @@ struct AngleDef {
     SourceLocation where;
 };
 
-/// Angles of the distal Acs in the proximal Acs for one rotation sequence.
+/// How three raw angles are taken from a joint rotation R_ProxDist. The
+/// built-in convention is an Euler/Cardan sequence; extension libraries add
+/// others (registry.h).
+class AngleConvention {
+  public:
+    virtual ~AngleConvention() = default;
+    /// Raw angles (radians) of n joint rotations: q[3 * i + k] is angle k of R[i].
+    virtual void calcAngles(const SimTK::Mat33* R_ProxDist, size_t n, double* q,
+                            std::vector<double>& scratch) const = 0;
+    /// True when one frame's raw angles q[0..2] lie within `margin_rad` of a
+    /// configuration where the convention is singular (gimbal lock).
+    virtual bool isNearSingularity(const double* q, double margin_rad) const = 0;
+    /// Name/value pairs written as attributes of the angle dataset, e.g.
+    /// {"sequence", "XYZ"}, {"rotation_type", "body-fixed"}.
+    virtual std::vector<std::pair<std::string, std::string>> describe() const = 0;
+    /// One line for people, e.g. "body-fixed XYZ".
+    virtual std::string describeBriefly() const = 0;
+};
+
+/// An Euler/Cardan sequence (rotation_sequence.h): the source document's
+/// formulas for Z-Y-X and X-Y-Z, and the ten other sequences alike.
+class SequenceConvention final : public AngleConvention {
+  public:
+    explicit SequenceConvention(const RotationSequence& sequence) : sequence_(sequence) {}
+    const RotationSequence& getSequence() const { return sequence_; }
+    void calcAngles(const SimTK::Mat33* R_ProxDist, size_t n, double* q,
+                    std::vector<double>& scratch) const override;
+    bool isNearSingularity(const double* q, double margin_rad) const override;
+    std::vector<std::pair<std::string, std::string>> describe() const override;
+    std::string describeBriefly() const override;
+
+  private:
+    RotationSequence sequence_;
+};
+
+/// Angles of the distal Acs in the proximal Acs in one convention.
 struct AngleSetDef {
     std::string name;  ///< dataset name, e.g. "grood_suntay"
-    RotationSequence sequence;
+    std::shared_ptr<const AngleConvention> convention;
     std::array<AngleDef, 3> angles;  ///< output column order
-    double gimbalMargin_rad = 0;     ///< flag frames this close to gimbal lock
+    double gimbalMargin_rad = 0;     ///< flag frames this close to a singularity
     SourceLocation where;
+
+    /// The sequence of a SequenceConvention, nullptr for other conventions.
+    const RotationSequence* findSequence() const;
 };
 
 /// At most this many angle sets per joint (one flag bit each).

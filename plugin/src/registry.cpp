@@ -1,0 +1,202 @@
+// The type registry, its template printer and its listing.
+#include "jointkin/registry.h"
+
+#include <sstream>
+
+#include "builtin_types.h"
+#include "jointkin/error.h"
+
+namespace jointkin {
+
+const char* toString(ValueKind kind) {
+    switch (kind) {
+        case ValueKind::Text:
+            return "text";
+        case ValueKind::Name:
+            return "name";
+        case ValueKind::Label:
+            return "label";
+        case ValueKind::Labels:
+            return "labels";
+        case ValueKind::Number:
+            return "number";
+        case ValueKind::Integer:
+            return "integer";
+        case ValueKind::Choice:
+            return "choice";
+        case ValueKind::Path:
+            return "path";
+    }
+    return "text";
+}
+
+const PropertyInfo* TypeInfo::findProperty(const std::string& property) const {
+    for (const PropertyInfo& p : properties)
+        if (p.name == property) return &p;
+    return nullptr;
+}
+
+TypeInfo makeTypeInfo(std::string name, std::string category, std::string doc,
+                      std::vector<PropertyInfo> properties, std::vector<ChildInfo> children,
+                      bool takesText) {
+    TypeInfo t;
+    t.name = std::move(name);
+    t.category = std::move(category);
+    t.doc = std::move(doc);
+    t.properties = std::move(properties);
+    t.children = std::move(children);
+    t.takesText = takesText;
+    return t;
+}
+
+Registry::Registry() {
+    registerModelTypes(*this);
+    registerSetupTypes(*this);
+}
+
+Registry& Registry::get() {
+    static Registry registry;
+    return registry;
+}
+
+void Registry::add(TypeInfo type) {
+    const ErrorContext where{type.origin, 0, "type '" + type.name + "'", -1};
+    if (type.name.empty()) throw Error(where, "a registered type needs a name");
+    if (const TypeInfo* existing = find(type.name))
+        throw Error(where,
+                    "a type of this name is already registered (from " + existing->origin + ")");
+    for (const PropertyInfo& p : type.properties) {
+        if (p.kind == ValueKind::Choice && p.choices.empty())
+            throw Error(where, "property '" + p.name + "' is a choice without choices");
+        if (p.name == "file")
+            throw Error(where, "'file' is reserved: it pulls an element from another file");
+    }
+    types_.push_back(std::make_unique<TypeInfo>(std::move(type)));
+}
+
+const TypeInfo* Registry::find(const std::string& name) const {
+    for (const auto& t : types_)
+        if (t->name == name) return t.get();
+    return nullptr;
+}
+
+std::vector<const TypeInfo*> Registry::list() const {
+    std::vector<const TypeInfo*> all;
+    for (const auto& t : types_) all.push_back(t.get());
+    return all;
+}
+
+std::vector<const TypeInfo*> Registry::listCategory(const std::string& category) const {
+    std::vector<const TypeInfo*> all;
+    for (const auto& t : types_)
+        if (t->category == category) all.push_back(t.get());
+    return all;
+}
+
+namespace {
+
+std::string describeProperty(const PropertyInfo& p) {
+    std::ostringstream out;
+    out << p.name << " (" << toString(p.kind);
+    if (!p.unit.empty()) out << ", " << p.unit;
+    if (p.kind == ValueKind::Choice) {
+        out << ":";
+        for (const std::string& c : p.choices) out << " " << c;
+    }
+    if (p.required)
+        out << ", required";
+    else if (!p.defaultValue.empty())
+        out << ", default " << p.defaultValue;
+    else
+        out << ", optional";
+    out << ")";
+    if (!p.doc.empty()) out << ": " << p.doc;
+    return out.str();
+}
+
+// The type a child slot names: itself, or the first type of its category.
+const TypeInfo* findSlotType(const ChildInfo& slot, const Registry& registry) {
+    if (!slot.element.empty() && slot.element.front() == '<') {
+        const std::vector<const TypeInfo*> types =
+            registry.listCategory(slot.element.substr(1, slot.element.size() - 2));
+        return types.empty() ? nullptr : types.front();
+    }
+    return registry.find(slot.element);
+}
+
+void printElement(const TypeInfo& type, const Registry& registry, const std::string& indent,
+                  std::ostringstream& out) {
+    out << indent << "<!-- " << type.name;
+    if (!type.category.empty()) out << " [" << type.category << "]";
+    out << ": " << type.doc << "\n";
+    for (const PropertyInfo& p : type.properties)
+        out << indent << "     " << describeProperty(p) << "\n";
+    for (const ChildInfo& c : type.children) {
+        out << indent << "     child " << c.element << " (";
+        if (c.max < 0)
+            out << c.min << " or more";
+        else if (c.min == c.max)
+            out << "exactly " << c.min;
+        else
+            out << c.min << " to " << c.max;
+        out << ")" << (c.doc.empty() ? "" : ": " + c.doc) << "\n";
+    }
+    out << indent << "-->\n" << indent << "<" << type.name;
+    for (const PropertyInfo& p : type.properties)
+        out << " " << p.name << "=\"" << (p.required ? "" : p.defaultValue) << "\"";
+    std::vector<const TypeInfo*> required;
+    for (const ChildInfo& c : type.children)
+        if (c.min > 0)
+            if (const TypeInfo* child = findSlotType(c, registry))
+                for (int n = 0; n < c.min; ++n) required.push_back(child);
+    if (required.empty() && !type.takesText) {
+        out << "/>\n";
+        return;
+    }
+    out << ">";
+    if (type.takesText) out << "text";
+    if (!required.empty()) {
+        out << "\n";
+        for (const TypeInfo* child : required) printElement(*child, registry, indent + "  ", out);
+        out << indent;
+    }
+    out << "</" << type.name << ">\n";
+}
+
+}  // namespace
+
+std::string printTemplate(const TypeInfo& type, const Registry& registry) {
+    std::ostringstream out;
+    printElement(type, registry, "", out);
+    return out.str();
+}
+
+std::string printTypeInfo(const Registry& registry) {
+    std::ostringstream out;
+    out << "Registered types (jointkin info <Type> for one, jointkin print-xml <Type> for a "
+           "template):\n";
+    for (const TypeInfo* t : registry.list()) {
+        out << "  " << t->name << " [" << t->category << "]";
+        if (t->origin != "built-in") out << " from " << t->origin;
+        out << "\n      " << t->doc << "\n";
+    }
+    return out.str();
+}
+
+std::string printTypeInfo(const TypeInfo& type) {
+    std::ostringstream out;
+    out << type.name << " [" << type.category << "], " << type.origin << "\n  " << type.doc << "\n";
+    if (!type.properties.empty()) out << "properties:\n";
+    for (const PropertyInfo& p : type.properties) out << "  " << describeProperty(p) << "\n";
+    if (!type.children.empty()) out << "children:\n";
+    for (const ChildInfo& c : type.children) {
+        out << "  " << c.element << ": " << c.min << " to "
+            << (c.max < 0 ? std::string("any") : std::to_string(c.max));
+        if (!c.doc.empty()) out << ", " << c.doc;
+        out << "\n";
+    }
+    if (type.takesText) out << "text: free text\n";
+    return out.str();
+}
+
+}  // namespace jointkin

@@ -1,0 +1,4 @@
+#include "builtin_types.h"
+namespace jointkin {
+void registerSetupTypes(Registry&) {}
+}  // namespace jointkin
