@@ -18,6 +18,7 @@ add_library(jointkin SHARED
   src/registry.cpp
   src/document.cpp
   src/setup.cpp
+  src/run.cpp
   src/model_xml.cpp
   src/kinematics.cpp
   src/sha256.cpp

@@ -217,8 +217,9 @@ TEST(TrialIo, DispatchesOnExtensionInAnyCase) {
 }
 
 TEST(TrialIo, UnsupportedExtensionIsError) {
-    const std::string path = writeTrc(kTabTrc, "trial.csv");
-    expectError([&] { jointkin::readTrial(path, {}); }, {path, "'.csv'", ".c3d", ".mat", ".trc"});
+    const std::string path = writeTrc(kTabTrc, "trial.txt");
+    expectError([&] { jointkin::readTrial(path, {}); },
+                {path, "'.txt'", ".c3d", ".csv", ".mat", ".trc"});
 }
 
 }  // namespace

@@ -15,12 +15,15 @@
 #include "jointkin/kinematics.h"
 #include "jointkin/model_xml.h"
 #include "jointkin/result_file.h"
+#include "jointkin/run.h"
+#include "jointkin/setup.h"
 #include "jointkin/trial_io.h"
 
 namespace jointkin::cli {
 namespace {
 
 struct RunOptions {
+    std::string setupFile;
     std::string model, staticTrial, out, subject = "subject01";
     std::vector<std::string> trials;
     std::optional<LengthUnit> unit;
@@ -108,10 +111,34 @@ void printAngleRow(const char* label, const JointAngles& angles, long frame, con
     std::printf("\n");
 }
 
-void printSummary(const Model& model, const SubjectResult& subject, const RunOptions& o,
-                  double seconds) {
-    const double scale = 1 / radiansPer(o.angleUnit);
-    const char* unit = toString(o.angleUnit);
+// A setup equivalent to the command-line options: one subject.
+Setup makeCommandLineSetup(const RunOptions& o) {
+    Setup setup;
+    setup.model = readModelFile(o.model);
+    setup.modelFile = o.model;
+    setup.inputUnit = o.unit;
+    setup.outputPath = o.out;
+    setup.angleUnit = o.angleUnit;
+    setup.writePoses = o.writePoses;
+    SubjectSpec subject;
+    subject.id = o.subject;
+    subject.staticPath = o.staticTrial;
+    for (const std::string& path : o.trials) {
+        const std::string name = std::filesystem::path(path).stem().string();
+        for (const TrialSpec& t : subject.trials)
+            if (t.name == name)
+                throw Error(
+                    ErrorContext{path, 0, "trial '" + name + "'", -1},
+                    "two trials of subject '" + o.subject + "' have this name (" + t.path + ")");
+        subject.trials.push_back({path, name, {}});
+    }
+    setup.subjects.push_back(subject);
+    return setup;
+}
+
+void printSummary(const Model& model, const SubjectResult& subject, AngleUnit angleUnit) {
+    const double scale = 1 / radiansPer(angleUnit);
+    const char* unit = toString(angleUnit);
     std::printf("subject %s: static posture from %s\n", subject.id.c_str(),
                 subject.staticSource.path.c_str());
     for (size_t j = 0; j < model.joints.size(); ++j) {
@@ -154,7 +181,6 @@ void printSummary(const Model& model, const SubjectResult& subject, const RunOpt
             }
         }
     }
-    std::printf("wrote %s in %.2f s\n", o.out.c_str(), seconds);
 }
 
 }  // namespace
@@ -190,60 +216,34 @@ int runRun(const std::vector<std::string>& args, const std::string& commandLine)
         std::fprintf(stderr, "jointkin run: %s (see jointkin run --help)\n", e.what());
         return kExitUsage;
     }
-    const auto start = std::chrono::steady_clock::now();
     try {
-        // Checksums of every input on the second core while the first reads
-        // and computes: hashing a large trial costs as much as reading it.
-        std::vector<std::string> inputs = {o.staticTrial};
-        inputs.insert(inputs.end(), o.trials.begin(), o.trials.end());
-        std::future<std::vector<std::string>> checksums = std::async(std::launch::async, [inputs] {
-            std::vector<std::string> digests;
-            for (const std::string& path : inputs) digests.push_back(calcFileSha256(path));
-            return digests;
-        });
-        const Model model = readModelFile(o.model);
-        // Opened before any trial is read, so a bad output path fails at once.
-        ResultOptions resultOptions;
-        resultOptions.angleUnit = o.angleUnit;
-        resultOptions.writePoses = o.writePoses;
-        resultOptions.commandLine = commandLine;
-        ResultFile out(o.out, model, {o.model, calcSha256(model.sourceText)}, resultOptions);
-        TrialReadOptions readOptions;
-        readOptions.unit = o.unit;
-        readOptions.unitSource = "--units";
-
-        const MarkerTrial staticTrial = readTrial(o.staticTrial, readOptions);
-        SubjectResult subject;
-        subject.id = o.subject;
-        subject.staticSource = {o.staticTrial, ""};
-        subject.staticMarkers = &staticTrial;
-        subject.calibration = calcCalibration(model, staticTrial);
-
-        std::vector<MarkerTrial> dynamicTrials;
-        dynamicTrials.reserve(o.trials.size());
+        const Setup setup =
+            o.setupFile.empty() ? makeCommandLineSetup(o) : readSetupFile(o.setupFile);
         Progress progress(!o.quiet);
-        for (const std::string& path : o.trials) {
-            dynamicTrials.push_back(readTrial(path, readOptions));
-            TrialResult trial;
-            trial.name = std::filesystem::path(path).stem().string();
-            trial.source = {path, ""};
-            trial.markers = &dynamicTrials.back();
-            trial.kinematics = calcTrialKinematics(
-                model, subject.calibration, dynamicTrials.back(),
-                [&](long done, long total) { progress.show(trial.name, done, total); });
-            subject.trials.push_back(std::move(trial));
+        RunCallbacks callbacks;
+        callbacks.progress = [&](const std::string& subject, const std::string& trial, long done,
+                                 long total) { progress.show(subject + "/" + trial, done, total); };
+        callbacks.warn = [](const std::string& message) {
+            std::fprintf(stderr, "jointkin: warning: %s\n", message.c_str());
+        };
+        callbacks.subjectDone = [&](const SubjectResult& subject) {
+            if (!o.quiet) printSummary(setup.model, subject, setup.angleUnit);
+        };
+        const RunReport report = runSetup(setup, commandLine, callbacks);
+        const int failed = report.countFailed();
+        for (const SubjectOutcome& s : report.subjects)
+            if (!s.ok)
+                std::fprintf(stderr, "jointkin: subject %s failed: %s\n", s.id.c_str(),
+                             s.error.c_str());
+        if (failed == static_cast<int>(report.subjects.size())) {
+            std::fprintf(stderr, "jointkin: error: no subject succeeded; nothing was written\n");
+            return kExitFailed;
         }
-
-        const std::vector<std::string> digests = checksums.get();
-        subject.staticSource.sha256 = digests[0];
-        for (size_t t = 0; t < subject.trials.size(); ++t)
-            subject.trials[t].source.sha256 = digests[1 + t];
-        out.writeSubject(subject);
-        out.commit();
-        const double seconds =
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-        if (!o.quiet) printSummary(model, subject, o, seconds);
-        return kExitOk;
+        if (!o.quiet)
+            std::printf("wrote %s: %d of %zu subjects, %ld frames in %.2f s\n",
+                        setup.outputPath.c_str(), static_cast<int>(report.subjects.size()) - failed,
+                        report.subjects.size(), report.frames, report.seconds);
+        return failed > 0 ? kExitPartial : kExitOk;
     } catch (const Error& e) {
         std::fprintf(stderr, "jointkin: error: %s\n", e.what());
         return kExitFailed;

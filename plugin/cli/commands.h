@@ -8,7 +8,7 @@
 namespace jointkin::cli {
 
 /// Exit codes shared by all subcommands.
-enum ExitCode { kExitOk = 0, kExitFailed = 1, kExitUsage = 2 };
+enum ExitCode { kExitOk = 0, kExitFailed = 1, kExitUsage = 2, kExitPartial = 3 };
 
 /// `jointkin run ...`; `args` excludes "run". Returns the exit code.
 int runRun(const std::vector<std::string>& args, const std::string& commandLine);

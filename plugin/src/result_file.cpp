@@ -154,6 +154,8 @@ struct ResultFile::Impl {
         h5::writeAttribute(at.id, at, "source_sha256", trial.source.sha256);
         h5::writeAttribute(at.id, at, "source_unit", std::string(toString(markers.fileUnit)));
         h5::writeAttribute(at.id, at, "frame_count", static_cast<long>(n));
+        for (const auto& [name, value] : trial.processing)
+            h5::writeAttribute(at.id, at, name, value);
         h5::Handle timeSet;
         h5::writeDoubles(at, "time", {n}, markers.time_s.data(), &timeSet);
         h5::writeAttribute(timeSet.get(), at, "units", std::string("s"));
@@ -235,6 +237,7 @@ void ResultFile::writeSubject(const SubjectResult& subject) {
                     "the subject is written twice");
     h5::Handle keep;
     const h5::Location at = h5::makeChild(m.subjects, subject.id, keep);
+    h5::writeAttribute(at.id, at, "status", std::string("ok"));
     h5::writeAttribute(at.id, at, "static_file", subject.staticSource.path);
     h5::writeAttribute(at.id, at, "static_sha256", subject.staticSource.sha256);
     h5::writeAttribute(at.id, at, "static_unit",
@@ -273,6 +276,17 @@ void ResultFile::writeSubject(const SubjectResult& subject) {
                         "two trials of subject '" + subject.id + "' have this name");
         m.writeTrial(trials, trial);
     }
+}
+
+void ResultFile::writeFailedSubject(const std::string& id, const std::string& error) {
+    Impl& m = *impl_;
+    if (H5Lexists(m.subjects.id, id.c_str(), H5P_DEFAULT) > 0)
+        throw Error(ErrorContext{m.finalPath, 0, "subject '" + id + "'", -1},
+                    "the subject is written twice");
+    h5::Handle keep;
+    const h5::Location at = h5::makeChild(m.subjects, id, keep);
+    h5::writeAttribute(at.id, at, "status", std::string("failed"));
+    h5::writeAttribute(at.id, at, "error", error);
 }
 
 void ResultFile::commit() {

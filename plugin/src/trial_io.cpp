@@ -17,10 +17,11 @@ MarkerTrial readTrial(const std::string& path, const TrialReadOptions& options) 
     if (extension == ".mat") return readMatTrial(path, options);
     if (extension == ".trc") return readTrcTrial(path, options);
     if (extension == ".c3d") return readC3dTrial(path, options);
+    if (extension == ".csv") return readCsvTrial(path, options);
     const std::string shown = extension.empty() ? "no extension" : "'" + extension + "'";
     throw Error({path, 0, "", -1},
                 "unsupported trial file type (" + shown +
-                    "); supported extensions are .c3d, .mat and .trc (any case)");
+                    "); supported extensions are .c3d, .csv, .mat and .trc (any case)");
 }
 
 void resolveTrialUnit(const std::optional<std::string>& declared, const TrialReadOptions& options,

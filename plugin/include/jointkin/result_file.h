@@ -26,6 +26,9 @@ struct InputFile {
 struct TrialResult {
     std::string name;  ///< group name under trials/
     InputFile source;
+    /// What was done to the markers after import (gap filling, filtering),
+    /// written as numeric attributes of the trial group.
+    std::vector<std::pair<std::string, double>> processing;
     const MarkerTrial* markers = nullptr;  ///< time and the source unit
     TrialKinematics kinematics;
 };
@@ -55,6 +58,9 @@ class ResultFile {
     ResultFile& operator=(const ResultFile&) = delete;
 
     void writeSubject(const SubjectResult& subject);
+    /// A subject that could not be processed: its group holds only
+    /// status = "failed" and the error message.
+    void writeFailedSubject(const std::string& id, const std::string& error);
     /// Closes the file and renames it to its final path.
     void commit();
 

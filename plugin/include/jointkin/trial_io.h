@@ -35,7 +35,18 @@ MarkerTrial readMatTrial(const std::string& path, const TrialReadOptions& option
 /// OpenSim .trc. Units come from the header; blank or NaN fields are missing.
 MarkerTrial readTrcTrial(const std::string& path, const TrialReadOptions& options);
 
-/// Dispatch on the extension (.mat, .trc; case-insensitive).
+/// Wide CSV, one row per frame: a header `time,<marker>_X,<marker>_Y,<marker>_Z,...`
+/// (axis suffix in any case, columns in any order, optional UTF-8 BOM, fields
+/// may be double-quoted), then numbers; time in seconds, strictly increasing.
+/// A blank or NaN coordinate makes that sample missing (NaN in x, y and z).
+/// The file declares no unit: options.unit gives it (an Error otherwise).
+/// Throws Error naming the file, the 1-based line and the column for a
+/// marker lacking an axis column, a column that is neither `time` nor
+/// <name>_X/Y/Z, a duplicate column, a non-numeric field, a row with too many
+/// or too few fields, and a time that does not increase.
+MarkerTrial readCsvTrial(const std::string& path, const TrialReadOptions& options);
+
+/// Dispatch on the extension (.c3d, .csv, .mat, .trc; case-insensitive).
 MarkerTrial readTrial(const std::string& path, const TrialReadOptions& options);
 
 }  // namespace jointkin

@@ -1,0 +1,67 @@
+// The setup document (OpenSim's "tool" file): model, inputs, marker names,
+// lab axes, processing, output, subjects and their trials. Relative paths
+// resolve against the setup file's folder; any element written as
+// <Element file="other.xml"/> is read from that file (document.h).
+#pragma once
+
+#include <SimTKcommon.h>
+
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "jointkin/marker_trial.h"
+#include "jointkin/model.h"
+#include "jointkin/units.h"
+
+namespace jointkin {
+
+/// File label -> model marker name, applied to every trial at import.
+using MarkerMap = std::vector<std::pair<std::string, std::string>>;
+
+struct TrialSpec {
+    std::string path;  ///< resolved path of the trial file
+    std::string name;  ///< group name in the output (default: the file stem)
+    SourceLocation where;
+};
+
+struct SubjectSpec {
+    std::string id;
+    std::string staticPath;
+    std::vector<TrialSpec> trials;
+    MarkerMap markerMap;  ///< added to (and overriding) the setup's map
+    SourceLocation where;
+};
+
+/// Optional signal processing of every trial after import, in this order.
+struct ProcessingSpec {
+    long gapFillMaxFrames = 0;    ///< 0: no gap filling
+    double lowpassCutoff_hz = 0;  ///< 0: no filtering
+    int lowpassOrder = 4;
+};
+
+struct Setup {
+    std::string sourceFile;  ///< the setup file ("" for a command-line run)
+    std::string sourceText;
+    Model model;
+    std::string modelFile;                ///< where the model text came from
+    std::optional<LengthUnit> inputUnit;  ///< for files that declare none
+    std::string labAxes = "z-up";         ///< lab-axes spec, see parseLabAxes()
+    SimTK::Rotation R_LabFile;            ///< applied to every trial at import
+    MarkerMap markerMap;
+    ProcessingSpec processing;
+    std::string outputPath;
+    AngleUnit angleUnit = AngleUnit::Degree;
+    bool writePoses = true;
+    std::vector<SubjectSpec> subjects;
+};
+
+/// Reads and checks a setup document; one Error lists every problem.
+Setup readSetupFile(const std::string& path);
+
+/// Renames the labels of `trial` by `map` (file label -> model name). Throws
+/// Error naming the trial file if two labels end up with the same name.
+void applyMarkerMap(MarkerTrial& trial, const MarkerMap& map);
+
+}  // namespace jointkin
