@@ -19,7 +19,9 @@ add_library(jointkin SHARED
   src/document.cpp
   src/setup.cpp
   src/run.cpp
+  src/extension.cpp
   src/model_xml.cpp
+  src/least_squares_frame.cpp
   src/kinematics.cpp
   src/sha256.cpp
   src/bulk_math.cpp
@@ -35,7 +37,7 @@ target_include_directories(jointkin PUBLIC
 # Public headers expose SimTK::Transform and Eigen matrices.
 target_link_libraries(jointkin
   PUBLIC SimTKcommon Eigen3::Eigen
-  PRIVATE tinyxml2::tinyxml2 PkgConfig::MATIO ${HDF5_C_LIBRARIES} mvec jointkin_warnings)
+  PRIVATE tinyxml2::tinyxml2 PkgConfig::MATIO ${HDF5_C_LIBRARIES} mvec ${CMAKE_DL_LIBS} jointkin_warnings)
 target_include_directories(jointkin SYSTEM PRIVATE ${HDF5_C_INCLUDE_DIRS})
 target_compile_definitions(jointkin PRIVATE ${HDF5_C_DEFINITIONS})
 
@@ -43,6 +45,7 @@ add_executable(jointkin_cli
   cli/main.cpp
   cli/cmd_run.cpp
   cli/cmd_inspect.cpp
+  cli/cmd_registry.cpp
 )
 set_target_properties(jointkin_cli PROPERTIES OUTPUT_NAME jointkin)
 find_package(Threads REQUIRED)

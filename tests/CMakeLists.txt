@@ -29,6 +29,9 @@ set(JOINTKIN_UNIT_TESTS
   formats_test
   inspect_test
   signal_test
+  registry_test
+  setup_test
+  extension_test
 )
 include(GoogleTest)
 foreach(test_name IN LISTS JOINTKIN_UNIT_TESTS)
@@ -38,9 +41,16 @@ foreach(test_name IN LISTS JOINTKIN_UNIT_TESTS)
   gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 60 TEST_PREFIX "${test_name}."
                        PROPERTIES ENVIRONMENT "JOINTKIN_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp")
 endforeach()
+add_subdirectory(extension)
+foreach(variant IN ITEMS ok wrong_version throws)
+  add_dependencies(extension_test jointkin_test_extension_${variant})
+  target_compile_definitions(extension_test PRIVATE
+    JOINTKIN_TEST_EXTENSION_${variant}="$<TARGET_FILE:jointkin_test_extension_${variant}>")
+endforeach()
 # The tests that write .mat files use matio directly as an independent writer.
 target_link_libraries(mat_reader_test PRIVATE PkgConfig::MATIO)
 target_link_libraries(result_file_test PRIVATE ${HDF5_C_LIBRARIES})
+target_link_libraries(registry_test PRIVATE tinyxml2::tinyxml2)
 target_include_directories(result_file_test SYSTEM PRIVATE ${HDF5_C_INCLUDE_DIRS})
 
 # Python checks: h5py reads our file; numpy reference agrees with the library.
@@ -61,4 +71,10 @@ endif()
 
 if(JOINTKIN_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
+endif()
+
+# libFuzzer targets of the parsers (clang only); scripts/fuzz.sh builds and runs them.
+option(JOINTKIN_BUILD_FUZZERS "Build the libFuzzer targets in tests/fuzz (needs clang++)" OFF)
+if(JOINTKIN_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
 endif()

@@ -70,11 +70,16 @@ RunOptions parseRunOptions(const std::vector<std::string>& args) {
             o.quiet = true;
         } else if (a.rfind("-", 0) == 0) {
             throw UsageError("unknown option '" + a + "'");
+        } else if (o.setupFile.empty()) {
+            o.setupFile = a;
         } else {
-            throw UsageError(
-                "unexpected argument '" + a +
-                "' (setup documents are not supported yet; use --model/--static/--trial)");
+            throw UsageError("unexpected argument '" + a + "' (one setup file at most)");
         }
+    }
+    if (!o.setupFile.empty()) {
+        if (!o.model.empty() || !o.staticTrial.empty() || !o.trials.empty() || !o.out.empty())
+            throw UsageError("give a setup file or --model/--static/--trial/--out, not both");
+        return o;
     }
     if (o.model.empty()) throw UsageError("--model is required");
     if (o.staticTrial.empty()) throw UsageError("--static is required");

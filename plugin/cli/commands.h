@@ -14,6 +14,11 @@ enum ExitCode { kExitOk = 0, kExitFailed = 1, kExitUsage = 2, kExitPartial = 3 }
 int runRun(const std::vector<std::string>& args, const std::string& commandLine);
 void printRunHelp();
 
+/// `jointkin print-xml <Type>`: a commented template of a registered type.
+int runPrintXml(const std::vector<std::string>& args);
+/// `jointkin info [<Type>]`: the registered types, or one type's properties.
+int runInfo(const std::vector<std::string>& args);
+
 /// `jointkin inspect FILE [--csv OUT.csv]`: what a trial file holds.
 int runInspect(const std::vector<std::string>& args);
 

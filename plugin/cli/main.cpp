@@ -5,6 +5,8 @@
 #include <vector>
 
 #include "commands.h"
+#include "jointkin/error.h"
+#include "jointkin/extension.h"
 #include "jointkin/version.h"
 
 namespace {
@@ -12,12 +14,15 @@ namespace {
 void printHelp() {
     std::printf(
         "jointkin %s - motion-capture markers to anatomical joint angles\n\n"
-        "usage: jointkin [--help] [--version] <command> [options]\n\n"
+        "usage: jointkin [--help] [--version] [-L lib.so ...] <command> [options]\n\n"
         "commands:\n"
         "  run    calibrate on a static trial and compute joint angles of dynamic trials\n"
         "         into an HDF5 file (jointkin run --help)\n"
         "  inspect  labels, frames, rate, units and missing samples of a trial file\n"
-        "         (jointkin inspect --help)\n\n"
+        "         (jointkin inspect --help)\n"
+        "  print-xml <Type>  a commented template of a document type\n"
+        "  info [<Type>]     the registered types, or one type's properties\n\n"
+        "-L lib.so loads an extension library that registers more types (repeatable).\n"
         "Exit status: 0 on success, 1 when the run failed, 2 on a usage error.\n"
         "Documentation: README.md, docs/hdf5-layout.md, models/README.md.\n",
         jointkin::kVersion);
@@ -26,9 +31,20 @@ void printHelp() {
 }  // namespace
 
 int main(int argc, char** argv) {
-    std::vector<std::string> args(argv + 1, argv + argc);
+    std::vector<std::string> all(argv + 1, argv + argc);
     std::string commandLine = "jointkin";
-    for (const std::string& a : args) commandLine += " " + a;
+    for (const std::string& a : all) commandLine += " " + a;
+    // -L lib.so (repeatable, before the command) loads extension libraries.
+    std::vector<std::string> args, libraries;
+    size_t i = 0;
+    for (; i < all.size() && (all[i] == "-L" || all[i] == "--library"); i += 2) {
+        if (i + 1 >= all.size()) {
+            std::fprintf(stderr, "jointkin: %s needs a library path\n", all[i].c_str());
+            return jointkin::cli::kExitUsage;
+        }
+        libraries.push_back(all[i + 1]);
+    }
+    args.assign(all.begin() + static_cast<long>(i), all.end());
     if (args.empty()) {
         printHelp();
         return jointkin::cli::kExitUsage;
@@ -43,9 +59,15 @@ int main(int argc, char** argv) {
         return jointkin::cli::kExitOk;
     }
     try {
-        if (command == "run")
-            return jointkin::cli::runRun({args.begin() + 1, args.end()}, commandLine);
-        if (command == "inspect") return jointkin::cli::runInspect({args.begin() + 1, args.end()});
+        for (const std::string& library : libraries) jointkin::loadExtension(library);
+        const std::vector<std::string> rest(args.begin() + 1, args.end());
+        if (command == "run") return jointkin::cli::runRun(rest, commandLine);
+        if (command == "inspect") return jointkin::cli::runInspect(rest);
+        if (command == "print-xml") return jointkin::cli::runPrintXml(rest);
+        if (command == "info") return jointkin::cli::runInfo(rest);
+    } catch (const jointkin::Error& e) {
+        std::fprintf(stderr, "jointkin: error: %s\n", e.what());
+        return jointkin::cli::kExitFailed;
     } catch (const std::exception& e) {
         std::fprintf(stderr, "jointkin: internal error: %s\n", e.what());
         return jointkin::cli::kExitFailed;

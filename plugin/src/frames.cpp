@@ -102,6 +102,66 @@ bool calcRotationFromTwoAxes(Axis primary, const SimTK::Vec3& d_primary, Axis se
     return true;
 }
 
+bool calcIsbPelvisFrame(const SimTK::Vec3& p_rightAsis, const SimTK::Vec3& p_leftAsis,
+                        const SimTK::Vec3& p_rightPsis, const SimTK::Vec3& p_leftPsis,
+                        SimTK::Transform& X_GcsPelvis) {
+    const SimTK::Vec3 p_midAsis = (p_rightAsis + p_leftAsis) / 2;
+    const SimTK::Vec3 p_midPsis = (p_rightPsis + p_leftPsis) / 2;
+    SimTK::Rotation R_GcsPelvis;
+    if (!calcRotationFromTwoAxes(Axis::Z, p_rightAsis - p_leftAsis, Axis::X, p_midAsis - p_midPsis,
+                                 SimTK::Pi / 180, R_GcsPelvis) ||
+        !isFinite(p_midAsis)) {
+        X_GcsPelvis = makeNaNTransform();
+        return false;
+    }
+    X_GcsPelvis = SimTK::Transform(R_GcsPelvis, p_midAsis);
+    return true;
+}
+
+// Both regressions give the hip centre of the right hip from the ASIS
+// midpoint, in the ISB pelvis frame (X anterior, Y cranial, Z right); the left
+// hip takes -Z. PW = inter-ASIS distance, PD = ASIS-midpoint to PSIS-midpoint
+// distance.
+// - Bell A.L., Pedersen D.R. & Brand R.A. (1990), "A comparison of the accuracy
+//   of several hip center location prediction methods", J Biomech
+//   23(6):617-621: X = -0.19 PW, Y = -0.30 PW, Z = +0.36 PW, as used by
+//   Leardini et al. 1999 and Harrington et al. 2007 to compare methods (the
+//   same study in Bell, Brand & Pedersen 1989, Hum Mov Sci 8:3-16, gives it
+//   from the ASIS: 30% PW distal, 14% PW medial, 22% PW posterior).
+// - Harrington M.E., Zavatsky A.B., Lawson S.E.M., Yuan Z. & Theologis T.N.
+//   (2007), "Prediction of the hip joint centre in adults, children, and
+//   patients with cerebral palsy based on magnetic resonance imaging", J
+//   Biomech 40(3):595-602, its single-variable equations in mm:
+//   X = -0.24 PD - 9.9, Y = -0.30 PW - 10.9, Z = +(0.33 PW + 7.3).
+// Neither corrects for marker radius or skin: the landmarks are taken as the
+// bony points.
+SimTK::Vec3 calcHipJointCentreInPelvis(HipRegression method, bool rightHip,
+                                       double pelvicWidth_m, double pelvicDepth_m) {
+    const double side = rightHip ? 1 : -1;
+    const double PW = pelvicWidth_m, PD = pelvicDepth_m;
+    switch (method) {
+        case HipRegression::Bell:
+            return {-0.19 * PW, -0.30 * PW, side * 0.36 * PW};
+        case HipRegression::Harrington:
+            return {-0.24 * PD - 0.0099, -0.30 * PW - 0.0109, side * (0.33 * PW + 0.0073)};
+    }
+    return SimTK::Vec3(kNaN);
+}
+
+bool calcHipJointCentre(HipRegression method, bool rightHip, const SimTK::Vec3& p_rightAsis,
+                        const SimTK::Vec3& p_leftAsis, const SimTK::Vec3& p_rightPsis,
+                        const SimTK::Vec3& p_leftPsis, SimTK::Vec3& p_GcsHjc) {
+    SimTK::Transform X_GcsPelvis;
+    if (!calcIsbPelvisFrame(p_rightAsis, p_leftAsis, p_rightPsis, p_leftPsis, X_GcsPelvis)) {
+        p_GcsHjc = SimTK::Vec3(kNaN);
+        return false;
+    }
+    const double PW = (p_rightAsis - p_leftAsis).norm();
+    const double PD = (X_GcsPelvis.p() - (p_rightPsis + p_leftPsis) / 2).norm();
+    p_GcsHjc = X_GcsPelvis * calcHipJointCentreInPelvis(method, rightHip, PW, PD);
+    return true;
+}
+
 // Here rather than in model.cpp so the per-frame rule inlines into the loop.
 void ThreeMarkerFrameRule::calcPoses(const double* const* markers, long n,
                                      SimTK::Transform* X_GcsLcs, unsigned char* flags) const {

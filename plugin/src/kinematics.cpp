@@ -2,12 +2,15 @@
 //   X_LcsAcs   = ~X_GcsLcs * X_GcsAcs          (static trial, per segment)
 //   X_GcsAcs   = X_GcsLcs * X_LcsAcs           (every dynamic frame)
 //   X_ProxDist = ~X_GcsProxAcs * X_GcsDistAcs  (every joint, every frame)
+//   p_LcsL     = ~X_GcsLcs * p_GcsL            (a carried landmark, static trial)
+//   p_GcsL     = X_GcsLcs * p_LcsL             (the same, every dynamic frame)
 // Notation: docs/notation.md.
 #include "jointkin/kinematics.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <sstream>
 
 #include "bulk_math.h"
@@ -21,23 +24,23 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // Where the model uses `marker`, for error messages: "segment 'thigh' (file:line)".
 std::string describeMarkerUse(const Model& model, const std::string& marker) {
+    auto at = [](const SourceLocation& where) {
+        return " (" + where.file + ":" + std::to_string(where.line) + ")";
+    };
     for (const SegmentDef& s : model.segments) {
         const std::vector<std::string>& names = s.technical->markerNames();
         if (std::find(names.begin(), names.end(), marker) != names.end())
-            return "technical frame of segment '" + s.name + "' (" + s.where.file + ":" +
-                   std::to_string(s.where.line) + ")";
+            return "technical frame of segment '" + s.name + "'" + at(s.where);
     }
     for (const LandmarkDef& l : model.landmarks)
         if (std::find(l.points.begin(), l.points.end(), marker) != l.points.end())
-            return "landmark '" + l.name + "' (" + l.where.file + ":" +
-                   std::to_string(l.where.line) + ")";
+            return "landmark '" + l.name + "'" + at(l.where);
     for (const SegmentDef& s : model.segments) {
         const AnatomicalFrameDef& a = s.anatomical;
         for (const std::string* p :
-             {&a.origin, &a.primary.from, &a.primary.to, &a.secondary.from, &a.secondary.to})
-            if (*p == marker)
-                return "anatomical frame of segment '" + s.name + "' (" + a.where.file + ":" +
-                       std::to_string(a.where.line) + ")";
+             {&a.origin, &a.primary.from, &a.primary.to, &a.primary.from2, &a.primary.to2,
+              &a.secondary.from, &a.secondary.to, &a.secondary.from2, &a.secondary.to2})
+            if (*p == marker) return "anatomical frame of segment '" + s.name + "'" + at(a.where);
     }
     return "the model";
 }
@@ -69,21 +72,38 @@ bool isFinite(const SimTK::Vec3& v) {
     return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]);
 }
 
-// Points of the static posture: markers and the landmarks derived from them.
-class StaticPoints {
+const char* describeFrameFlag(unsigned char flag) {
+    if (flag & FrameMissingMarker) return "a cluster marker is missing (NaN)";
+    if (flag & FrameDegenerate) return "the cluster markers coincide or are collinear";
+    return "unknown";
+}
+
+std::string describeLocation(const SourceLocation& where) {
+    return where.file + ":" + std::to_string(where.line);
+}
+
+// The static posture: markers, the landmarks derived from them (in model
+// order) and the segments' frames. Anatomical frames are built on demand,
+// once, because an OffsetPoint may need one before the later landmarks exist.
+class StaticPosture {
   public:
-    StaticPoints(const Model& model, const MarkerTrial& trial) : model_(model), trial_(trial) {
-        for (const LandmarkDef& l : model.landmarks) {
-            SimTK::Vec3 sum(0);
-            for (const std::string& p : l.points) sum += find(p, "landmark '" + l.name + "'");
-            landmarks_.push_back(sum / static_cast<double>(l.points.size()));
-        }
+    StaticPosture(const Model& model, const MarkerTrial& trial,
+                  const std::vector<SegmentCalibration>& segments)
+        : model_(model), trial_(trial), segments_(segments), anatomical_(segments.size()) {}
+
+    void evaluateLandmarks() {
+        for (const LandmarkDef& l : model_.landmarks) landmarks_.push_back(calcLandmark(l));
     }
 
     /// Position (m, Gcs) of a landmark or marker; throws naming `user` if NaN.
-    SimTK::Vec3 find(const std::string& name, const std::string& user) const {
+    SimTK::Vec3 findPoint(const std::string& name, const std::string& user) const {
         const int l = model_.findLandmark(name);
-        if (l >= 0 && l < static_cast<int>(landmarks_.size())) return landmarks_[l];
+        if (l >= 0) {
+            if (l < static_cast<int>(landmarks_.size())) return landmarks_[l];
+            const LandmarkDef& d = model_.landmarks[l];
+            throw Error(ErrorContext{d.where.file, d.where.line, "landmark '" + name + "'", -1},
+                        "is used by " + user + " before it is evaluated (declare it above)");
+        }
         const int m = trial_.findMarker(name);
         if (m < 0)
             throw Error(ErrorContext{trial_.sourceFile, 0, name, -1},
@@ -95,54 +115,113 @@ class StaticPoints {
         return p;
     }
 
-    const std::vector<SimTK::Vec3>& landmarks() const { return landmarks_; }
+    /// X_GcsAcs of segment `s` in the static posture.
+    const SimTK::Transform& findAnatomicalPose(int s) {
+        if (!anatomical_[s]) anatomical_[s] = calcAnatomicalPose(model_.segments[s]);
+        return *anatomical_[s];
+    }
+
+    const std::vector<SimTK::Vec3>& getLandmarks() const { return landmarks_; }
 
   private:
+    SimTK::Vec3 calcLandmark(const LandmarkDef& l) {
+        const std::string user = "landmark '" + l.name + "'";
+        switch (l.kind) {
+            case LandmarkDef::Kind::Midpoint: {
+                SimTK::Vec3 sum(0);
+                for (const std::string& p : l.points) sum += findPoint(p, user);
+                return sum / static_cast<double>(l.points.size());
+            }
+            case LandmarkDef::Kind::WeightedPoint: {
+                SimTK::Vec3 sum(0);
+                for (size_t k = 0; k < l.points.size(); ++k)
+                    sum += l.weights[k] * findPoint(l.points[k], user);
+                return sum;
+            }
+            case LandmarkDef::Kind::OffsetPoint: {
+                const SimTK::Transform& X_GcsFrame = l.frame == LandmarkDef::Frame::Technical
+                                                         ? segments_[l.segment].X_GcsLcs
+                                                         : findAnatomicalPose(l.segment);
+                const SimTK::Vec3 p_GcsFrom =
+                    l.points.empty() ? X_GcsFrame.p() : findPoint(l.points[0], user);
+                return p_GcsFrom + X_GcsFrame.R() * l.offset_m;
+            }
+            case LandmarkDef::Kind::HipJointCentre: {
+                SimTK::Vec3 p[4], p_GcsHjc;
+                for (int k = 0; k < 4; ++k) p[k] = findPoint(l.points[k], user);
+                if (!calcHipJointCentre(l.method, l.side != Side::Left, p[0], p[1], p[2], p[3],
+                                        p_GcsHjc))
+                    throw Error(ErrorContext{l.where.file, l.where.line, user, -1},
+                                "in the static trial " + trial_.sourceFile +
+                                    " the pelvis frame cannot be built: the ASIS coincide or the "
+                                    "PSIS midpoint lies on the line through the ASIS");
+                return p_GcsHjc;
+            }
+        }
+        return SimTK::Vec3(kNaN);
+    }
+
+    SimTK::Vec3 calcDirection(const AxisDef& axis, const std::string& user) const {
+        const SimTK::Vec3 d = findPoint(axis.to, user) - findPoint(axis.from, user);
+        if (!axis.isCross()) return d;
+        return SimTK::cross(d, findPoint(axis.to2, user) - findPoint(axis.from2, user));
+    }
+
+    static std::string describeAxis(const AxisDef& axis) {
+        std::string text = "(" + axis.from + " -> " + axis.to + ")";
+        if (axis.isCross()) text += " x (" + axis.from2 + " -> " + axis.to2 + ")";
+        return text;
+    }
+
+    SimTK::Transform calcAnatomicalPose(const SegmentDef& segment) const {
+        const AnatomicalFrameDef& a = segment.anatomical;
+        const std::string user = "the anatomical frame of segment '" + segment.name + "'";
+        const SimTK::Vec3 origin = findPoint(a.origin, user);
+        SimTK::Rotation R_GcsAcs;
+        if (!calcRotationFromTwoAxes(a.primary.label, calcDirection(a.primary, user),
+                                     a.secondary.label, calcDirection(a.secondary, user),
+                                     SimTK::Pi / 180, R_GcsAcs))
+            throw Error(
+                ErrorContext{a.where.file, a.where.line, "segment '" + segment.name + "'", -1},
+                "in the static trial the primary axis " + describeAxis(a.primary) +
+                    " and secondary axis " + describeAxis(a.secondary) +
+                    " are zero or within 1 degree of parallel");
+        return SimTK::Transform(R_GcsAcs, origin);
+    }
+
     const Model& model_;
     const MarkerTrial& trial_;
+    const std::vector<SegmentCalibration>& segments_;
     std::vector<SimTK::Vec3> landmarks_;
+    std::vector<std::optional<SimTK::Transform>> anatomical_;
 };
 
-const char* describeFrameFlag(unsigned char flag) {
-    if (flag & FrameMissingMarker) return "a cluster marker is missing (NaN)";
-    if (flag & FrameDegenerate) return "the cluster markers coincide or are collinear";
-    return "unknown";
-}
-
-// X_GcsLcs of `segment` for frames [begin, begin + n) of `trial`.
-void calcTechnicalPoses(const SegmentDef& segment, const MarkerTrial& trial, long begin, long n,
-                        SimTK::Transform* X_GcsLcs, unsigned char* flags) {
-    const std::vector<std::string>& names = segment.technical->markerNames();
+// X_GcsLcs by `rule` for frames [begin, begin + n) of `trial`, with the fit residuals.
+void calcTechnicalPoses(const TechnicalFrameRule& rule, const MarkerTrial& trial, long begin,
+                        long n, SimTK::Transform* X_GcsLcs, unsigned char* flags,
+                        double* fitResidual_m) {
+    const std::vector<std::string>& names = rule.markerNames();
     std::vector<const double*> markers(names.size());
     for (size_t k = 0; k < names.size(); ++k)
         markers[k] = trial.positions[trial.findMarker(names[k])].data() + 3 * begin;
-    segment.technical->calcPoses(markers.data(), n, X_GcsLcs, flags);
+    rule.calcPosesWithResidual(markers.data(), n, X_GcsLcs, flags, fitResidual_m);
 }
 
-SimTK::Transform calcAnatomicalPose(const SegmentDef& segment, const StaticPoints& points) {
-    const AnatomicalFrameDef& a = segment.anatomical;
-    const std::string user = "the anatomical frame of segment '" + segment.name + "'";
-    const SimTK::Vec3 origin = points.find(a.origin, user);
-    const SimTK::Vec3 d_primary =
-        points.find(a.primary.to, user) - points.find(a.primary.from, user);
-    const SimTK::Vec3 d_secondary =
-        points.find(a.secondary.to, user) - points.find(a.secondary.from, user);
-    SimTK::Rotation R_GcsAcs;
-    if (!calcRotationFromTwoAxes(a.primary.label, d_primary, a.secondary.label, d_secondary,
-                                 SimTK::Pi / 180, R_GcsAcs))
-        throw Error(ErrorContext{a.where.file, a.where.line, "segment '" + segment.name + "'", -1},
-                    "in the static trial the primary axis (" + a.primary.from + " -> " +
-                        a.primary.to + ") and secondary axis (" + a.secondary.from + " -> " +
-                        a.secondary.to + ") are zero or within 1 degree of parallel");
-    return SimTK::Transform(R_GcsAcs, origin);
-}
+// The last valid frame's raw angles of a continuous angle set.
+struct ContinuityState {
+    double q[3] = {0, 0, 0};
+    bool valid = false;
+};
 
 // Clinical angles of one angle set for frames [begin, begin + count) into
 // `angles`, from the joint rotations R_ProxDist[0, count). Frames already
-// flagged invalid get NaN; valid ones near gimbal lock get the set's flag bit.
+// flagged invalid get NaN; valid ones near gimbal lock (judged on the
+// principal angles) get the set's flag bit. With `continuity`, each valid
+// frame takes the equivalent angles nearest the last valid frame.
 void storeAngleSetBlock(const AngleSetDef& set, size_t setIndex, const SimTK::Mat33* R_ProxDist,
                         long begin, long count, std::vector<double>& q,
-                        std::vector<double>& scratch, JointAngles& angles) {
+                        std::vector<double>& scratch, JointAngles& angles,
+                        ContinuityState* continuity) {
     q.resize(3 * count);
     set.convention->calcAngles(R_ProxDist, count, q.data(), scratch);
     auto& out = angles.sets[setIndex];
@@ -153,13 +232,22 @@ void storeAngleSetBlock(const AngleSetDef& set, size_t setIndex, const SimTK::Ma
             out.row(g).setConstant(kNaN);
             continue;
         }
-        const double* qf = &q[3 * f];
+        double* qf = &q[3 * f];
+        if (set.convention->isNearSingularity(qf, set.gimbalMargin_rad))
+            angles.flags[g] |= gimbalBit;
+        if (continuity) {
+            if (continuity->valid) {
+                double nearest[3];
+                set.convention->calcNearestEquivalent(qf, continuity->q, nearest);
+                std::copy(nearest, nearest + 3, qf);
+            }
+            std::copy(qf, qf + 3, continuity->q);
+            continuity->valid = true;
+        }
         for (int c = 0; c < 3; ++c) {
             const AngleDef& a = set.angles[c];
             out(g, c) = a.sign * qf[a.rotation] + a.offset_rad;
         }
-        if (set.convention->isNearSingularity(qf, set.gimbalMargin_rad))
-            angles.flags[g] |= gimbalBit;
     }
 }
 
@@ -200,27 +288,51 @@ Calibration calcCalibration(const Model& model, const MarkerTrial& staticInput) 
     const MarkerTrial staticTrial =
         staticInput.frameCount() == 1 ? staticInput : calcStaticMean(staticInput);
     checkModelMarkers(model, staticTrial, model.calcStaticMarkers(), "static");
-    const StaticPoints points(model, staticTrial);
 
     Calibration calibration;
-    for (const SimTK::Vec3& p : points.landmarks())
-        calibration.landmarkValues_m.insert(calibration.landmarkValues_m.end(), {p[0], p[1], p[2]});
-    for (const SegmentDef& segment : model.segments) {
-        SegmentCalibration c;
+    calibration.segments.resize(model.segments.size());
+    for (size_t s = 0; s < model.segments.size(); ++s) {
+        const SegmentDef& segment = model.segments[s];
+        SegmentCalibration& c = calibration.segments[s];
+        const std::string item = "segment '" + segment.name + "'";
+        try {
+            c.technical = segment.technical->calibrate(staticTrial);
+        } catch (const Error& e) {
+            throw Error(ErrorContext{e.where().file, e.where().line, item, e.where().frame},
+                        std::string("cannot calibrate the technical frame (") +
+                            segment.technical->typeName() + ", " + describeLocation(segment.where) +
+                            "): " + (e.where().item.empty() ? "" : e.where().item + ": ") +
+                            e.detail());
+        }
+        if (!c.technical) c.technical = segment.technical;
         unsigned char flag = FrameOk;
-        calcTechnicalPoses(segment, staticTrial, 0, 1, &c.X_GcsLcs, &flag);
+        calcTechnicalPoses(*c.technical, staticTrial, 0, 1, &c.X_GcsLcs, &flag, &c.fitResidual_m);
         if (flag != FrameOk) {
             std::string markers;
             for (const std::string& m : segment.technical->markerNames()) markers += " " + m;
-            throw Error(
-                ErrorContext{staticTrial.sourceFile, 0, "segment '" + segment.name + "'", 0},
-                std::string("cannot build the technical frame in the static trial: ") +
-                    describeFrameFlag(flag) + " (markers" + markers + ")");
+            throw Error(ErrorContext{staticTrial.sourceFile, 0, item, 0},
+                        std::string("cannot build the technical frame in the static trial: ") +
+                            describeFrameFlag(flag) + " (markers" + markers + ")");
         }
-        c.X_GcsAcs = calcAnatomicalPose(segment, points);
-        c.X_LcsAcs = ~c.X_GcsLcs * c.X_GcsAcs;
-        calibration.segments.push_back(c);
     }
+
+    StaticPosture posture(model, staticTrial, calibration.segments);
+    posture.evaluateLandmarks();
+    for (const SimTK::Vec3& p : posture.getLandmarks())
+        calibration.landmarkValues_m.insert(calibration.landmarkValues_m.end(), {p[0], p[1], p[2]});
+    for (size_t s = 0; s < model.segments.size(); ++s) {
+        SegmentCalibration& c = calibration.segments[s];
+        c.X_GcsAcs = posture.findAnatomicalPose(static_cast<int>(s));
+        c.X_LcsAcs = ~c.X_GcsLcs * c.X_GcsAcs;
+    }
+    for (size_t l = 0; l < model.landmarks.size(); ++l) {
+        const int s = model.landmarks[l].segment;
+        if (s < 0) continue;
+        calibration.carriedLandmarks.push_back(
+            {static_cast<int>(l), s,
+             ~calibration.segments[s].X_GcsLcs * posture.getLandmarks()[l]});
+    }
+
     for (const JointDef& joint : model.joints) {
         JointAngles angles = makeJointAngles(joint, 1);
         const SimTK::Mat33 R_ProxDist = (~calibration.segments[joint.proximal].X_GcsAcs.R() *
@@ -228,7 +340,8 @@ Calibration calcCalibration(const Model& model, const MarkerTrial& staticInput) 
                                             .asMat33();
         std::vector<double> q, scratch;
         for (size_t k = 0; k < joint.angleSets.size(); ++k)
-            storeAngleSetBlock(joint.angleSets[k], k, &R_ProxDist, 0, 1, q, scratch, angles);
+            storeAngleSetBlock(joint.angleSets[k], k, &R_ProxDist, 0, 1, q, scratch, angles,
+                               nullptr);
         calibration.staticAngles.push_back(std::move(angles));
     }
     return calibration;
@@ -255,6 +368,13 @@ void calcTrialKinematics(const Model& model, const Calibration& calibration,
             adviseHugePages(track.X_GcsAcs.data(), n * sizeof(SimTK::Transform));
         }
         track.flags.resize(n);
+        track.fitResidual_m.resize(n);
+    }
+    result.landmarks.resize(calibration.carriedLandmarks.size());
+    for (size_t l = 0; l < calibration.carriedLandmarks.size(); ++l) {
+        result.landmarks[l].landmark = calibration.carriedLandmarks[l].landmark;
+        result.landmarks[l].segment = calibration.carriedLandmarks[l].segment;
+        result.landmarks[l].p_GcsL.resize(3, n);
     }
     result.joints.resize(model.joints.size());
     for (size_t j = 0; j < model.joints.size(); ++j) {
@@ -263,6 +383,9 @@ void calcTrialKinematics(const Model& model, const Calibration& calibration,
         for (auto& set : angles.sets) set.resize(n, 3);  // keeps the memory when n is unchanged
         angles.flags.assign(n, JointOk);
     }
+    std::vector<std::vector<ContinuityState>> continuity(model.joints.size());
+    for (size_t j = 0; j < model.joints.size(); ++j)
+        continuity[j].resize(model.joints[j].angleSets.size());
 
     // Working memory for one block, reused: technical poses, joint rotations,
     // raw angles and the batch atan2's scratch.
@@ -273,10 +396,20 @@ void calcTrialKinematics(const Model& model, const Calibration& calibration,
         const long count = std::min(kBlockFrames, n - begin);
         for (size_t s = 0; s < model.segments.size(); ++s) {
             SegmentTrack& track = result.segments[s];
-            calcTechnicalPoses(model.segments[s], trial, begin, count, X_GcsLcs.data(),
-                               &track.flags[begin]);
-            const SimTK::Transform& X_LcsAcs = calibration.segments[s].X_LcsAcs;
-            for (long f = 0; f < count; ++f) track.X_GcsAcs.push_back(X_GcsLcs[f] * X_LcsAcs);
+            const SegmentCalibration& c = calibration.segments[s];
+            calcTechnicalPoses(c.technical ? *c.technical : *model.segments[s].technical, trial,
+                               begin, count, X_GcsLcs.data(), &track.flags[begin],
+                               &track.fitResidual_m[begin]);
+            for (long f = 0; f < count; ++f) track.X_GcsAcs.push_back(X_GcsLcs[f] * c.X_LcsAcs);
+            for (size_t l = 0; l < calibration.carriedLandmarks.size(); ++l) {
+                const CarriedLandmark& carried = calibration.carriedLandmarks[l];
+                if (carried.segment != static_cast<int>(s)) continue;
+                Eigen::Matrix3Xd& p_GcsL = result.landmarks[l].p_GcsL;
+                for (long f = 0; f < count; ++f) {
+                    const SimTK::Vec3 p = X_GcsLcs[f] * carried.p_LcsL;  // NaN pose: NaN point
+                    p_GcsL.col(begin + f) << p[0], p[1], p[2];
+                }
+            }
         }
         for (size_t j = 0; j < model.joints.size(); ++j) {
             const JointDef& joint = model.joints[j];
@@ -293,7 +426,8 @@ void calcTrialKinematics(const Model& model, const Calibration& calibration,
             }
             for (size_t k = 0; k < joint.angleSets.size(); ++k)
                 storeAngleSetBlock(joint.angleSets[k], k, R_ProxDist.data(), begin, count, q,
-                                   scratch, angles);
+                                   scratch, angles,
+                                   joint.angleSets[k].continuous ? &continuity[j][k] : nullptr);
         }
         if (progress) progress(begin + count, n);
     }

@@ -60,11 +60,25 @@ Registry& Registry::get() {
 }
 
 void Registry::add(TypeInfo type) {
+    type.origin = origin_;
     const ErrorContext where{type.origin, 0, "type '" + type.name + "'", -1};
     if (type.name.empty()) throw Error(where, "a registered type needs a name");
     if (const TypeInfo* existing = find(type.name))
         throw Error(where,
                     "a type of this name is already registered (from " + existing->origin + ")");
+    if (type.category == "TechnicalFrameRule" && !type.makeFrameRule)
+        throw Error(where, "a TechnicalFrameRule type needs a makeFrameRule factory");
+    if (type.category == "AngleConvention") {
+        if (!type.makeAngleConvention)
+            throw Error(where, "an AngleConvention type needs a makeAngleConvention factory");
+        bool slot = false;
+        for (const ChildInfo& c : type.children)
+            slot = slot || (c.element == "Angle" && c.min == 3 && c.max == 3);
+        if (!type.findProperty("name") || !slot)
+            throw Error(
+                where,
+                "an AngleConvention type needs a 'name' property and exactly three Angle children");
+    }
     for (const PropertyInfo& p : type.properties) {
         if (p.kind == ValueKind::Choice && p.choices.empty())
             throw Error(where, "property '" + p.name + "' is a choice without choices");
@@ -142,8 +156,11 @@ void printElement(const TypeInfo& type, const Registry& registry, const std::str
         out << ")" << (c.doc.empty() ? "" : ": " + c.doc) << "\n";
     }
     out << indent << "-->\n" << indent << "<" << type.name;
+    // Required properties empty (to fill in), optional ones at their default;
+    // optional ones without a default appear in the comment only.
     for (const PropertyInfo& p : type.properties)
-        out << " " << p.name << "=\"" << (p.required ? "" : p.defaultValue) << "\"";
+        if (p.required || !p.defaultValue.empty())
+            out << " " << p.name << "=\"" << (p.required ? "" : p.defaultValue) << "\"";
     std::vector<const TypeInfo*> required;
     for (const ChildInfo& c : type.children)
         if (c.min > 0)

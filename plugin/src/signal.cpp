@@ -3,6 +3,7 @@
 #include "jointkin/signal.h"
 
 #include <algorithm>
+#include <array>
 #include <cassert>
 #include <cmath>
 #include <limits>
@@ -51,6 +52,10 @@ std::vector<FrameRun> findValidRuns(const Eigen::Matrix3Xd& p) {
 
 // --- Natural cubic spline ----------------------------------------------------
 
+/// x, y, z at the knots of one gap's spline, one column per knot (on the stack).
+using KnotMatrix =
+    Eigen::Matrix<double, 3, Eigen::Dynamic, Eigen::ColMajor, 3, 2 * kGapSplineKnotsPerSide>;
+
 /// Second derivatives M of the natural cubic spline through (x[i], y[i]),
 /// M[0] = M[n-1] = 0: the tridiagonal system
 ///   h[i-1] M[i-1] + 2 (h[i-1] + h[i]) M[i] + h[i] M[i+1]
@@ -58,14 +63,15 @@ std::vector<FrameRun> findValidRuns(const Eigen::Matrix3Xd& p) {
 /// (Burden & Faires, Numerical Analysis, 9th ed., Sec. 3.5, Algorithm 3.4),
 /// solved by the Thomas algorithm; it is strictly diagonally dominant, so no
 /// pivoting is needed. Three right-hand sides (x, y, z) share the matrix.
-void calcNaturalSplineMoments(const std::vector<double>& x, const Eigen::Matrix3Xd& y,
-                              Eigen::Matrix3Xd& moments) {
+void calcNaturalSplineMoments(const std::vector<double>& x, const KnotMatrix& y,
+                              KnotMatrix& moments) {
     const long n = static_cast<long>(x.size());
+    assert(n <= 2 * kGapSplineKnotsPerSide);
     moments.setZero(3, n);
     if (n < 3) return;
     const long m = n - 2;  // unknowns M[1] .. M[n-2]
-    std::vector<double> upper(static_cast<std::size_t>(m));
-    Eigen::Matrix3Xd rhs(3, m);
+    std::array<double, 2 * kGapSplineKnotsPerSide> upper{};
+    KnotMatrix rhs(3, m);
     double prevUpper = 0;
     Eigen::Vector3d prevRhs = Eigen::Vector3d::Zero();
     for (long i = 1; i <= m; ++i) {
@@ -84,8 +90,8 @@ void calcNaturalSplineMoments(const std::vector<double>& x, const Eigen::Matrix3
 }
 
 /// The spline on [x[i], x[i+1]] at t.
-Eigen::Vector3d evaluateSpline(const std::vector<double>& x, const Eigen::Matrix3Xd& y,
-                               const Eigen::Matrix3Xd& moments, long i, double t) {
+Eigen::Vector3d evaluateSpline(const std::vector<double>& x, const KnotMatrix& y,
+                               const KnotMatrix& moments, long i, double t) {
     const double h = x[i + 1] - x[i];
     const double left = x[i + 1] - t, right = t - x[i];
     return moments.col(i) * (left * left * left / (6 * h)) +
@@ -129,38 +135,53 @@ std::vector<Eigen::Vector2d> calcSteadyStates(const std::vector<SecondOrderSecti
     return states;
 }
 
-/// Runs the cascade over data in place, in transposed direct form II (as
-/// scipy.signal.sosfilt), starting from `steady` scaled by `start`.
+/// Runs the cascade in place over the columns of `data` (x, y, z of one
+/// sample per column), forward or backward, in transposed direct form II as
+/// scipy.signal.sosfilt, each section starting from `steady` scaled by the
+/// first sample the pass sees. Backward equals reverse, filter, reverse. The
+/// three coordinates are independent recursions run side by side.
 void runSections(const std::vector<SecondOrderSection>& sections,
-                 const std::vector<Eigen::Vector2d>& steady, double start,
-                 std::vector<double>& data) {
+                 const std::vector<Eigen::Vector2d>& steady, bool forward,
+                 Eigen::Ref<Eigen::Matrix3Xd> data) {
+    const Eigen::Index n = data.cols();
+    const Eigen::Vector3d start = data.col(forward ? 0 : n - 1);
     for (std::size_t k = 0; k < sections.size(); ++k) {
         const SecondOrderSection& s = sections[k];
-        double z1 = steady[k](0) * start, z2 = steady[k](1) * start;
-        for (double& value : data) {
-            const double x = value;
-            const double y = s.b0 * x + z1;
-            z1 = s.b1 * x - s.a1 * y + z2;
-            z2 = s.b2 * x - s.a2 * y;
-            value = y;
+        double z1[3], z2[3];
+        for (int c = 0; c < 3; ++c) {
+            z1[c] = steady[k](0) * start(c);
+            z2[c] = steady[k](1) * start(c);
+        }
+        for (Eigen::Index j = 0; j < n; ++j) {
+            double* value = data.col(forward ? j : n - 1 - j).data();
+            for (int c = 0; c < 3; ++c) {
+                const double x = value[c];
+                const double y = s.b0 * x + z1[c];
+                z1[c] = s.b1 * x - s.a1 * y + z2[c];
+                z2[c] = s.b2 * x - s.a2 * y;
+                value[c] = y;
+            }
         }
     }
 }
 
-/// Forward-backward filter of x[0..n) with odd extension by `pad` samples.
-/// `buffer` is scratch space.
+/// Forward-backward filter of the run `x` (3 x n) in place, after odd
+/// extension by `pad` samples at each end; `buffer` is scratch space.
 void filterRunTwice(const std::vector<SecondOrderSection>& sections,
-                    const std::vector<Eigen::Vector2d>& steady, const double* x, long n, long pad,
-                    std::vector<double>& buffer) {
+                    const std::vector<Eigen::Vector2d>& steady, Eigen::Ref<Eigen::Matrix3Xd> x,
+                    Eigen::Index pad, std::vector<double>& buffer) {
+    const Eigen::Index n = x.cols();
     assert(pad >= 0 && pad < n);
-    buffer.resize(static_cast<std::size_t>(n + 2 * pad));
-    for (long k = 0; k < pad; ++k) buffer[pad - 1 - k] = 2 * x[0] - x[k + 1];
-    for (long k = 0; k < n; ++k) buffer[pad + k] = x[k];
-    for (long k = 0; k < pad; ++k) buffer[pad + n + k] = 2 * x[n - 1] - x[n - 2 - k];
-    runSections(sections, steady, buffer.front(), buffer);
-    std::reverse(buffer.begin(), buffer.end());
-    runSections(sections, steady, buffer.front(), buffer);
-    std::reverse(buffer.begin(), buffer.end());
+    buffer.resize(static_cast<std::size_t>(3 * (n + 2 * pad)));
+    Eigen::Map<Eigen::Matrix3Xd> padded(buffer.data(), 3, n + 2 * pad);
+    for (Eigen::Index k = 0; k < pad; ++k) {
+        padded.col(pad - 1 - k) = 2 * x.col(0) - x.col(k + 1);
+        padded.col(pad + n + k) = 2 * x.col(n - 1) - x.col(n - 2 - k);
+    }
+    padded.middleCols(pad, n) = x;
+    runSections(sections, steady, true, padded);
+    runSections(sections, steady, false, padded);
+    x = padded.middleCols(pad, n);
 }
 
 }  // namespace
@@ -222,7 +243,7 @@ GapFillReport fillGaps(MarkerTrial& trial, long maxGapFrames) {
         // copy so every spline sees the input samples only.
         Eigen::Matrix3Xd filled = p;
         std::vector<double> knots;
-        Eigen::Matrix3Xd values, moments;
+        KnotMatrix values, moments;
         for (long j = 0; j + 1 < nValid; ++j) {
             const long gap = valid[j + 1] - valid[j] - 1;
             if (gap == 0) continue;
@@ -323,7 +344,7 @@ LowpassReport calcButterworthLowpass(MarkerTrial& trial, double cutoff_hz, int o
     LowpassReport report;
     report.padFrames = findLowpassPadFrames(order);
     report.minRunFrames = findMinLowpassRunFrames(order);
-    std::vector<double> coordinate, buffer;
+    std::vector<double> buffer;
     for (int m = 0; m < trial.markerCount(); ++m) {
         Eigen::Matrix3Xd& p = trial.positions[m];
         MarkerLowpass counts;
@@ -339,12 +360,7 @@ LowpassReport calcButterworthLowpass(MarkerTrial& trial, double cutoff_hz, int o
             const long pad = std::min<long>(report.padFrames, n - 1);
             if (pad < report.padFrames) ++counts.runsReducedPadding;
             ++counts.runsFiltered;
-            coordinate.resize(static_cast<std::size_t>(n));
-            for (int c = 0; c < 3; ++c) {
-                for (long k = 0; k < n; ++k) coordinate[k] = p(c, run.begin + k);
-                filterRunTwice(sections, steady, coordinate.data(), n, pad, buffer);
-                for (long k = 0; k < n; ++k) p(c, run.begin + k) = buffer[pad + k];
-            }
+            filterRunTwice(sections, steady, p.middleCols(run.begin, n), pad, buffer);
         }
         report.markers.push_back(std::move(counts));
     }

@@ -45,4 +45,34 @@ bool calcRotationFromTwoAxes(Axis primary, const SimTK::Vec3& d_primary, Axis se
 /// A Transform whose every element is NaN (the "no pose" value).
 SimTK::Transform makeNaNTransform();
 
+/// The pelvis frame of the ISB recommendation (Wu et al. 2002, J Biomech
+/// 35:543-548), returning X_GcsPelvis: origin at the midpoint of the two ASIS;
+/// Z = unit(RASIS - LASIS), to the right; X orthogonal to Z in the plane of
+/// both ASIS and the PSIS midpoint, pointing anteriorly; Y = Z x X, cranially.
+/// Returns false (NaN pose) if the ASIS coincide or the PSIS midpoint lies
+/// within 1 degree of the inter-ASIS line.
+bool calcIsbPelvisFrame(const SimTK::Vec3& p_rightAsis, const SimTK::Vec3& p_leftAsis,
+                        const SimTK::Vec3& p_rightPsis, const SimTK::Vec3& p_leftPsis,
+                        SimTK::Transform& X_GcsPelvis);
+
+/// Published hip joint centre regressions on pelvic width and depth.
+enum class HipRegression {
+    Bell,        ///< Bell, Pedersen & Brand 1990
+    Harrington,  ///< Harrington, Zavatsky, Lawson, Yuan & Theologis 2007
+};
+
+/// The hip joint centre in the ISB pelvis frame (calcIsbPelvisFrame; X
+/// anterior, Y cranial, Z right, origin at the ASIS midpoint), metres, from
+/// the pelvic width PW (distance between the ASIS) and the pelvic depth PD
+/// (distance between the ASIS midpoint and the PSIS midpoint). The left hip is
+/// the right one with Z negated. See frames.cpp for the coefficients.
+SimTK::Vec3 calcHipJointCentreInPelvis(HipRegression method, bool rightHip,
+                                       double pelvicWidth_m, double pelvicDepth_m);
+
+/// p_GcsHjc, the hip joint centre in the lab from the four pelvis landmarks.
+/// Returns false (NaN point) if the pelvis frame cannot be built.
+bool calcHipJointCentre(HipRegression method, bool rightHip, const SimTK::Vec3& p_rightAsis,
+                        const SimTK::Vec3& p_leftAsis, const SimTK::Vec3& p_rightPsis,
+                        const SimTK::Vec3& p_leftPsis, SimTK::Vec3& p_GcsHjc);
+
 }  // namespace jointkin

@@ -6,6 +6,8 @@
 #include <SimTKcommon.h>
 
 #include <functional>
+#include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -28,6 +30,21 @@ struct SegmentCalibration {
     SimTK::Transform X_GcsLcs;  ///< technical frame in the lab, static posture
     SimTK::Transform X_GcsAcs;  ///< anatomical frame in the lab, static posture
     SimTK::Transform X_LcsAcs;  ///< fixed from now on: ~X_GcsLcs * X_GcsAcs
+    /// The technical-frame rule dynamic trials use: the model's rule, or the
+    /// copy it calibrated on the static trial (TechnicalFrameRule::calibrate).
+    /// nullptr means the model's rule.
+    std::shared_ptr<const TechnicalFrameRule> technical;
+    /// RMS fit residual (m) of the cluster in the static posture; NaN for
+    /// rules that fit nothing.
+    double fitResidual_m = std::numeric_limits<double>::quiet_NaN();
+};
+
+/// A landmark carried by a segment's cluster (LandmarkDef::segment):
+/// its position in the segment's technical frame, fixed at calibration.
+struct CarriedLandmark {
+    int landmark = -1;  ///< index into Model::landmarks
+    int segment = -1;   ///< index into Model::segments
+    SimTK::Vec3 p_LcsL{0};
 };
 
 /// Joint angles of N frames: for each angle set, N x 3 clinical angles
@@ -45,12 +62,17 @@ struct Calibration {
     std::vector<double> landmarkValues_m;      ///< flattened Vec3 per landmark, Gcs
     std::vector<SegmentCalibration> segments;  ///< in Model::segments order
     std::vector<JointAngles> staticAngles;     ///< static posture, one frame
+    /// Landmarks with a carrier segment, in Model::landmarks order.
+    std::vector<CarriedLandmark> carriedLandmarks;
 };
 
-/// Calibrates every segment on a one-frame static trial (use calcStaticMean()
-/// first for several frames). Throws Error naming the static file and the
-/// segment or marker when a marker is absent or NaN, or a frame degenerate:
-/// calibration never proceeds on invented numbers.
+/// Calibrates every segment on a static trial (several frames are reduced
+/// by calcStaticMean() first): technical-frame rules are calibrated and the
+/// static X_GcsLcs built; landmarks are evaluated in order (an OffsetPoint
+/// builds the frame it needs on the way); then every anatomical frame, X_LcsAcs
+/// and the carried landmarks' p_LcsL. Throws Error naming the static file and
+/// the segment, landmark or marker when a marker is absent or NaN, or a frame
+/// degenerate: calibration never proceeds on invented numbers.
 Calibration calcCalibration(const Model& model, const MarkerTrial& staticTrial);
 
 /// One segment through a trial. The technical frame is not kept: it is
@@ -58,18 +80,32 @@ Calibration calcCalibration(const Model& model, const MarkerTrial& staticTrial);
 struct SegmentTrack {
     std::vector<SimTK::Transform> X_GcsAcs;  ///< per frame: X_GcsLcs * X_LcsAcs; NaN where flagged
     std::vector<unsigned char> flags;        ///< FrameFlag bits
+    /// Per frame, RMS distance (m) between the measured cluster markers and
+    /// the fitted cluster (ClusterFitFrame); NaN where the frame is flagged or
+    /// the rule fits nothing (ThreeMarkerFrame).
+    std::vector<double> fitResidual_m;
+};
+
+/// A carried landmark through a trial: p_GcsL = X_GcsLcs * p_LcsL per frame.
+struct LandmarkTrack {
+    int landmark = -1;       ///< index into Model::landmarks
+    int segment = -1;        ///< the carrier, index into Model::segments
+    Eigen::Matrix3Xd p_GcsL;  ///< 3 x N, metres; NaN where the carrier is flagged
 };
 
 struct TrialKinematics {
-    std::vector<SegmentTrack> segments;  ///< Model::segments order
-    std::vector<JointAngles> joints;     ///< Model::joints order
+    std::vector<SegmentTrack> segments;    ///< Model::segments order
+    std::vector<JointAngles> joints;       ///< Model::joints order
+    std::vector<LandmarkTrack> landmarks;  ///< Calibration::carriedLandmarks order
 };
 
 /// Progress callback: frames done so far, of total.
 using ProgressFn = std::function<void(long done, long total)>;
 
-/// Every frame of `trial`: X_GcsLcs from the markers, X_GcsAcs, and for each
-/// joint X_ProxDist = ~X_GcsProxAcs * X_GcsDistAcs and its angles. Throws
+/// Every frame of `trial`: X_GcsLcs from the markers (with the calibrated
+/// rules), X_GcsAcs, the carried landmarks, and for each joint X_ProxDist =
+/// ~X_GcsProxAcs * X_GcsDistAcs and its angles (continuous angle sets carry
+/// their state across frames; a flagged frame keeps the last valid one). Throws
 /// Error if the trial lacks a marker the model needs (naming file and marker);
 /// NaN samples only flag their frames.
 TrialKinematics calcTrialKinematics(const Model& model, const Calibration& calibration,

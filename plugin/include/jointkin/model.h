@@ -15,21 +15,44 @@
 
 namespace jointkin {
 
+struct MarkerTrial;
+
 /// Where a model item was declared, for error messages.
 struct SourceLocation {
     std::string file;
     int line = 0;
 };
 
+enum class Side { None, Right, Left };
+const char* toString(Side side);
+
 /// A point of the static trial: a marker, or a landmark derived from points.
-/// Landmarks are evaluated once, in the static trial (metres, Gcs).
+/// Landmarks are evaluated once, in the static trial (metres, Gcs), in
+/// declaration order. A landmark with a carrier `segment` is also stored in
+/// that segment's Lcs at calibration, so it follows the segment's cluster
+/// through every dynamic frame (a virtual marker, e.g. a joint centre).
 struct LandmarkDef {
     enum class Kind {
-        Midpoint,  ///< mean of `points`
+        Midpoint,        ///< mean of `points`
+        WeightedPoint,   ///< sum of weights[i] * points[i]; the weights sum to 1
+        OffsetPoint,     ///< points[0] (or the frame's origin) + offset_m in a segment frame
+        HipJointCentre,  ///< pelvis regression; points = right ASIS, left ASIS, right PSIS, left PSIS
     };
+    /// The frame an OffsetPoint's offset is expressed in.
+    enum class Frame { Technical, Anatomical };
+
     std::string name;
     Kind kind = Kind::Midpoint;
     std::vector<std::string> points;  ///< marker or earlier landmark names
+    std::vector<double> weights;      ///< WeightedPoint: one per point
+    /// Carrier segment (index into Model::segments), -1 for a static-only
+    /// point. For an OffsetPoint it is also the segment whose frame holds the
+    /// offset.
+    int segment = -1;
+    Frame frame = Frame::Technical;   ///< OffsetPoint
+    SimTK::Vec3 offset_m{0};          ///< OffsetPoint, in `frame` of `segment`
+    HipRegression method = HipRegression::Harrington;  ///< HipJointCentre
+    Side side = Side::None;  ///< HipJointCentre: Right or Left
     SourceLocation where;
 };
 
@@ -47,6 +70,21 @@ class TechnicalFrameRule {
     /// NaN pose and a FrameFlag; the others are unaffected.
     virtual void calcPoses(const double* const* markers, long n, SimTK::Transform* X_GcsLcs,
                            unsigned char* flags) const = 0;
+    /// calcPoses() plus, per frame, the RMS distance (m) between the measured
+    /// markers and the fitted cluster: NaN where the rule fits nothing (an
+    /// exact construction such as ThreeMarkerFrame, the default) or the frame
+    /// was not built.
+    virtual void calcPosesWithResidual(const double* const* markers, long n,
+                                       SimTK::Transform* X_GcsLcs, unsigned char* flags,
+                                       double* fitResidual_m) const;
+    /// Calibration hook, called once on the static trial (one frame, metres,
+    /// Gcs; it holds every marker of markerNames()). A rule that needs a
+    /// reference from the static posture (ClusterFitFrame: the cluster's shape)
+    /// returns a calibrated copy, which dynamic trials then use; nullptr (the
+    /// default) means this rule is used as it is. Throws Error naming the
+    /// static file and the marker when the static trial cannot calibrate it.
+    virtual std::shared_ptr<const TechnicalFrameRule> calibrate(
+        const MarkerTrial& staticTrial) const;
 };
 
 /// The source document's rule: origin marker, x-axis marker, plane marker.
@@ -66,16 +104,22 @@ class ThreeMarkerFrameRule final : public TechnicalFrameRule {
     double sinMinAngle_;
 };
 
-/// A direction from one point to another (marker or landmark names).
+/// A direction from one point to another (marker or landmark names), or the
+/// cross product of two such directions:
+/// (to - from) x (to2 - from2) when from2 is not empty.
 struct AxisDef {
     Axis label = Axis::X;  ///< which axis of the frame this direction defines
     std::string from, to;
+    std::string from2, to2;  ///< second direction of a cross-product axis, else empty
     SourceLocation where;
+
+    bool isCross() const { return !from2.empty(); }
 };
 
 /// The anatomical frame (Acs) of a segment in the static trial: origin at a
 /// point, the primary axis exactly along its direction, the secondary axis
-/// orthogonalised against it, the third completing a right-handed set.
+/// orthogonalised against it, the third completing a right-handed set. A
+/// cross-product axis is formed first and then takes its declared role.
 struct AnatomicalFrameDef {
     std::string origin;
     AxisDef primary, secondary;
@@ -88,9 +132,6 @@ struct SegmentDef {
     AnatomicalFrameDef anatomical;
     SourceLocation where;
 };
-
-enum class Side { None, Right, Left };
-const char* toString(Side side);
 
 /// One clinical angle: column `c` of an angle set is
 /// clinical = sign * q[rotation] + offset, with q the raw sequence angles.
@@ -113,8 +154,14 @@ class AngleConvention {
     virtual void calcAngles(const SimTK::Mat33* R_ProxDist, size_t n, double* q,
                             std::vector<double>& scratch) const = 0;
     /// True when one frame's raw angles q[0..2] lie within `margin_rad` of a
-    /// configuration where the convention is singular (gimbal lock).
+    /// configuration where the convention is singular (gimbal lock). `q` is
+    /// as calcAngles() returns it (principal ranges).
     virtual bool isNearSingularity(const double* q, double margin_rad) const = 0;
+    /// Of the angle triples that describe the same rotation as q, the one
+    /// nearest `previous` (sum of squared differences), for continuous angle
+    /// sets. The default shifts each angle by a multiple of 2 pi.
+    virtual void calcNearestEquivalent(const double* q, const double* previous,
+                                       double* nearest) const;
     /// Name/value pairs written as attributes of the angle dataset, e.g.
     /// {"sequence", "XYZ"}, {"rotation_type", "body-fixed"}.
     virtual std::vector<std::pair<std::string, std::string>> describe() const = 0;
@@ -131,6 +178,12 @@ class SequenceConvention final : public AngleConvention {
     void calcAngles(const SimTK::Mat33* R_ProxDist, size_t n, double* q,
                     std::vector<double>& scratch) const override;
     bool isNearSingularity(const double* q, double margin_rad) const override;
+    /// Besides 2 pi shifts, the sequence's second solution: (q1 + pi, pi - q2,
+    /// q3 + pi) for Cardan, (q1 + pi, -q2, q3 + pi) for Euler sequences. Near
+    /// gimbal lock only q1 + q3 (or q1 - q3) is defined, and the split between
+    /// them may jump.
+    void calcNearestEquivalent(const double* q, const double* previous,
+                               double* nearest) const override;
     std::vector<std::pair<std::string, std::string>> describe() const override;
     std::string describeBriefly() const override;
 
@@ -144,6 +197,11 @@ struct AngleSetDef {
     std::shared_ptr<const AngleConvention> convention;
     std::array<AngleDef, 3> angles;  ///< output column order
     double gimbalMargin_rad = 0;     ///< flag frames this close to a singularity
+    /// Frame by frame, take the equivalent angles nearest the previous valid
+    /// frame (AngleConvention::calcNearestEquivalent) instead of the principal
+    /// ranges, so a rotation past +-180 deg does not wrap. The first valid
+    /// frame of a trial is in the principal ranges.
+    bool continuous = false;
     SourceLocation where;
 
     /// The sequence of a SequenceConvention, nullptr for other conventions.

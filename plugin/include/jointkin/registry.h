@@ -85,9 +85,14 @@ class Registry {
     /// Types of one category, in registration order.
     std::vector<const TypeInfo*> listCategory(const std::string& category) const;
 
+    /// Types added from now on are marked as coming from `origin` (the
+    /// extension loader sets the library path, then "built-in" again).
+    void setOrigin(const std::string& origin) { origin_ = origin; }
+
   private:
     Registry();
     std::vector<std::unique_ptr<TypeInfo>> types_;
+    std::string origin_ = "built-in";
 };
 
 /// A commented XML template of `type`: a comment with the doc line of the type

@@ -1,0 +1,154 @@
+#!/usr/bin/env bash
+# Fuzzes the file parsers with libFuzzer + AddressSanitizer + UBSan.
+#
+#   scripts/fuzz.sh [SECONDS_PER_TARGET] [TARGET ...]
+#
+# SECONDS_PER_TARGET defaults to 60. TARGETs are c3d trc csv mat model_xml
+# (default: all), i.e. tests/fuzz/fuzz_<target>.cpp: C3D (readC3dFile and
+# readC3dTrial), TRC (readTrcTrial), CSV (readCsvTrial), MAT (readMatTrial,
+# matio and HDF5) and the model XML (readModelText).
+#
+# What it does:
+#   1. Configures a clang build in build-fuzz/ (-DJOINTKIN_BUILD_FUZZERS=ON);
+#      the whole library is compiled with
+#      -fsanitize=address,undefined,fuzzer-no-link -fno-sanitize-recover=undefined
+#      through CMAKE_CXX_FLAGS, asserts on (build type "Fuzz": -O1 -g), and
+#      -mavx and tests/fuzz/clang14_compat.h force-included (clang 14 cannot
+#      compile two CPU-specific spots of the library otherwise; see below).
+#   2. Builds the targets and fuzz_make_seeds, which writes the seed corpora
+#      and dictionaries from ../shared/data/c3d, examples/ and models/ into
+#      build-fuzz/tests/fuzz/corpora (nothing binary is committed).
+#   3. Runs the targets two at a time (one per core) for SECONDS each with
+#      -max_total_time. Each keeps its corpus in build-fuzz/fuzz-runs/<target>/
+#      corpus, which grows across invocations (FUZZ_FRESH=1 starts empty).
+#   4. Prints per target: executions per second, total executions, corpus
+#      files, coverage, peak memory, and any crash, leak, timeout or
+#      out-of-memory. Reproducers and the log with the stack go to
+#      /tmp/fuzz-crashes/<target>/. Rerun one with
+#      build-fuzz/tests/fuzz/fuzz_<target> /tmp/fuzz-crashes/<target>/crash-...
+#   Exit status: 0 when no target crashed, 1 otherwise, 2 on a usage error.
+#
+# Tests: the fuzz build also registers ctest tests with label "fuzz":
+# fuzz_seed_corpora and fuzz_<target>_smoke (10 s each from the seeds,
+# JOINTKIN_FUZZ_SMOKE_SECONDS). They exist only in a build with
+# JOINTKIN_BUILD_FUZZERS=ON, never in the ordinary build; after this script
+# (or with FUZZ_SMOKE_ONLY=1, which builds and runs only them):
+#   ctest --test-dir build-fuzz -L fuzz
+# How CI runs them is the lead's decision.
+set -euo pipefail
+
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+build=${FUZZ_BUILD_DIR:-$root/build-fuzz}
+crash_dir=${FUZZ_CRASH_DIR:-/tmp/fuzz-crashes}
+all_targets=(c3d trc csv mat model_xml)
+
+seconds=60
+if [[ $# -gt 0 ]]; then
+  if [[ ! $1 =~ ^[0-9]+$ ]]; then
+    echo "usage: scripts/fuzz.sh [SECONDS_PER_TARGET] [${all_targets[*]}]" >&2
+    exit 2
+  fi
+  seconds=$1
+  shift
+fi
+targets=("$@")
+[[ ${#targets[@]} -eq 0 ]] && targets=("${all_targets[@]}")
+for t in "${targets[@]}"; do
+  if [[ ! " ${all_targets[*]} " =~ " $t " ]]; then
+    echo "fuzz.sh: unknown target '$t' (known: ${all_targets[*]})" >&2
+    exit 2
+  fi
+done
+
+sanitizers="-fsanitize=address,undefined,fuzzer-no-link -fno-sanitize-recover=undefined"
+# Two things in the library do not compile with clang 14 as they stand:
+# sha256.cpp's __builtin_cpu_supports("sha") (see tests/fuzz/clang14_compat.h)
+# and bulk_math.cpp's declaration of glibc's AVX atan2, which clang rejects
+# unless AVX is enabled for the whole file ("changes the ABI"). So this build
+# is compiled with -mavx and runs only on a processor with AVX.
+if ! grep -qw avx /proc/cpuinfo; then
+  echo "fuzz.sh: this build needs a processor with AVX (clang 14 and bulk_math.cpp)" >&2
+  exit 1
+fi
+sanitizers+=" -mavx -include $root/tests/fuzz/clang14_compat.h"
+cmake -S "$root" -B "$build" -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
+  -DCMAKE_BUILD_TYPE=Fuzz -DCMAKE_CXX_FLAGS="-O1 -g -fno-omit-frame-pointer $sanitizers" \
+  -DCMAKE_C_FLAGS="-O1 -g -fno-omit-frame-pointer $sanitizers" \
+  -DJOINTKIN_BUILD_TESTS=ON -DJOINTKIN_BUILD_BENCHMARKS=OFF -DJOINTKIN_BUILD_FUZZERS=ON >/dev/null
+make -C "$build" -j2 --no-print-directory fuzz_make_seeds "${targets[@]/#/fuzz_}" >/dev/null
+
+if [[ ${FUZZ_SMOKE_ONLY:-0} == 1 ]]; then
+  regex=$(IFS='|'; echo "fuzz_seed_corpora|fuzz_(${targets[*]})_smoke")
+  exec ctest --test-dir "$build" -L fuzz -R "$regex" --output-on-failure
+fi
+
+fuzz_bin=$build/tests/fuzz
+corpora=$fuzz_bin/corpora
+"$fuzz_bin/fuzz_make_seeds" "$root" "$root/../shared/data" "$corpora"
+
+export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=0}
+export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
+
+run_target() {
+  local t=$1 dir=$build/fuzz-runs/$1
+  [[ ${FUZZ_FRESH:-0} == 1 ]] && rm -rf "$dir"
+  mkdir -p "$dir/corpus" "$dir/artifacts"
+  rm -f "$dir/artifacts/"*
+  ls "$dir/corpus" | wc -l >"$dir/corpus_before"
+  set +e
+  "$fuzz_bin/fuzz_$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
+    -print_final_stats=1 -dict="$corpora/$t.dict" -artifact_prefix="$dir/artifacts/" \
+    "$dir/corpus" "$corpora/seeds/$t" >"$dir/log" 2>&1
+  echo $? >"$dir/status"
+  set -e
+}
+
+# Two at a time, one per core.
+running=0
+for t in "${targets[@]}"; do
+  if [[ $running -ge 2 ]]; then
+    wait -n || true
+    running=$((running - 1))
+  fi
+  echo "fuzzing $t for ${seconds} s ..."
+  run_target "$t" &
+  running=$((running + 1))
+done
+wait
+
+failed=()
+printf '\n%-10s %10s %14s %8s %8s %8s %8s  %s\n' target "exec/s" executions corpus "(start)" cov rss_mb result
+for t in "${targets[@]}"; do
+  dir=$build/fuzz-runs/$t
+  log=$dir/log
+  read_stat() { sed -n "s/^stat::$1: *//p" "$log" | tail -1 || true; }
+  execs=$(read_stat number_of_executed_units)
+  rate=$(read_stat average_exec_per_sec)
+  rss=$(read_stat peak_rss_mb)
+  cov=$(grep -oE 'cov: [0-9]+' "$log" | tail -1 | cut -d' ' -f2 || true)
+  corpus=$(ls "$dir/corpus" | wc -l)
+  status=$(cat "$dir/status")
+  artifacts=$(ls "$dir/artifacts" 2>/dev/null | grep -vE '^slow-unit-' || true)
+  result=ok
+  if [[ $status != 0 || -n $artifacts ]]; then
+    failed+=("$t")
+    result="CRASH (exit $status)"
+    rm -rf "$crash_dir/$t"
+    mkdir -p "$crash_dir/$t"
+    for a in $artifacts; do cp "$dir/artifacts/$a" "$crash_dir/$t/"; done
+    cp "$log" "$crash_dir/$t/log.txt"
+  fi
+  printf '%-10s %10s %14s %8s %8s %8s %8s  %s\n' "$t" "${rate:-?}" "${execs:-?}" "$corpus" \
+    "$(cat "$dir/corpus_before")" "${cov:-?}" "${rss:-?}" "$result"
+done
+
+if [[ ${#failed[@]} -gt 0 ]]; then
+  echo
+  for t in "${failed[@]}"; do
+    echo "== $t: reproducers and log in $crash_dir/$t/"
+    grep -E '^(==[0-9]+==ERROR|SUMMARY|.*runtime error|jointkin fuzz invariant|.*deadly signal|ALARM|==[0-9]+== ERROR)' \
+      "$crash_dir/$t/log.txt" | head -5 || true
+    ls "$crash_dir/$t"
+  done
+  exit 1
+fi
