@@ -1,6 +1,7 @@
 configure_file(include/jointkin/version.h.in
                ${PROJECT_BINARY_DIR}/plugin/include/jointkin/version.h @ONLY)
 
+find_package(Threads REQUIRED)
 add_library(jointkin SHARED
   src/error.cpp
   src/units.cpp
@@ -37,7 +38,7 @@ target_include_directories(jointkin PUBLIC
 # Public headers expose SimTK::Transform and Eigen matrices.
 target_link_libraries(jointkin
   PUBLIC SimTKcommon Eigen3::Eigen
-  PRIVATE tinyxml2::tinyxml2 PkgConfig::MATIO ${HDF5_C_LIBRARIES} mvec ${CMAKE_DL_LIBS} jointkin_warnings)
+  PRIVATE tinyxml2::tinyxml2 PkgConfig::MATIO ${HDF5_C_LIBRARIES} mvec ${CMAKE_DL_LIBS} Threads::Threads jointkin_warnings)
 target_include_directories(jointkin SYSTEM PRIVATE ${HDF5_C_INCLUDE_DIRS})
 target_compile_definitions(jointkin PRIVATE ${HDF5_C_DEFINITIONS})
 
@@ -46,7 +47,7 @@ add_executable(jointkin_cli
   cli/cmd_run.cpp
   cli/cmd_inspect.cpp
   cli/cmd_registry.cpp
+  cli/cmd_merge.cpp
 )
 set_target_properties(jointkin_cli PROPERTIES OUTPUT_NAME jointkin)
-find_package(Threads REQUIRED)
 target_link_libraries(jointkin_cli PRIVATE jointkin Threads::Threads jointkin_warnings)

@@ -19,18 +19,25 @@
 #      and dictionaries from ../shared/data/c3d, examples/ and models/ into
 #      build-fuzz/tests/fuzz/corpora (nothing binary is committed).
 #   3. Runs the targets two at a time (one per core) for SECONDS each with
-#      -max_total_time. Each keeps its corpus in build-fuzz/fuzz-runs/<target>/
-#      corpus, which grows across invocations (FUZZ_FRESH=1 starts empty).
+#      -max_total_time (-timeout=10 s per input, -rss_limit_mb=2048). Each
+#      keeps its corpus in build-fuzz/fuzz-runs/<target>/corpus, which grows
+#      across invocations (FUZZ_FRESH=1 starts empty). An out-of-memory or
+#      timeout input is saved and the target restarts for the time left (up
+#      to FUZZ_MAX_RESTARTS=20 times); a crash, leak or sanitizer report ends
+#      that target's run.
 #   4. Prints per target: executions per second, total executions, corpus
-#      files, coverage, peak memory, and any crash, leak, timeout or
-#      out-of-memory. Reproducers and the log with the stack go to
-#      /tmp/fuzz-crashes/<target>/. Rerun one with
+#      files (now and at the start), coverage (libFuzzer "cov"), fuzzer
+#      starts, and the out-of-memory, timeout and crash inputs found.
+#      Reproducers and the logs with the stacks go to /tmp/fuzz-crashes/
+#      <target>/ (FUZZ_CRASH_DIR). Rerun one with
 #      build-fuzz/tests/fuzz/fuzz_<target> /tmp/fuzz-crashes/<target>/crash-...
-#   Exit status: 0 when no target crashed, 1 otherwise, 2 on a usage error.
+#   Exit status: 0 when nothing was found, 1 when any target crashed, leaked,
+#   ran out of memory or timed out, 2 on a usage error.
 #
 # Tests: the fuzz build also registers ctest tests with label "fuzz":
-# fuzz_seed_corpora and fuzz_<target>_smoke (10 s each from the seeds,
-# JOINTKIN_FUZZ_SMOKE_SECONDS). They exist only in a build with
+# fuzz_seed_corpora and fuzz_<target>_smoke (2000 inputs each from the
+# seeds with a fixed seed, JOINTKIN_FUZZ_SMOKE_RUNS; about 1 minute in all).
+# They exist only in a build with
 # JOINTKIN_BUILD_FUZZERS=ON, never in the ordinary build; after this script
 # (or with FUZZ_SMOKE_ONLY=1, which builds and runs only them):
 #   ctest --test-dir build-fuzz -L fuzz
@@ -89,18 +96,50 @@ corpora=$fuzz_bin/corpora
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=0}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 
+# Runs one target for $seconds in total. An out-of-memory or timeout input
+# is saved and the fuzzer restarts on its corpus for the time left (at most
+# $max_restarts times), so one slow or greedy input does not end the run;
+# a crash, leak or sanitizer report ends it. Writes $dir/summary.
+max_restarts=${FUZZ_MAX_RESTARTS:-20}
 run_target() {
   local t=$1 dir=$build/fuzz-runs/$1
   [[ ${FUZZ_FRESH:-0} == 1 ]] && rm -rf "$dir"
   mkdir -p "$dir/corpus" "$dir/artifacts"
-  rm -f "$dir/artifacts/"*
-  ls "$dir/corpus" | wc -l >"$dir/corpus_before"
-  set +e
-  "$fuzz_bin/fuzz_$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
-    -print_final_stats=1 -dict="$corpora/$t.dict" -artifact_prefix="$dir/artifacts/" \
-    "$dir/corpus" "$corpora/seeds/$t" >"$dir/log" 2>&1
-  echo $? >"$dir/status"
-  set -e
+  rm -f "$dir/artifacts/"* "$dir/"log.*
+  local before start left segment=0 status=0 execs=0 n cov="?" stop=""
+  before=$(find "$dir/corpus" -type f | wc -l)
+  start=$(date +%s)
+  while :; do
+    left=$((start + seconds - $(date +%s)))
+    [[ $left -le 0 ]] && break
+    segment=$((segment + 1))
+    set +e
+    "$fuzz_bin/fuzz_$t" -max_total_time="$left" -timeout=10 -rss_limit_mb=2048 \
+      -print_final_stats=1 -dict="$corpora/$t.dict" -artifact_prefix="$dir/artifacts/" \
+      "$dir/corpus" "$corpora/seeds/$t" >"$dir/log.$segment" 2>&1
+    status=$?
+    set -e
+    n=$(sed -n 's/^stat::number_of_executed_units: *//p' "$dir/log.$segment" | tail -1)
+    execs=$((execs + ${n:-0}))
+    c=$(grep -oE 'cov: [0-9]+' "$dir/log.$segment" | tail -1 | cut -d' ' -f2 || true)
+    [[ -n $c ]] && cov=$c
+    [[ $status == 0 ]] && break
+    if grep -qE 'ERROR: libFuzzer: (out-of-memory|timeout)' "$dir/log.$segment" &&
+      [[ $segment -le $max_restarts ]]; then
+      continue
+    fi
+    stop="exit $status"
+    break
+  done
+  local elapsed=$(($(date +%s) - start))
+  [[ $elapsed -lt 1 ]] && elapsed=1
+  local ooms timeouts crashes
+  ooms=$(find "$dir/artifacts" -name 'oom-*' | wc -l)
+  timeouts=$(find "$dir/artifacts" -name 'timeout-*' | wc -l)
+  crashes=$(find "$dir/artifacts" -type f ! -name 'oom-*' ! -name 'timeout-*' ! -name 'slow-unit-*' | wc -l)
+  [[ -n $stop && $crashes == 0 ]] && crashes="$stop"
+  echo "$((execs / elapsed)) $execs $(find "$dir/corpus" -type f | wc -l) $before $cov $segment $ooms $timeouts $crashes" \
+    >"$dir/summary"
 }
 
 # Two at a time, one per core.
@@ -117,38 +156,31 @@ done
 wait
 
 failed=()
-printf '\n%-10s %10s %14s %8s %8s %8s %8s  %s\n' target "exec/s" executions corpus "(start)" cov rss_mb result
+printf '\n%-10s %8s %12s %7s %7s %6s %5s %5s %8s %s\n' target "exec/s" executions corpus "(start)" \
+  cov runs oom timeout crash
 for t in "${targets[@]}"; do
   dir=$build/fuzz-runs/$t
-  log=$dir/log
-  read_stat() { sed -n "s/^stat::$1: *//p" "$log" | tail -1 || true; }
-  execs=$(read_stat number_of_executed_units)
-  rate=$(read_stat average_exec_per_sec)
-  rss=$(read_stat peak_rss_mb)
-  cov=$(grep -oE 'cov: [0-9]+' "$log" | tail -1 | cut -d' ' -f2 || true)
-  corpus=$(ls "$dir/corpus" | wc -l)
-  status=$(cat "$dir/status")
-  artifacts=$(ls "$dir/artifacts" 2>/dev/null | grep -vE '^slow-unit-' || true)
-  result=ok
-  if [[ $status != 0 || -n $artifacts ]]; then
+  read -r rate execs corpus before cov segments ooms timeouts crashes <"$dir/summary"
+  printf '%-10s %8s %12s %7s %7s %6s %5s %5s %8s %s\n' "$t" "$rate" "$execs" "$corpus" "$before" \
+    "$cov" "$segments" "$ooms" "$timeouts" "$crashes"
+  if [[ $ooms != 0 || $timeouts != 0 || $crashes != 0 ]]; then
     failed+=("$t")
-    result="CRASH (exit $status)"
-    rm -rf "$crash_dir/$t"
+    rm -rf "${crash_dir:?}/$t"
     mkdir -p "$crash_dir/$t"
-    for a in $artifacts; do cp "$dir/artifacts/$a" "$crash_dir/$t/"; done
-    cp "$log" "$crash_dir/$t/log.txt"
+    find "$dir/artifacts" -type f ! -name 'slow-unit-*' -exec cp {} "$crash_dir/$t/" \;
+    for log in "$dir"/log.*; do
+      grep -q 'ERROR\|runtime error\|invariant broken' "$log" && cp "$log" "$crash_dir/$t/"
+    done
   fi
-  printf '%-10s %10s %14s %8s %8s %8s %8s  %s\n' "$t" "${rate:-?}" "${execs:-?}" "$corpus" \
-    "$(cat "$dir/corpus_before")" "${cov:-?}" "${rss:-?}" "$result"
 done
 
 if [[ ${#failed[@]} -gt 0 ]]; then
   echo
   for t in "${failed[@]}"; do
-    echo "== $t: reproducers and log in $crash_dir/$t/"
-    grep -E '^(==[0-9]+==ERROR|SUMMARY|.*runtime error|jointkin fuzz invariant|.*deadly signal|ALARM|==[0-9]+== ERROR)' \
-      "$crash_dir/$t/log.txt" | head -5 || true
-    ls "$crash_dir/$t"
+    echo "== $t: reproducers and logs in $crash_dir/$t/"
+    cat "$crash_dir/$t"/log.* |
+      grep -E '^(==[0-9]+== ?ERROR|SUMMARY|.*runtime error|jointkin fuzz invariant)' | sort | uniq -c |
+      head -8 || true
   done
   exit 1
 fi

@@ -10,6 +10,7 @@ packages=(
   libgtest-dev libbenchmark-dev
   python3 python3-numpy python3-scipy python3-h5py python3-pandas python3-matplotlib
   hdf5-tools
+  octave
 )
 
 missing=()

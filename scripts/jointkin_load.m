@@ -19,7 +19,9 @@ function data = jointkin_load(file)
 %                          program, program_version, created_utc,
 %                          angle_unit, length_unit, time_unit, file,
 %                          provenance (model_file, model_sha256, command_line),
-%                          subjects (HDF5 names), subject_fields (their fields)
+%                          subjects (HDF5 names), subject_fields (their fields),
+%                          failed_subjects, failed_errors (subjects a batch run
+%                          could not process, status "failed": skipped)
 %   data.(f(subject))
 %     .info                name, the subject attributes (static_file, ...),
 %                          trials (HDF5 names), trial_fields
@@ -100,6 +102,22 @@ function data = jointkin_load(file)
   if jk_is_group(h5, '/subjects')
     subjects = jk_groups(h5, '/subjects');
   end
+  % a subject a batch run could not process (status "failed") is skipped
+  failed = false(size(subjects));
+  errors = cell(size(subjects));
+  for s = 1:numel(subjects)
+    sp = ['/subjects/' subjects{s}];
+    if jk_has_att(h5, sp, 'status') && strcmp(jk_text(jk_att(h5, sp, 'status')), 'failed')
+      failed(s) = true;
+      errors{s} = '(no error message)';
+      if jk_has_att(h5, sp, 'error')
+        errors{s} = jk_text(jk_att(h5, sp, 'error'));
+      end
+    end
+  end
+  info.failed_subjects = subjects(failed);
+  info.failed_errors = errors(failed);
+  subjects = subjects(~failed);
   info.subjects = subjects;
   info.subject_fields = jk_fields(subjects, {'info'});
   data = struct('info', info);

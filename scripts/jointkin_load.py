@@ -39,6 +39,12 @@ The tidy table (one row per frame and angle set):
 
 The reader accepts format "jointkin-results" with format_version_major 1 and
 any minor version; anything else raises FormatError. No loop runs over frames.
+
+A subject whose group has status = "failed" (a batch run that could not
+process it; the group holds only `status` and `error`) is skipped by every
+function, as the layout asks; df.attrs["failed_subjects"] maps each skipped
+subject to its error message, and failed_subjects(path) returns the same.
+Asking for a failed subject by name is a KeyError that quotes its error.
 """
 import argparse
 import os
@@ -181,10 +187,38 @@ def file_info(f, path):
     return info
 
 
+def _failed(f):
+    """{subject: error message} of the subjects whose status is "failed"."""
+    out = {}
+    for name in _members(f, "subjects"):
+        attrs = f["subjects"][name].attrs
+        if "status" in attrs and _text(attrs["status"]) == "failed":
+            out[name] = _text(attrs["error"]) if "error" in attrs else "(no error message)"
+    return out
+
+
+def _ok_subjects(f, wanted, path):
+    """The processed subjects named in `wanted` (None: all), in file order."""
+    failed = _failed(f)
+    if wanted is not None:
+        bad = [w for w in wanted if w in failed]
+        if bad:
+            raise KeyError("; ".join(f"subject {b!r} failed in this run: {failed[b]}"
+                                     for b in bad))
+    ok = [s for s in _members(f, "subjects") if s not in failed]
+    return _pick(ok, wanted, "subject", path), failed
+
+
 def list_subjects(path):
-    """Subject names of a results file, in file order."""
+    """Names of the processed (not failed) subjects of a results file, in file order."""
     with open_results(path) as f:
-        return _members(f, "subjects")
+        return _ok_subjects(f, None, path)[0]
+
+
+def failed_subjects(path):
+    """{subject: error message} of the subjects a batch run could not process."""
+    with open_results(path) as f:
+        return _failed(f)
 
 
 class _Table:
@@ -260,7 +294,8 @@ def load(path, subjects=None, trials=None, joints=None, angle_sets=None):
     seen = {"trial": set(), "joint": set(), "angle set": set()}
     with open_results(path) as f:
         info = file_info(f, path)
-        for subject in _pick(_members(f, "subjects"), subjects, "subject", path):
+        chosen, failed = _ok_subjects(f, subjects, path)
+        for subject in chosen:
             sgroup = f["subjects"][subject]
             for trial in _members(sgroup, "trials"):
                 if trials is not None and trial not in trials:
@@ -308,6 +343,7 @@ def load(path, subjects=None, trials=None, joints=None, angle_sets=None):
     df.attrs.update(info)
     df.attrs["angle_columns"] = list(table.angle_columns)
     df.attrs["angle_sets"] = meta_store
+    df.attrs["failed_subjects"] = failed
     return df
 
 
@@ -324,7 +360,8 @@ def load_static(path, subjects=None, joints=None, angle_sets=None):
     meta_store = {}
     with open_results(path) as f:
         info = file_info(f, path)
-        for subject in _pick(_members(f, "subjects"), subjects, "subject", path):
+        chosen, failed = _ok_subjects(f, subjects, path)
+        for subject in chosen:
             sgroup = f["subjects"][subject]
             jgroups = sgroup["static/joints"] if "static/joints" in sgroup else {}
             for joint in list(jgroups.keys()):
@@ -350,22 +387,24 @@ def load_static(path, subjects=None, joints=None, angle_sets=None):
     df.attrs.update(info)
     df.attrs["angle_columns"] = list(table.angle_columns)
     df.attrs["angle_sets"] = meta_store
+    df.attrs["failed_subjects"] = failed
     return df
 
 
 def load_calibration(path, subjects=None):
     """Each subject's calibration.
 
-    Returns {subject: {"segments": {segment: {"X_LcsAcs": (4, 4), "X_GcsLcs": (4, 4),
+    Failed subjects are skipped. Returns {subject: {"segments": {segment:
+    {"X_LcsAcs": (4, 4), "X_GcsLcs": (4, 4),
     "X_GcsAcs": (4, 4)}}, "landmarks": DataFrame (index = landmark name, columns
     x, y, z; metres, lab frame, static posture), "attrs": the subject's
-    attributes (static_file, static_sha256, static_unit, static_frames)}}.
+    attributes (static_file, static_sha256, static_unit, static_frames, ...)}}.
     Poses are 4 x 4 [R p; 0 0 0 1] in metres (docs/notation.md).
     """
     subjects = _selection(subjects, "subject")
     out = {}
     with open_results(path) as f:
-        for subject in _pick(_members(f, "subjects"), subjects, "subject", path):
+        for subject in _ok_subjects(f, subjects, path)[0]:
             sgroup = f["subjects"][subject]
             cal = sgroup["calibration"] if "calibration" in sgroup else {}
             segments = {}
@@ -431,6 +470,8 @@ def main(argv=None):
               f"{len(df)} rows")
         for line in summary(df):
             print("  " + line)
+    for subject, error in df.attrs.get("failed_subjects", {}).items():
+        print(f"  {subject}: FAILED in the run, skipped: {error}")
     return 0
 
 

@@ -20,7 +20,9 @@ Writes into DIR (created if needed), for every selected joint and angle set:
   so a jump caused by a missing subject is not mistaken for motion.
 
 Names, units and the meaning of a positive value come from the file's
-attributes. Without --joint/--angle-set/--trial every one is plotted. Uses the
+attributes. Without --joint/--angle-set/--trial every one is plotted. Subjects
+that failed in a batch run (status = "failed") are skipped and named on
+stderr. Uses the
 Agg backend (no display needed). File names keep letters, digits, '-', '_'
 and '.' of the names and replace anything else with '_'.
 """
@@ -136,8 +138,8 @@ def plot_mean(df, joint, set_name, trial, meta, unit, out_dir, dpi):
         f"{joint} ({side}), {set_name} ({set_description(meta)}), trial {trial}: "
         + (f"mean \u00b1 SD across {n} subjects\n" if n > 1 else
            "1 subject only (no mean or SD across subjects)\n")
-        + f"each trial time-normalised to 0\u2013100 % by linear interpolation "
-        f"(trials differ in length)")
+        + "each trial time-normalised to 0\u2013100 % by linear interpolation "
+        "(trials differ in length)")
     for j, (ax, col, pos) in enumerate(zip(axes, columns, positive)):
         for subject, c in curves:
             ax.plot(PERCENT, c[:, j], color="0.6", lw=0.7, alpha=0.8)
@@ -199,6 +201,9 @@ def main(argv=None):
         return 1
     for w in written:
         print(w)
+    for subject, error in jointkin_load.failed_subjects(args.file).items():
+        print(f"plot_angles: skipped {subject}, which failed in the run: {error}",
+              file=sys.stderr)
     if not written:
         print("plot_angles: nothing to plot", file=sys.stderr)
         return 1

@@ -29,6 +29,7 @@ set(JOINTKIN_UNIT_TESTS
   formats_test
   inspect_test
   signal_test
+  model_language_test
   registry_test
   setup_test
   extension_test
@@ -67,6 +68,14 @@ if(JOINTKIN_PYTHON)
            COMMAND ${JOINTKIN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_loaders.py
                    --cli $<TARGET_FILE:jointkin_cli> --source ${PROJECT_SOURCE_DIR}
                    --work ${CMAKE_CURRENT_BINARY_DIR}/tmp/python_loaders)
+endif()
+
+# Batch runs: partial failure, --jobs, kill and resume, shards and merge.
+if(JOINTKIN_PYTHON)
+  add_test(NAME python_batch
+           COMMAND ${JOINTKIN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_batch.py
+                   --cli $<TARGET_FILE:jointkin_cli> --source ${PROJECT_SOURCE_DIR}
+                   --work ${CMAKE_CURRENT_BINARY_DIR}/tmp/python_batch)
 endif()
 
 if(JOINTKIN_BUILD_BENCHMARKS)

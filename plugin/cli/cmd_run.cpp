@@ -22,7 +22,7 @@
 namespace jointkin::cli {
 namespace {
 
-struct RunOptions {
+struct CommandOptions {
     std::string setupFile;
     std::string model, staticTrial, out, subject = "subject01";
     std::vector<std::string> trials;
@@ -30,6 +30,7 @@ struct RunOptions {
     AngleUnit angleUnit = AngleUnit::Degree;
     bool writePoses = true;
     bool quiet = false;
+    jointkin::RunOptions run;
 };
 
 class UsageError : public std::runtime_error {
@@ -37,8 +38,8 @@ class UsageError : public std::runtime_error {
     using std::runtime_error::runtime_error;
 };
 
-RunOptions parseRunOptions(const std::vector<std::string>& args) {
-    RunOptions o;
+CommandOptions parseRunOptions(const std::vector<std::string>& args) {
+    CommandOptions o;
     for (size_t i = 0; i < args.size(); ++i) {
         const std::string& a = args[i];
         auto value = [&]() -> std::string {
@@ -64,6 +65,17 @@ RunOptions parseRunOptions(const std::vector<std::string>& args) {
             const std::optional<AngleUnit> unit = parseAngleUnit(text);
             if (!unit) throw UsageError("--angle-units '" + text + "' is not deg or rad");
             o.angleUnit = *unit;
+        } else if (a == "--jobs" || a == "-j") {
+            const std::string text = value();
+            o.run.jobs = std::atoi(text.c_str());
+            if (o.run.jobs < 1) throw UsageError("--jobs '" + text + "' is not a positive number");
+        } else if (a == "--shard") {
+            const std::string text = value();
+            if (std::sscanf(text.c_str(), "%d/%d", &o.run.shardIndex, &o.run.shardCount) != 2 ||
+                o.run.shardCount < 1 || o.run.shardIndex < 1 || o.run.shardIndex > o.run.shardCount)
+                throw UsageError("--shard '" + text + "' is not K/N with 1 <= K <= N");
+        } else if (a == "--redo") {
+            o.run.redo = true;
         } else if (a == "--no-poses") {
             o.writePoses = false;
         } else if (a == "--quiet" || a == "-q") {
@@ -117,7 +129,7 @@ void printAngleRow(const char* label, const JointAngles& angles, long frame, con
 }
 
 // A setup equivalent to the command-line options: one subject.
-Setup makeCommandLineSetup(const RunOptions& o) {
+Setup makeCommandLineSetup(const CommandOptions& o) {
     Setup setup;
     setup.model = readModelFile(o.model);
     setup.modelFile = o.model;
@@ -205,6 +217,10 @@ void printRunHelp() {
         "                       declare a different unit is an error)\n"
         "  --angle-units deg|rad  angle unit of the output (default deg)\n"
         "  --no-poses           leave out the per-frame segment poses\n"
+        "  -j, --jobs N         compute N subjects at once (one writer)\n"
+        "  --shard K/N          process share K of N of the subjects (merge the shard files\n"
+        "                       with jointkin merge)\n"
+        "  --redo               recompute subjects an earlier or interrupted run finished\n"
         "  -q, --quiet          no progress and no summary\n");
 }
 
@@ -214,7 +230,7 @@ int runRun(const std::vector<std::string>& args, const std::string& commandLine)
             printRunHelp();
             return kExitOk;
         }
-    RunOptions o;
+    CommandOptions o;
     try {
         o = parseRunOptions(args);
     } catch (const UsageError& e) {
@@ -234,12 +250,25 @@ int runRun(const std::vector<std::string>& args, const std::string& commandLine)
         callbacks.subjectDone = [&](const SubjectResult& subject) {
             if (!o.quiet) printSummary(setup.model, subject, setup.angleUnit);
         };
-        const RunReport report = runSetup(setup, commandLine, callbacks);
+        if (o.run.jobs > 1) callbacks.progress = nullptr;  // per-subject lines instead
+        callbacks.subjectsProgress = [&](int done, int total, long frames, double seconds) {
+            if (o.quiet) return;
+            const double rate = seconds > 0 ? static_cast<double>(frames) / seconds : 0;
+            const double left = done > 0 ? seconds / done * (total - done) : 0;
+            std::fprintf(stderr, "  subjects %d/%d done, %.0f frames/s, about %.0f s left\n", done,
+                         total, rate, left);
+        };
+        const RunReport report = runSetup(setup, commandLine, callbacks, o.run);
         const int failed = report.countFailed();
         for (const SubjectOutcome& s : report.subjects)
             if (!s.ok)
                 std::fprintf(stderr, "jointkin: subject %s failed: %s\n", s.id.c_str(),
                              s.error.c_str());
+        int resumed = 0;
+        for (const SubjectOutcome& s : report.subjects) resumed += s.resumed ? 1 : 0;
+        if (resumed > 0 && !o.quiet)
+            std::printf("%d subjects taken from an earlier run (--redo computes them again)\n",
+                        resumed);
         if (failed == static_cast<int>(report.subjects.size())) {
             std::fprintf(stderr, "jointkin: error: no subject succeeded; nothing was written\n");
             return kExitFailed;

@@ -14,6 +14,9 @@ enum ExitCode { kExitOk = 0, kExitFailed = 1, kExitUsage = 2, kExitPartial = 3 }
 int runRun(const std::vector<std::string>& args, const std::string& commandLine);
 void printRunHelp();
 
+/// `jointkin merge -o OUT.h5 IN.h5...`: result files of one model into one.
+int runMerge(const std::vector<std::string>& args, const std::string& commandLine);
+
 /// `jointkin print-xml <Type>`: a commented template of a registered type.
 int runPrintXml(const std::vector<std::string>& args);
 /// `jointkin info [<Type>]`: the registered types, or one type's properties.

@@ -20,6 +20,7 @@ void printHelp() {
         "         into an HDF5 file (jointkin run --help)\n"
         "  inspect  labels, frames, rate, units and missing samples of a trial file\n"
         "         (jointkin inspect --help)\n"
+        "  merge -o OUT IN...  combine result files (shards) of one model\n"
         "  print-xml <Type>  a commented template of a document type\n"
         "  info [<Type>]     the registered types, or one type's properties\n\n"
         "-L lib.so loads an extension library that registers more types (repeatable).\n"
@@ -65,6 +66,7 @@ int main(int argc, char** argv) {
         if (command == "inspect") return jointkin::cli::runInspect(rest);
         if (command == "print-xml") return jointkin::cli::runPrintXml(rest);
         if (command == "info") return jointkin::cli::runInfo(rest);
+        if (command == "merge") return jointkin::cli::runMerge(rest, commandLine);
     } catch (const jointkin::Error& e) {
         std::fprintf(stderr, "jointkin: error: %s\n", e.what());
         return jointkin::cli::kExitFailed;

@@ -108,9 +108,10 @@ bool calcIsbPelvisFrame(const SimTK::Vec3& p_rightAsis, const SimTK::Vec3& p_lef
     const SimTK::Vec3 p_midAsis = (p_rightAsis + p_leftAsis) / 2;
     const SimTK::Vec3 p_midPsis = (p_rightPsis + p_leftPsis) / 2;
     SimTK::Rotation R_GcsPelvis;
-    if (!calcRotationFromTwoAxes(Axis::Z, p_rightAsis - p_leftAsis, Axis::X, p_midAsis - p_midPsis,
-                                 SimTK::Pi / 180, R_GcsPelvis) ||
-        !isFinite(p_midAsis)) {
+    if (!((p_rightAsis - p_leftAsis).norm() >= kMinEdge_m &&
+          (p_midAsis - p_midPsis).norm() >= kMinEdge_m) ||
+        !calcRotationFromTwoAxes(Axis::Z, p_rightAsis - p_leftAsis, Axis::X, p_midAsis - p_midPsis,
+                                 SimTK::Pi / 180, R_GcsPelvis)) {
         X_GcsPelvis = makeNaNTransform();
         return false;
     }
@@ -135,8 +136,8 @@ bool calcIsbPelvisFrame(const SimTK::Vec3& p_rightAsis, const SimTK::Vec3& p_lef
 //   X = -0.24 PD - 9.9, Y = -0.30 PW - 10.9, Z = +(0.33 PW + 7.3).
 // Neither corrects for marker radius or skin: the landmarks are taken as the
 // bony points.
-SimTK::Vec3 calcHipJointCentreInPelvis(HipRegression method, bool rightHip,
-                                       double pelvicWidth_m, double pelvicDepth_m) {
+SimTK::Vec3 calcHipJointCentreInPelvis(HipRegression method, bool rightHip, double pelvicWidth_m,
+                                       double pelvicDepth_m) {
     const double side = rightHip ? 1 : -1;
     const double PW = pelvicWidth_m, PD = pelvicDepth_m;
     switch (method) {

@@ -104,10 +104,9 @@ void ClusterFitFrameRule::calcPosesWithResidual(const double* const* markers, lo
         const double* p = markers[reference_[2]];
         for (long f = 0; f < n; ++f) {
             const long i = 3 * f;
-            flags[f] = calcThreeMarkerFrameSine(SimTK::Vec3(o[i], o[i + 1], o[i + 2]),
-                                                SimTK::Vec3(x[i], x[i + 1], x[i + 2]),
-                                                SimTK::Vec3(p[i], p[i + 1], p[i + 2]), sinMin,
-                                                X_GcsLcs[f]);
+            flags[f] = calcThreeMarkerFrameSine(
+                SimTK::Vec3(o[i], o[i + 1], o[i + 2]), SimTK::Vec3(x[i], x[i + 1], x[i + 2]),
+                SimTK::Vec3(p[i], p[i + 1], p[i + 2]), sinMin, X_GcsLcs[f]);
             if (fitResidual_m) fitResidual_m[f] = kNaN;
         }
         return;
@@ -151,9 +150,7 @@ std::shared_ptr<const TechnicalFrameRule> ClusterFitFrameRule::calibrate(
                         "cluster marker is missing (NaN) in the static trial, so the cluster's "
                         "reference shape is unknown");
     }
-    auto point = [&](int k) {
-        return SimTK::Vec3(p_GcsM(0, k), p_GcsM(1, k), p_GcsM(2, k));
-    };
+    auto point = [&](int k) { return SimTK::Vec3(p_GcsM(0, k), p_GcsM(1, k), p_GcsM(2, k)); };
     SimTK::Transform X_GcsLcs;
     if (calcThreeMarkerFrame(point(reference_[0]), point(reference_[1]), point(reference_[2]),
                              minAngle_rad_, X_GcsLcs) != FrameOk)

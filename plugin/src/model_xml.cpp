@@ -143,12 +143,11 @@ void registerModelTypes(Registry& r) {
     r.add(makeTypeInfo("Landmarks", "Landmarks",
                        "Points of the static trial derived from markers, evaluated in order.", {},
                        {{"<Landmark>", 0, -1, "a landmark"}}));
-    r.add(makeTypeInfo("Midpoint", "Landmark",
-                       "The mean of two or more points (markers or landmarks above it).",
-                       {makeName("landmark name, usable wherever a marker name is"),
-                        makeLabels("points", "markers or earlier landmarks, space separated"),
-                        makeCarrier()},
-                       {}));
+    r.add(makeTypeInfo(
+        "Midpoint", "Landmark", "The mean of two or more points (markers or landmarks above it).",
+        {makeName("landmark name, usable wherever a marker name is"),
+         makeLabels("points", "markers or earlier landmarks, space separated"), makeCarrier()},
+        {}));
     r.add(makeTypeInfo(
         "WeightedPoint", "Landmark",
         "A weighted combination sum_i w_i p_i of two or more points; the weights sum to 1, so the "
@@ -341,8 +340,8 @@ class ModelBuilder {
         const std::string& type = e.getType();
         const char* pointsAttribute = "points";
         if (type == "Midpoint" || type == "WeightedPoint") {
-            l.kind = type == "Midpoint" ? LandmarkDef::Kind::Midpoint
-                                        : LandmarkDef::Kind::WeightedPoint;
+            l.kind =
+                type == "Midpoint" ? LandmarkDef::Kind::Midpoint : LandmarkDef::Kind::WeightedPoint;
             l.points = e.getLabels("points");
             if (l.points.size() < 2)
                 errors_.add(e.at("points"), "landmark '" + l.name + "' needs at least two points");
@@ -366,10 +365,10 @@ class ModelBuilder {
             for (size_t i = 0; i < 4; ++i)
                 for (size_t k = i + 1; k < 4; ++k)
                     if (l.points[i] == l.points[k] && !l.points[i].empty())
-                        errors_.add(e.at(), "landmark '" + l.name + "' uses point '" +
-                                                l.points[i] + "' for two pelvis landmarks");
-            l.method = e.getText("method") == "bell" ? HipRegression::Bell
-                                                     : HipRegression::Harrington;
+                        errors_.add(e.at(), "landmark '" + l.name + "' uses point '" + l.points[i] +
+                                                "' for two pelvis landmarks");
+            l.method =
+                e.getText("method") == "bell" ? HipRegression::Bell : HipRegression::Harrington;
             l.side = e.getText("side") == "left" ? Side::Left : Side::Right;
         } else {
             // A Landmark type without a builder (an extension's): reported, not guessed.
@@ -379,8 +378,9 @@ class ModelBuilder {
                                                          "psis_left"};
         for (size_t k = 0; k < l.points.size(); ++k) {
             const std::string& p = l.points[k];
-            const char* attribute =
-                l.kind == LandmarkDef::Kind::HipJointCentre ? kPelvisAttributes[k] : pointsAttribute;
+            const char* attribute = l.kind == LandmarkDef::Kind::HipJointCentre
+                                        ? kPelvisAttributes[k]
+                                        : pointsAttribute;
             if (p == l.name)
                 errors_.add(e.at(attribute), "landmark '" + l.name + "' refers to itself");
             else if (declaredLater(p))
@@ -396,8 +396,7 @@ class ModelBuilder {
     void buildWeights(const Element& e, LandmarkDef& l) {
         const std::optional<std::vector<double>> weights = parseNumbers(e.getText("weights"));
         if (!weights) {
-            errors_.add(e.at("weights"),
-                        "'" + e.getText("weights") + "' is not a list of numbers");
+            errors_.add(e.at("weights"), "'" + e.getText("weights") + "' is not a list of numbers");
             return;
         }
         l.weights = *weights;

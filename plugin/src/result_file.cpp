@@ -9,6 +9,7 @@
 #include <ctime>
 #include <filesystem>
 #include <limits>
+#include <map>
 
 #include "hdf5_util.h"
 #include "jointkin/error.h"
@@ -23,6 +24,20 @@ const char* const kSegmentFlagBits =
 const char* const kJointFlagBits =
     "1: proximal segment not built; 2: distal segment not built; "
     "4 << k: angle set k (attribute angle_sets) near gimbal lock";
+
+std::string makeUtcTimestamp();
+
+void writeRootAttributes(hid_t file, const h5::Location& root, const std::string& angleUnit) {
+    h5::writeAttribute(file, root, "format", std::string("jointkin-results"));
+    h5::writeAttribute(file, root, "format_version_major", static_cast<long>(kFormatVersionMajor));
+    h5::writeAttribute(file, root, "format_version_minor", static_cast<long>(kFormatVersionMinor));
+    h5::writeAttribute(file, root, "program", std::string("jointkin"));
+    h5::writeAttribute(file, root, "program_version", std::string(kVersion));
+    h5::writeAttribute(file, root, "created_utc", makeUtcTimestamp());
+    h5::writeAttribute(file, root, "angle_unit", angleUnit);
+    h5::writeAttribute(file, root, "length_unit", std::string("m"));
+    h5::writeAttribute(file, root, "time_unit", std::string("s"));
+}
 
 std::string makeUtcTimestamp() {
     const std::time_t now = std::time(nullptr);
@@ -203,15 +218,7 @@ ResultFile::ResultFile(const std::string& path, const Model& model, const InputF
     impl_->file = h5::Handle(file, H5Fclose);
 
     const h5::Location root = impl_->root();
-    h5::writeAttribute(file, root, "format", std::string("jointkin-results"));
-    h5::writeAttribute(file, root, "format_version_major", static_cast<long>(kFormatVersionMajor));
-    h5::writeAttribute(file, root, "format_version_minor", static_cast<long>(kFormatVersionMinor));
-    h5::writeAttribute(file, root, "program", std::string("jointkin"));
-    h5::writeAttribute(file, root, "program_version", std::string(kVersion));
-    h5::writeAttribute(file, root, "created_utc", makeUtcTimestamp());
-    h5::writeAttribute(file, root, "angle_unit", std::string(toString(options.angleUnit)));
-    h5::writeAttribute(file, root, "length_unit", std::string("m"));
-    h5::writeAttribute(file, root, "time_unit", std::string("s"));
+    writeRootAttributes(file, root, toString(options.angleUnit));
 
     h5::Handle keep;
     const h5::Location provenance = h5::makeChild(root, "provenance", keep);
@@ -287,6 +294,148 @@ void ResultFile::writeFailedSubject(const std::string& id, const std::string& er
     const h5::Location at = h5::makeChild(m.subjects, id, keep);
     h5::writeAttribute(at.id, at, "status", std::string("failed"));
     h5::writeAttribute(at.id, at, "error", error);
+}
+
+namespace {
+
+std::string readStringAttribute(hid_t object, const char* name, const std::string& file,
+                                const std::string& path) {
+    if (H5Aexists(object, name) <= 0) return "";
+    h5::Handle attr(H5Aopen(object, name, H5P_DEFAULT), H5Aclose);
+    h5::Handle type(H5Aget_type(attr.get()), H5Tclose);
+    if (attr.get() < 0 || H5Tget_class(type.get()) != H5T_STRING)
+        throw Error(ErrorContext{file, 0, path, -1},
+                    std::string("attribute '") + name + "' is not text");
+    h5::Handle memory(H5Tcopy(H5T_C_S1), H5Tclose);
+    H5Tset_size(memory.get(), H5T_VARIABLE);
+    H5Tset_cset(memory.get(), H5T_CSET_UTF8);
+    char* value = nullptr;
+    if (H5Aread(attr.get(), memory.get(), &value) < 0)
+        h5::throwError(file, path, std::string("cannot read ") + name);
+    std::string text = value ? value : "";
+    h5::Handle space(H5Aget_space(attr.get()), H5Sclose);
+    H5Dvlen_reclaim(memory.get(), space.get(), H5P_DEFAULT, &value);
+    return text;
+}
+
+long readIntAttribute(hid_t object, const char* name) {
+    if (H5Aexists(object, name) <= 0) return -1;
+    h5::Handle attr(H5Aopen(object, name, H5P_DEFAULT), H5Aclose);
+    int value = -1;
+    H5Aread(attr.get(), H5T_NATIVE_INT, &value);
+    return value;
+}
+
+h5::Handle openResultFile(const std::string& path) {
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+    const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    if (file < 0) h5::throwError(path, "/", "cannot open as an HDF5 file");
+    h5::Handle handle(file, H5Fclose);
+    if (readStringAttribute(file, "format", path, "/") != "jointkin-results")
+        throw Error(ErrorContext{path, 0, "/", -1},
+                    "not a jointkin result file (no format attribute)");
+    if (readIntAttribute(file, "format_version_major") != kFormatVersionMajor)
+        throw Error(ErrorContext{path, 0, "/", -1},
+                    "result format major version " +
+                        std::to_string(readIntAttribute(file, "format_version_major")) +
+                        ", this jointkin reads " + std::to_string(kFormatVersionMajor));
+    return handle;
+}
+
+herr_t collectName(hid_t, const char* name, const H5L_info_t*, void* data) {
+    static_cast<std::vector<std::string>*>(data)->push_back(name);
+    return 0;
+}
+
+}  // namespace
+
+ResultFileInfo readResultFileInfo(const std::string& path) {
+    const h5::Handle file = openResultFile(path);
+    ResultFileInfo info;
+    info.angleUnit = readStringAttribute(file.get(), "angle_unit", path, "/");
+    h5::Handle provenance(H5Gopen2(file.get(), "/provenance", H5P_DEFAULT), H5Gclose);
+    if (provenance.get() < 0) h5::throwError(path, "/provenance", "missing");
+    info.modelSha256 = readStringAttribute(provenance.get(), "model_sha256", path, "/provenance");
+    h5::Handle subjects(H5Gopen2(file.get(), "/subjects", H5P_DEFAULT), H5Gclose);
+    if (subjects.get() < 0) h5::throwError(path, "/subjects", "missing");
+    std::vector<std::string> names;
+    H5Literate(subjects.get(), H5_INDEX_CRT_ORDER, H5_ITER_INC, nullptr, collectName, &names);
+    if (names.empty())
+        H5Literate(subjects.get(), H5_INDEX_NAME, H5_ITER_INC, nullptr, collectName, &names);
+    for (const std::string& id : names) {
+        h5::Handle group(H5Gopen2(subjects.get(), id.c_str(), H5P_DEFAULT), H5Gclose);
+        info.subjects.emplace_back(
+            id, readStringAttribute(group.get(), "status", path, "/subjects/" + id));
+    }
+    return info;
+}
+
+void mergeResultFiles(const std::vector<SubjectSource>& subjects, const std::string& output,
+                      const std::string& commandLine) {
+    if (subjects.empty()) throw Error(ErrorContext{output, 0, "", -1}, "nothing to merge");
+    std::map<std::string, ResultFileInfo> infos;
+    for (const SubjectSource& s : subjects)
+        if (!infos.count(s.file)) infos[s.file] = readResultFileInfo(s.file);
+    const ResultFileInfo& first = infos[subjects.front().file];
+    std::map<std::string, std::string> seen;
+    for (const SubjectSource& s : subjects) {
+        const ResultFileInfo& info = infos[s.file];
+        if (info.modelSha256 != first.modelSha256)
+            throw Error(ErrorContext{s.file, 0, "/provenance", -1},
+                        "made with another model (SHA-256 " + info.modelSha256 + ") than " +
+                            subjects.front().file + " (" + first.modelSha256 + ")");
+        if (info.angleUnit != first.angleUnit)
+            throw Error(ErrorContext{s.file, 0, "/", -1}, "angles in " + info.angleUnit + ", but " +
+                                                              subjects.front().file + " has " +
+                                                              first.angleUnit);
+        if (const auto it = seen.find(s.id); it != seen.end())
+            throw Error(ErrorContext{s.file, 0, "subject '" + s.id + "'", -1},
+                        "also in " + it->second);
+        seen[s.id] = s.file;
+    }
+    const std::string temp = output + ".partial-" + std::to_string(::getpid());
+    struct Cleanup {
+        std::string path;
+        bool keep = false;
+        ~Cleanup() {
+            if (!keep) std::remove(path.c_str());
+        }
+    } cleanup{temp};
+    {
+        const hid_t id = H5Fcreate(temp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+        if (id < 0) h5::throwError(output, "/", "cannot create the merged file " + temp);
+        h5::Handle out(id, H5Fclose);
+        const h5::Location root{id, output, "/"};
+        writeRootAttributes(id, root, first.angleUnit);
+        std::vector<std::string> sources;
+        for (const auto& [file, info] : infos) sources.push_back(file);
+        h5::writeAttribute(id, root, "merged_from", sources);
+        h5::writeAttribute(id, root, "merge_command_line", commandLine);
+        h5::Handle lcpl(H5Pcreate(H5P_LINK_CREATE), H5Pclose);
+        H5Pset_create_intermediate_group(lcpl.get(), 1);
+        {
+            h5::Handle src = openResultFile(subjects.front().file);
+            if (H5Ocopy(src.get(), "/provenance", id, "/provenance", H5P_DEFAULT, lcpl.get()) < 0)
+                h5::throwError(output, "/provenance", "cannot copy from " + subjects.front().file);
+        }
+        h5::Handle keep;
+        const h5::Location subjectsAt = h5::makeChild(root, "subjects", keep);
+        for (const SubjectSource& s : subjects) {
+            h5::Handle src = openResultFile(s.file);
+            const std::string path = "/subjects/" + s.id;
+            if (H5Ocopy(src.get(), path.c_str(), subjectsAt.id, s.id.c_str(), H5P_DEFAULT,
+                        lcpl.get()) < 0)
+                h5::throwError(output, path, "cannot copy from " + s.file);
+        }
+        keep.reset();
+        if (H5Fflush(id, H5F_SCOPE_GLOBAL) < 0) h5::throwError(output, "/", "cannot flush");
+    }
+    std::error_code error;
+    std::filesystem::rename(temp, output, error);
+    if (error)
+        throw Error(ErrorContext{output, 0, "", -1},
+                    "cannot move the merged file into place: " + error.message());
+    cleanup.keep = true;
 }
 
 void ResultFile::commit() {

@@ -3,8 +3,15 @@
 
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
+#include <deque>
+#include <filesystem>
 #include <future>
+#include <map>
+#include <memory>
+#include <mutex>
 #include <sstream>
+#include <thread>
 
 #include "jointkin/error.h"
 #include "jointkin/kinematics.h"
@@ -96,65 +103,219 @@ MarkerTrial readSetupTrial(const Setup& setup, const SubjectSpec& subject, const
     return trial;
 }
 
+std::vector<const SubjectSpec*> selectShard(const Setup& setup, int index, int count) {
+    std::vector<const SubjectSpec*> selected;
+    for (size_t i = 0; i < setup.subjects.size(); ++i)
+        if (static_cast<int>(i % static_cast<size_t>(count)) == index - 1)
+            selected.push_back(&setup.subjects[i]);
+    return selected;
+}
+
+namespace {
+
+// One subject computed, with the trials its result points into.
+struct SubjectWork {
+    SubjectResult result;
+    MarkerTrial staticTrial;
+    std::deque<MarkerTrial> trials;  // stable addresses
+    std::string error;
+    long frames = 0;
+};
+
+std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpec& spec,
+                                            const RunCallbacks& callbacks, bool reportFrames) {
+    auto work = std::make_unique<SubjectWork>();
+    SubjectResult& subject = work->result;
+    subject.id = spec.id;
+    try {
+        std::future<std::vector<std::string>> checksums = startChecksums(spec);
+        work->staticTrial = readSetupTrial(setup, spec, spec.staticPath, callbacks);
+        checkLengthPlausibility(setup.model, work->staticTrial);
+        if (callbacks.warn && work->staticTrial.frameCount() > 1)
+            for (const MarkerSpread& s : calcStaticSpread(work->staticTrial))
+                if (s.max_m > kStaticSpreadWarning_m)
+                    callbacks.warn(spec.staticPath + ": marker '" + s.label + "' moves up to " +
+                                   formatMillimetres(s.max_m) + " (RMS " +
+                                   formatMillimetres(s.rms_m) + ") during the static trial");
+        subject.staticMarkers = &work->staticTrial;
+        subject.calibration = calcCalibration(setup.model, work->staticTrial);
+        for (const TrialSpec& t : spec.trials) {
+            MarkerTrial& markers =
+                work->trials.emplace_back(readSetupTrial(setup, spec, t.path, callbacks));
+            TrialResult trial;
+            trial.name = t.name;
+            trial.processing = processTrial(setup, markers, callbacks);
+            trial.markers = &markers;
+            trial.kinematics = calcTrialKinematics(
+                setup.model, subject.calibration, markers, [&](long done, long total) {
+                    if (reportFrames && callbacks.progress)
+                        callbacks.progress(spec.id, t.name, done, total);
+                });
+            work->frames += markers.frameCount();
+            subject.trials.push_back(std::move(trial));
+        }
+        const std::vector<std::string> digests = checksums.get();
+        subject.staticSource = {spec.staticPath, digests[0]};
+        for (size_t t = 0; t < subject.trials.size(); ++t)
+            subject.trials[t].source = {spec.trials[t].path, digests[1 + t]};
+    } catch (const Error& e) {
+        work->error = e.what();
+    }
+    return work;
+}
+
+// Subjects already finished by an earlier run: id -> file holding them.
+std::map<std::string, std::string> findFinishedSubjects(const Setup& setup,
+                                                        const std::string& partsDir,
+                                                        const RunCallbacks& callbacks) {
+    std::map<std::string, std::string> finished;
+    const std::string modelSha = calcSha256(setup.model.sourceText);
+    auto take = [&](const std::string& file) {
+        try {
+            const ResultFileInfo info = readResultFileInfo(file);
+            if (info.modelSha256 != modelSha) {
+                if (callbacks.warn)
+                    callbacks.warn(file +
+                                   " was made with another model; its subjects are computed again");
+                return;
+            }
+            for (const auto& [id, status] : info.subjects)
+                if (status == "ok") finished[id] = file;
+        } catch (const Error& e) {
+            if (callbacks.warn) callbacks.warn(std::string("ignoring ") + e.what());
+        }
+    };
+    if (std::filesystem::exists(setup.outputPath)) take(setup.outputPath);
+    if (std::filesystem::is_directory(partsDir))
+        for (const auto& entry : std::filesystem::directory_iterator(partsDir))
+            if (entry.path().extension() == ".h5") take(entry.path().string());
+    return finished;
+}
+
+}  // namespace
+
 RunReport runSetup(const Setup& setup, const std::string& commandLine,
-                   const RunCallbacks& callbacks) {
+                   const RunCallbacks& callbacks, const RunOptions& runOptions) {
     const auto start = std::chrono::steady_clock::now();
+    auto elapsed = [&] {
+        return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    };
     ResultOptions options;
     options.angleUnit = setup.angleUnit;
     options.writePoses = setup.writePoses;
     options.commandLine = commandLine;
     options.setupText = setup.sourceText;
-    ResultFile out(setup.outputPath, setup.model,
-                   {setup.modelFile, calcSha256(setup.model.sourceText)}, options);
+    const InputFile modelSource{setup.modelFile, calcSha256(setup.model.sourceText)};
+
+    const std::filesystem::path output(setup.outputPath);
+    const std::filesystem::path folder = output.has_parent_path() ? output.parent_path() : ".";
+    if (!std::filesystem::is_directory(folder))
+        throw Error(ErrorContext{setup.outputPath, 0, "", -1},
+                    "the output folder '" + folder.string() + "' does not exist");
+    const std::string partsDir = setup.outputPath + ".parts";
+    const std::map<std::string, std::string> finished =
+        runOptions.redo ? std::map<std::string, std::string>()
+                        : findFinishedSubjects(setup, partsDir, callbacks);
+    std::filesystem::create_directories(partsDir);
+
+    const std::vector<const SubjectSpec*> subjects =
+        selectShard(setup, runOptions.shardIndex, runOptions.shardCount);
     RunReport report;
-    for (const SubjectSpec& spec : setup.subjects) {
-        SubjectOutcome outcome{spec.id, false, ""};
-        try {
-            std::future<std::vector<std::string>> checksums = startChecksums(spec);
-            MarkerTrial staticTrial = readSetupTrial(setup, spec, spec.staticPath, callbacks);
-            checkLengthPlausibility(setup.model, staticTrial);
-            if (callbacks.warn && staticTrial.frameCount() > 1)
-                for (const MarkerSpread& s : calcStaticSpread(staticTrial))
-                    if (s.max_m > kStaticSpreadWarning_m)
-                        callbacks.warn(spec.staticPath + ": marker '" + s.label + "' moves up to " +
-                                       formatMillimetres(s.max_m) + " (RMS " +
-                                       formatMillimetres(s.rms_m) + ") during the static trial");
-            SubjectResult subject;
-            subject.id = spec.id;
-            subject.staticMarkers = &staticTrial;
-            subject.calibration = calcCalibration(setup.model, staticTrial);
-            std::vector<MarkerTrial> trials;
-            trials.reserve(spec.trials.size());
-            for (const TrialSpec& t : spec.trials) {
-                trials.push_back(readSetupTrial(setup, spec, t.path, callbacks));
-                TrialResult trial;
-                trial.name = t.name;
-                trial.processing = processTrial(setup, trials.back(), callbacks);
-                trial.markers = &trials.back();
-                trial.kinematics = calcTrialKinematics(
-                    setup.model, subject.calibration, trials.back(), [&](long done, long total) {
-                        if (callbacks.progress) callbacks.progress(spec.id, t.name, done, total);
-                    });
-                report.frames += trials.back().frameCount();
-                subject.trials.push_back(std::move(trial));
-            }
-            const std::vector<std::string> digests = checksums.get();
-            subject.staticSource = {spec.staticPath, digests[0]};
-            for (size_t t = 0; t < subject.trials.size(); ++t)
-                subject.trials[t].source = {spec.trials[t].path, digests[1 + t]};
-            out.writeSubject(subject);
-            outcome.ok = true;
-            if (callbacks.subjectDone) callbacks.subjectDone(subject);
-        } catch (const Error& e) {
-            outcome.error = e.what();
-            out.writeFailedSubject(spec.id, outcome.error);
+    std::vector<SubjectSource> sources(subjects.size());
+    std::vector<const SubjectSpec*> todo;
+    std::vector<size_t> todoIndex;
+    report.subjects.resize(subjects.size());
+    for (size_t i = 0; i < subjects.size(); ++i) {
+        report.subjects[i].id = subjects[i]->id;
+        if (const auto it = finished.find(subjects[i]->id); it != finished.end()) {
+            report.subjects[i].ok = report.subjects[i].resumed = true;
+            sources[i] = {subjects[i]->id, it->second};
+        } else {
+            todo.push_back(subjects[i]);
+            todoIndex.push_back(i);
         }
-        report.subjects.push_back(outcome);
     }
-    // A run in which no subject succeeded produced nothing worth a file.
-    if (report.countFailed() < static_cast<int>(report.subjects.size())) out.commit();
-    report.seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+    // Workers compute subjects; this thread alone writes HDF5, in the order the
+    // results arrive. At most `jobs` results exist at once.
+    const int jobs = std::max(1, std::min<int>(runOptions.jobs, static_cast<int>(todo.size())));
+    std::mutex mutex;
+    std::condition_variable changed;
+    std::deque<std::pair<size_t, std::unique_ptr<SubjectWork>>> ready;
+    size_t next = 0;
+    int inFlight = 0;
+    std::vector<std::thread> workers;
+    for (int w = 0; w < jobs; ++w)
+        workers.emplace_back([&] {
+            for (;;) {
+                size_t k;
+                {
+                    std::unique_lock<std::mutex> lock(mutex);
+                    changed.wait(lock, [&] { return next >= todo.size() || inFlight < jobs; });
+                    if (next >= todo.size()) return;
+                    k = next++;
+                    ++inFlight;
+                }
+                std::unique_ptr<SubjectWork> work =
+                    computeSubject(setup, *todo[k], callbacks, jobs == 1);
+                std::lock_guard<std::mutex> lock(mutex);
+                ready.emplace_back(k, std::move(work));
+                changed.notify_all();
+            }
+        });
+    int done = static_cast<int>(subjects.size() - todo.size());
+    for (size_t written = 0; written < todo.size(); ++written) {
+        std::pair<size_t, std::unique_ptr<SubjectWork>> item;
+        {
+            std::unique_lock<std::mutex> lock(mutex);
+            changed.wait(lock, [&] { return !ready.empty(); });
+            item = std::move(ready.front());
+            ready.pop_front();
+        }
+        SubjectWork& work = *item.second;
+        const size_t i = todoIndex[item.first];
+        const std::string part = partsDir + "/" + work.result.id + ".h5";
+        SubjectOutcome& outcome = report.subjects[i];
+        try {
+            ResultFile file(part, setup.model, modelSource, options);
+            if (work.error.empty())
+                file.writeSubject(work.result);
+            else
+                file.writeFailedSubject(work.result.id, work.error);
+            file.commit();
+        } catch (const Error& e) {
+            work.error = e.what();
+        }
+        outcome.ok = work.error.empty();
+        outcome.error = work.error;
+        sources[i] = {work.result.id, part};
+        report.frames += work.frames;
+        if (outcome.ok && callbacks.subjectDone) callbacks.subjectDone(work.result);
+        item.second.reset();  // free the subject's memory before taking the next
+        {
+            std::lock_guard<std::mutex> lock(mutex);
+            --inFlight;
+            changed.notify_all();
+        }
+        ++done;
+        if (callbacks.subjectsProgress)
+            callbacks.subjectsProgress(done, static_cast<int>(subjects.size()), report.frames,
+                                       elapsed());
+    }
+    for (std::thread& t : workers) t.join();
+
+    // Assemble: every subject, failed ones included, in setup order. A run in
+    // which no subject succeeded produced nothing worth a file.
+    std::error_code ignored;
+    if (report.countFailed() < static_cast<int>(report.subjects.size())) {
+        const bool onePart = sources.size() == 1 && sources.front().file != setup.outputPath;
+        if (onePart)  // already a complete file: no copy needed
+            std::filesystem::rename(sources.front().file, setup.outputPath);
+        else
+            mergeResultFiles(sources, setup.outputPath, commandLine);
+    }
+    std::filesystem::remove_all(partsDir, ignored);
+    report.seconds = elapsed();
     return report;
 }
 

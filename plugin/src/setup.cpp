@@ -1,8 +1,10 @@
 // Setup documents: the built-in setup types and reading them into a Setup.
 #include "jointkin/setup.h"
 
+#include <algorithm>
 #include <filesystem>
 #include <map>
+#include <regex>
 #include <set>
 
 #include "builtin_types.h"
@@ -33,6 +35,98 @@ MarkerMap buildMarkerMap(const Element* map, ErrorCollector& errors) {
     return result;
 }
 
+// The parts of `pattern` (an absolute or setup-relative path with {subject}
+// and {trial} fields) as a regex over paths below `base`, the folder before
+// the first field.
+struct PathPattern {
+    std::filesystem::path base;
+    std::regex regex;
+    std::vector<std::string> fields;  // in order of the capture groups
+};
+
+PathPattern makePathPattern(const std::string& pattern, const ErrorContext& where) {
+    const size_t firstField = pattern.find('{');
+    if (firstField == std::string::npos)
+        throw Error(where, "pattern '" + pattern + "' has no {subject} field");
+    const size_t slash = pattern.rfind('/', firstField);
+    PathPattern p;
+    p.base = slash == std::string::npos ? std::filesystem::path(".")
+                                        : std::filesystem::path(pattern.substr(0, slash));
+    std::string rest = slash == std::string::npos ? pattern : pattern.substr(slash + 1), expression;
+    for (size_t i = 0; i < rest.size(); ++i) {
+        if (rest[i] == '{') {
+            const size_t close = rest.find('}', i);
+            const std::string field =
+                close == std::string::npos ? "" : rest.substr(i + 1, close - i - 1);
+            if (field != "subject" && field != "trial")
+                throw Error(where,
+                            "pattern '" + pattern + "': only {subject} and {trial} are fields");
+            p.fields.push_back(field);
+            expression += "([^/]+)";
+            i = close;
+        } else if (std::string("\\^$.|?*+()[]").find(rest[i]) != std::string::npos) {
+            expression += std::string("\\") + rest[i];
+        } else {
+            expression += rest[i];
+        }
+    }
+    p.regex = std::regex(expression);
+    return p;
+}
+
+// Matches of `pattern` below its base folder: field name -> value, per file.
+std::vector<std::pair<std::string, std::map<std::string, std::string>>> findPatternFiles(
+    const PathPattern& pattern) {
+    std::vector<std::pair<std::string, std::map<std::string, std::string>>> files;
+    if (!std::filesystem::is_directory(pattern.base)) return files;
+    for (const auto& entry : std::filesystem::recursive_directory_iterator(pattern.base)) {
+        if (!entry.is_regular_file()) continue;
+        const std::string relative =
+            std::filesystem::relative(entry.path(), pattern.base).generic_string();
+        std::smatch m;
+        if (!std::regex_match(relative, m, pattern.regex)) continue;
+        std::map<std::string, std::string> values;
+        bool consistent = true;
+        for (size_t k = 0; k < pattern.fields.size(); ++k) {
+            const auto [it, fresh] = values.emplace(pattern.fields[k], m[k + 1].str());
+            consistent = consistent && (fresh || it->second == m[k + 1].str());
+        }
+        if (consistent) files.emplace_back(entry.path().string(), values);
+    }
+    std::sort(files.begin(), files.end());
+    return files;
+}
+
+std::vector<SubjectSpec> findPatternSubjects(const std::string& staticPattern,
+                                             const std::string& trialPattern, const Element& at) {
+    const PathPattern statics = makePathPattern(staticPattern, at.at("static"));
+    std::vector<SubjectSpec> subjects;
+    for (const auto& [file, values] : findPatternFiles(statics)) {
+        SubjectSpec s;
+        s.id = values.at("subject");
+        s.staticPath = file;
+        s.where = {at.getFile(), at.getLine()};
+        std::string trials = trialPattern;
+        for (size_t pos; (pos = trials.find("{subject}")) != std::string::npos;)
+            trials.replace(pos, 9, s.id);
+        for (const auto& [trialFile, trialValues] :
+             findPatternFiles(makePathPattern(trials, at.at("trials")))) {
+            if (trialFile == file) continue;  // the static trial may match the trial pattern too
+            const auto name = trialValues.find("trial");
+            s.trials.push_back({trialFile,
+                                name != trialValues.end()
+                                    ? name->second
+                                    : std::filesystem::path(trialFile).stem().string(),
+                                s.where});
+        }
+        if (s.trials.empty())
+            throw Error(at.at("trials"), "subject '" + s.id + "' (" + file +
+                                             ") has no trial matching '" + trials + "'");
+        subjects.push_back(std::move(s));
+    }
+    return subjects;
+}
+
 }  // namespace
 
 void registerSetupTypes(Registry& r) {
@@ -47,7 +141,17 @@ void registerSetupTypes(Registry& r) {
          {"Input", 0, 1, "units, lab axes and processing of the trial files"},
          {"MarkerMap", 0, 1, "file labels to model marker names"},
          {"Output", 1, 1, "the HDF5 file"},
-         {"Subject", 1, -1, "a subject with its static and dynamic trials"}}));
+         {"Subject", 0, -1, "a subject with its static and dynamic trials"},
+         {"SubjectPattern", 0, -1, "subjects found by path patterns"}}));
+    r.add(makeTypeInfo(
+        "SubjectPattern", "Setup",
+        "Finds subjects on disk: {subject} and {trial} each stand for one part of a file or folder "
+        "name. Every match of `static` is a subject; its trials are the matches of `trials` with "
+        "that subject. An explicit <Subject> of the same id replaces the found one.",
+        {makeProperty("static", ValueKind::Path, true, "", "e.g. data/{subject}/static.c3d"),
+         makeProperty("trials", ValueKind::Path, true, "",
+                      "e.g. data/{subject}/{trial}.c3d; {trial} names the trial")},
+        {{"MarkerMap", 0, 1, "label renames for the subjects found"}}));
     r.add(makeTypeInfo(
         "Input", "Setup", "How trial files are read.",
         {makeProperty("units", ValueKind::Choice, false, "",
@@ -151,6 +255,18 @@ Setup readSetupFile(const std::string& path) {
         setup.writePoses = output->getText("poses") == "true";
     }
     std::set<std::string> ids;
+    std::vector<SubjectSpec> found;
+    for (const Element* p : root.findChildren("SubjectPattern")) {
+        try {
+            for (SubjectSpec& s :
+                 findPatternSubjects(p->getPath("static"), p->getPath("trials"), *p)) {
+                s.markerMap = buildMarkerMap(p->findChild("MarkerMap"), errors);
+                found.push_back(std::move(s));
+            }
+        } catch (const Error& e) {
+            errors.add(e.where(), e.detail());
+        }
+    }
     for (const Element* s : root.findChildren("Subject")) {
         SubjectSpec subject;
         subject.id = s->getText("id");
@@ -173,6 +289,12 @@ Setup readSetupFile(const std::string& path) {
         subject.markerMap = buildMarkerMap(s->findChild("MarkerMap"), errors);
         setup.subjects.push_back(std::move(subject));
     }
+    for (SubjectSpec& s : found)
+        if (ids.insert(s.id).second) setup.subjects.push_back(std::move(s));
+    if (setup.subjects.empty())
+        errors.add(
+            root.at(),
+            "the setup has no subjects (no <Subject>, and no <SubjectPattern> matched a file)");
     errors.throwIfAny();
     return setup;
 }

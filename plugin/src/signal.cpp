@@ -239,9 +239,9 @@ GapFillReport fillGaps(MarkerTrial& trial, long maxGapFrames) {
                 counts.framesLeft += gap;
             }
 
-        // Interior gaps, between valid[j] and valid[j + 1]. Fills go to a
-        // copy so every spline sees the input samples only.
-        Eigen::Matrix3Xd filled = p;
+        // Interior gaps, between valid[j] and valid[j + 1]. Knots are frames
+        // valid on input and fills go to missing frames only, so no spline
+        // sees another's fill.
         std::vector<double> knots;
         KnotMatrix values, moments;
         for (long j = 0; j + 1 < nValid; ++j) {
@@ -263,15 +263,14 @@ GapFillReport fillGaps(MarkerTrial& trial, long maxGapFrames) {
             }
             calcNaturalSplineMoments(knots, values, moments);
             for (long f = valid[j] + 1; f < valid[j + 1]; ++f)
-                filled.col(f) =
+                p.col(f) =
                     evaluateSpline(knots, values, moments, j - first, static_cast<double>(f));
             ++counts.gapsFilled;
             counts.framesFilled += gap;
         }
         // Samples left missing become NaN in all three coordinates.
         for (long f = 0; f < frames; ++f)
-            if (!isSampleValid(filled, f)) filled.col(f).setConstant(nan);
-        p = std::move(filled);
+            if (!isSampleValid(p, f)) p.col(f).setConstant(nan);
         report.markers.push_back(std::move(counts));
     }
     return report;

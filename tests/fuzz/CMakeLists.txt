@@ -7,14 +7,15 @@
 #
 # Tests (label "fuzz"): fuzz_seed_corpora builds the seed corpora in
 # ${CMAKE_CURRENT_BINARY_DIR}/corpora, then fuzz_<target>_smoke runs each
-# target for JOINTKIN_FUZZ_SMOKE_SECONDS from those seeds; any crash, leak or
-# sanitizer report fails the test.
+# target from those seeds for JOINTKIN_FUZZ_SMOKE_RUNS inputs with a fixed
+# seed (so a failure repeats), at most 120 s; any crash, leak, timeout,
+# out-of-memory or sanitizer report fails the test.
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "JOINTKIN_BUILD_FUZZERS needs clang++ (libFuzzer); "
                       "configure with -DCMAKE_CXX_COMPILER=clang++ or use scripts/fuzz.sh")
 endif()
 
-set(JOINTKIN_FUZZ_SMOKE_SECONDS 10 CACHE STRING "Seconds per target of the fuzz smoke tests")
+set(JOINTKIN_FUZZ_SMOKE_RUNS 2000 CACHE STRING "Inputs per target of the fuzz smoke tests")
 set(JOINTKIN_FUZZ_FLAGS -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined)
 
 add_library(jointkin_fuzz_support STATIC fuzz_support.cpp)
@@ -46,7 +47,8 @@ add_test(NAME fuzz_seed_corpora
 set_tests_properties(fuzz_seed_corpora PROPERTIES FIXTURES_SETUP fuzz_corpora LABELS fuzz)
 foreach(name IN LISTS JOINTKIN_FUZZ_TARGETS)
   add_test(NAME fuzz_${name}_smoke
-           COMMAND fuzz_${name} -max_total_time=${JOINTKIN_FUZZ_SMOKE_SECONDS} -seed=1
+           COMMAND fuzz_${name} -runs=${JOINTKIN_FUZZ_SMOKE_RUNS} -max_total_time=120 -seed=1
+                   -timeout=10 -rss_limit_mb=2048
                    -dict=${corpora}/${name}.dict -artifact_prefix=${corpora}/smoke/${name}-
                    ${corpora}/smoke/${name} ${corpora}/seeds/${name})
   set_tests_properties(fuzz_${name}_smoke PROPERTIES FIXTURES_REQUIRED fuzz_corpora LABELS fuzz

@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "jointkin/c3d_reader.h"
+#include "jointkin/error.h"
 #include "jointkin/trial_checks.h"
 #include "jointkin/trial_io.h"
 
@@ -100,6 +101,45 @@ void writeSmallC3d(const fs::path& from, const fs::path& to, int frames) {
         file.analog = Eigen::MatrixXd(file.analog.leftCols(std::min<Eigen::Index>(
             file.analog.cols(), static_cast<Eigen::Index>(perFrame) * frames)));
     jointkin::writeC3dFile(to.string(), file);
+}
+
+/// The first `frames` frames of a C3D file in its own format (processor,
+/// integer or float): header word 5 and POINT:FRAMES rewritten, the data cut
+/// after the last frame. Returns false, writing nothing, when the result does
+/// not read back with `frames` frames (a layout this simple edit cannot keep).
+bool writeTrimmedC3d(const fs::path& from, const fs::path& to, int frames) {
+    const jointkin::C3dFile file = jointkin::readC3dFile(from.string());
+    frames = std::min(frames, file.frameCount());
+    std::string bytes = readFile(from);
+    const bool bigEndian = file.processor == jointkin::C3dProcessor::Mips;
+    const auto getWord = [&](std::size_t at) {
+        const unsigned first = static_cast<unsigned char>(bytes[at]),
+                       second = static_cast<unsigned char>(bytes[at + 1]);
+        return static_cast<std::size_t>(bigEndian ? first << 8 | second : second << 8 | first);
+    };
+    const auto putWord = [&](std::size_t at, unsigned value) {
+        const char low = static_cast<char>(value & 0xffu), high = static_cast<char>(value >> 8);
+        bytes[at] = bigEndian ? high : low;
+        bytes[at + 1] = bigEndian ? low : high;
+    };
+    putWord(8, static_cast<unsigned>(file.firstFrame + frames - 1));  // header word 5
+    if (const jointkin::C3dParameter* p = file.findParameter("POINT", "FRAMES")) {
+        if (p->type != 2) return false;
+        putWord(p->dataOffset, static_cast<unsigned>(frames));
+    }
+    // Header words 2, 3 and 9: points, analog values per frame, data block.
+    const std::size_t valueBytes = file.isFloat ? 4 : 2;
+    const std::size_t frameBytes = (4 * getWord(2) + getWord(4)) * valueBytes;
+    const std::size_t end = (getWord(16) - 1) * 512 + static_cast<std::size_t>(frames) * frameBytes;
+    if (end > bytes.size()) return false;
+    bytes.resize(end);
+    writeFile(to, bytes);
+    try {
+        if (jointkin::readC3dFile(to.string()).frameCount() == frames) return true;
+    } catch (const jointkin::Error&) {
+    }
+    fs::remove(to);
+    return false;
 }
 
 /// The first `frames` data rows of a TRC file, with NumFrames and
@@ -191,12 +231,16 @@ void makeSeeds(const fs::path& source, const fs::path& shared, const fs::path& o
                    csvSeeds = out / "seeds" / "csv", matSeeds = out / "seeds" / "mat",
                    xmlSeeds = out / "seeds" / "model_xml";
 
-    // C3D: every sample file (Intel, DEC, MIPS; integer and float) and a
-    // two-frame Intel float copy of each.
+    // C3D: of every sample file (Intel, DEC, MIPS; integer and float) a
+    // three-frame copy in its own format and a two-frame Intel float copy
+    // written by the library, and the file itself up to 100 KB (larger ones
+    // take over 100 ms per run under the sanitizers).
     for (const fs::path& file : findFiles(shared / "c3d", ".c3d", true)) {
         const std::string name =
             file.parent_path().filename().string() + "_" + file.filename().string();
-        fs::copy_file(file, c3dSeeds / name);
+        if (fs::file_size(file) <= 100 * 1024) fs::copy_file(file, c3dSeeds / name);
+        if (!writeTrimmedC3d(file, c3dSeeds / ("trimmed_" + name), 3))
+            std::cerr << "make_seeds: cannot trim " << file << "\n";
         writeSmallC3d(file, c3dSeeds / ("small_" + name), 2);
     }
 

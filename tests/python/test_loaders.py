@@ -11,7 +11,9 @@
    - s02: 200-frame jump with NaN marker samples (invalid frames), same model;
    - P-03: 320-frame jump, models/knee_right.xml (a name that is no identifier).
    The CLI writes one file per subject; h5py merges them into WORK/merged.h5
-   (root attributes and /provenance of the first, every /subjects/<s> group).
+   (root attributes and /provenance of the first, every /subjects/<s> group)
+   and adds a subject `s015` that "failed" (status = "failed", error = ...,
+   nothing else), which every reader must skip.
 2. Every subject/trial/joint/angle set of the merged file, read with plain
    h5py, must equal (exactly, NaN at the same places):
    - scripts/jointkin_load.py: load() angles, time, valid, flags, side,
@@ -41,6 +43,8 @@ import pandas as pd
 import scipy.io
 
 OCTAVE_TOL = 1e-12
+FAILED_SUBJECT = "s015"  # sorts between s01 and s02: Octave's name mapping must cope
+FAILED_ERROR = "static_trial.mat: marker LAT_KNEE is missing"
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 EXTRA_JOINT = """  <Joint name="shank_thigh" proximal="thigh" distal="shank" side="none">
     <AngleSet name="cardan_yxz" sequence="YXZ" rotation_type="space-fixed" gimbal_margin_deg="2">
@@ -68,6 +72,8 @@ function dump_octave(file, out)
   wstr(fid, 'info|format_version', {I.format_version});
   wstr(fid, 'info|angle_unit', {I.angle_unit});
   wstr(fid, 'info|subjects', I.subjects);
+  wstr(fid, 'info|failed_subjects', I.failed_subjects);
+  wstr(fid, 'info|failed_errors', I.failed_errors);
   for s = 1:numel(I.subjects)
     sn = I.subjects{s};
     S = data.(I.subject_fields{s});
@@ -331,6 +337,9 @@ def merge(files, out):
                     dst.create_group("subjects")
                 for subject in src["subjects"]:
                     src.copy(f"subjects/{subject}", dst["subjects"])
+        failed = dst["subjects"].create_group(FAILED_SUBJECT)
+        failed.attrs["status"] = "failed"
+        failed.attrs["error"] = FAILED_ERROR
 
 
 def expected(path):
@@ -338,8 +347,9 @@ def expected(path):
     exp = {"trials": {}, "static": {}, "calibration": {}, "meta": {}, "order": {}, "sets": {}}
     with h5py.File(path, "r") as f:
         exp["angle_unit"] = text(f.attrs["angle_unit"])
-        exp["subjects"] = list(f["subjects"])
-        for s in f["subjects"]:
+        exp["subjects"] = [s for s in f["subjects"]
+                           if text(f["subjects"][s].attrs.get("status", "ok")) != "failed"]
+        for s in exp["subjects"]:
             sg = f["subjects"][s]
             exp["order"][s] = list(sg["trials"])
             for t in sg["trials"]:
@@ -405,6 +415,16 @@ def check_python_loader(c, jk, merged, exp, work, scripts):
     c.check(any((~e["valid"].astype(bool)).any() for e in exp["trials"].values()),
             "the test data has invalid frames (NaN markers of s02)")
 
+    # the failed subject is skipped, and named
+    c.check(df.attrs.get("failed_subjects") == {FAILED_SUBJECT: FAILED_ERROR},
+            f"df.attrs failed_subjects: {df.attrs.get('failed_subjects')}")
+    c.check(jk.list_subjects(merged) == exp["subjects"], "list_subjects skips the failed one")
+    try:
+        jk.load(merged, subjects=FAILED_SUBJECT)
+        c.check(False, "load(subjects=<failed subject>) should raise KeyError")
+    except KeyError as e:
+        c.check(FAILED_ERROR in str(e), f"load(<failed subject>) quotes its error: {e}")
+
     # selections
     sel = jk.load(merged, subjects="s02", joints=["knee"], angle_sets="cardan_zyx")
     c.check(set(sel["subject"]) == {"s02"} and set(sel["joint"]) == {"knee"} and
@@ -460,7 +480,8 @@ def check_python_loader(c, jk, merged, exp, work, scripts):
 
     # the command line
     r = run([sys.executable, os.path.join(scripts, "jointkin_load.py"), merged])
-    c.check(r.returncode == 0 and all(s in r.stdout for s in exp["subjects"]),
+    c.check(r.returncode == 0 and all(s in r.stdout for s in exp["subjects"]) and
+            f"{FAILED_SUBJECT}: FAILED" in r.stdout,
             f"jointkin_load.py summary: exit {r.returncode}\n{r.stdout}{r.stderr}")
     tidy_csv = os.path.join(work, "tidy.csv")
     r = run([sys.executable, os.path.join(scripts, "jointkin_load.py"), merged,
@@ -567,6 +588,10 @@ def check_exports(c, merged, exp, work, scripts):
     r = run([sys.executable, os.path.join(scripts, "export_trial.py"), merged, "--subject", "s01",
              "--trial", "nope", "--csv", os.path.join(work, "export", "x.csv")])
     c.check(r.returncode == 1 and "nope" in r.stderr, "export_trial: unknown trial is an error")
+    r = run([sys.executable, os.path.join(scripts, "export_trial.py"), merged, "--subject",
+             FAILED_SUBJECT, "--trial", "jump_dynamic", "--csv", os.path.join(work, "x.csv")])
+    c.check(r.returncode == 1 and FAILED_ERROR in r.stderr,
+            f"export_trial: a failed subject is an error quoting it: {r.stderr.strip()}")
 
 
 def parse_dump(path):
@@ -639,6 +664,8 @@ def compare_dump(c, out, exp, what):
     want_s["info|format_version"] = ["1.0"]
     want_s["info|angle_unit"] = [exp["angle_unit"]]
     want_s["info|subjects"] = exp["subjects"]
+    want_s["info|failed_subjects"] = [FAILED_SUBJECT]
+    want_s["info|failed_errors"] = [FAILED_ERROR]
     for s in exp["subjects"]:
         want_s[f"{s}|info|name"] = [s]
         want_s[f"{s}|trials"] = exp["order"][s]

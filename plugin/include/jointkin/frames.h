@@ -49,8 +49,8 @@ SimTK::Transform makeNaNTransform();
 /// 35:543-548), returning X_GcsPelvis: origin at the midpoint of the two ASIS;
 /// Z = unit(RASIS - LASIS), to the right; X orthogonal to Z in the plane of
 /// both ASIS and the PSIS midpoint, pointing anteriorly; Y = Z x X, cranially.
-/// Returns false (NaN pose) if the ASIS coincide or the PSIS midpoint lies
-/// within 1 degree of the inter-ASIS line.
+/// Returns false (NaN pose) if the ASIS or the two midpoints are closer than
+/// 1e-9 m, or the PSIS midpoint lies within 1 degree of the inter-ASIS line.
 bool calcIsbPelvisFrame(const SimTK::Vec3& p_rightAsis, const SimTK::Vec3& p_leftAsis,
                         const SimTK::Vec3& p_rightPsis, const SimTK::Vec3& p_leftPsis,
                         SimTK::Transform& X_GcsPelvis);
@@ -66,8 +66,8 @@ enum class HipRegression {
 /// the pelvic width PW (distance between the ASIS) and the pelvic depth PD
 /// (distance between the ASIS midpoint and the PSIS midpoint). The left hip is
 /// the right one with Z negated. See frames.cpp for the coefficients.
-SimTK::Vec3 calcHipJointCentreInPelvis(HipRegression method, bool rightHip,
-                                       double pelvicWidth_m, double pelvicDepth_m);
+SimTK::Vec3 calcHipJointCentreInPelvis(HipRegression method, bool rightHip, double pelvicWidth_m,
+                                       double pelvicDepth_m);
 
 /// p_GcsHjc, the hip joint centre in the lab from the four pelvis landmarks.
 /// Returns false (NaN point) if the pelvis frame cannot be built.

@@ -88,8 +88,8 @@ struct SegmentTrack {
 
 /// A carried landmark through a trial: p_GcsL = X_GcsLcs * p_LcsL per frame.
 struct LandmarkTrack {
-    int landmark = -1;       ///< index into Model::landmarks
-    int segment = -1;        ///< the carrier, index into Model::segments
+    int landmark = -1;        ///< index into Model::landmarks
+    int segment = -1;         ///< the carrier, index into Model::segments
     Eigen::Matrix3Xd p_GcsL;  ///< 3 x N, metres; NaN where the carrier is flagged
 };
 

@@ -36,7 +36,8 @@ struct LandmarkDef {
         Midpoint,        ///< mean of `points`
         WeightedPoint,   ///< sum of weights[i] * points[i]; the weights sum to 1
         OffsetPoint,     ///< points[0] (or the frame's origin) + offset_m in a segment frame
-        HipJointCentre,  ///< pelvis regression; points = right ASIS, left ASIS, right PSIS, left PSIS
+        HipJointCentre,  ///< pelvis regression; points = right ASIS, left ASIS, right PSIS, left
+                         ///< PSIS
     };
     /// The frame an OffsetPoint's offset is expressed in.
     enum class Frame { Technical, Anatomical };
@@ -49,10 +50,10 @@ struct LandmarkDef {
     /// point. For an OffsetPoint it is also the segment whose frame holds the
     /// offset.
     int segment = -1;
-    Frame frame = Frame::Technical;   ///< OffsetPoint
-    SimTK::Vec3 offset_m{0};          ///< OffsetPoint, in `frame` of `segment`
+    Frame frame = Frame::Technical;                    ///< OffsetPoint
+    SimTK::Vec3 offset_m{0};                           ///< OffsetPoint, in `frame` of `segment`
     HipRegression method = HipRegression::Harrington;  ///< HipJointCentre
-    Side side = Side::None;  ///< HipJointCentre: Right or Left
+    Side side = Side::None;                            ///< HipJointCentre: Right or Left
     SourceLocation where;
 };
 

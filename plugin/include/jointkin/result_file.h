@@ -69,6 +69,30 @@ class ResultFile {
     std::unique_ptr<Impl> impl_;
 };
 
+/// What a result file holds: for resuming runs and merging shards.
+struct ResultFileInfo {
+    std::string modelSha256;
+    std::string angleUnit;
+    std::vector<std::pair<std::string, std::string>> subjects;  ///< id, status ("ok", "failed")
+};
+
+/// Reads the root and subject list of a jointkin result file; Error naming the
+/// file if it is not one (or of another major version).
+ResultFileInfo readResultFileInfo(const std::string& path);
+
+/// One subject to take into a merged file: its group in `file`.
+struct SubjectSource {
+    std::string id;
+    std::string file;
+};
+
+/// Writes `output` (temporary name, renamed at the end) with the provenance of
+/// the first source file and the given subjects copied from their files, in
+/// order. All sources must share the model (SHA-256) and angle unit; a subject
+/// listed twice is an Error naming both files.
+void mergeResultFiles(const std::vector<SubjectSource>& subjects, const std::string& output,
+                      const std::string& commandLine);
+
 /// SHA-256 of a file's bytes as lowercase hex. Throws Error if unreadable.
 std::string calcFileSha256(const std::string& path);
 /// SHA-256 of a byte string as lowercase hex.

@@ -15,7 +15,8 @@ namespace jointkin {
 struct SubjectOutcome {
     std::string id;
     bool ok = false;
-    std::string error;  ///< the Error's message when !ok
+    bool resumed = false;  ///< taken from an earlier run, not recomputed
+    std::string error;     ///< the Error's message when !ok
 };
 
 struct RunReport {
@@ -23,6 +24,14 @@ struct RunReport {
     long frames = 0;  ///< dynamic frames computed
     double seconds = 0;
     int countFailed() const;
+};
+
+/// How to run: parallelism, a share of the subjects, resuming.
+struct RunOptions {
+    int jobs = 1;        ///< subjects computed at once (one HDF5 writer)
+    int shardIndex = 1;  ///< with shardCount: process subjects i with i % count == index - 1
+    int shardCount = 1;
+    bool redo = false;  ///< recompute subjects an earlier (interrupted) run finished
 };
 
 struct RunCallbacks {
@@ -33,14 +42,26 @@ struct RunCallbacks {
     std::function<void(const SubjectResult& result)> subjectDone;
     /// Something the user should know that does not stop the run.
     std::function<void(const std::string& message)> warn;
+    /// After each subject: subjects finished of total, frames so far, seconds.
+    std::function<void(int done, int total, long frames, double seconds)> subjectsProgress;
 };
 
 /// Runs `setup` into setup.outputPath. Throws Error for problems that stop the
-/// whole run (output file cannot be created); subject problems are reported
-/// in the RunReport and in the file. When every subject failed, no file is
-/// written.
+/// whole run (output folder missing); subject problems are reported in the
+/// RunReport and in the file. When every subject failed, no file is written.
+///
+/// Each finished subject is first written as a complete result file of its
+/// own in `<output>.parts/` (renamed into place when complete), and the parts
+/// are merged into the output at the end. An interrupted run therefore leaves
+/// only valid files; running it again takes the subjects already in the parts
+/// folder or in an existing output (same model) instead of recomputing them,
+/// unless options.redo. Memory is bounded by the subjects in flight (jobs).
 RunReport runSetup(const Setup& setup, const std::string& commandLine,
-                   const RunCallbacks& callbacks);
+                   const RunCallbacks& callbacks, const RunOptions& options = {});
+
+/// The subjects of `setup` in shard `index` of `count` (1-based): those at
+/// positions i with i % count == index - 1, in setup order.
+std::vector<const SubjectSpec*> selectShard(const Setup& setup, int index, int count);
 
 /// Reads one trial file as the setup says: unit, lab axes, marker names,
 /// gap filling and filtering.

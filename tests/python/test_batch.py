@@ -1,0 +1,181 @@
+#!/usr/bin/python3
+"""Batch runs end to end, against a single uninterrupted run as the reference.
+
+1. 20 subjects, two of them broken (a missing marker, a corrupt static file):
+   the 18 others finish, the two are reported with their reasons, exit 3.
+2. --jobs 2 writes the same file as --jobs 1.
+3. A run killed midway and run again writes the same file as one that was not.
+4. Three shards run as parallel processes and merged equal the single run.
+
+"The same file" means the same subjects, datasets (exactly equal, NaN where
+NaN) and attributes, apart from the time stamps and command lines.
+Usage: test_batch.py --cli PATH --source REPO --work DIR
+"""
+import argparse
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+
+import h5py
+import numpy as np
+import scipy.io
+
+IGNORED_ATTRIBUTES = {"created_utc", "command_line", "merged_from", "merge_command_line"}
+
+
+def fail(message):
+    print("test_batch: FAIL: " + message)
+    sys.exit(1)
+
+
+def make_subjects(source, data, count):
+    generator = os.path.join(source, "scripts", "make_example_trial.py")
+    for i in range(1, count + 1):
+        folder = os.path.join(data, "s%02d" % i)
+        subprocess.run([sys.executable, generator, "--out", folder, "--anatomy-seed", str(i),
+                        "--seed", str(i), "--frames", "400", "--no-truth"],
+                       check=True, stdout=subprocess.DEVNULL)
+    # s05: the dynamic trial lacks S3. s12: the static trial is not a MAT file.
+    path = os.path.join(data, "s05", "jump_dynamic.mat")
+    content = scipy.io.loadmat(path)
+    del content["S3"]
+    scipy.io.savemat(path, {k: v for k, v in content.items() if not k.startswith("__")})
+    with open(os.path.join(data, "s12", "static_trial.mat"), "wb") as f:
+        f.write(b"this is not a MAT file\n")
+
+
+def write_setup(path, source, data, output):
+    with open(path, "w") as f:
+        f.write('<JointkinSetup>\n'
+                '  <JointkinModel file="%s/models/knee_right.xml"/>\n'
+                '  <Output path="%s"/>\n'
+                '  <SubjectPattern static="%s/{subject}/static_trial.mat"'
+                ' trials="%s/{subject}/{trial}_dynamic.mat"/>\n'
+                '</JointkinSetup>\n' % (source, output, data, data))
+
+
+def run(cli, *args, check_exit=None):
+    result = subprocess.run([cli, "run", *args], capture_output=True, text=True)
+    if check_exit is not None and result.returncode != check_exit:
+        fail("jointkin run %s exited %d, expected %d:\n%s%s"
+             % (" ".join(args), result.returncode, check_exit, result.stdout[-2000:], result.stderr[-2000:]))
+    return result
+
+
+def collect(path):
+    """Every object below /subjects and /provenance: datasets and attributes."""
+    items = {}
+    with h5py.File(path, "r") as f:
+        def visit(name, obj):
+            attrs = {k: v for k, v in obj.attrs.items() if k not in IGNORED_ATTRIBUTES}
+            value = obj[()] if isinstance(obj, h5py.Dataset) else None
+            items[name] = (attrs, value)
+        for top in ("subjects", "provenance"):
+            f[top].visititems(lambda n, o, t=top: visit(t + "/" + n, o))
+    return items
+
+
+def equal_values(a, b):
+    if isinstance(a, np.ndarray) and a.dtype.kind == "f":
+        return a.shape == b.shape and np.array_equal(a, b, equal_nan=True)
+    if isinstance(a, np.ndarray):
+        return a.shape == b.shape and np.array_equal(a, b)
+    return a == b
+
+
+def expect_same(path, reference, what):
+    a, b = collect(path), collect(reference)
+    if set(a) != set(b):
+        fail("%s: objects differ from the reference: only in it %s, only in the reference %s"
+             % (what, sorted(set(a) - set(b))[:5], sorted(set(b) - set(a))[:5]))
+    for name in sorted(a):
+        (attrs_a, value_a), (attrs_b, value_b) = a[name], b[name]
+        if set(attrs_a) != set(attrs_b) or any(not equal_values(attrs_a[k], attrs_b[k]) for k in attrs_a):
+            if not (name.startswith("provenance") and set(attrs_a) == set(attrs_b)):
+                fail("%s: attributes of %s differ" % (what, name))
+        if not equal_values(value_a, value_b):
+            if name == "provenance/setup_xml":  # the setups name different outputs
+                continue
+            fail("%s: dataset %s differs from the reference" % (what, name))
+    print("  %s: %d objects equal to the reference" % (what, len(a)))
+
+
+def main():
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--cli", required=True)
+    parser.add_argument("--source", required=True)
+    parser.add_argument("--work", required=True)
+    args = parser.parse_args()
+    shutil.rmtree(args.work, ignore_errors=True)
+    data = os.path.join(args.work, "data")
+    make_subjects(args.source, data, 20)
+
+    # 1 and the reference: one job, uninterrupted.
+    write_setup(os.path.join(args.work, "ref.xml"), args.source, data, "ref.h5")
+    ref = os.path.join(args.work, "ref.h5")
+    result = run(args.cli, os.path.join(args.work, "ref.xml"), "--quiet", check_exit=3)
+    for subject, reason in (("s05", "'S3'"), ("s12", "static_trial.mat")):
+        start = result.stderr.find("subject %s failed" % subject)
+        end = result.stderr.find("jointkin:", start + 1)
+        if start < 0 or reason not in result.stderr[start:end if end > 0 else None]:
+            fail("the failure of %s is not reported with its reason:\n%s" % (subject, result.stderr))
+    with h5py.File(ref, "r") as f:
+        status = {s: f["subjects"][s].attrs["status"] for s in f["subjects"]}
+    ok = sorted(s for s, v in status.items() if v == "ok")
+    failed = sorted(s for s, v in status.items() if v == "failed")
+    if len(ok) != 18 or failed != ["s05", "s12"]:
+        fail("expected 18 ok and s05, s12 failed, got ok %s failed %s" % (ok, failed))
+    print("  20 subjects: 18 finished, s05 and s12 failed with their reasons, exit 3")
+
+    # 2: two jobs.
+    write_setup(os.path.join(args.work, "jobs.xml"), args.source, data, "jobs.h5")
+    run(args.cli, os.path.join(args.work, "jobs.xml"), "--quiet", "--jobs", "2", check_exit=3)
+    expect_same(os.path.join(args.work, "jobs.h5"), ref, "--jobs 2")
+
+    # 3: killed midway, then run again.
+    write_setup(os.path.join(args.work, "kill.xml"), args.source, data, "kill.h5")
+    parts = os.path.join(args.work, "kill.h5.parts")
+    process = subprocess.Popen([args.cli, "run", os.path.join(args.work, "kill.xml"), "--quiet"],
+                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 60
+    while time.time() < deadline and process.poll() is None:
+        if os.path.isdir(parts) and len([p for p in os.listdir(parts) if p.endswith(".h5")]) >= 6:
+            break
+        time.sleep(0.005)
+    if process.poll() is not None:
+        fail("the run finished before it could be killed; make the subjects bigger")
+    process.send_signal(signal.SIGKILL)
+    process.wait()
+    done_before = len([p for p in os.listdir(parts) if p.endswith(".h5")])
+    if os.path.exists(os.path.join(args.work, "kill.h5")):
+        fail("a killed run left an output file")
+    result = run(args.cli, os.path.join(args.work, "kill.xml"), check_exit=3)
+    if "subjects taken from an earlier run" not in result.stdout:
+        fail("the second run did not resume:\n" + result.stdout[-1000:])
+    expect_same(os.path.join(args.work, "kill.h5"), ref, "killed after %d subjects and resumed" % done_before)
+
+    # 4: three shards in parallel, merged.
+    shards = []
+    processes = []
+    for k in (1, 2, 3):
+        setup = os.path.join(args.work, "shard%d.xml" % k)
+        write_setup(setup, args.source, data, "shard%d.h5" % k)
+        shards.append(os.path.join(args.work, "shard%d.h5" % k))
+        processes.append(subprocess.Popen([args.cli, "run", setup, "--quiet", "--shard", "%d/3" % k],
+                                          stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+    for p in processes:
+        p.wait()
+    merged = os.path.join(args.work, "merged.h5")
+    result = subprocess.run([args.cli, "merge", "-o", merged] + shards, capture_output=True, text=True)
+    if result.returncode != 0:
+        fail("merge failed: " + result.stderr)
+    # The merge keeps the shards' order; compare as sets of objects.
+    expect_same(merged, ref, "3 shards merged")
+    print("test_batch: OK")
+
+
+if __name__ == "__main__":
+    main()
