@@ -174,6 +174,26 @@ def main():
         fail("merge failed: " + result.stderr)
     # The merge keeps the shards' order; compare as sets of objects.
     expect_same(merged, ref, "3 shards merged")
+
+    # 5: scripts/slurm_batch.sh through a stand-in sbatch that runs each array
+    # task and then the dependent merge in this machine's shell.
+    fake = os.path.join(args.work, "fakebin")
+    os.makedirs(fake, exist_ok=True)
+    with open(os.path.join(fake, "sbatch"), "w") as f:
+        f.write('#!/usr/bin/env bash\n'
+                'array=""; wrap=""\n'
+                'for a in "$@"; do case "$a" in --array=*) array="${a#--array=}";; --wrap=*) wrap="${a#--wrap=}";; esac; done\n'
+                'if [ -n "$array" ]; then for k in $(seq ${array%-*} ${array#*-}); do '
+                'SLURM_ARRAY_TASK_ID=$k bash -c "$wrap" || exit 1; done; echo 1001; '
+                'else bash -c "$wrap" || exit 1; echo 1002; fi\n')
+    os.chmod(os.path.join(fake, "sbatch"), 0o755)
+    write_setup(os.path.join(args.work, "slurm.xml"), args.source, data, "slurm.h5")
+    env = dict(os.environ, PATH=fake + os.pathsep + os.environ["PATH"], JOINTKIN=args.cli)
+    result = subprocess.run(["bash", os.path.join(args.source, "scripts", "slurm_batch.sh"),
+                             os.path.join(args.work, "slurm.xml"), "4"], env=env, capture_output=True, text=True)
+    if result.returncode != 0:
+        fail("slurm_batch.sh failed:\n" + result.stdout + result.stderr)
+    expect_same(os.path.join(args.work, "slurm.h5"), ref, "slurm_batch.sh, 4 shards")
     print("test_batch: OK")
 
 

@@ -36,8 +36,7 @@ struct LandmarkDef {
         Midpoint,        ///< mean of `points`
         WeightedPoint,   ///< sum of weights[i] * points[i]; the weights sum to 1
         OffsetPoint,     ///< points[0] (or the frame's origin) + offset_m in a segment frame
-        HipJointCentre,  ///< pelvis regression; points = right ASIS, left ASIS, right PSIS, left
-                         ///< PSIS
+        HipJointCentre,  ///< pelvis regression; points = RASIS, LASIS, RPSIS, LPSIS
     };
     /// The frame an OffsetPoint's offset is expressed in.
     enum class Frame { Technical, Anatomical };
