@@ -26,10 +26,13 @@ add_library(jointkin SHARED
   src/kinematics.cpp
   src/sha256.cpp
   src/bulk_math.cpp
+  src/bulk_math_avx2.cpp
   src/hdf5_util.cpp
   src/result_file.cpp
 )
 add_library(jointkin::jointkin ALIAS jointkin)
+# Only this file may use AVX2; it runs only after a run-time check.
+set_source_files_properties(src/bulk_math_avx2.cpp PROPERTIES COMPILE_OPTIONS -mavx2)
 set_target_properties(jointkin PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
 target_include_directories(jointkin PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

@@ -1,27 +1,27 @@
 #include "bulk_math.h"
 
-#include <immintrin.h>
+#include <cpuid.h>
 #include <sys/mman.h>
 
 #include <cmath>
 #include <cstdint>
 
-// glibc's AVX2 variant of atan2 (libmvec, GLIBC_2.35), vector ABI name.
-extern "C" __m256d _ZGVdN4vv_atan2(__m256d y, __m256d x);
-
 namespace jointkin {
+// bulk_math_avx2.cpp, compiled with -mavx2; called only where the CPU has AVX2.
+void calcAtan2Avx2(const double* y, const double* x, double* out, std::size_t n);
+
 namespace {
 
-__attribute__((target("avx2"))) void calcAtan2Avx2(const double* y, const double* x, double* out,
-                                                   std::size_t n) {
-    std::size_t i = 0;
-    for (; i + 4 <= n; i += 4)
-        _mm256_storeu_pd(out + i, _ZGVdN4vv_atan2(_mm256_loadu_pd(y + i), _mm256_loadu_pd(x + i)));
-    for (; i < n; ++i) out[i] = std::atan2(y[i], x[i]);
-}
-
 bool hasAvx2() {
-    static const bool avx2 = __builtin_cpu_supports("avx2");
+    // cpuid leaf 7 EBX bit 5, and the OS saving the AVX state (XCR0 bits 1, 2).
+    static const bool avx2 = [] {
+        unsigned a = 0, b = 0, c = 0, d = 0;
+        if (!__get_cpuid(1, &a, &b, &c, &d) || !(c & (1u << 27)) || !(c & (1u << 28))) return false;
+        unsigned lo = 0, hi = 0;
+        __asm__("xgetbv" : "=a"(lo), "=d"(hi) : "c"(0));
+        if ((lo & 6u) != 6u) return false;
+        return __get_cpuid_count(7, 0, &a, &b, &c, &d) && (b & (1u << 5));
+    }();
     return avx2;
 }
 

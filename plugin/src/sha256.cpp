@@ -1,4 +1,5 @@
 // SHA-256 (FIPS 180-4), for the provenance of input files.
+#include <cpuid.h>
 #include <immintrin.h>
 
 #include <algorithm>
@@ -120,9 +121,12 @@ __attribute__((target("sha,sse4.1,ssse3"))) void compressShaNi(uint32_t* state,
 using CompressFn = void (*)(uint32_t*, const unsigned char*, size_t);
 CompressFn chooseCompress() {
     if (std::getenv("JOINTKIN_SHA256_PORTABLE")) return compressPortable;
-    __builtin_cpu_init();
-    return __builtin_cpu_supports("sha") && __builtin_cpu_supports("sse4.1") ? compressShaNi
-                                                                             : compressPortable;
+    // cpuid leaf 7 EBX bit 29: SHA extensions; leaf 1 ECX bit 19: SSE4.1.
+    // (cpuid rather than __builtin_cpu_supports("sha"), which clang 14 lacks.)
+    unsigned a = 0, b = 0, c = 0, d = 0;
+    const bool sse41 = __get_cpuid(1, &a, &b, &c, &d) && (c & (1u << 19));
+    const bool sha = __get_cpuid_count(7, 0, &a, &b, &c, &d) && (b & (1u << 29));
+    return sha && sse41 ? compressShaNi : compressPortable;
 }
 
 class Sha256 {

@@ -129,7 +129,7 @@ struct LowpassReport {
 /// into its neighbours; missing samples are left as they are. A run is
 /// extended at both ends by odd reflection about its end sample
 /// (2 x[0] - x[k]) by findLowpassPadFrames(order) samples, or by run length
-/// - 1 when it is shorter, and the filter starts each pass in the steady
+/// - 1 when the run is not longer than that, and each pass starts in the steady
 /// state of the first sample it sees (scipy's sosfiltfilt with padtype
 /// "odd": the output equals scipy's to rounding). Runs shorter than
 /// findMinLowpassRunFrames(order) are left unfiltered and reported.
