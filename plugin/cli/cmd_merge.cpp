@@ -34,8 +34,8 @@ int runMerge(const std::vector<std::string>& args, const std::string& commandLin
     try {
         std::vector<SubjectSource> subjects;
         for (const std::string& file : inputs)
-            for (const auto& [id, status] : readResultFileInfo(file).subjects)
-                subjects.push_back({id, file});
+            for (const ResultFileInfo::Subject& s : readResultFileInfo(file).subjects)
+                subjects.push_back({s.id, file});
         mergeResultFiles(subjects, out, commandLine);
         std::printf("merged %zu subjects from %zu files into %s\n", subjects.size(), inputs.size(),
                     out.c_str());

@@ -1,4 +1,6 @@
 // jointkin: motion-capture markers to anatomical joint angles.
+#include <malloc.h>
+
 #include <cstdio>
 #include <exception>
 #include <string>
@@ -32,6 +34,12 @@ void printHelp() {
 }  // namespace
 
 int main(int argc, char** argv) {
+    // Subjects and trials come and go in turn, each with buffers of tens of
+    // megabytes. Keeping freed memory in the heap for the next one, instead of
+    // handing it back to the system and faulting fresh zeroed pages in again,
+    // halves the time of a batch (scripts/bench_batch.py).
+    mallopt(M_MMAP_THRESHOLD, 256 << 20);
+    mallopt(M_TRIM_THRESHOLD, 1 << 30);
     std::vector<std::string> all(argv + 1, argv + argc);
     std::string commandLine = "jointkin";
     for (const std::string& a : all) commandLine += " " + a;

@@ -359,13 +359,25 @@ ResultFileInfo readResultFileInfo(const std::string& path) {
     h5::Handle subjects(H5Gopen2(file.get(), "/subjects", H5P_DEFAULT), H5Gclose);
     if (subjects.get() < 0) h5::throwError(path, "/subjects", "missing");
     std::vector<std::string> names;
-    H5Literate(subjects.get(), H5_INDEX_CRT_ORDER, H5_ITER_INC, nullptr, collectName, &names);
-    if (names.empty())
-        H5Literate(subjects.get(), H5_INDEX_NAME, H5_ITER_INC, nullptr, collectName, &names);
+    H5Literate(subjects.get(), H5_INDEX_NAME, H5_ITER_INC, nullptr, collectName, &names);
     for (const std::string& id : names) {
+        const std::string at = "/subjects/" + id;
         h5::Handle group(H5Gopen2(subjects.get(), id.c_str(), H5P_DEFAULT), H5Gclose);
-        info.subjects.emplace_back(
-            id, readStringAttribute(group.get(), "status", path, "/subjects/" + id));
+        ResultFileInfo::Subject s;
+        s.id = id;
+        s.status = readStringAttribute(group.get(), "status", path, at);
+        s.staticSha256 = readStringAttribute(group.get(), "static_sha256", path, at);
+        if (H5Lexists(group.get(), "trials", H5P_DEFAULT) > 0) {
+            h5::Handle trials(H5Gopen2(group.get(), "trials", H5P_DEFAULT), H5Gclose);
+            std::vector<std::string> trialNames;
+            H5Literate(trials.get(), H5_INDEX_NAME, H5_ITER_INC, nullptr, collectName, &trialNames);
+            for (const std::string& t : trialNames) {
+                h5::Handle trial(H5Gopen2(trials.get(), t.c_str(), H5P_DEFAULT), H5Gclose);
+                s.trialSha256.emplace_back(
+                    t, readStringAttribute(trial.get(), "source_sha256", path, at + "/trials/" + t));
+            }
+        }
+        info.subjects.push_back(std::move(s));
     }
     return info;
 }

@@ -71,9 +71,15 @@ class ResultFile {
 
 /// What a result file holds: for resuming runs and merging shards.
 struct ResultFileInfo {
+    struct Subject {
+        std::string id;
+        std::string status;        ///< "ok" or "failed"
+        std::string staticSha256;  ///< of the static trial file ("" if failed)
+        std::vector<std::pair<std::string, std::string>> trialSha256;  ///< trial name, digest
+    };
     std::string modelSha256;
     std::string angleUnit;
-    std::vector<std::pair<std::string, std::string>> subjects;  ///< id, status ("ok", "failed")
+    std::vector<Subject> subjects;
 };
 
 /// Reads the root and subject list of a jointkin result file; Error naming the

@@ -54,8 +54,8 @@ struct RunCallbacks {
 /// own in `<output>.parts/` (renamed into place when complete), and the parts
 /// are merged into the output at the end. An interrupted run therefore leaves
 /// only valid files; running it again takes the subjects already in the parts
-/// folder or in an existing output (same model) instead of recomputing them,
-/// unless options.redo. Memory is bounded by the subjects in flight (jobs).
+/// folder or in an existing output instead of recomputing them when the model
+/// and every input file (SHA-256) are unchanged, unless options.redo. Memory is bounded by the subjects in flight (jobs).
 RunReport runSetup(const Setup& setup, const std::string& commandLine,
                    const RunCallbacks& callbacks, const RunOptions& options = {});
 
