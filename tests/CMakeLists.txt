@@ -70,6 +70,14 @@ if(JOINTKIN_PYTHON)
                    --work ${CMAKE_CURRENT_BINARY_DIR}/tmp/python_loaders)
 endif()
 
+# Cluster-fit residuals and carried landmarks reach the file.
+if(JOINTKIN_PYTHON)
+  add_test(NAME python_fit_outputs
+           COMMAND ${JOINTKIN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_fit_outputs.py
+                   --cli $<TARGET_FILE:jointkin_cli> --source ${PROJECT_SOURCE_DIR}
+                   --work ${CMAKE_CURRENT_BINARY_DIR}/tmp/python_fit_outputs)
+endif()
+
 # Batch runs: partial failure, --jobs, kill and resume, shards and merge.
 if(JOINTKIN_PYTHON)
   add_test(NAME python_batch

@@ -118,6 +118,7 @@ struct ResultFile::Impl {
         h5::writeAttribute(set, at, "offsets", offsets);
         h5::writeAttribute(set, at, "positive", positive);
         h5::writeAttribute(set, at, "gimbal_margin", def.gimbalMargin_rad * scale);
+        h5::writeAttribute(set, at, "continuous", std::string(def.continuous ? "true" : "false"));
         h5::writeAttribute(set, at, "side", std::string(toString(joint.side)));
     }
 
@@ -197,6 +198,35 @@ struct ResultFile::Impl {
             h5::Handle flagSet;
             h5::writeBytes(seg, "flags", n, track.flags.data(), &flagSet);
             h5::writeAttribute(flagSet.get(), seg, "flag_bits", std::string(kSegmentFlagBits));
+            // Only rules that fit a cluster have residuals; the others are all NaN.
+            const bool fitted = std::any_of(track.fitResidual_m.begin(), track.fitResidual_m.end(),
+                                            [](double r) { return std::isfinite(r); });
+            if (fitted && track.fitResidual_m.size() == n) {
+                h5::Handle residual;
+                h5::writeDoubles(seg, "fit_residual", {n}, track.fitResidual_m.data(), &residual);
+                h5::writeAttribute(residual.get(), seg, "units", std::string("m"));
+                h5::writeAttribute(
+                    residual.get(), seg, "meaning",
+                    std::string("RMS distance of the cluster markers from the fitted "
+                                "cluster; NaN where the frame is flagged"));
+            }
+        }
+        if (!trial.kinematics.landmarks.empty()) {
+            h5::Handle keepLandmarks;
+            const h5::Location landmarksAt = h5::makeChild(at, "landmarks", keepLandmarks);
+            for (const LandmarkTrack& l : trial.kinematics.landmarks) {
+                h5::Handle set;  // Matrix3Xd is column-major: its data are N x 3 row-major
+                h5::writeDoubles(landmarksAt, model.landmarks[l.landmark].name, {n, 3},
+                                 l.p_GcsL.data(), &set);
+                h5::writeAttribute(set.get(), landmarksAt, "units", std::string("m"));
+                h5::writeAttribute(set.get(), landmarksAt, "carried_by",
+                                   model.segments[l.segment].name);
+                h5::writeAttribute(
+                    set.get(), landmarksAt, "meaning",
+                    std::string("landmark in the lab per frame, carried by its segment's "
+                                "cluster from the static trial; NaN where that segment "
+                                "is flagged"));
+            }
         }
         writeJoints(at, trial.kinematics.joints);
     }
@@ -261,6 +291,8 @@ void ResultFile::writeSubject(const SubjectResult& subject) {
         writePose(seg, "X_LcsAcs", c.X_LcsAcs, "anatomical frame in the technical frame (fixed)");
         writePose(seg, "X_GcsLcs", c.X_GcsLcs, "technical frame in the lab, static posture");
         writePose(seg, "X_GcsAcs", c.X_GcsAcs, "anatomical frame in the lab, static posture");
+        if (std::isfinite(c.fitResidual_m))
+            h5::writeAttribute(seg.id, seg, "fit_residual_m", c.fitResidual_m);
     }
     if (!m.model.landmarks.empty()) {
         std::vector<std::string> names;
@@ -373,8 +405,8 @@ ResultFileInfo readResultFileInfo(const std::string& path) {
             H5Literate(trials.get(), H5_INDEX_NAME, H5_ITER_INC, nullptr, collectName, &trialNames);
             for (const std::string& t : trialNames) {
                 h5::Handle trial(H5Gopen2(trials.get(), t.c_str(), H5P_DEFAULT), H5Gclose);
-                s.trialSha256.emplace_back(
-                    t, readStringAttribute(trial.get(), "source_sha256", path, at + "/trials/" + t));
+                s.trialSha256.emplace_back(t, readStringAttribute(trial.get(), "source_sha256",
+                                                                  path, at + "/trials/" + t));
             }
         }
         info.subjects.push_back(std::move(s));

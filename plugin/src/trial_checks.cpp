@@ -32,24 +32,32 @@ std::string formatLength(double value_m) {
     return text;
 }
 
-// A point of the static posture (metres, Gcs): a landmark (midpoint of earlier
-// points, as calibration evaluates it) or a marker. Landmarks shadow markers,
-// as in calibration. nullopt when the point or a part of it is absent or NaN.
+// A point of the static posture (metres, Gcs): a landmark (midpoint or
+// weighted point of earlier points, as calibration evaluates it) or a marker. Landmarks shadow
+// markers, as in calibration. nullopt when the point or a part of it is absent or NaN.
 class StaticPoints {
   public:
     StaticPoints(const Model& model, const MarkerTrial& trial) : model_(model), trial_(trial) {
         for (const LandmarkDef& l : model.landmarks) {
+            // Midpoints and weighted points only: the others (offsets in a
+            // segment frame, hip regressions) need calibration; distances to
+            // them are not checked here.
+            const bool weighted = l.kind == LandmarkDef::Kind::WeightedPoint;
+            if (l.points.empty() || (l.kind != LandmarkDef::Kind::Midpoint && !weighted)) {
+                landmarks_.push_back(std::nullopt);
+                continue;
+            }
             std::optional<SimTK::Vec3> sum = SimTK::Vec3(0);
-            for (const std::string& p : l.points) {
-                const std::optional<SimTK::Vec3> point = find(p);
+            for (size_t k = 0; k < l.points.size(); ++k) {
+                const std::optional<SimTK::Vec3> point = find(l.points[k]);
                 if (!point) {
                     sum.reset();
                     break;
                 }
-                *sum += *point;
+                *sum +=
+                    (weighted ? l.weights[k] : 1.0 / static_cast<double>(l.points.size())) * *point;
             }
-            if (sum && !l.points.empty()) *sum /= static_cast<double>(l.points.size());
-            landmarks_.push_back(l.points.empty() ? std::nullopt : sum);
+            landmarks_.push_back(sum);
         }
     }
 
