@@ -12,6 +12,8 @@
 
 namespace {
 
+using jointkin::test::expectError;
+
 using jointkin::Error;
 using jointkin::LengthUnit;
 using jointkin::MarkerTrial;
@@ -30,21 +32,6 @@ TrialReadOptions makeOptions(LengthUnit unit) {
     options.unit = unit;
     options.unitSource = "--units";
     return options;
-}
-
-template <class Read>
-void expectError(Read read, const std::vector<std::string>& parts) {
-    try {
-        read();
-        ADD_FAILURE() << "expected jointkin::Error";
-    } catch (const Error& e) {
-        const std::string message = e.what();
-        for (const std::string& part : parts)
-            EXPECT_NE(message.find(part), std::string::npos)
-                << "message '" << message << "' lacks '" << part << "'";
-    } catch (const std::exception& e) {
-        ADD_FAILURE() << "expected jointkin::Error, got " << e.what();
-    }
 }
 
 // Reads `text` as mm and expects an Error naming the file, `line` and `parts`.

@@ -19,6 +19,8 @@
 
 namespace {
 
+using jointkin::test::expectError;
+
 using jointkin::Error;
 using jointkin::LengthUnit;
 using jointkin::MarkerTrial;
@@ -125,21 +127,6 @@ void expectSameTrial(const MarkerTrial& a, const MarkerTrial& b) {
 
 // Runs `read` and checks it throws jointkin::Error whose message holds every
 // one of `parts`.
-template <class Read>
-void expectError(Read read, const std::vector<std::string>& parts) {
-    try {
-        read();
-        ADD_FAILURE() << "expected jointkin::Error";
-    } catch (const Error& e) {
-        const std::string message = e.what();
-        for (const std::string& part : parts)
-            EXPECT_NE(message.find(part), std::string::npos)
-                << "message '" << message << "' lacks '" << part << "'";
-    } catch (const std::exception& e) {
-        ADD_FAILURE() << "expected jointkin::Error, got " << e.what();
-    }
-}
-
 class MatReaderVersion : public ::testing::TestWithParam<mat_ft> {};
 
 TEST_P(MatReaderVersion, ConvertsMillimetresToMetresExactly) {

@@ -12,6 +12,8 @@
 
 namespace {
 
+using jointkin::test::expectError;
+
 using jointkin::Error;
 using jointkin::LengthUnit;
 using jointkin::MarkerTrial;
@@ -53,21 +55,6 @@ const double kLatKnee_mm[3][3] = {
     {293.3926, 495.8734, 499.9116}, {294.5, 496.25, 498.125}, {295, 497, 497}};
 const double kMedKnee_mm[3][3] = {
     {406.9175, 495.8, 486.6986}, {407.0, 496.0, 486.5}, {408.0625, 497.5, -150}};
-
-template <class Read>
-void expectError(Read read, const std::vector<std::string>& parts) {
-    try {
-        read();
-        ADD_FAILURE() << "expected jointkin::Error";
-    } catch (const Error& e) {
-        const std::string message = e.what();
-        for (const std::string& part : parts)
-            EXPECT_NE(message.find(part), std::string::npos)
-                << "message '" << message << "' lacks '" << part << "'";
-    } catch (const std::exception& e) {
-        ADD_FAILURE() << "expected jointkin::Error, got " << e.what();
-    }
-}
 
 void expectKneeValues(const MarkerTrial& trial) {
     ASSERT_EQ(trial.labels, (std::vector<std::string>{"LAT_KNEE", "MED_KNEE"}));

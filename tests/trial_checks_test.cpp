@@ -19,6 +19,8 @@
 
 namespace {
 
+using jointkin::test::expectError;
+
 using jointkin::Error;
 using jointkin::LengthUnit;
 using jointkin::MarkerTrial;
@@ -26,21 +28,6 @@ using jointkin::TrialReadOptions;
 namespace test = jointkin::test;
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-template <class Run>
-void expectError(Run run, const std::vector<std::string>& parts) {
-    try {
-        run();
-        ADD_FAILURE() << "expected jointkin::Error";
-    } catch (const Error& e) {
-        const std::string message = e.what();
-        for (const std::string& part : parts)
-            EXPECT_NE(message.find(part), std::string::npos)
-                << "message '" << message << "' lacks '" << part << "'";
-    } catch (const std::exception& e) {
-        ADD_FAILURE() << "expected jointkin::Error, got " << e.what();
-    }
-}
 
 // A trial from columns of x, y, z (metres) per marker; times f / 100.
 MarkerTrial makeTrial(const std::vector<std::string>& labels,

@@ -24,26 +24,16 @@
 
 #include "jointkin/error.h"
 #include "jointkin/trial_io.h"
+#include "text_fields.h"
 
 namespace jointkin {
 namespace {
 
-bool isBlankChar(char c) {
-    return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f';
-}
-
-std::string trimBlanks(const std::string& text) {
-    const auto first = std::find_if_not(text.begin(), text.end(), isBlankChar);
-    const auto last = std::find_if_not(text.rbegin(), text.rend(), isBlankChar).base();
-    return first < last ? std::string(first, last) : std::string();
-}
-
-bool equalsIgnoringCase(const std::string& a, const std::string& b) {
-    return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) {
-               return std::tolower(static_cast<unsigned char>(x)) ==
-                      std::tolower(static_cast<unsigned char>(y));
-           });
-}
+using text::equalsIgnoringCase;
+using text::isBlankChar;
+using text::isMissingField;
+using text::parseNumber;
+using text::trimBlanks;
 
 // Fields of one line, trimmed and unquoted. Throws Error at `lineNumber` for a
 // quote that is never closed.
@@ -89,21 +79,6 @@ std::vector<std::string> splitCsvFields(const std::string& line, const std::stri
         ++i;  // past the comma
     }
     return fields;
-}
-
-// A finite number filling the whole field (locale independent), or nullopt.
-std::optional<double> parseNumber(const std::string& field) {
-    const char* begin = field.data();
-    const char* end = field.data() + field.size();
-    if (begin != end && *begin == '+') ++begin;  // from_chars rejects a leading '+'
-    double value = 0;
-    const std::from_chars_result result = std::from_chars(begin, end, value);
-    if (result.ec != std::errc() || result.ptr != end || !std::isfinite(value)) return std::nullopt;
-    return value;
-}
-
-bool isMissingField(const std::string& field) {
-    return field.empty() || equalsIgnoringCase(field, "nan") || equalsIgnoringCase(field, "-nan");
 }
 
 // What one header column holds.

@@ -1,5 +1,7 @@
 #include "support/test_support.h"
 
+#include "jointkin/error.h"
+
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -74,6 +76,20 @@ SimTK::Rotation makeRandomRotation(std::mt19937_64& rng) {
     SimTK::Vec4 q(normal(rng), normal(rng), normal(rng), normal(rng));
     q /= q.norm();
     return SimTK::Rotation(SimTK::Quaternion(q));
+}
+
+void expectError(const std::function<void()>& call, const std::vector<std::string>& parts) {
+    try {
+        call();
+        ADD_FAILURE() << "expected jointkin::Error";
+    } catch (const Error& e) {
+        const std::string message = e.what();
+        for (const std::string& part : parts)
+            EXPECT_NE(message.find(part), std::string::npos)
+                << "message '" << message << "' lacks '" << part << "'";
+    } catch (const std::exception& e) {
+        ADD_FAILURE() << "expected jointkin::Error, got " << e.what();
+    }
 }
 
 CliResult runCli(const std::vector<std::string>& args) {

@@ -5,6 +5,7 @@
 #include <SimTKcommon.h>
 #include <gtest/gtest.h>
 
+#include <functional>
 #include <random>
 #include <string>
 #include <vector>
@@ -37,6 +38,10 @@ double calcAngleBetween(const SimTK::Rotation& a, const SimTK::Rotation& b);
 
 /// Uniformly distributed random rotation (via a normalised Gaussian quaternion).
 SimTK::Rotation makeRandomRotation(std::mt19937_64& rng);
+
+/// Runs `call` and expects it to throw jointkin::Error whose message contains
+/// every string of `parts`; any other outcome fails the test.
+void expectError(const std::function<void()>& call, const std::vector<std::string>& parts);
 
 /// Runs the jointkin command-line tool with `args` (no shell), capturing output.
 struct CliResult {
