@@ -2,6 +2,7 @@ configure_file(include/jointkin/version.h.in
                ${PROJECT_BINARY_DIR}/plugin/include/jointkin/version.h @ONLY)
 
 find_package(Threads REQUIRED)
+find_package(ZLIB REQUIRED)
 add_library(jointkin SHARED
   src/error.cpp
   src/units.cpp
@@ -41,7 +42,7 @@ target_include_directories(jointkin PUBLIC
 # Public headers expose SimTK::Transform and Eigen matrices.
 target_link_libraries(jointkin
   PUBLIC SimTKcommon Eigen3::Eigen
-  PRIVATE tinyxml2::tinyxml2 PkgConfig::MATIO ${HDF5_C_LIBRARIES} mvec ${CMAKE_DL_LIBS} Threads::Threads jointkin_warnings)
+  PRIVATE tinyxml2::tinyxml2 PkgConfig::MATIO ${HDF5_C_LIBRARIES} mvec ${CMAKE_DL_LIBS} Threads::Threads ZLIB::ZLIB jointkin_warnings)
 target_include_directories(jointkin SYSTEM PRIVATE ${HDF5_C_INCLUDE_DIRS})
 target_compile_definitions(jointkin PRIVATE ${HDF5_C_DEFINITIONS})
 

@@ -325,4 +325,11 @@ TEST(MatReader, MatAndTrcOfTheSameDataReadIdentically) {
                     jointkin::readTrial(dir + "/trial.trc", {}));
 }
 
+// Found by the fuzzer: a corrupt element made matio allocate 3.6 GB. Now an
+// Error naming the element, before matio sees the file.
+TEST(MatReaderDamage, CorruptElementSizeIsAnErrorNotAnAllocation) {
+    const std::string path = jointkin::test::sourcePath("tests/data/fuzz_mat_oom.mat");
+    expectError([&] { jointkin::readMatTrial(path, {}); }, {path, "data element at byte", "corrupt"});
+}
+
 }  // namespace
