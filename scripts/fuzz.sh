@@ -12,9 +12,7 @@
 #   1. Configures a clang build in build-fuzz/ (-DJOINTKIN_BUILD_FUZZERS=ON);
 #      the whole library is compiled with
 #      -fsanitize=address,undefined,fuzzer-no-link -fno-sanitize-recover=undefined
-#      through CMAKE_CXX_FLAGS, asserts on (build type "Fuzz": -O1 -g), and
-#      -mavx and tests/fuzz/clang14_compat.h force-included (clang 14 cannot
-#      compile two CPU-specific spots of the library otherwise; see below).
+#      through CMAKE_CXX_FLAGS, asserts on (build type "Fuzz": -O1 -g).
 #   2. Builds the targets and fuzz_make_seeds, which writes the seed corpora
 #      and dictionaries from ../shared/data/c3d, examples/ and models/ into
 #      build-fuzz/tests/fuzz/corpora (nothing binary is committed).
@@ -68,16 +66,6 @@ for t in "${targets[@]}"; do
 done
 
 sanitizers="-fsanitize=address,undefined,fuzzer-no-link -fno-sanitize-recover=undefined"
-# Two things in the library do not compile with clang 14 as they stand:
-# sha256.cpp's __builtin_cpu_supports("sha") (see tests/fuzz/clang14_compat.h)
-# and bulk_math.cpp's declaration of glibc's AVX atan2, which clang rejects
-# unless AVX is enabled for the whole file ("changes the ABI"). So this build
-# is compiled with -mavx and runs only on a processor with AVX.
-if ! grep -qw avx /proc/cpuinfo; then
-  echo "fuzz.sh: this build needs a processor with AVX (clang 14 and bulk_math.cpp)" >&2
-  exit 1
-fi
-sanitizers+=" -mavx -include $root/tests/fuzz/clang14_compat.h"
 cmake -S "$root" -B "$build" -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
   -DCMAKE_BUILD_TYPE=Fuzz -DCMAKE_CXX_FLAGS="-O1 -g -fno-omit-frame-pointer $sanitizers" \
   -DCMAKE_C_FLAGS="-O1 -g -fno-omit-frame-pointer $sanitizers" \

@@ -10,7 +10,9 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <cstdint>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <memory>
@@ -161,14 +163,20 @@ void checkMat5Elements(const std::string& path) {
     if (!in) return;  // Mat_Open reports it
     in.seekg(0, std::ios::end);
     const auto size = static_cast<unsigned long long>(in.tellg());
-    if (size < 128) return;
+    // Only v5 and v7.3 files are read; anything else (a v4 file has no header,
+    // and matio would trust its dimensions) is refused before matio sees it.
+    const Error notMat({path, 0, "", -1}, "not a MAT file: no MATLAB v5 or v7.3 header");
+    if (size < 128) throw notMat;
     unsigned char header[128];
     in.seekg(0);
     in.read(reinterpret_cast<char*>(header), 128);
     const bool swapped = header[126] == 'M' && header[127] == 'I';  // written big-endian
     const bool native = header[126] == 'I' && header[127] == 'M';
-    const unsigned version = swapped ? (header[124] << 8 | header[125]) : (header[125] << 8 | header[124]);
-    if ((!swapped && !native) || version != 0x0100) return;  // not v5 (v7.3 says 0x0200)
+    if (!swapped && !native) throw notMat;
+    const unsigned version =
+        swapped ? (header[124] << 8 | header[125]) : (header[125] << 8 | header[124]);
+    if (version == 0x0200) return;  // v7.3: an HDF5 file, checked by HDF5 and below
+    if (version != 0x0100) throw notMat;
     auto read32 = [&](const unsigned char* b) {
         return swapped ? (unsigned(b[0]) << 24 | unsigned(b[1]) << 16 | unsigned(b[2]) << 8 | b[3])
                        : (unsigned(b[3]) << 24 | unsigned(b[2]) << 16 | unsigned(b[1]) << 8 | b[0]);
@@ -189,9 +197,12 @@ void checkMat5Elements(const std::string& path) {
             throw Error({path, 0, where, -1},
                         "claims " + std::to_string(bytes) + " bytes but the file ends after " +
                             std::to_string(size - offset - 8) + ": truncated or corrupt");
-        if (type == 15 && bytes > 0) {  // miCOMPRESSED: check the tag inside, before matio trusts it
-            std::vector<unsigned char> packed(static_cast<size_t>(std::min<unsigned long long>(bytes, 4096)));
-            in.read(reinterpret_cast<char*>(packed.data()), static_cast<std::streamsize>(packed.size()));
+        if (type == 15 &&
+            bytes > 0) {  // miCOMPRESSED: check the tag inside, before matio trusts it
+            std::vector<unsigned char> packed(
+                static_cast<size_t>(std::min<unsigned long long>(bytes, 4096)));
+            in.read(reinterpret_cast<char*>(packed.data()),
+                    static_cast<std::streamsize>(packed.size()));
             unsigned char inner[8];
             z_stream z{};
             z.next_in = packed.data();
@@ -256,6 +267,25 @@ MarkerTrial readMatTrial(const std::string& path, const TrialReadOptions& option
             markers[name] = info;
         }
     }
+    // No variable can hold more than the file (times zlib's largest
+    // expansion, for compressed v5 and v7.3 data): refuse corrupt dimensions
+    // before matio allocates for them.
+    {
+        std::error_code ignored;
+        const double limit =
+            1032.0 * static_cast<double>(std::filesystem::file_size(path, ignored)) + (1 << 20);
+        auto checkSize = [&](const std::string& name, const VarInfo& info) {
+            double elements = 1;
+            for (size_t d : info.dims) elements *= static_cast<double>(d);
+            if (elements * 8 > limit)
+                problems.add({path, 0, name, -1},
+                             "the variable claims " + std::to_string(elements) +
+                                 " elements, more than the file can hold: corrupt");
+        };
+        for (const auto& [name, info] : markers) checkSize(name, info);
+        if (timeInfo) checkSize("time", *timeInfo);
+        if (unitsInfo) checkSize("units", *unitsInfo);
+    }
     problems.throwIfAny();
     if (markers.empty())
         throw Error({path, 0, "", -1}, "no marker variables (double N x 3 matrices) in the file");
@@ -312,6 +342,9 @@ MarkerTrial readMatTrial(const std::string& path, const TrialReadOptions& option
         adviseHugePages(positions_m.data(), sizeof(double) * 3 * static_cast<size_t>(n));
         for (Eigen::Index c = 0; c < 3; ++c)
             for (Eigen::Index f = 0; f < n; ++f) positions_m(c, f) = data[c * n + f] * scale;
+        // A sample with any NaN coordinate is missing in all three.
+        for (Eigen::Index f = 0; f < n; ++f)
+            if (positions_m.col(f).hasNaN()) positions_m.col(f).setConstant(std::nan(""));
         trial.addMarker(name, std::move(positions_m));
     }
     return trial;

@@ -98,8 +98,9 @@ std::optional<long> parseHeaderCount(const std::string& path,
                                      const std::string& name) {
     if (!text) return std::nullopt;
     const std::optional<double> value = parseNumber(*text);
-    if (!value || *value < 0 || *value != std::floor(*value))
-        throw Error({path, 3, name, -1}, "not a non-negative whole number: '" + *text + "'");
+    // The upper bound keeps the cast defined (found by fuzzing: 4e117).
+    if (!value || *value < 0 || *value != std::floor(*value) || *value > 1e15)
+        throw Error({path, 3, name, -1}, "not a whole number from 0 to 1e15: '" + *text + "'");
     return static_cast<long>(*value);
 }
 
