@@ -93,7 +93,7 @@ def main(argv=None):
     elif not os.path.isfile(model):
         print("C++ CLI: model %s not found; skipped" % model)
     else:
-        cmd = [args.cli, "run", "--model", model, "--static", static, "--trial", trial,
+        cmd = [args.cli, "run", "--redo", "--model", model, "--static", static, "--trial", trial,
                "--subject", SUBJECT, "--out", cli_out]
         try:
             cli_time, _ = time_runs(cmd, args.repeat)
