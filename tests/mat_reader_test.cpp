@@ -329,7 +329,8 @@ TEST(MatReader, MatAndTrcOfTheSameDataReadIdentically) {
 // Error naming the element, before matio sees the file.
 TEST(MatReaderDamage, CorruptElementSizeIsAnErrorNotAnAllocation) {
     const std::string path = jointkin::test::sourcePath("tests/data/fuzz_mat_oom.mat");
-    expectError([&] { jointkin::readMatTrial(path, {}); }, {path, "data element at byte", "corrupt"});
+    expectError([&] { jointkin::readMatTrial(path, {}); },
+                {path, "data element at byte", "corrupt"});
 }
 
 }  // namespace

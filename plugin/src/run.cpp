@@ -166,7 +166,8 @@ std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpe
 
 // Subjects already finished by an earlier run with the same model and the
 // same input files (by SHA-256): id -> file holding them.
-std::map<std::string, std::string> findFinishedSubjects(const Setup& setup, const std::string& partsDir,
+std::map<std::string, std::string> findFinishedSubjects(const Setup& setup,
+                                                        const std::string& partsDir,
                                                         const RunCallbacks& callbacks) {
     std::map<std::string, const SubjectSpec*> specs;
     for (const SubjectSpec& s : setup.subjects) specs[s.id] = &s;
@@ -184,11 +185,13 @@ std::map<std::string, std::string> findFinishedSubjects(const Setup& setup, cons
         return it->second;
     };
     auto sameInputs = [&](const ResultFileInfo::Subject& done, const SubjectSpec& spec) {
-        if (done.staticSha256.empty() || done.staticSha256 != digestOf(spec.staticPath)) return false;
+        if (done.staticSha256.empty() || done.staticSha256 != digestOf(spec.staticPath))
+            return false;
         if (done.trialSha256.size() != spec.trials.size()) return false;
         for (const TrialSpec& t : spec.trials) {
             bool match = false;
-            for (const auto& [name, sha] : done.trialSha256) match = match || (name == t.name && sha == digestOf(t.path));
+            for (const auto& [name, sha] : done.trialSha256)
+                match = match || (name == t.name && sha == digestOf(t.path));
             if (!match) return false;
         }
         return true;
@@ -200,12 +203,14 @@ std::map<std::string, std::string> findFinishedSubjects(const Setup& setup, cons
             const ResultFileInfo info = readResultFileInfo(file);
             if (info.modelSha256 != modelSha) {
                 if (callbacks.warn)
-                    callbacks.warn(file + " was made with another model; its subjects are computed again");
+                    callbacks.warn(file +
+                                   " was made with another model; its subjects are computed again");
                 return;
             }
             for (const ResultFileInfo::Subject& s : info.subjects) {
                 const auto spec = specs.find(s.id);
-                if (s.status == "ok" && spec != specs.end() && sameInputs(s, *spec->second)) finished[s.id] = file;
+                if (s.status == "ok" && spec != specs.end() && sameInputs(s, *spec->second))
+                    finished[s.id] = file;
             }
         } catch (const Error& e) {
             if (callbacks.warn) callbacks.warn(std::string("ignoring ") + e.what());

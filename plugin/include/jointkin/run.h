@@ -55,7 +55,8 @@ struct RunCallbacks {
 /// are merged into the output at the end. An interrupted run therefore leaves
 /// only valid files; running it again takes the subjects already in the parts
 /// folder or in an existing output instead of recomputing them when the model
-/// and every input file (SHA-256) are unchanged, unless options.redo. Memory is bounded by the subjects in flight (jobs).
+/// and every input file (SHA-256) are unchanged, unless options.redo. Memory is bounded by the
+/// subjects in flight (jobs).
 RunReport runSetup(const Setup& setup, const std::string& commandLine,
                    const RunCallbacks& callbacks, const RunOptions& options = {});
 
