@@ -261,16 +261,6 @@ JointAngles makeJointAngles(const JointDef& joint, long n) {
 
 }  // namespace
 
-void checkMarkersPresent(const MarkerTrial& trial, const std::vector<std::string>& names,
-                         const std::string& what) {
-    std::string missing;
-    for (const std::string& name : names)
-        if (trial.findMarker(name) < 0) missing += (missing.empty() ? "'" : ", '") + name + "'";
-    if (!missing.empty())
-        throw Error(ErrorContext{trial.sourceFile, 0, "", -1},
-                    "trial lacks marker(s) " + missing + " needed by " + what);
-}
-
 SimTK::Vec3 calcClinicalAngles(const SimTK::Rotation& R_ProxDist, const AngleSetDef& set) {
     double q[3];
     std::vector<double> scratch;

@@ -119,9 +119,5 @@ void calcTrialKinematics(const Model& model, const Calibration& calibration,
 /// Clinical angles of one rotation, per AngleSetDef: sign * q + offset.
 SimTK::Vec3 calcClinicalAngles(const SimTK::Rotation& R_ProxDist, const AngleSetDef& set);
 
-/// Checks that `trial` holds every marker in `names`; throws one Error naming
-/// the trial file and all absent markers otherwise.
-void checkMarkersPresent(const MarkerTrial& trial, const std::vector<std::string>& names,
-                         const std::string& what);
 
 }  // namespace jointkin
