@@ -251,25 +251,7 @@ TEST(Formats, EveryFormatGivesTheSameAngles) {
     }
 }
 
-// Labels and missing counts from the marker table of `jointkin inspect`.
-std::map<std::string, long> parseMarkerTable(const std::string& out) {
-    std::map<std::string, long> table;
-    std::istringstream lines(out);
-    std::string line;
-    bool inTable = false;
-    while (std::getline(lines, line)) {
-        std::istringstream words(line);
-        std::string label;
-        long missing = -1;
-        words >> label;
-        if (label == "marker") {
-            inTable = true;
-            continue;
-        }
-        if (inTable && line.rfind("  ", 0) == 0 && (words >> missing)) table[label] = missing;
-    }
-    return table;
-}
+using jointkin::test::parseMarkerTable;
 
 TEST(Formats, InspectReportsTheSameLabelsAndFrames) {
     const CommonTrial common = makeCommonTrial();

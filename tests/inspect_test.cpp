@@ -24,25 +24,7 @@ bool contains(const std::string& text, const std::string& part) {
     return text.find(part) != std::string::npos;
 }
 
-// Label -> missing samples, from the marker table.
-std::map<std::string, long> parseMarkerTable(const std::string& out) {
-    std::map<std::string, long> table;
-    std::istringstream lines(out);
-    std::string line;
-    bool inTable = false;
-    while (std::getline(lines, line)) {
-        std::istringstream words(line);
-        std::string label;
-        long missing = -1;
-        words >> label;
-        if (label == "marker") {
-            inTable = true;
-            continue;
-        }
-        if (inTable && line.rfind("  ", 0) == 0 && (words >> missing)) table[label] = missing;
-    }
-    return table;
-}
+using jointkin::test::parseMarkerTable;
 
 void expectSameTrial(const MarkerTrial& a, const MarkerTrial& b) {
     ASSERT_EQ(a.labels, b.labels);

@@ -48,20 +48,8 @@ const char* const kSha256MillionA =
 // ---------------------------------------------------------------------------
 // Synthetic subject.
 
-struct NamedPoint {
-    const char* name;
-    double x_mm, y_mm, z_mm;
-};
-
-// The source document's static trial (SPEC.md), mm, lab Z up.
-const NamedPoint kStaticMarkers_mm[] = {
-    {"ASIS", 325.0862, 522.0791, 1027.1},       {"PSIS", 337.5655, 695.8406, 1052.7},
-    {"LAT_KNEE", 293.3926, 495.8734, 499.9116}, {"MED_KNEE", 406.9175, 495.8000, 486.6986},
-    {"LAT_ANKLE", 315.9144, 544.0333, 78.1969}, {"MED_ANKLE", 402.7979, 526.1310, 103.6250},
-    {"T1", 263.9885, 520.7175, 708.1314},       {"T2", 328.6312, 452.4911, 675.8262},
-    {"T3", 292.6235, 470.0835, 622.2356},       {"S1", 270.4434, 522.7805, 322.9194},
-    {"S2", 331.8686, 472.3892, 283.1944},       {"S3", 300.1669, 508.5782, 219.0040},
-};
+using jointkin::test::kStaticMarkers_mm;
+using jointkin::test::NamedPoint;
 
 SimTK::Vec3 findStaticMarker_m(const std::string& name) {
     for (const NamedPoint& p : kStaticMarkers_mm)

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <functional>
+#include <map>
 #include <random>
 #include <string>
 #include <vector>
@@ -38,6 +39,16 @@ double calcAngleBetween(const SimTK::Rotation& a, const SimTK::Rotation& b);
 
 /// Uniformly distributed random rotation (via a normalised Gaussian quaternion).
 SimTK::Rotation makeRandomRotation(std::mt19937_64& rng);
+
+/// The source document's static trial (SPEC.md): marker name and mm, lab Z up.
+struct NamedPoint {
+    const char* name;
+    double x_mm, y_mm, z_mm;
+};
+extern const NamedPoint kStaticMarkers_mm[12];
+
+/// Label -> missing samples, from the marker table `jointkin inspect` prints.
+std::map<std::string, long> parseMarkerTable(const std::string& inspectOutput);
 
 /// Runs `call` and expects it to throw jointkin::Error whose message contains
 /// every string of `parts`; any other outcome fails the test.

@@ -119,5 +119,4 @@ void calcTrialKinematics(const Model& model, const Calibration& calibration,
 /// Clinical angles of one rotation, per AngleSetDef: sign * q + offset.
 SimTK::Vec3 calcClinicalAngles(const SimTK::Rotation& R_ProxDist, const AngleSetDef& set);
 
-
 }  // namespace jointkin
