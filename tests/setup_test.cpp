@@ -136,11 +136,11 @@ TEST(SetupRun, MatchesTheCommandLineAndAYUpLab) {
     const TrialKinematics k =
         calcTrialKinematics(model, c, readTrial(test::sourcePath("examples/jump_dynamic.mat"), {}));
     const MarkerTrial rotatedBack =
-        readSetupTrial(setup, setup.subjects[0], setup.subjects[0].trials[0].path, {});
+        readSetupTrial(setup, setup.subjects[0], setup.subjects[0].trials[0].path);
     const TrialKinematics k2 = calcTrialKinematics(
         model,
         calcCalibration(model,
-                        readSetupTrial(setup, setup.subjects[0], setup.subjects[0].staticPath, {})),
+                        readSetupTrial(setup, setup.subjects[0], setup.subjects[0].staticPath)),
         rotatedBack);
     for (long f = 0; f < 247; ++f)
         for (int col = 0; col < 3; ++col)

@@ -90,8 +90,8 @@ int RunReport::countFailed() const {
     return failed;
 }
 
-MarkerTrial readSetupTrial(const Setup& setup, const SubjectSpec& subject, const std::string& path,
-                           const RunCallbacks& callbacks) {
+MarkerTrial readSetupTrial(const Setup& setup, const SubjectSpec& subject,
+                           const std::string& path) {
     TrialReadOptions options;
     options.unit = setup.inputUnit;
     options.unitSource = setup.sourceFile.empty() ? "--units option" : "setup " + setup.sourceFile;
@@ -99,7 +99,6 @@ MarkerTrial readSetupTrial(const Setup& setup, const SubjectSpec& subject, const
     applyLabRotation(trial, setup.R_LabFile);
     applyMarkerMap(trial, setup.markerMap);
     applyMarkerMap(trial, subject.markerMap);
-    (void)callbacks;
     return trial;
 }
 
@@ -129,7 +128,7 @@ std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpe
     subject.id = spec.id;
     try {
         std::future<std::vector<std::string>> checksums = startChecksums(spec);
-        work->staticTrial = readSetupTrial(setup, spec, spec.staticPath, callbacks);
+        work->staticTrial = readSetupTrial(setup, spec, spec.staticPath);
         checkLengthPlausibility(setup.model, work->staticTrial);
         if (callbacks.warn && work->staticTrial.frameCount() > 1)
             for (const MarkerSpread& s : calcStaticSpread(work->staticTrial))
@@ -140,8 +139,7 @@ std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpe
         subject.staticMarkers = &work->staticTrial;
         subject.calibration = calcCalibration(setup.model, work->staticTrial);
         for (const TrialSpec& t : spec.trials) {
-            MarkerTrial& markers =
-                work->trials.emplace_back(readSetupTrial(setup, spec, t.path, callbacks));
+            MarkerTrial& markers = work->trials.emplace_back(readSetupTrial(setup, spec, t.path));
             TrialResult trial;
             trial.name = t.name;
             trial.processing = processTrial(setup, markers, callbacks);

@@ -64,9 +64,8 @@ RunReport runSetup(const Setup& setup, const std::string& commandLine,
 /// positions i with i % count == index - 1, in setup order.
 std::vector<const SubjectSpec*> selectShard(const Setup& setup, int index, int count);
 
-/// Reads one trial file as the setup says: unit, lab axes, marker names,
-/// gap filling and filtering.
-MarkerTrial readSetupTrial(const Setup& setup, const SubjectSpec& subject, const std::string& path,
-                           const RunCallbacks& callbacks);
+/// Reads one trial file as the setup says: unit, lab axes and marker names
+/// (gap filling and filtering follow in runSetup, recorded per trial).
+MarkerTrial readSetupTrial(const Setup& setup, const SubjectSpec& subject, const std::string& path);
 
 }  // namespace jointkin
