@@ -15,7 +15,7 @@ function data = jointkin_load(file)
 %   matlab.lang.makeValidName, kept unique among its siblings and apart from
 %   the fixed fields below; the original names are always in the info fields):
 %
-%   data.info              file attributes: format, format_version ('1.0'),
+%   data.info              file attributes: format, format_version ('1.1'),
 %                          program, program_version, created_utc,
 %                          angle_unit, length_unit, time_unit, file,
 %                          provenance (model_file, model_sha256, command_line),

@@ -31,7 +31,7 @@ The tidy table (one row per frame and angle set):
   df.attrs["angle_unit"]); NaN where the frame could not be computed.
 - `valid` (bool) and `flags` (uint8) are the joint's per-frame datasets, so
   they repeat for every angle set of the joint; see the layout for flag bits.
-- df.attrs: "source" (the path), "format_version" ("1.0"), "angle_unit",
+- df.attrs: "source" (the path), "format_version" ("1.1"), "angle_unit",
   "length_unit", "time_unit", "program_version", "angle_columns" (list) and
   "angle_sets": {joint: {set: {"columns", "units", "sequence",
   "rotation_type", "sequence_rotation", "signs", "offsets", "positive",

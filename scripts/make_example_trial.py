@@ -19,6 +19,9 @@ Rotation.as_euler('ZYX') (upper case = intrinsic = body-fixed), an independent
 reference for the Z-Y-X formulas, with clinical signs [-1, +1, +1] on
 (phi, theta, psi).
 
+--side left mirrors every marker through the lab's sagittal plane (x -> -x):
+a left leg for models/knee_left.xml with the same clinical truth.
+
 Anatomical frames (origin KJC for both segments; KJC, AJC = epicondyle and
 malleolus midpoints):
   thigh: z along ASIS - KJC, x from LAT_KNEE - MED_KNEE orthogonalised:
@@ -298,6 +301,11 @@ def main(argv=None):
                     help="repeat one jump every this many frames (default 0: one jump "
                          "stretched over all frames)")
     ap.add_argument("--no-truth", action="store_true", help="skip the truth csv (benchmarks)")
+    ap.add_argument("--side", choices=("right", "left"), default="right",
+                    help="left: the mirror image of the right leg through the lab's sagittal "
+                         "plane (x -> -x), for models/knee_left.xml; the clinical truth is the "
+                         "same, since flexion, adduction (varus) and internal rotation are "
+                         "defined mirror-symmetrically")
     args = ap.parse_args(argv)
     if args.frames < 2:
         ap.error("--frames must be at least 2")
@@ -308,6 +316,10 @@ def main(argv=None):
     static = make_static_markers(args.anatomy_seed)
     time_s, markers, gs, zyx, static_gs = make_jump(static, args.frames, args.rate, args.seed,
                                                     args.cycle_frames)
+    if args.side == "left":
+        for points in (static, markers):
+            for name in points:
+                points[name] = points[name] * np.array([-1.0, 1.0, 1.0])
     written = []
     path = os.path.join(out, "static_trial.mat")
     write_static_mat(path, static)

@@ -50,9 +50,11 @@ foreach(variant IN ITEMS ok wrong_version throws)
 endforeach()
 # The tests that write .mat files use matio directly as an independent writer.
 target_link_libraries(mat_reader_test PRIVATE PkgConfig::MATIO)
-target_link_libraries(result_file_test PRIVATE ${HDF5_C_LIBRARIES})
+foreach(reader IN ITEMS result_file_test setup_test)  # they read results with the HDF5 API
+  target_link_libraries(${reader} PRIVATE ${HDF5_C_LIBRARIES})
+  target_include_directories(${reader} SYSTEM PRIVATE ${HDF5_C_INCLUDE_DIRS})
+endforeach()
 target_link_libraries(registry_test PRIVATE tinyxml2::tinyxml2)
-target_include_directories(result_file_test SYSTEM PRIVATE ${HDF5_C_INCLUDE_DIRS})
 
 # Python checks: h5py reads our file; numpy reference agrees with the library.
 if(JOINTKIN_PYTHON)

@@ -4,10 +4,15 @@
 
 #include <gtest/gtest.h>
 
+#include <hdf5.h>
+
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 
 #include "jointkin/error.h"
 #include "jointkin/kinematics.h"
+#include "jointkin/result_file.h"
 #include "jointkin/run.h"
 #include "jointkin/trial_checks.h"
 #include "jointkin/trial_io.h"
@@ -184,6 +189,227 @@ TEST(SetupRun, MarkerMapRenamesFileLabels) {
     map.emplace_back("S1", "T2");  // would give two markers named T2
     MarkerTrial clash = readTrial(test::sourcePath("examples/jump_dynamic.mat"), {});
     EXPECT_THROW(applyMarkerMap(clash, {{"S1", "T2"}}), Error);
+}
+
+// ---- sides: per-subject models ----------------------------------------------
+
+// A right subject (the bundled trials) and its mirror image through the lab's
+// sagittal plane (x -> -x) as a left subject: with knee_left.xml the left knee
+// has the right knee's clinical angles. `sideModels` goes into the setup.
+std::string writeSideBatch(const std::string& dir, const std::string& sideModels,
+                           const std::string& leftSide = " side=\"left\"") {
+    const std::string root = std::filesystem::relative(test::sourcePath(""), dir).string();
+    for (const char* name : {"static_trial", "jump_dynamic"}) {
+        MarkerTrial t = readTrial(test::sourcePath(std::string("examples/") + name + ".mat"), {});
+        writeTrialCsv(t, dir + "/r_" + name + ".csv");
+        for (Eigen::Matrix3Xd& p : t.positions) p.row(0) *= -1;
+        writeTrialCsv(t, dir + "/l_" + name + ".csv");
+    }
+    auto subject = [](const std::string& id, const std::string& side, const std::string& prefix) {
+        return "  <Subject id=\"" + id + "\"" + side + ">\n    <Static path=\"" + prefix +
+               "static_trial.csv\"/>\n    <Trial path=\"" + prefix +
+               "jump_dynamic.csv\" name=\"jump\"/>\n  </Subject>\n";
+    };
+    test::writeTextFile(dir + "/setup.xml",
+                        "<JointkinSetup>\n  <JointkinModel file=\"" + root +
+                            "/models/knee_right.xml\"/>\n" + sideModels +
+                            "  <Input units=\"mm\"/>\n  <Output path=\"result.h5\"/>\n" +
+                            subject("r01", " side=\"right\"", "r_") +
+                            subject("l01", leftSide, "l_") + "</JointkinSetup>\n");
+    return dir + "/setup.xml";
+}
+
+std::string leftSideModel(const std::string& dir, const std::string& file = "") {
+    const std::string model =
+        file.empty()
+            ? std::filesystem::relative(test::sourcePath("models/knee_left.xml"), dir).string()
+            : file;
+    return "  <SideModel side=\"left\">\n    <JointkinModel file=\"" + model +
+           "\"/>\n  </SideModel>\n";
+}
+
+// Dataset `path` of an HDF5 file as doubles, and a string attribute.
+std::vector<double> readDataset(const std::string& file, const std::string& path) {
+    const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    const hid_t set = H5Dopen2(f, path.c_str(), H5P_DEFAULT);
+    const hid_t space = H5Dget_space(set);
+    std::vector<double> values(static_cast<size_t>(H5Sget_simple_extent_npoints(space)));
+    H5Dread(set, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data());
+    H5Sclose(space);
+    H5Dclose(set);
+    H5Fclose(f);
+    return values;
+}
+
+std::string readTextAttribute(const std::string& file, const std::string& object,
+                              const std::string& name) {
+    const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    std::string text = "(missing)";
+    if (H5Aexists_by_name(f, object.c_str(), name.c_str(), H5P_DEFAULT) > 0) {
+        const hid_t attr =
+            H5Aopen_by_name(f, object.c_str(), name.c_str(), H5P_DEFAULT, H5P_DEFAULT);
+        const hid_t type = H5Tcopy(H5T_C_S1);
+        H5Tset_size(type, H5T_VARIABLE);
+        H5Tset_cset(type, H5T_CSET_UTF8);
+        char* value = nullptr;
+        H5Aread(attr, type, &value);
+        text = value ? value : "";
+        H5free_memory(value);
+        H5Tclose(type);
+        H5Aclose(attr);
+    }
+    H5Fclose(f);
+    return text;
+}
+
+bool hasObject(const std::string& file, const std::string& path) {
+    const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+    const bool found = H5Oexists_by_name(f, path.c_str(), H5P_DEFAULT) > 0;
+    H5Fclose(f);
+    return found;
+}
+
+TEST(SetupSides, ASubjectsSideChoosesTheSideModel) {
+    const std::string dir = test::makeTestDir();
+    const jointkin::Setup setup = readSetupFile(writeSideBatch(dir, leftSideModel(dir)));
+    ASSERT_EQ(setup.subjects.size(), 2u);
+    const SubjectSpec& right = setup.subjects[0];
+    const SubjectSpec& left = setup.subjects[1];
+    EXPECT_EQ(right.side, Side::Right);
+    EXPECT_EQ(left.side, Side::Left);
+    EXPECT_EQ(setup.modelFor(right).name, "knee_right");
+    EXPECT_EQ(setup.modelFor(left).name, "knee_left");
+    EXPECT_EQ(std::filesystem::path(setup.modelFileFor(left)).filename(), "knee_left.xml");
+    EXPECT_EQ(setup.modelFor(left).joints[0].side, Side::Left);
+}
+
+TEST(SetupSides, ASubjectsOwnModelAndAPatternSideAreUsed) {
+    const std::string dir = test::makeTestDir();
+    const std::string left =
+        std::filesystem::relative(test::sourcePath("models/knee_left.xml"), dir).string();
+    // The left subject names its model itself and has no side.
+    std::string path = writeSideBatch(dir, "", "");
+    std::string text = test::readTextFile(path);
+    const std::string anchor = "  <Subject id=\"l01\">\n";
+    text.replace(text.find(anchor), anchor.size(),
+                 anchor + "    <JointkinModel file=\"" + left + "\"/>\n");
+    test::writeTextFile(path, text);
+    jointkin::Setup setup = readSetupFile(path);
+    EXPECT_EQ(setup.modelFor(setup.subjects[1]).name, "knee_left");
+    EXPECT_EQ(setup.subjects[1].side, Side::None);
+
+    // Subjects found by a pattern with side="left" take the left SideModel.
+    std::filesystem::create_directories(dir + "/data/p07");
+    std::filesystem::copy_file(dir + "/l_static_trial.csv", dir + "/data/p07/static.csv");
+    std::filesystem::copy_file(dir + "/l_jump_dynamic.csv", dir + "/data/p07/jump.csv");
+    const std::string root = std::filesystem::relative(test::sourcePath(""), dir).string();
+    test::writeTextFile(dir + "/pattern.xml",
+                        "<JointkinSetup>\n  <JointkinModel file=\"" + root +
+                            "/models/knee_right.xml\"/>\n" + leftSideModel(dir) +
+                            "  <Input units=\"mm\"/>\n  <Output path=\"p.h5\"/>\n"
+                            "  <SubjectPattern side=\"left\" static=\"data/{subject}/static.csv\" "
+                            "trials=\"data/{subject}/{trial}.csv\"/>\n</JointkinSetup>\n");
+    setup = readSetupFile(dir + "/pattern.xml");
+    ASSERT_EQ(setup.subjects.size(), 1u);
+    EXPECT_EQ(setup.subjects[0].side, Side::Left);
+    EXPECT_EQ(setup.modelFor(setup.subjects[0]).name, "knee_left");
+}
+
+TEST(SetupSides, ASideTheModelsCannotServeIsAnError) {
+    const std::string dir = test::makeTestDir();
+    // No left model: the left subject would get the right knee model.
+    std::string message = readSetupError(writeSideBatch(dir, ""));
+    EXPECT_NE(message.find("setup.xml:"), std::string::npos) << message;
+    EXPECT_NE(message.find("side=\"left\""), std::string::npos) << message;
+    EXPECT_NE(message.find("subject 'l01'"), std::string::npos) << message;
+    EXPECT_NE(message.find("right joint 'knee'"), std::string::npos) << message;
+    EXPECT_NE(message.find("knee_right.xml"), std::string::npos) << message;
+    EXPECT_EQ(message.find("r01"), std::string::npos) << message;  // the right one is fine
+
+    // Two models for one side.
+    message = readSetupError(writeSideBatch(dir, leftSideModel(dir) + leftSideModel(dir)));
+    EXPECT_NE(message.find("a second <SideModel> for side left"), std::string::npos) << message;
+
+    // A SideModel whose model is of the other side.
+    const std::string right =
+        std::filesystem::relative(test::sourcePath("models/knee_right.xml"), dir).string();
+    message = readSetupError(writeSideBatch(dir, leftSideModel(dir, right)));
+    EXPECT_NE(message.find("subject 'l01'"), std::string::npos) << message;
+}
+
+TEST(SetupSides, LeftAndRightSubjectsRunResumeAndMergeWithTheirOwnModels) {
+    const std::string dir = test::makeTestDir();
+    const std::string path = writeSideBatch(dir, leftSideModel(dir));
+    test::CliResult run = test::runCli({"run", path, "--quiet"});
+    ASSERT_EQ(run.exitCode, 0) << run.err;
+    const std::string out = dir + "/result.h5";
+
+    // The mirrored left knee has the right knee's angles, in both sets.
+    for (const char* set : {"grood_suntay", "cardan_zyx"}) {
+        const std::vector<double> r =
+            readDataset(out, std::string("/subjects/r01/trials/jump/joints/knee/") + set);
+        const std::vector<double> l =
+            readDataset(out, std::string("/subjects/l01/trials/jump/joints/knee/") + set);
+        ASSERT_EQ(r.size(), 247u * 3);
+        ASSERT_EQ(l.size(), r.size());
+        double worst = 0;
+        for (size_t i = 0; i < r.size(); ++i) worst = std::max(worst, std::abs(r[i] - l[i]));
+        EXPECT_LT(worst, 1e-9) << set;  // degrees
+    }
+    // Each subject records its side and model; the file holds both models.
+    EXPECT_EQ(readTextAttribute(out, "/subjects/l01", "side"), "left");
+    EXPECT_EQ(readTextAttribute(out, "/subjects/r01", "side"), "right");
+    EXPECT_EQ(readTextAttribute(out, "/subjects/l01/trials/jump/joints/knee/grood_suntay", "side"),
+              "left");
+    const std::string leftSha =
+        calcSha256(test::readTextFile(test::sourcePath("models/knee_left.xml")));
+    const std::string rightSha =
+        calcSha256(test::readTextFile(test::sourcePath("models/knee_right.xml")));
+    EXPECT_EQ(readTextAttribute(out, "/subjects/l01", "model_sha256"), leftSha);
+    EXPECT_EQ(readTextAttribute(out, "/subjects/r01", "model_sha256"), rightSha);
+    EXPECT_NE(readTextAttribute(out, "/subjects/l01", "model_file").find("knee_left.xml"),
+              std::string::npos);
+    EXPECT_TRUE(hasObject(out, "/provenance/models/" + leftSha));
+    EXPECT_TRUE(hasObject(out, "/provenance/models/" + rightSha));
+    const ResultFileInfo info = readResultFileInfo(out);
+    ASSERT_EQ(info.subjects.size(), 2u);
+
+    // Run again: both are finished with their own models.
+    run = test::runCli({"run", path});
+    ASSERT_EQ(run.exitCode, 0) << run.err;
+    EXPECT_NE(run.out.find("2 subjects taken from an earlier run"), std::string::npos) << run.out;
+
+    // A changed left model recomputes the left subject only.
+    std::string changed = test::readTextFile(test::sourcePath("models/knee_left.xml"));
+    changed += "<!-- edited -->\n";
+    test::writeTextFile(dir + "/knee_left_edited.xml", changed);
+    const std::string edited = writeSideBatch(dir, leftSideModel(dir, "knee_left_edited.xml"));
+    run = test::runCli({"run", edited});
+    ASSERT_EQ(run.exitCode, 0) << run.err;
+    EXPECT_NE(run.err.find("subject 'l01' was made with another model"), std::string::npos)
+        << run.err;
+    EXPECT_EQ(run.err.find("subject 'r01' was made"), std::string::npos) << run.err;
+    EXPECT_NE(run.out.find("1 subjects taken from an earlier run"), std::string::npos) << run.out;
+    EXPECT_EQ(readTextAttribute(out, "/subjects/l01", "model_sha256"), calcSha256(changed));
+
+    // Shards made with different models merge, each subject keeping its model.
+    const std::string shard1 = dir + "/shard1.h5", shard2 = dir + "/shard2.h5";
+    std::filesystem::remove(out);
+    writeSideBatch(dir, leftSideModel(dir));  // the shipped left model again
+    ASSERT_EQ(test::runCli({"run", path, "--shard", "1/2", "--quiet"}).exitCode, 0);
+    std::filesystem::rename(out, shard1);
+    ASSERT_EQ(test::runCli({"run", path, "--shard", "2/2", "--quiet"}).exitCode, 0);
+    std::filesystem::rename(out, shard2);
+    const std::string merged = dir + "/merged.h5";
+    run = test::runCli({"merge", "-o", merged, shard1, shard2});
+    ASSERT_EQ(run.exitCode, 0) << run.err;
+    EXPECT_EQ(readTextAttribute(merged, "/subjects/l01", "model_sha256"), leftSha);
+    EXPECT_EQ(readTextAttribute(merged, "/subjects/r01", "model_sha256"), rightSha);
+    EXPECT_TRUE(hasObject(merged, "/provenance/models/" + leftSha));
+    EXPECT_TRUE(hasObject(merged, "/provenance/models/" + rightSha));
+    EXPECT_EQ(readDataset(merged, "/subjects/l01/trials/jump/joints/knee/grood_suntay"),
+              readDataset(shard2, "/subjects/l01/trials/jump/joints/knee/grood_suntay"));
 }
 
 }  // namespace

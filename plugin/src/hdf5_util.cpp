@@ -148,7 +148,8 @@ void writeBytes(const Location& at, const std::string& name, hsize_t n, const un
     if (dataset) *dataset = std::move(set);
 }
 
-void writeStringDataset(const Location& at, const std::string& name, const std::string& text) {
+void writeStringDataset(const Location& at, const std::string& name, const std::string& text,
+                        Handle* dataset) {
     Handle type = makeStringType();
     Handle space(H5Screate(H5S_SCALAR), H5Sclose);
     Handle set(checkId(H5Dcreate2(at.id, name.c_str(), type.get(), space.get(), H5P_DEFAULT,
@@ -158,6 +159,7 @@ void writeStringDataset(const Location& at, const std::string& name, const std::
     const char* data = text.c_str();
     check(H5Dwrite(set.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, &data), at, name,
           "cannot write dataset");
+    if (dataset) *dataset = std::move(set);
 }
 
 void writeAttribute(hid_t object, const Location& at, const std::string& name,

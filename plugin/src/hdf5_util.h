@@ -60,7 +60,8 @@ void writeDoublesByRows(const Location& at, const std::string& name,
 void writeBytes(const Location& at, const std::string& name, hsize_t n, const unsigned char* data,
                 Handle* dataset = nullptr);
 /// A scalar variable-length UTF-8 string dataset.
-void writeStringDataset(const Location& at, const std::string& name, const std::string& text);
+void writeStringDataset(const Location& at, const std::string& name, const std::string& text,
+                        Handle* dataset = nullptr);
 
 void writeAttribute(hid_t object, const Location& at, const std::string& name,
                     const std::string& value);

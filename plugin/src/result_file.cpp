@@ -85,14 +85,15 @@ void writePose(const h5::Location& at, const std::string& name, const SimTK::Tra
 struct ResultFile::Impl {
     std::string finalPath, tempPath;
     const Model& model;
+    InputFile modelSource;
     ResultOptions options;
     h5::Handle file;
     h5::Handle subjectsGroup;
     h5::Location subjects;
     bool committed = false;
 
-    Impl(const std::string& path, const Model& m, const ResultOptions& o)
-        : finalPath(path), model(m), options(o) {}
+    Impl(const std::string& path, const Model& m, const InputFile& source, const ResultOptions& o)
+        : finalPath(path), model(m), modelSource(source), options(o) {}
 
     h5::Location root() const { return {file.get(), finalPath, "/"}; }
 
@@ -234,7 +235,7 @@ struct ResultFile::Impl {
 
 ResultFile::ResultFile(const std::string& path, const Model& model, const InputFile& modelSource,
                        const ResultOptions& options)
-    : impl_(std::make_unique<Impl>(path, model, options)) {
+    : impl_(std::make_unique<Impl>(path, model, modelSource, options)) {
     H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // errors are reported through Error
     const std::filesystem::path target(path);
     const std::filesystem::path folder =
@@ -257,6 +258,11 @@ ResultFile::ResultFile(const std::string& path, const Model& model, const InputF
     h5::writeAttribute(provenance.id, provenance, "model_file", modelSource.path);
     h5::writeAttribute(provenance.id, provenance, "model_sha256", modelSource.sha256);
     h5::writeAttribute(provenance.id, provenance, "command_line", options.commandLine);
+    h5::Handle keepModels;
+    const h5::Location models = h5::makeChild(provenance, "models", keepModels);
+    h5::Handle modelSet;
+    h5::writeStringDataset(models, modelSource.sha256, model.sourceText, &modelSet);
+    h5::writeAttribute(modelSet.get(), models, "model_file", modelSource.path);
     impl_->subjects = h5::makeChild(root, "subjects", impl_->subjectsGroup);
 }
 
@@ -275,6 +281,9 @@ void ResultFile::writeSubject(const SubjectResult& subject) {
     h5::Handle keep;
     const h5::Location at = h5::makeChild(m.subjects, subject.id, keep);
     h5::writeAttribute(at.id, at, "status", std::string("ok"));
+    h5::writeAttribute(at.id, at, "side", std::string(toString(subject.side)));
+    h5::writeAttribute(at.id, at, "model_sha256", m.modelSource.sha256);
+    h5::writeAttribute(at.id, at, "model_file", m.modelSource.path);
     h5::writeAttribute(at.id, at, "static_file", subject.staticSource.path);
     h5::writeAttribute(at.id, at, "static_sha256", subject.staticSource.sha256);
     h5::writeAttribute(at.id, at, "static_unit",
@@ -399,6 +408,8 @@ ResultFileInfo readResultFileInfo(const std::string& path) {
         s.id = id;
         s.status = readStringAttribute(group.get(), "status", path, at);
         s.staticSha256 = readStringAttribute(group.get(), "static_sha256", path, at);
+        s.modelSha256 = readStringAttribute(group.get(), "model_sha256", path, at);
+        if (s.modelSha256.empty()) s.modelSha256 = info.modelSha256;  // layout 1.0
         if (H5Lexists(group.get(), "trials", H5P_DEFAULT) > 0) {
             h5::Handle trials(H5Gopen2(group.get(), "trials", H5P_DEFAULT), H5Gclose);
             std::vector<std::string> trialNames;
@@ -414,6 +425,40 @@ ResultFileInfo readResultFileInfo(const std::string& path) {
     return info;
 }
 
+namespace {
+
+// Copies into `out` (already holding the first source's /provenance) every
+// model of the sources that /provenance/models lacks. A layout 1.0 source has
+// only /provenance/model_xml, which is taken as its one model.
+void copyMissingModels(hid_t out, const std::string& output,
+                       const std::map<std::string, ResultFileInfo>& infos, hid_t lcpl) {
+    auto present = [&](const std::string& sha) {
+        const std::string at = "/provenance/models/" + sha;
+        return H5Lexists(out, "/provenance/models", H5P_DEFAULT) > 0 &&
+               H5Lexists(out, at.c_str(), H5P_DEFAULT) > 0;
+    };
+    for (const auto& [file, info] : infos) {
+        h5::Handle src = openResultFile(file);
+        std::vector<std::string> shas;
+        if (H5Lexists(src.get(), "/provenance/models", H5P_DEFAULT) > 0) {
+            h5::Handle models(H5Gopen2(src.get(), "/provenance/models", H5P_DEFAULT), H5Gclose);
+            H5Literate(models.get(), H5_INDEX_NAME, H5_ITER_INC, nullptr, collectName, &shas);
+            for (const std::string& sha : shas) {
+                if (present(sha)) continue;
+                const std::string at = "/provenance/models/" + sha;
+                if (H5Ocopy(src.get(), at.c_str(), out, at.c_str(), H5P_DEFAULT, lcpl) < 0)
+                    h5::throwError(output, at, "cannot copy from " + file);
+            }
+        } else if (!info.modelSha256.empty() && !present(info.modelSha256)) {
+            const std::string at = "/provenance/models/" + info.modelSha256;
+            if (H5Ocopy(src.get(), "/provenance/model_xml", out, at.c_str(), H5P_DEFAULT, lcpl) < 0)
+                h5::throwError(output, at, "cannot copy from " + file);
+        }
+    }
+}
+
+}  // namespace
+
 void mergeResultFiles(const std::vector<SubjectSource>& subjects, const std::string& output,
                       const std::string& commandLine) {
     if (subjects.empty()) throw Error(ErrorContext{output, 0, "", -1}, "nothing to merge");
@@ -424,10 +469,6 @@ void mergeResultFiles(const std::vector<SubjectSource>& subjects, const std::str
     std::map<std::string, std::string> seen;
     for (const SubjectSource& s : subjects) {
         const ResultFileInfo& info = infos[s.file];
-        if (info.modelSha256 != first.modelSha256)
-            throw Error(ErrorContext{s.file, 0, "/provenance", -1},
-                        "made with another model (SHA-256 " + info.modelSha256 + ") than " +
-                            subjects.front().file + " (" + first.modelSha256 + ")");
         if (info.angleUnit != first.angleUnit)
             throw Error(ErrorContext{s.file, 0, "/", -1}, "angles in " + info.angleUnit + ", but " +
                                                               subjects.front().file + " has " +
@@ -462,6 +503,7 @@ void mergeResultFiles(const std::vector<SubjectSource>& subjects, const std::str
             if (H5Ocopy(src.get(), "/provenance", id, "/provenance", H5P_DEFAULT, lcpl.get()) < 0)
                 h5::throwError(output, "/provenance", "cannot copy from " + subjects.front().file);
         }
+        copyMissingModels(id, output, infos, lcpl.get());
         h5::Handle keep;
         const h5::Location subjectsAt = h5::makeChild(root, "subjects", keep);
         for (const SubjectSource& s : subjects) {

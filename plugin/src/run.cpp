@@ -126,10 +126,12 @@ std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpe
     auto work = std::make_unique<SubjectWork>();
     SubjectResult& subject = work->result;
     subject.id = spec.id;
+    subject.side = spec.side;
     try {
         std::future<std::vector<std::string>> checksums = startChecksums(spec);
         work->staticTrial = readSetupTrial(setup, spec, spec.staticPath);
-        checkLengthPlausibility(setup.model, work->staticTrial);
+        const Model& model = setup.modelFor(spec);
+        checkLengthPlausibility(model, work->staticTrial);
         if (callbacks.warn && work->staticTrial.frameCount() > 1)
             for (const MarkerSpread& s : calcStaticSpread(work->staticTrial))
                 if (s.max_m > kStaticSpreadWarning_m)
@@ -137,7 +139,7 @@ std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpe
                                    formatMillimetres(s.max_m) + " (RMS " +
                                    formatMillimetres(s.rms_m) + ") during the static trial");
         subject.staticMarkers = &work->staticTrial;
-        subject.calibration = calcCalibration(setup.model, work->staticTrial);
+        subject.calibration = calcCalibration(model, work->staticTrial);
         for (const TrialSpec& t : spec.trials) {
             MarkerTrial& markers = work->trials.emplace_back(readSetupTrial(setup, spec, t.path));
             TrialResult trial;
@@ -145,7 +147,7 @@ std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpe
             trial.processing = processTrial(setup, markers, callbacks);
             trial.markers = &markers;
             trial.kinematics = calcTrialKinematics(
-                setup.model, subject.calibration, markers, [&](long done, long total) {
+                model, subject.calibration, markers, [&](long done, long total) {
                     if (reportFrames && callbacks.progress)
                         callbacks.progress(spec.id, t.name, done, total);
                 });
@@ -162,10 +164,27 @@ std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpe
     return work;
 }
 
+// SHA-256 of each subject's model text, computed once per model.
+class ModelDigests {
+  public:
+    explicit ModelDigests(const Setup& setup) : setup_(setup) {}
+    const std::string& get(const SubjectSpec& subject) {
+        const Model* model = &setup_.modelFor(subject);
+        auto it = digests_.find(model);
+        if (it == digests_.end()) it = digests_.emplace(model, calcSha256(model->sourceText)).first;
+        return it->second;
+    }
+
+  private:
+    const Setup& setup_;
+    std::map<const Model*, std::string> digests_;
+};
+
 // Subjects already finished by an earlier run with the same model and the
 // same input files (by SHA-256): id -> file holding them.
 std::map<std::string, std::string> findFinishedSubjects(const Setup& setup,
                                                         const std::string& partsDir,
+                                                        ModelDigests& modelDigests,
                                                         const RunCallbacks& callbacks) {
     std::map<std::string, const SubjectSpec*> specs;
     for (const SubjectSpec& s : setup.subjects) specs[s.id] = &s;
@@ -195,20 +214,19 @@ std::map<std::string, std::string> findFinishedSubjects(const Setup& setup,
         return true;
     };
     std::map<std::string, std::string> finished;
-    const std::string modelSha = calcSha256(setup.model.sourceText);
     auto take = [&](const std::string& file) {
         try {
             const ResultFileInfo info = readResultFileInfo(file);
-            if (info.modelSha256 != modelSha) {
-                if (callbacks.warn)
-                    callbacks.warn(file +
-                                   " was made with another model; its subjects are computed again");
-                return;
-            }
             for (const ResultFileInfo::Subject& s : info.subjects) {
                 const auto spec = specs.find(s.id);
-                if (s.status == "ok" && spec != specs.end() && sameInputs(s, *spec->second))
-                    finished[s.id] = file;
+                if (s.status != "ok" || spec == specs.end()) continue;
+                if (s.modelSha256 != modelDigests.get(*spec->second)) {
+                    if (callbacks.warn)
+                        callbacks.warn(file + ": subject '" + s.id +
+                                       "' was made with another model and is computed again");
+                    continue;
+                }
+                if (sameInputs(s, *spec->second)) finished[s.id] = file;
             }
         } catch (const Error& e) {
             if (callbacks.warn) callbacks.warn(std::string("ignoring ") + e.what());
@@ -234,7 +252,7 @@ RunReport runSetup(const Setup& setup, const std::string& commandLine,
     options.writePoses = setup.writePoses;
     options.commandLine = commandLine;
     options.setupText = setup.sourceText;
-    const InputFile modelSource{setup.modelFile, calcSha256(setup.model.sourceText)};
+    ModelDigests modelDigests(setup);
 
     const std::filesystem::path output(setup.outputPath);
     const std::filesystem::path folder = output.has_parent_path() ? output.parent_path() : ".";
@@ -244,7 +262,7 @@ RunReport runSetup(const Setup& setup, const std::string& commandLine,
     const std::string partsDir = setup.outputPath + ".parts";
     const std::map<std::string, std::string> finished =
         runOptions.redo ? std::map<std::string, std::string>()
-                        : findFinishedSubjects(setup, partsDir, callbacks);
+                        : findFinishedSubjects(setup, partsDir, modelDigests, callbacks);
     std::filesystem::create_directories(partsDir);
 
     const std::vector<const SubjectSpec*> subjects =
@@ -306,7 +324,9 @@ RunReport runSetup(const Setup& setup, const std::string& commandLine,
         const std::string part = partsDir + "/" + work.result.id + ".h5";
         SubjectOutcome& outcome = report.subjects[i];
         try {
-            ResultFile file(part, setup.model, modelSource, options);
+            const SubjectSpec& spec = *todo[item.first];
+            ResultFile file(part, setup.modelFor(spec),
+                            {setup.modelFileFor(spec), modelDigests.get(spec)}, options);
             if (work.error.empty())
                 file.writeSubject(work.result);
             else

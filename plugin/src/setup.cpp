@@ -127,6 +127,37 @@ std::vector<SubjectSpec> findPatternSubjects(const std::string& staticPattern,
     return subjects;
 }
 
+Side parseSide(const std::string& text) {
+    return text == "right" ? Side::Right : text == "left" ? Side::Left : Side::None;
+}
+
+// The model of a <JointkinModel> element (inline in the setup, or included).
+std::shared_ptr<SetupModel> readModelElement(const Element& element, const Setup& setup,
+                                             ErrorCollector& errors) {
+    auto result = std::make_shared<SetupModel>();
+    result->file = element.getFile();
+    const std::string text = element.getFile() == setup.sourceFile
+                                 ? setup.sourceText
+                                 : readDocumentSource(element.getFile());
+    buildModel(element, text, result->model, errors);
+    return result;
+}
+
+// A subject of one side cannot take a model with a joint of the other side.
+void checkModelSide(const SubjectSpec& subject, const Model& model, const std::string& modelFile,
+                    const ErrorContext& at, ErrorCollector& errors) {
+    if (subject.side == Side::None) return;
+    for (const JointDef& joint : model.joints)
+        if (joint.side != Side::None && joint.side != subject.side) {
+            errors.add(at, "subject '" + subject.id + "' is side=\"" + toString(subject.side) +
+                               "\" but its model (" + modelFile + ") has the " +
+                               toString(joint.side) + " joint '" + joint.name +
+                               "'; give the setup a <SideModel side=\"" + toString(subject.side) +
+                               "\"> or the subject its own model");
+            return;
+        }
+}
+
 }  // namespace
 
 void registerSetupTypes(Registry& r) {
@@ -141,6 +172,7 @@ void registerSetupTypes(Registry& r) {
          {"Input", 0, 1, "units, lab axes and processing of the trial files"},
          {"MarkerMap", 0, 1, "file labels to model marker names"},
          {"Output", 1, 1, "the HDF5 file"},
+         {"SideModel", 0, 2, "the model for the subjects of one side"},
          {"Subject", 0, -1, "a subject with its static and dynamic trials"},
          {"SubjectPattern", 0, -1, "subjects found by path patterns"}}));
     r.add(makeTypeInfo(
@@ -150,7 +182,10 @@ void registerSetupTypes(Registry& r) {
         "that subject. An explicit <Subject> of the same id replaces the found one.",
         {makeProperty("static", ValueKind::Path, true, "", "e.g. data/{subject}/static.c3d"),
          makeProperty("trials", ValueKind::Path, true, "",
-                      "e.g. data/{subject}/{trial}.c3d; {trial} names the trial")},
+                      "e.g. data/{subject}/{trial}.c3d; {trial} names the trial"),
+         makeProperty("side", ValueKind::Choice, false, "",
+                      "side of the subjects found; picks the <SideModel> of that side",
+                      {"right", "left"})},
         {{"MarkerMap", 0, 1, "label renames for the subjects found"}}));
     r.add(makeTypeInfo(
         "Input", "Setup", "How trial files are read.",
@@ -186,12 +221,22 @@ void registerSetupTypes(Registry& r) {
                                      "unit of the angle datasets", {"deg", "rad"}),
                         makeProperty("poses", ValueKind::Choice, false, "true",
                                      "write per-frame segment poses", {"true", "false"})}));
-    r.add(makeTypeInfo("Subject", "Setup",
-                       "One subject: a static trial and one or more dynamic trials.",
-                       {makeProperty("id", ValueKind::Name, true, "", "subject name (HDF5 group)")},
-                       {{"Static", 1, 1, "the static calibration trial"},
-                        {"Trial", 1, -1, "a dynamic trial"},
-                        {"MarkerMap", 0, 1, "extra label renames for this subject"}}));
+    r.add(makeTypeInfo(
+        "Subject", "Setup", "One subject: a static trial and one or more dynamic trials.",
+        {makeProperty("id", ValueKind::Name, true, "", "subject name (HDF5 group)"),
+         makeProperty("side", ValueKind::Choice, false, "",
+                      "side measured; picks the <SideModel> of that side", {"right", "left"})},
+        {{"JointkinModel", 0, 1, "this subject's own model (overrides the setup's)"},
+         {"Static", 1, 1, "the static calibration trial"},
+         {"Trial", 1, -1, "a dynamic trial"},
+         {"MarkerMap", 0, 1, "extra label renames for this subject"}}));
+    r.add(makeTypeInfo(
+        "SideModel", "Setup",
+        "The model for subjects with this side=, e.g. knee_left.xml beside a right-knee setup "
+        "model. Subjects without a side take the setup's model.",
+        {makeProperty("side", ValueKind::Choice, true, "", "the subjects' side",
+                      {"right", "left"})},
+        {{"JointkinModel", 1, 1, "the model, inline or as <JointkinModel file=\"model.xml\"/>"}}));
     r.add(makeTypeInfo(
         "Static", "Setup", "The static calibration trial (several frames are averaged).",
         {makeProperty("path", ValueKind::Path, true, "", "trial file (.c3d, .trc, .csv, .mat)")}));
@@ -225,11 +270,28 @@ Setup readSetupFile(const std::string& path) {
         return setup;
     }
     if (const Element* model = root.findChild("JointkinModel")) {
-        setup.modelFile = model->getFile();
-        const std::string text =
-            model->getFile() == path ? setup.sourceText : readDocumentSource(model->getFile());
-        buildModel(*model, text, setup.model, errors);
+        std::shared_ptr<SetupModel> m = readModelElement(*model, setup, errors);
+        setup.model = std::move(m->model);
+        setup.modelFile = m->file;
     }
+    std::map<Side, std::shared_ptr<const SetupModel>> sideModels;
+    for (const Element* e : root.findChildren("SideModel")) {
+        const Side side = parseSide(e->getText("side"));
+        if (sideModels.count(side))
+            errors.add(e->at("side"),
+                       std::string("a second <SideModel> for side ") + toString(side));
+        else if (const Element* model = e->findChild("JointkinModel"))
+            sideModels[side] = readModelElement(*model, setup, errors);
+    }
+    auto chooseModel = [&](SubjectSpec& subject, const Element& at) {
+        const ErrorContext where = at.isGiven("side") ? at.at("side") : at.at();
+        if (const Element* own = at.findChild("JointkinModel"))
+            subject.model = readModelElement(*own, setup, errors);
+        else if (const auto it = sideModels.find(subject.side); it != sideModels.end())
+            subject.model = it->second;
+        checkModelSide(subject, setup.modelFor(subject), setup.modelFileFor(subject), where,
+                       errors);
+    };
     if (const Element* input = root.findChild("Input")) {
         if (input->isGiven("units")) setup.inputUnit = parseLengthUnit(input->getText("units"));
         setup.labAxes = input->getText("lab_axes");
@@ -261,6 +323,8 @@ Setup readSetupFile(const std::string& path) {
             for (SubjectSpec& s :
                  findPatternSubjects(p->getPath("static"), p->getPath("trials"), *p)) {
                 s.markerMap = buildMarkerMap(p->findChild("MarkerMap"), errors);
+                s.side = parseSide(p->getText("side"));
+                chooseModel(s, *p);
                 found.push_back(std::move(s));
             }
         } catch (const Error& e) {
@@ -287,6 +351,8 @@ Setup readSetupFile(const std::string& path) {
             subject.trials.push_back(trial);
         }
         subject.markerMap = buildMarkerMap(s->findChild("MarkerMap"), errors);
+        subject.side = parseSide(s->getText("side"));
+        chooseModel(subject, *s);
         setup.subjects.push_back(std::move(subject));
     }
     for (SubjectSpec& s : found)

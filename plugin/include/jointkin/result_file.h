@@ -15,7 +15,7 @@ namespace jointkin {
 
 /// Version of the layout in docs/hdf5-layout.md, written as root attributes.
 constexpr int kFormatVersionMajor = 1;
-constexpr int kFormatVersionMinor = 0;
+constexpr int kFormatVersionMinor = 1;
 
 /// A file the run read, for provenance.
 struct InputFile {
@@ -35,6 +35,7 @@ struct TrialResult {
 
 struct SubjectResult {
     std::string id;
+    Side side = Side::None;  ///< the subject's side from the setup, if given
     InputFile staticSource;
     const MarkerTrial* staticMarkers = nullptr;
     Calibration calibration;
@@ -75,9 +76,12 @@ struct ResultFileInfo {
         std::string id;
         std::string status;        ///< "ok" or "failed"
         std::string staticSha256;  ///< of the static trial file ("" if failed)
+        /// Of the subject's model text; files of layout 1.0 carry only the
+        /// file's model, which is taken for every subject.
+        std::string modelSha256;
         std::vector<std::pair<std::string, std::string>> trialSha256;  ///< trial name, digest
     };
-    std::string modelSha256;
+    std::string modelSha256;  ///< /provenance: the model of the file's first subject
     std::string angleUnit;
     std::vector<Subject> subjects;
 };
@@ -93,9 +97,9 @@ struct SubjectSource {
 };
 
 /// Writes `output` (temporary name, renamed at the end) with the provenance of
-/// the first source file and the given subjects copied from their files, in
-/// order. All sources must share the model (SHA-256) and angle unit; a subject
-/// listed twice is an Error naming both files.
+/// the first source file, every source's models under /provenance/models, and
+/// the given subjects copied from their files, in order. All sources must
+/// share the angle unit; a subject listed twice is an Error naming both files.
 void mergeResultFiles(const std::vector<SubjectSource>& subjects, const std::string& output,
                       const std::string& commandLine);
 

@@ -6,6 +6,7 @@
 
 #include <SimTKcommon.h>
 
+#include <memory>
 #include <optional>
 #include <string>
 #include <utility>
@@ -26,11 +27,23 @@ struct TrialSpec {
     SourceLocation where;
 };
 
+/// A model read for some subjects, with the file its text came from.
+struct SetupModel {
+    Model model;
+    std::string file;
+};
+
 struct SubjectSpec {
     std::string id;
     std::string staticPath;
     std::vector<TrialSpec> trials;
     MarkerMap markerMap;  ///< added to (and overriding) the setup's map
+    /// The leg (or side) measured; it picks the setup's <SideModel> of that
+    /// side. Side::None: the subject takes the setup's model.
+    Side side = Side::None;
+    /// This subject's model: its own <JointkinModel>, or the <SideModel> of
+    /// its side; null for the setup's model. Use Setup::modelFor().
+    std::shared_ptr<const SetupModel> model;
     SourceLocation where;
 };
 
@@ -55,6 +68,14 @@ struct Setup {
     AngleUnit angleUnit = AngleUnit::Degree;
     bool writePoses = true;
     std::vector<SubjectSpec> subjects;
+
+    /// The model `subject` is computed with, and the file its text came from.
+    const Model& modelFor(const SubjectSpec& subject) const {
+        return subject.model ? subject.model->model : model;
+    }
+    const std::string& modelFileFor(const SubjectSpec& subject) const {
+        return subject.model ? subject.model->file : modelFile;
+    }
 };
 
 /// Reads and checks a setup document; one Error lists every problem.
