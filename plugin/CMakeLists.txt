@@ -8,6 +8,7 @@ add_library(jointkin SHARED
   src/units.cpp
   src/marker_trial.cpp
   src/mat_reader.cpp
+  src/mat_v5_check.cpp
   src/trc_reader.cpp
   src/c3d_reader.cpp
   src/csv_reader.cpp

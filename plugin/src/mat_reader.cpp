@@ -6,14 +6,12 @@
 // seconds; may be absent only for a single frame) and an optional char
 // variable `units` ("mm", "cm", "m").
 #include <matio.h>
-#include <zlib.h>
 
 #include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <memory>
 #include <optional>
@@ -23,6 +21,7 @@
 #include "bulk_math.h"
 #include "jointkin/error.h"
 #include "jointkin/trial_io.h"
+#include "mat_v5_check.h"
 
 namespace jointkin {
 namespace {
@@ -152,84 +151,11 @@ bool isIgnoredName(const std::string& name) {
     return name.rfind("__", 0) == 0 || name == "rate";
 }
 
-// A v5 MAT file is a 128-byte header and then data elements, each an 8-byte
-// tag (type, byte count) and its bytes, padded to 8. matio allocates what a
-// tag claims before reading it, so a corrupt count (found by fuzzing: one
-// asked for 3.6 GB) would exhaust memory; every top-level count is checked
-// against the file's size first. v7.3 files are HDF5 files and are left to
-// HDF5's own checks.
-void checkMat5Elements(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) return;  // Mat_Open reports it
-    in.seekg(0, std::ios::end);
-    const auto size = static_cast<unsigned long long>(in.tellg());
-    // Only v5 and v7.3 files are read; anything else (a v4 file has no header,
-    // and matio would trust its dimensions) is refused before matio sees it.
-    const Error notMat({path, 0, "", -1}, "not a MAT file: no MATLAB v5 or v7.3 header");
-    if (size < 128) throw notMat;
-    unsigned char header[128];
-    in.seekg(0);
-    in.read(reinterpret_cast<char*>(header), 128);
-    const bool swapped = header[126] == 'M' && header[127] == 'I';  // written big-endian
-    const bool native = header[126] == 'I' && header[127] == 'M';
-    if (!swapped && !native) throw notMat;
-    const unsigned version =
-        swapped ? (header[124] << 8 | header[125]) : (header[125] << 8 | header[124]);
-    if (version == 0x0200) return;  // v7.3: an HDF5 file, checked by HDF5 and below
-    if (version != 0x0100) throw notMat;
-    auto read32 = [&](const unsigned char* b) {
-        return swapped ? (unsigned(b[0]) << 24 | unsigned(b[1]) << 16 | unsigned(b[2]) << 8 | b[3])
-                       : (unsigned(b[3]) << 24 | unsigned(b[2]) << 16 | unsigned(b[1]) << 8 | b[0]);
-    };
-    unsigned long long offset = 128;
-    while (offset + 8 <= size) {
-        unsigned char tag[8];
-        in.seekg(static_cast<std::streamoff>(offset));
-        in.read(reinterpret_cast<char*>(tag), 8);
-        const unsigned type = read32(tag);
-        unsigned long long bytes = read32(tag + 4);
-        if ((type >> 16) != 0) {  // small element: the data live in the tag
-            offset += 8;
-            continue;
-        }
-        const std::string where = "data element at byte " + std::to_string(offset);
-        if (offset + 8 + bytes > size)
-            throw Error({path, 0, where, -1},
-                        "claims " + std::to_string(bytes) + " bytes but the file ends after " +
-                            std::to_string(size - offset - 8) + ": truncated or corrupt");
-        if (type == 15 &&
-            bytes > 0) {  // miCOMPRESSED: check the tag inside, before matio trusts it
-            std::vector<unsigned char> packed(
-                static_cast<size_t>(std::min<unsigned long long>(bytes, 4096)));
-            in.read(reinterpret_cast<char*>(packed.data()),
-                    static_cast<std::streamsize>(packed.size()));
-            unsigned char inner[8];
-            z_stream z{};
-            z.next_in = packed.data();
-            z.avail_in = static_cast<uInt>(packed.size());
-            z.next_out = inner;
-            z.avail_out = 8;
-            const bool ok = inflateInit(&z) == Z_OK;
-            const int status = ok ? inflate(&z, Z_SYNC_FLUSH) : Z_DATA_ERROR;
-            if (ok) inflateEnd(&z);
-            if (z.avail_out != 0 || (status != Z_OK && status != Z_STREAM_END))
-                throw Error({path, 0, where, -1}, "a compressed variable does not decompress");
-            // zlib cannot expand data by more than about 1032 times.
-            const unsigned long long claimed = read32(inner + 4);
-            if (claimed > 1032 * bytes + 64)
-                throw Error({path, 0, where, -1},
-                            "a compressed variable of " + std::to_string(bytes) + " bytes claims " +
-                                std::to_string(claimed) + " bytes uncompressed: corrupt");
-        }
-        bytes += (8 - bytes % 8) % 8;
-        offset += 8 + bytes;
-    }
-}
-
 }  // namespace
 
 MarkerTrial readMatTrial(const std::string& path, const TrialReadOptions& options) {
-    checkMat5Elements(path);
+    // A v5 file is checked element by element before matio trusts its sizes.
+    checkMatFileLayout(path);
     MatFilePtr mat(Mat_Open(path.c_str(), MAT_ACC_RDONLY));
     if (!mat)
         throw Error({path, 0, "", -1},

@@ -1,0 +1,42 @@
+// Structural check of a MATLAB .mat file before matio reads it.
+//
+// matio 1.5.23 allocates what a v5 file's element headers claim (dimensions,
+// name lengths, cell and struct element counts) before it reads the bytes
+// behind them, so a few corrupt bytes could make it ask for gigabytes or spin
+// through a 4 GB skip. checkMatFileLayout() walks the whole v5 element tree
+// first and refuses any header that does not fit its parent, so that what
+// matio then allocates is bounded by what the file really holds.
+//
+// Layout reference: MathWorks, "MAT-File Format" (version 5 MAT-files).
+#pragma once
+
+#include <string>
+
+namespace jointkin {
+
+/// Which MAT-file format a header announces.
+enum class MatFileFormat {
+    V5,   ///< Level 5 (MATLAB v5 to v7, optionally zlib-compressed)
+    V73,  ///< v7.3: an HDF5 file with a 512-byte MATLAB preamble
+};
+
+/// Reads the 128-byte header of the MAT file at `path` and, for a v5 file,
+/// checks every data element the way matio will parse it: each sub-element
+/// (array flags, dimensions, name, real and imaginary parts, sparse ir/jc,
+/// struct field names and fields, cell elements) fits inside its parent;
+/// dimensions are non-negative and agree with the byte count of the data;
+/// compressed variables inflate to at least the size they declare. Numeric,
+/// logical, char, sparse, cell and struct arrays pass; function handles,
+/// objects and opaque (MCOS) variables are refused, as are more than 13
+/// dimensions, nesting deeper than 32 levels and more than 100000 nested
+/// arrays in one file (matio keeps each in memory and re-reads them for
+/// every variable it looks up).
+///
+/// Throws Error naming the file, the variable (or the element's byte offset)
+/// and what was expected. v7.3 files are left to HDF5 and to readMatTrial's
+/// own size checks. Cost: an uncompressed file costs a read of each header
+/// and a seek over each data block; a compressed variable costs one extra
+/// inflate pass through fixed 64 KiB buffers (no decompressed data is kept).
+MatFileFormat checkMatFileLayout(const std::string& path);
+
+}  // namespace jointkin
