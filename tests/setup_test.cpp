@@ -338,6 +338,26 @@ TEST(SetupSides, ASideTheModelsCannotServeIsAnError) {
     EXPECT_NE(message.find("subject 'l01'"), std::string::npos) << message;
 }
 
+TEST(SetupSides, TheSummaryOfEachSubjectUsesItsOwnModel) {
+    const std::string dir = test::makeTestDir();
+    std::string left = test::readTextFile(test::sourcePath("models/knee_left.xml"));
+    const std::string joint = "<Joint name=\"knee\"";
+    ASSERT_NE(left.find(joint), std::string::npos);
+    left.replace(left.find(joint), joint.size(), "<Joint name=\"left_knee\"");
+    test::writeTextFile(dir + "/left_knee.xml", left);
+    const test::CliResult run =
+        test::runCli({"run", writeSideBatch(dir, leftSideModel(dir, "left_knee.xml"))});
+    ASSERT_EQ(run.exitCode, 0) << run.err;
+    const size_t r01 = run.out.find("subject r01"), l01 = run.out.find("subject l01");
+    ASSERT_NE(r01, std::string::npos) << run.out;
+    ASSERT_NE(l01, std::string::npos) << run.out;
+    const std::string right = run.out.substr(r01, l01 > r01 ? l01 - r01 : std::string::npos);
+    const std::string leftPart = run.out.substr(l01, r01 > l01 ? r01 - l01 : std::string::npos);
+    EXPECT_NE(right.find("  knee (grood_suntay"), std::string::npos) << run.out;
+    EXPECT_NE(leftPart.find("  left_knee (grood_suntay"), std::string::npos) << run.out;
+    EXPECT_EQ(right.find("left_knee"), std::string::npos) << run.out;
+}
+
 TEST(SetupSides, LeftAndRightSubjectsRunResumeAndMergeWithTheirOwnModels) {
     const std::string dir = test::makeTestDir();
     const std::string path = writeSideBatch(dir, leftSideModel(dir));

@@ -247,8 +247,8 @@ int runRun(const std::vector<std::string>& args, const std::string& commandLine)
         callbacks.warn = [](const std::string& message) {
             std::fprintf(stderr, "jointkin: warning: %s\n", message.c_str());
         };
-        callbacks.subjectDone = [&](const SubjectResult& subject) {
-            if (!o.quiet) printSummary(setup.model, subject, setup.angleUnit);
+        callbacks.subjectDone = [&](const Model& model, const SubjectResult& subject) {
+            if (!o.quiet) printSummary(model, subject, setup.angleUnit);
         };
         if (o.run.jobs > 1) callbacks.progress = nullptr;  // per-subject lines instead
         callbacks.subjectsProgress = [&](int done, int total, long frames, double seconds) {

@@ -320,11 +320,11 @@ RunReport runSetup(const Setup& setup, const std::string& commandLine,
             ready.pop_front();
         }
         SubjectWork& work = *item.second;
+        const SubjectSpec& spec = *todo[item.first];
         const size_t i = todoIndex[item.first];
         const std::string part = partsDir + "/" + work.result.id + ".h5";
         SubjectOutcome& outcome = report.subjects[i];
         try {
-            const SubjectSpec& spec = *todo[item.first];
             ResultFile file(part, setup.modelFor(spec),
                             {setup.modelFileFor(spec), modelDigests.get(spec)}, options);
             if (work.error.empty())
@@ -339,7 +339,8 @@ RunReport runSetup(const Setup& setup, const std::string& commandLine,
         outcome.error = work.error;
         sources[i] = {work.result.id, part};
         report.frames += work.frames;
-        if (outcome.ok && callbacks.subjectDone) callbacks.subjectDone(work.result);
+        if (outcome.ok && callbacks.subjectDone)
+            callbacks.subjectDone(setup.modelFor(spec), work.result);
         item.second.reset();  // free the subject's memory before taking the next
         {
             std::lock_guard<std::mutex> lock(mutex);

@@ -38,8 +38,9 @@ struct RunCallbacks {
     /// Frames done of a trial of a subject.
     std::function<void(const std::string& subject, const std::string& trial, long done, long total)>
         progress;
-    /// A subject finished; `result` holds its calibration and trials.
-    std::function<void(const SubjectResult& result)> subjectDone;
+    /// A subject finished; `result` holds its calibration and trials, computed
+    /// with `model` (the subject's own, Setup::modelFor()).
+    std::function<void(const Model& model, const SubjectResult& result)> subjectDone;
     /// Something the user should know that does not stop the run.
     std::function<void(const std::string& message)> warn;
     /// After each subject: subjects finished of total, frames so far, seconds.
