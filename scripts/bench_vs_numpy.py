@@ -10,7 +10,11 @@ subprocess.run:
   C++    PATH run --model models/knee_right.xml --static ... --trial ... --subject s07 --out cli.h5
   numpy  /usr/bin/python3 scripts/jointkin_numpy.py ... --out numpy.h5
 Both are whole runs (read .mat, calibrate, every frame, write HDF5), so process
-start-up and file I/O are in both numbers. The numpy subprocess runs with
+start-up and file I/O are in both numbers. It also reports the memory floor:
+the time to read the trial file into a fresh buffer, and the speed of touching
+fresh memory against rewriting touched memory; no implementation that copies
+the trial into its own memory can beat numpy by more than numpy's time over
+that read. The numpy subprocess runs with
 OPENBLAS_CORETYPE and OPENBLAS_L2_SIZE removed from its environment (numpy
 does not call BLAS for these element-wise and einsum operations; the variables
 are removed so that nothing set for the C++ side can touch the reference).
@@ -44,6 +48,36 @@ def time_runs(cmd, repeat, env=None):
                                                             proc.stdout[-2000:]))
         best, out = min(best, dt), proc.stdout
     return best, out
+
+
+def measure_memory_floor(trial, repeat):
+    """What any implementation that copies the trial into its memory pays.
+
+    Returns (seconds to read the trial file into a fresh buffer, first-touch
+    GB/s of fresh anonymous memory, GB/s of writing memory already touched),
+    best of `repeat`. On a VM whose host backs guest memory lazily, touching
+    fresh memory can be far slower than writing memory already touched; the
+    read of the input then bounds the whole run from below.
+    """
+    read_s, fresh, reused = float("inf"), 0.0, 0.0
+    size = os.path.getsize(trial)
+    for _ in range(repeat):
+        buf = bytearray(size)  # calloc: pages are touched by the read below
+        t0 = time.perf_counter()
+        with open(trial, "rb", buffering=0) as f:
+            f.readinto(buf)
+        read_s = min(read_s, time.perf_counter() - t0)
+        del buf
+        n = 256 << 20
+        t0 = time.perf_counter()
+        a = np.empty(n, dtype=np.uint8)
+        a.fill(1)
+        t1 = time.perf_counter()
+        a.fill(2)
+        t2 = time.perf_counter()
+        fresh, reused = max(fresh, n / 1e9 / (t1 - t0)), max(reused, n / 1e9 / (t2 - t1))
+        del a
+    return read_s, fresh, reused
 
 
 def compare_outputs(cli_h5, numpy_h5, trial):
@@ -122,6 +156,12 @@ def main(argv=None):
             ratio = "1.00"
         print("%-26s %10.3f %14.0f %18s" % (name, sec, args.frames / sec, ratio))
     print("numpy breakdown (last run): " + numpy_log.strip().splitlines()[-1])
+    read_s, fresh, reused = measure_memory_floor(trial, args.repeat)
+    print("memory floor: reading the %.0f MB trial into a fresh buffer takes %.3f s; fresh "
+          "memory is first touched at %.2f GB/s, touched memory rewritten at %.1f GB/s"
+          % (os.path.getsize(trial) / 1e6, read_s, fresh, reused))
+    print("  so a whole run that copies the trial into memory takes at least %.3f s here: "
+          "at most %.1fx numpy's time" % (read_s, numpy_time / read_s))
     print("numpy subprocess environment: %s unset (%s)"
           % (" and ".join(BLAS_VARS), "were set: " + ", ".join(removed) if removed
              else "neither was set"))
