@@ -192,6 +192,59 @@ void writeSmallMat(const fs::path& path, mat_ft version, matio_compression compr
     Mat_Close(mat);
 }
 
+/// The small trial plus a variable `__meta` that readMatTrial ignores by
+/// name but matio still parses: a struct holding a char array, a cell (char,
+/// 2x2 double, 0x0 double), a logical, a sparse and a complex array, and a
+/// 0x0 field. Seeds the fuzzer with nested cells, structs and sparse
+/// layouts, which the plain trial lacks.
+void writeNestedMat(const fs::path& path, mat_ft version, matio_compression compression) {
+    writeSmallMat(path, version, compression);
+    mat_t* mat = Mat_Open(path.string().c_str(), MAT_ACC_RDWR);
+    if (!mat) throw std::runtime_error("matio cannot reopen " + path.string());
+    std::size_t dims1x1[2] = {1, 1}, dims1x2[2] = {1, 2}, dims1x3[2] = {1, 3}, dims2x2[2] = {2, 2},
+                dims3x3[2] = {3, 3};
+    char subject[3] = {'s', '0', '1'};
+    double block[4] = {1, 2, 3, 4};
+    mat_uint8_t mask[3] = {1, 0, 1};
+    double re[2] = {1, -1}, im[2] = {0.5, 2};
+    mat_complex_split_t complexParts = {re, im};
+    mat_uint32_t ir[2] = {0, 2}, jc[4] = {0, 1, 1, 2};
+    double values[2] = {7, 9};
+    mat_sparse_t sparse = {2, ir, 2, jc, 4, 2, values};
+
+    // matio writes a malformed file for an unset cell element or field, so
+    // every one is set; the empty ones are 0x0 doubles.
+    std::size_t dims0x0[2] = {0, 0};
+    const auto makeEmpty = [&] {
+        return Mat_VarCreate(nullptr, MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims0x0, nullptr, 0);
+    };
+    matvar_t* cell = Mat_VarCreate("trials", MAT_C_CELL, MAT_T_CELL, 2, dims1x3, nullptr, 0);
+    Mat_VarSetCell(cell, 0,
+                   Mat_VarCreate(nullptr, MAT_C_CHAR, MAT_T_UINT8, 2, dims1x3, subject, 0));
+    Mat_VarSetCell(cell, 1,
+                   Mat_VarCreate(nullptr, MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims2x2, block, 0));
+    Mat_VarSetCell(cell, 2, makeEmpty());
+    const char* fields[6] = {"subject", "trials", "mask", "sp", "z", "none"};
+    matvar_t* meta = Mat_VarCreateStruct("__meta", 2, dims1x1, fields, 6);
+    Mat_VarSetStructFieldByName(
+        meta, "subject", 0,
+        Mat_VarCreate(nullptr, MAT_C_CHAR, MAT_T_UINT8, 2, dims1x3, subject, 0));
+    Mat_VarSetStructFieldByName(meta, "trials", 0, cell);
+    Mat_VarSetStructFieldByName(
+        meta, "mask", 0,
+        Mat_VarCreate(nullptr, MAT_C_UINT8, MAT_T_UINT8, 2, dims1x3, mask, MAT_F_LOGICAL));
+    Mat_VarSetStructFieldByName(
+        meta, "sp", 0, Mat_VarCreate(nullptr, MAT_C_SPARSE, MAT_T_DOUBLE, 2, dims3x3, &sparse, 0));
+    Mat_VarSetStructFieldByName(meta, "z", 0,
+                                Mat_VarCreate(nullptr, MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims1x2,
+                                              &complexParts, MAT_F_COMPLEX));
+    Mat_VarSetStructFieldByName(meta, "none", 0, makeEmpty());
+    if (Mat_VarWrite(mat, meta, compression) != 0)
+        throw std::runtime_error("matio cannot write __meta to " + path.string());
+    Mat_VarFree(meta);
+    Mat_Close(mat);
+}
+
 /// Element and attribute names of the model files, for the XML dictionary.
 std::set<std::string> findXmlTokens(const std::vector<fs::path>& files) {
     std::set<std::string> tokens = {"<?xml version=\"1.0\"?>",
@@ -258,12 +311,16 @@ void makeSeeds(const fs::path& source, const fs::path& shared, const fs::path& o
     writeFile(csvSeeds / "two_markers.csv",
               "time,a_x,a_y,a_z,B_X,B_Y,B_Z\n0,1,2,3,4,5,6\n0.5,1e3,-2.5e-3,0,nan,5,6\n");
 
-    // MAT: the examples, and small v5 (plain, compressed) and v7.3 files.
+    // MAT: the examples, and small v5 (plain, compressed) and v7.3 files,
+    // without and with nested arrays.
     for (const fs::path& file : findFiles(source / "examples", ".mat", false))
         fs::copy_file(file, matSeeds / file.filename());
     writeSmallMat(matSeeds / "small_v5.mat", MAT_FT_MAT5, MAT_COMPRESSION_NONE);
     writeSmallMat(matSeeds / "small_v5_zlib.mat", MAT_FT_MAT5, MAT_COMPRESSION_ZLIB);
     writeSmallMat(matSeeds / "small_v73.mat", MAT_FT_MAT73, MAT_COMPRESSION_NONE);
+    writeNestedMat(matSeeds / "nested_v5.mat", MAT_FT_MAT5, MAT_COMPRESSION_NONE);
+    writeNestedMat(matSeeds / "nested_v5_zlib.mat", MAT_FT_MAT5, MAT_COMPRESSION_ZLIB);
+    writeNestedMat(matSeeds / "nested_v73.mat", MAT_FT_MAT73, MAT_COMPRESSION_NONE);
 
     // Model XML: the bundled models and their names as a dictionary.
     const std::vector<fs::path> models = findFiles(source / "models", ".xml", false);
@@ -321,10 +378,16 @@ void makeSeeds(const fs::path& source, const fs::path& shared, const fs::path& o
                                        "NaN",
                                        "\t\t",
                                        "\r\n"});
-    writeDictionary(out / "mat.dict",
-                    {"MATLAB 5.0 MAT-file", std::string("\x00\x01IM", 4),
-                     std::string("\x01\x00MI", 4), std::string("\x89HDF\r\n\x1a\n", 8), "time",
-                     "units", "mm", "cm", "m", "MATLAB_class", "double", "char"});
+    writeDictionary(
+        out / "mat.dict",
+        {"MATLAB 5.0 MAT-file", std::string("\x00\x01IM", 4), std::string("\x01\x00MI", 4),
+         std::string("\x89HDF\r\n\x1a\n", 8), "time", "units", "mm", "cm", "m", "MATLAB_class",
+         "double", "char",
+         // v5 tags: miMATRIX, array flags, dimensions, packed field name
+         // length, miCOMPRESSED and a zlib header.
+         std::string("\x0e\x00\x00\x00", 4), std::string("\x06\x00\x00\x00\x08\x00\x00\x00", 8),
+         std::string("\x05\x00\x00\x00\x08\x00\x00\x00", 8), std::string("\x05\x00\x04\x00", 4),
+         std::string("\x0f\x00\x00\x00", 4), "\x78\x9c"});
     writeDictionary(out / "csv.dict", {"time", "_X", "_Y", "_Z", "_x", ",", ",,", "\"", "\"\"",
                                        "NaN", "-nan", "\r\n", "\xEF\xBB\xBF", "1e308", "-0"});
 }
