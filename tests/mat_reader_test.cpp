@@ -5,8 +5,10 @@
 #include <matio.h>
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <optional>
 #include <string>
@@ -41,17 +43,26 @@ struct OtherVariable {
     matio_classes classType;
 };
 
+// A MAT-file format as matio writes it: version and (for v5) compression.
+struct MatFormat {
+    mat_ft version;
+    matio_compression compression;
+};
+const MatFormat kV5{MAT_FT_MAT5, MAT_COMPRESSION_NONE};
+const MatFormat kV5Zlib{MAT_FT_MAT5, MAT_COMPRESSION_ZLIB};
+const MatFormat kV73{MAT_FT_MAT73, MAT_COMPRESSION_NONE};
+
 // Writes `variables`, then `units` as a char variable if given, then `others`
 // to `path` with matio.
-void writeMatFile(const std::string& path, mat_ft version,
+void writeMatFile(const std::string& path, const MatFormat& format,
                   const std::vector<MatVariable>& variables,
                   const std::optional<std::string>& units = std::nullopt,
                   const std::vector<OtherVariable>& others = {}) {
-    mat_t* mat = Mat_CreateVer(path.c_str(), nullptr, version);
+    mat_t* mat = Mat_CreateVer(path.c_str(), nullptr, format.version);
     ASSERT_NE(mat, nullptr) << "cannot create " << path;
     const auto write = [&](matvar_t* var, const std::string& name) {
         ASSERT_NE(var, nullptr) << name;
-        EXPECT_EQ(Mat_VarWrite(mat, var, MAT_COMPRESSION_NONE), 0) << name;
+        EXPECT_EQ(Mat_VarWrite(mat, var, format.compression), 0) << name;
         Mat_VarFree(var);
     };
     for (const MatVariable& v : variables) {
@@ -127,7 +138,7 @@ void expectSameTrial(const MarkerTrial& a, const MarkerTrial& b) {
 
 // Runs `read` and checks it throws jointkin::Error whose message holds every
 // one of `parts`.
-class MatReaderVersion : public ::testing::TestWithParam<mat_ft> {};
+class MatReaderVersion : public ::testing::TestWithParam<MatFormat> {};
 
 TEST_P(MatReaderVersion, ConvertsMillimetresToMetresExactly) {
     const std::string path = jointkin::test::makeTestDir() + "/dynamic.mat";
@@ -231,7 +242,7 @@ TEST_P(MatReaderVersion, ReadsUtf16UnitsAsMatlabWritesThem) {
     size_t dims[2] = {1, 2};
     matvar_t* var = Mat_VarCreate("units", MAT_C_CHAR, MAT_T_UINT16, 2, dims, text, 0);
     ASSERT_NE(var, nullptr);
-    EXPECT_EQ(Mat_VarWrite(mat, var, MAT_COMPRESSION_NONE), 0);
+    EXPECT_EQ(Mat_VarWrite(mat, var, GetParam().compression), 0);
     Mat_VarFree(var);
     Mat_Close(mat);
     const MarkerTrial trial = readMatTrial(path, {});
@@ -278,16 +289,20 @@ TEST_P(MatReaderVersion, NonMarkerVariablesAreErrorsNamingEachOne) {
     expectError([&] { readMatTrial(path, {}); }, {path, "Force", "4x4 double", "subject", "char"});
 }
 
-INSTANTIATE_TEST_SUITE_P(Versions, MatReaderVersion, ::testing::Values(MAT_FT_MAT5, MAT_FT_MAT73),
-                         [](const ::testing::TestParamInfo<mat_ft>& param) {
-                             return param.param == MAT_FT_MAT5 ? "v5" : "v73";
+INSTANTIATE_TEST_SUITE_P(Versions, MatReaderVersion, ::testing::Values(kV5, kV5Zlib, kV73),
+                         [](const ::testing::TestParamInfo<MatFormat>& param) {
+                             if (param.param.version == MAT_FT_MAT73) return "v73";
+                             return param.param.compression == MAT_COMPRESSION_ZLIB ? "v5_zlib"
+                                                                                    : "v5";
                          });
 
-TEST(MatReader, V5AndV73GiveIdenticalNumbers) {
+TEST(MatReader, V5CompressedV5AndV73GiveIdenticalNumbers) {
     const std::string dir = jointkin::test::makeTestDir();
-    writeMatFile(dir + "/v5.mat", MAT_FT_MAT5, makeDynamicVariables(), std::string("mm"));
-    writeMatFile(dir + "/v73.mat", MAT_FT_MAT73, makeDynamicVariables(), std::string("mm"));
+    writeMatFile(dir + "/v5.mat", kV5, makeDynamicVariables(), std::string("mm"));
+    writeMatFile(dir + "/v5_zlib.mat", kV5Zlib, makeDynamicVariables(), std::string("mm"));
+    writeMatFile(dir + "/v73.mat", kV73, makeDynamicVariables(), std::string("mm"));
     expectSameTrial(readMatTrial(dir + "/v5.mat", {}), readMatTrial(dir + "/v73.mat", {}));
+    expectSameTrial(readMatTrial(dir + "/v5.mat", {}), readMatTrial(dir + "/v5_zlib.mat", {}));
 }
 
 TEST(MatReader, NonMatFileIsError) {
@@ -303,7 +318,7 @@ TEST(MatReader, MissingFileIsError) {
 
 TEST(MatReader, MatAndTrcOfTheSameDataReadIdentically) {
     const std::string dir = jointkin::test::makeTestDir();
-    writeMatFile(dir + "/trial.MAT", MAT_FT_MAT5, makeDynamicVariables(), std::string("mm"));
+    writeMatFile(dir + "/trial.MAT", kV5, makeDynamicVariables(), std::string("mm"));
     // The same numbers typed by hand, markers in name order as the .mat reader
     // sorts them; the NaN sample of T2 is a blank cell.
     jointkin::test::writeTextFile(
@@ -331,6 +346,407 @@ TEST(MatReaderDamage, CorruptElementSizeIsAnErrorNotAnAllocation) {
     const std::string path = jointkin::test::sourcePath("tests/data/fuzz_mat_oom.mat");
     expectError([&] { jointkin::readMatTrial(path, {}); },
                 {path, "data element at byte", "corrupt"});
+}
+
+// --- Hand-built v5 files --------------------------------------------------
+// matio cannot write a malformed file, so the damage tests below build their
+// bytes by hand after the MathWorks "MAT-File Format" (chapter 1): a 128-byte
+// header, then data elements, each a tag (type, byte count) and its bytes;
+// inside an array element (miMATRIX) every sub-element is padded to 8 bytes.
+// Each test damages exactly one header and expects an Error naming it. The
+// fuzz reproducers of /tmp/fuzz-crashes/mat are all of one of these kinds.
+namespace v5 {
+
+constexpr std::uint32_t miINT8 = 1, miUINT16 = 4, miINT32 = 5, miUINT32 = 6, miDOUBLE = 9,
+                        miMATRIX = 14, miCOMPRESSED = 15;
+constexpr std::uint32_t mxCELL = 1, mxSTRUCT = 2, mxCHAR = 4, mxSPARSE = 5, mxDOUBLE = 6,
+                        mxFUNCTION = 16, mxOPAQUE = 17;
+
+// Byte order of the file being built (false: little-endian, as on x86).
+struct Writer {
+    bool bigEndian = false;
+
+    std::string u32(std::uint32_t v) const {
+        std::string b(4, '\0');
+        for (int i = 0; i < 4; ++i)
+            b[static_cast<std::size_t>(bigEndian ? 3 - i : i)] = static_cast<char>(v >> (8 * i));
+        return b;
+    }
+    // A full tag and `data`, padded to 8 bytes.
+    std::string element(std::uint32_t type, const std::string& data) const {
+        return u32(type) + u32(static_cast<std::uint32_t>(data.size())) + data +
+               std::string((8 - data.size() % 8) % 8, '\0');
+    }
+    // A tag whose byte count says `bytes` whatever follows (for damage).
+    std::string tag(std::uint32_t type, std::uint32_t bytes) const {
+        return u32(type) + u32(bytes);
+    }
+    // A small element: byte count in the upper 16 bits, data in the second word.
+    std::string small(std::uint32_t type, const std::string& data, std::uint32_t bytes) const {
+        return u32(bytes << 16 | type) + data + std::string(4 - data.size(), '\0');
+    }
+    std::string flags(std::uint32_t arrayClass, std::uint32_t extra = 0) const {
+        return element(miUINT32, u32(arrayClass | extra) + u32(0));
+    }
+    std::string dims(const std::vector<std::int32_t>& d) const {
+        std::string data;
+        for (std::int32_t v : d) data += u32(static_cast<std::uint32_t>(v));
+        return element(miINT32, data);
+    }
+    std::string name(const std::string& text) const {
+        if (!text.empty() && text.size() <= 4)
+            return small(miINT8, text, static_cast<std::uint32_t>(text.size()));
+        return element(miINT8, text);
+    }
+    std::string doubles(const std::vector<double>& values) const {
+        std::string data;
+        for (double v : values) {
+            std::uint64_t bits;
+            std::memcpy(&bits, &v, 8);
+            std::string b(8, '\0');
+            for (int i = 0; i < 8; ++i)
+                b[static_cast<std::size_t>(bigEndian ? 7 - i : i)] =
+                    static_cast<char>(bits >> (8 * i));
+            data += b;
+        }
+        return element(miDOUBLE, data);
+    }
+    std::string matrix(const std::string& contents) const { return element(miMATRIX, contents); }
+    // A rows x cols double variable, column-major.
+    std::string doubleVariable(const std::string& varName, std::int32_t rows, std::int32_t cols,
+                               const std::vector<double>& values) const {
+        return matrix(flags(mxDOUBLE) + dims({rows, cols}) + name(varName) + doubles(values));
+    }
+    // A 1 x N char variable stored as MATLAB does, UTF-16 code units.
+    std::string charVariable(const std::string& varName, const std::string& text) const {
+        std::string data;
+        for (char c : text) data += bigEndian ? std::string{'\0', c} : std::string{c, '\0'};
+        return matrix(flags(mxCHAR) + dims({1, static_cast<std::int32_t>(text.size())}) +
+                      name(varName) + element(miUINT16, data));
+    }
+    std::string header() const {
+        std::string h = "MATLAB 5.0 MAT-file, written by jointkin's mat_reader_test";
+        h.resize(116, ' ');
+        h += std::string(8, '\0');
+        h += bigEndian ? std::string("\x01\x00MI", 4) : std::string("\x00\x01IM", 4);
+        return h;
+    }
+};
+
+// A zlib stream (RFC 1950) of stored deflate blocks (RFC 1951 3.2.4): valid
+// input for inflate, made without a compressor.
+std::string makeStoredZlib(const std::string& data) {
+    std::string out = "\x78\x01";
+    std::size_t pos = 0;
+    do {
+        const std::size_t n = std::min<std::size_t>(65535, data.size() - pos);
+        out += static_cast<char>(pos + n == data.size() ? 1 : 0);
+        out += static_cast<char>(n & 0xff);
+        out += static_cast<char>(n >> 8);
+        out += static_cast<char>(~n & 0xff);
+        out += static_cast<char>((~n >> 8) & 0xff);
+        out += data.substr(pos, n);
+        pos += n;
+    } while (pos < data.size());
+    std::uint32_t a = 1, b = 0;
+    for (unsigned char c : data) {
+        a = (a + c) % 65521;
+        b = (b + a) % 65521;
+    }
+    for (int shift = 24; shift >= 0; shift -= 8) out += static_cast<char>((b << 16 | a) >> shift);
+    return out;
+}
+
+// A miCOMPRESSED element around `element`; top-level elements are not padded.
+std::string compress(const Writer& w, const std::string& element) {
+    const std::string z = makeStoredZlib(element);
+    return w.tag(miCOMPRESSED, static_cast<std::uint32_t>(z.size())) + z;
+}
+
+// One frame of marker T1 in mm, time and units: the valid part of every file.
+std::vector<std::string> makeTrialVariables(const Writer& w) {
+    return {w.doubleVariable("T1", 1, 3, {263.9885, 520.7175, 708.1314}),
+            w.doubleVariable("time", 1, 1, {0.0}), w.charVariable("units", "mm")};
+}
+std::string makeTrialElements(const Writer& w) {
+    std::string bytes;
+    for (const std::string& variable : makeTrialVariables(w)) bytes += variable;
+    return bytes;
+}
+
+std::string writeFile(const std::string& name, const std::string& bytes) {
+    const std::string path = jointkin::test::makeTestDir() + "/" + name;
+    jointkin::test::writeTextFile(path, bytes);
+    return path;
+}
+
+}  // namespace v5
+
+void expectLayoutError(const std::string& bytes, std::vector<std::string> parts) {
+    const std::string path = v5::writeFile("damaged.mat", bytes);
+    parts.insert(parts.begin(), path);
+    expectError([&] { readMatTrial(path, {}); }, parts);
+}
+
+// The builder itself: a well-formed hand-built file, plain, compressed and
+// big-endian, reads like matio's own files, so the damage below is the only
+// thing wrong with the damaged ones.
+TEST(MatReaderLayout, HandBuiltFilesReadInEveryByteOrderAndCompression) {
+    for (bool bigEndian : {false, true}) {
+        const v5::Writer w{bigEndian};
+        for (bool compressed : {false, true}) {
+            std::string body;
+            for (const std::string& variable : makeTrialVariables(w))
+                body += compressed ? v5::compress(w, variable) : variable;
+            const std::string path = v5::writeFile("trial.mat", w.header() + body);
+            const MarkerTrial trial = readMatTrial(path, {});
+            ASSERT_EQ(trial.labels, std::vector<std::string>{"T1"})
+                << "big-endian " << bigEndian << " compressed " << compressed;
+            EXPECT_EQ(trial.fileUnit, LengthUnit::Millimetre);
+            EXPECT_EQ(trial.positions[0](1, 0), 520.7175 * 1e-3);
+        }
+    }
+}
+
+// matio stops listing variables at the first element that is neither an
+// array nor compressed; so does the check, and the trial before it loads.
+TEST(MatReaderLayout, TrailingNonArrayElementEndsTheFile) {
+    const v5::Writer w;
+    const std::string path = v5::writeFile(
+        "trailing.mat", w.header() + makeTrialElements(w) + w.element(v5::miINT32, w.u32(7)));
+    EXPECT_EQ(readMatTrial(path, {}).labels, std::vector<std::string>{"T1"});
+}
+
+// Reproducer class 1 (63 of 101 fuzz findings): a dimensions sub-element
+// claiming far more bytes than its 72-byte variable; matio allocated 8 bytes
+// per claimed dimension (3.7 GB).
+TEST(MatReaderLayout, DimensionsLargerThanTheirArrayAreAnError) {
+    const v5::Writer w;
+    const std::string bad = w.matrix(w.flags(v5::mxDOUBLE) + w.tag(v5::miINT32, 0x6d6d0008) +
+                                     w.u32(1) + w.u32(3) + w.name("PSIS") + w.doubles({1, 2, 3}));
+    expectLayoutError(w.header() + makeTrialElements(w) + bad,
+                      {"data element at byte", "dimensions element claims 1835859976 bytes",
+                       "only 48 left", "corrupt"});
+}
+
+// Reproducer class 2: a name claiming more bytes than its array holds.
+TEST(MatReaderLayout, NameLargerThanItsArrayIsAnError) {
+    const v5::Writer w;
+    const std::string bad = w.matrix(w.flags(v5::mxDOUBLE) + w.dims({1, 3}) +
+                                     w.tag(v5::miINT8, 0xe4000000) + "PSIS" + w.doubles({1, 2, 3}));
+    expectLayoutError(w.header() + bad + makeTrialElements(w),
+                      {"data element at byte 128", "name element claims 3825205248 bytes"});
+}
+
+// Reproducer class 3: a small (packed) element claiming more than 4 bytes,
+// in the array flags, the dimensions or the name.
+TEST(MatReaderLayout, SmallElementOfMoreThanFourBytesIsAnError) {
+    const v5::Writer w;
+    const std::string dims = w.dims({1, 3}), name = w.name("T2"), data = w.doubles({1, 2, 3});
+    const std::string flags = w.flags(v5::mxDOUBLE);
+    expectLayoutError(w.header() + w.matrix(w.small(v5::miUINT32, "\x06", 6) + w.u32(0) + w.u32(0) +
+                                            dims + name + data),
+                      {"array flags element is a small data element claiming 6 bytes"});
+    expectLayoutError(w.header() + w.matrix(flags + w.small(v5::miINT32, "", 200) + name + data),
+                      {"dimensions element is a small data element claiming 200 bytes"});
+    expectLayoutError(w.header() + w.matrix(flags + dims + w.small(v5::miINT8, "T2", 9) + data),
+                      {"name element is a small data element claiming 9 bytes"});
+}
+
+// Reproducer class 4: sub-elements of the wrong type, which matio reads as
+// something else (here: flags of type 0, dimensions as miDOUBLE, a miDOUBLE
+// name), also inside a compressed variable.
+TEST(MatReaderLayout, SubElementsOfTheWrongTypeAreAnError) {
+    const v5::Writer w;
+    const std::string dims = w.dims({1, 3}), name = w.name("T2"), data = w.doubles({1, 2, 3});
+    const std::string flags = w.flags(v5::mxDOUBLE);
+    const std::string badFlags = w.matrix(w.element(0, w.u32(6) + w.u32(0)) + dims + name + data);
+    expectLayoutError(w.header() + badFlags,
+                      {"array flags element must be miUINT32 with 8 bytes, got type 0"});
+    expectLayoutError(w.header() + v5::compress(w, badFlags),
+                      {"compressed data element at byte 128", "must be miUINT32"});
+    expectLayoutError(w.header() + w.matrix(flags + w.doubles({1, 3}) + name + data),
+                      {"dimensions element must be miINT32", "got miDOUBLE of 16 bytes"});
+    expectLayoutError(w.header() + w.matrix(flags + dims + w.doubles({2}) + data),
+                      {"name element must be miINT8, got miDOUBLE"});
+}
+
+// Reproducer class 5: dimensions that disagree with the data's byte count
+// (matio allocates for the dimensions and reads past the data).
+TEST(MatReaderLayout, DimensionsInconsistentWithTheDataAreAnError) {
+    const v5::Writer w;
+    expectLayoutError(w.header() + w.doubleVariable("T1", 4, 3, {1, 2, 3}),
+                      {"variable 'T1' (data element at byte 128)",
+                       "dimensions 4x3 need 12 values of miDOUBLE (8 bytes each)",
+                       "the real part holds 24 bytes", "corrupt"});
+    expectLayoutError(w.header() + w.doubleVariable("T1", -1, 3, {}),
+                      {"variable 'T1'", "negative dimension in -1x3"});
+    // A real part claiming more bytes than its array has left.
+    expectLayoutError(w.header() + w.matrix(w.flags(v5::mxDOUBLE) + w.dims({1, 3}) + w.name("T1") +
+                                            w.tag(v5::miDOUBLE, 4096) + std::string(24, '\0')),
+                      {"variable 'T1'", "real part claims 4096 bytes", "only 24 left"});
+    // A complex array needs its imaginary part.
+    expectLayoutError(w.header() + w.matrix(w.flags(v5::mxDOUBLE, 0x0800) + w.dims({1, 3}) +
+                                            w.name("T1") + w.doubles({1, 2, 3})),
+                      {"variable 'T1'", "expected the imaginary part", "ends there"});
+}
+
+// A cell element claiming more bytes than its cell has left.
+TEST(MatReaderLayout, NestedElementLargerThanItsParentIsAnError) {
+    const v5::Writer w;
+    const std::string inner = w.flags(v5::mxDOUBLE) + w.dims({1, 1}) + w.name("") + w.doubles({5});
+    const std::string cell = w.matrix(w.flags(v5::mxCELL) + w.dims({1, 1}) + w.name("__c") +
+                                      w.tag(v5::miMATRIX, 4000) + inner);
+    expectLayoutError(
+        w.header() + makeTrialElements(w) + cell,
+        {"variable '__c{1}'", "array element claims 4000 bytes", "its parent has only 56 left"});
+    // ... and the same cell, well-formed, is skipped by name.
+    const std::string good =
+        w.matrix(w.flags(v5::mxCELL) + w.dims({1, 1}) + w.name("__c") + w.matrix(inner));
+    const std::string path = v5::writeFile("good.mat", w.header() + makeTrialElements(w) + good);
+    EXPECT_EQ(readMatTrial(path, {}).labels, std::vector<std::string>{"T1"});
+}
+
+// Cells and structs must hold as many elements as their dimensions say:
+// matio allocates a pointer per element before reading any.
+TEST(MatReaderLayout, CellOrStructWithFewerElementsThanItsDimensionsIsAnError) {
+    const v5::Writer w;
+    const std::string empty = w.tag(v5::miMATRIX, 0);
+    expectLayoutError(
+        w.header() + w.matrix(w.flags(v5::mxCELL) + w.dims({3, 1}) + w.name("__c") + empty + empty),
+        {"variable '__c'", "a 3x1 cell array needs 3 elements", "ends after 2"});
+    const std::string fieldNames =
+        w.small(v5::miINT32, w.u32(8), 4) +
+        w.element(v5::miINT8, std::string("a\0\0\0\0\0\0\0b\0\0\0\0\0\0\0", 16));
+    expectLayoutError(w.header() + w.matrix(w.flags(v5::mxSTRUCT) + w.dims({1, 1}) + w.name("__s") +
+                                            fieldNames + empty),
+                      {"variable '__s'", "needs 2 field arrays", "ends after 1"});
+    // A field's array carrying a long name, which matio would read as its data.
+    expectLayoutError(
+        w.header() + w.matrix(w.flags(v5::mxSTRUCT) + w.dims({1, 1}) + w.name("__s") +
+                              w.small(v5::miINT32, w.u32(8), 4) +
+                              w.element(v5::miINT8, std::string("a\0\0\0\0\0\0\0", 8)) +
+                              w.matrix(w.flags(v5::mxDOUBLE) + w.dims({1, 1}) + w.name("longname") +
+                                       w.doubles({1}))),
+        {"variable '__s.a'", "carries a name of 8 bytes"});
+    // A sparse array's column starts must number columns + 1.
+    expectLayoutError(
+        w.header() + w.matrix(w.flags(v5::mxSPARSE) + w.dims({3, 3}) + w.name("__sp") +
+                              w.element(v5::miINT32, w.u32(0)) +
+                              w.element(v5::miINT32, w.u32(0) + w.u32(1)) + w.doubles({7})),
+        {"variable '__sp'", "3 columns needs 4 column starts (jc), got 2"});
+}
+
+// A compressed cell of a million by a million elements with nothing in it:
+// matio would calloc 8 TB of pointers.
+TEST(MatReaderLayout, HugeDimensionsInACompressedVariableAreAnError) {
+    const v5::Writer w;
+    expectLayoutError(w.header() + makeTrialElements(w) +
+                          v5::compress(w, w.matrix(w.flags(v5::mxCELL) +
+                                                   w.dims({1000000, 1000000}) + w.name("__c"))),
+                      {"variable '__c' (compressed data element at byte",
+                       "1000000x1000000 cell array needs "
+                       "1000000000000 elements",
+                       "ends after 0"});
+    expectLayoutError(w.header() + v5::compress(w, w.doubleVariable("T1", 100000, 100000, {1})),
+                      {"variable 'T1' (compressed data element at byte 128)",
+                       "need 10000000000 values of miDOUBLE"});
+    // A compressed variable claiming more than zlib could expand its bytes to.
+    const std::string z = v5::makeStoredZlib(w.tag(v5::miMATRIX, 0xfffffff0));
+    expectLayoutError(
+        w.header() + w.tag(v5::miCOMPRESSED, static_cast<std::uint32_t>(z.size())) + z,
+        {"compressed data element at byte 128", "claims 4294967280 bytes uncompressed"});
+}
+
+TEST(MatReaderLayout, TruncatedOrCorruptCompressedStreamIsAnError) {
+    const v5::Writer w;
+    const std::string variable = w.doubleVariable("T1", 1, 3, {1, 2, 3});
+    // The stream is cut short: the element's byte count matches what is left.
+    const std::string z = v5::makeStoredZlib(variable);
+    const std::string cut = z.substr(0, z.size() - 20);
+    expectLayoutError(
+        w.header() + w.tag(v5::miCOMPRESSED, static_cast<std::uint32_t>(cut.size())) + cut,
+        {"variable 'T1' (compressed data element at byte 128)", "the compressed data are cut off",
+         "truncated or corrupt"});
+    // The stream is complete but holds less than its array element declares.
+    std::string claimsMore = variable;
+    claimsMore.replace(4, 4, w.u32(static_cast<std::uint32_t>(variable.size() - 8 + 64)));
+    expectLayoutError(w.header() + v5::compress(w, claimsMore),
+                      {"variable 'T1' (compressed data element at byte 128)",
+                       "the compressed stream ends after " + std::to_string(variable.size()) +
+                           " decompressed bytes"});
+    // A damaged stored-block length (LEN and NLEN must be complements).
+    std::string damaged = z;
+    damaged[5] = static_cast<char>(damaged[5] ^ 0x01);
+    expectLayoutError(
+        w.header() + w.tag(v5::miCOMPRESSED, static_cast<std::uint32_t>(damaged.size())) + damaged,
+        {"compressed data element at byte 128", "the compressed data are corrupt (zlib: "});
+}
+
+// Deeper than 32 levels, or more than 100000 nested arrays, is refused.
+TEST(MatReaderLayout, DeepOrHugeNestingIsAnError) {
+    const v5::Writer w;
+    std::string nested =
+        w.matrix(w.flags(v5::mxDOUBLE) + w.dims({0, 0}) + w.name("") + w.element(v5::miDOUBLE, ""));
+    for (int level = 0; level < 40; ++level)
+        nested = w.matrix(w.flags(v5::mxCELL) + w.dims({1, 1}) + w.name(level == 39 ? "__d" : "") +
+                          nested);
+    expectLayoutError(w.header() + nested, {"variable '__d{1}{1}", "nested more than 32 levels"});
+
+    std::string cells;
+    for (int i = 0; i < 100001; ++i) cells += w.tag(v5::miMATRIX, 0);
+    expectLayoutError(
+        w.header() + w.matrix(w.flags(v5::mxCELL) + w.dims({1, 100001}) + w.name("__c") + cells),
+        {"variable '__c{100001}'", "more than 100000 cell elements and struct fields"});
+}
+
+// Classes jointkin does not read, whose layout matio would misparse.
+TEST(MatReaderLayout, OpaqueAndFunctionHandleVariablesAreRefused) {
+    const v5::Writer w;
+    expectLayoutError(w.header() + w.matrix(w.flags(v5::mxOPAQUE) + w.name("obj") +
+                                            w.element(v5::miINT8, "MCOS")),
+                      {"data element at byte 128", "class opaque", "not supported"});
+    expectLayoutError(w.header() + w.matrix(w.flags(v5::mxFUNCTION) + w.dims({1, 1}) + w.name("f") +
+                                            w.tag(v5::miMATRIX, 0)),
+                      {"variable 'f'", "class function handle is not supported"});
+}
+
+// Well-formed nested variables of every kind matio writes (struct, cell,
+// char, logical, sparse, complex, empty) are parsed and skipped by name: the
+// markers read exactly as without them.
+TEST_P(MatReaderVersion, WellFormedNestedVariablesAreSkipped) {
+    const std::string dir = jointkin::test::makeTestDir();
+    writeMatFile(dir + "/plain.mat", GetParam(), makeDynamicVariables(), std::string("mm"));
+    writeMatFile(dir + "/nested.mat", GetParam(), makeDynamicVariables(), std::string("mm"));
+    mat_t* mat = Mat_Open((dir + "/nested.mat").c_str(), MAT_ACC_RDWR);
+    ASSERT_NE(mat, nullptr);
+    std::size_t d1x1[2] = {1, 1}, d1x2[2] = {1, 2}, d1x3[2] = {1, 3}, d0x0[2] = {0, 0},
+                d3x3[2] = {3, 3};
+    char text[3] = {'a', 'b', 'c'};
+    double re[2] = {1, -1}, im[2] = {0.5, 2}, values[2] = {7, 9};
+    mat_uint8_t mask[3] = {1, 0, 1};
+    mat_complex_split_t complexParts = {re, im};
+    mat_uint32_t ir[2] = {0, 2}, jc[4] = {0, 1, 1, 2};
+    mat_sparse_t sparse = {2, ir, 2, jc, 4, 2, values};
+    matvar_t* cell = Mat_VarCreate("c", MAT_C_CELL, MAT_T_CELL, 2, d1x2, nullptr, 0);
+    Mat_VarSetCell(cell, 0, Mat_VarCreate(nullptr, MAT_C_CHAR, MAT_T_UINT8, 2, d1x3, text, 0));
+    Mat_VarSetCell(cell, 1,
+                   Mat_VarCreate(nullptr, MAT_C_DOUBLE, MAT_T_DOUBLE, 2, d0x0, nullptr, 0));
+    const char* fields[4] = {"cell", "mask", "sparse", "complex"};
+    matvar_t* meta = Mat_VarCreateStruct("__meta", 2, d1x1, fields, 4);
+    Mat_VarSetStructFieldByName(meta, "cell", 0, cell);
+    Mat_VarSetStructFieldByName(
+        meta, "mask", 0,
+        Mat_VarCreate(nullptr, MAT_C_UINT8, MAT_T_UINT8, 2, d1x3, mask, MAT_F_LOGICAL));
+    Mat_VarSetStructFieldByName(
+        meta, "sparse", 0, Mat_VarCreate(nullptr, MAT_C_SPARSE, MAT_T_DOUBLE, 2, d3x3, &sparse, 0));
+    Mat_VarSetStructFieldByName(
+        meta, "complex", 0,
+        Mat_VarCreate(nullptr, MAT_C_DOUBLE, MAT_T_DOUBLE, 2, d1x2, &complexParts, MAT_F_COMPLEX));
+    EXPECT_EQ(Mat_VarWrite(mat, meta, GetParam().compression), 0);
+    Mat_VarFree(meta);
+    Mat_Close(mat);
+    expectSameTrial(readMatTrial(dir + "/plain.mat", {}), readMatTrial(dir + "/nested.mat", {}));
 }
 
 }  // namespace
