@@ -683,7 +683,7 @@ TEST(MatReaderLayout, TruncatedOrCorruptCompressedStreamIsAnError) {
         {"compressed data element at byte 128", "the compressed data are corrupt (zlib: "});
 }
 
-// Deeper than 32 levels, or more than 100000 nested arrays, is refused.
+// Deeper than 32 levels, or more than 10000 nested arrays, is refused.
 TEST(MatReaderLayout, DeepOrHugeNestingIsAnError) {
     const v5::Writer w;
     std::string nested =
@@ -694,10 +694,10 @@ TEST(MatReaderLayout, DeepOrHugeNestingIsAnError) {
     expectLayoutError(w.header() + nested, {"variable '__d{1}{1}", "nested more than 32 levels"});
 
     std::string cells;
-    for (int i = 0; i < 100001; ++i) cells += w.tag(v5::miMATRIX, 0);
+    for (int i = 0; i < 10001; ++i) cells += w.tag(v5::miMATRIX, 0);
     expectLayoutError(
-        w.header() + w.matrix(w.flags(v5::mxCELL) + w.dims({1, 100001}) + w.name("__c") + cells),
-        {"variable '__c{100001}'", "more than 100000 cell elements and struct fields"});
+        w.header() + w.matrix(w.flags(v5::mxCELL) + w.dims({1, 10001}) + w.name("__c") + cells),
+        {"variable '__c{10001}'", "more than 10000 cell elements and struct fields"});
 }
 
 // Classes jointkin does not read, whose layout matio would misparse.

@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <memory>
 #include <optional>
@@ -147,6 +148,24 @@ std::string readCharText(const matvar_t& var, size_t count) {
     return text;
 }
 
+// The values of a real double matrix, column-major, read through the header
+// `var` the directory pass kept. Mat_VarRead(name) would instead rewind and
+// re-parse every variable before this one, nested cells and structs
+// included, once per marker.
+std::vector<double> readDoubles(mat_t* mat, matvar_t& var, const std::string& path,
+                                const std::string& name) {
+    const int maxEdge = std::numeric_limits<int>::max();
+    if (var.rank != 2 || var.dims[0] > static_cast<size_t>(maxEdge) ||
+        var.dims[1] > static_cast<size_t>(maxEdge))
+        throw Error({path, 0, name, -1}, "too large to read");
+    int start[2] = {0, 0}, stride[2] = {1, 1};
+    int edge[2] = {static_cast<int>(var.dims[0]), static_cast<int>(var.dims[1])};
+    std::vector<double> values(var.dims[0] * var.dims[1]);
+    if (Mat_VarReadData(mat, &var, values.data(), start, stride, edge) != 0)
+        throw Error({path, 0, name, -1}, "cannot read the variable's data");
+    return values;
+}
+
 bool isIgnoredName(const std::string& name) {
     return name.rfind("__", 0) == 0 || name == "rate";
 }
@@ -162,9 +181,11 @@ MarkerTrial readMatTrial(const std::string& path, const TrialReadOptions& option
                     "cannot open the file as a MATLAB .mat file (missing, unreadable or "
                     "not a MAT file)");
 
-    // Directory pass: names and shapes only. std::map sorts the markers by
-    // name, so the order does not depend on how the file was written.
+    // Directory pass: names and shapes only; the headers of the markers and
+    // of `time` are kept for reading their data. std::map sorts the markers
+    // by name, so the order does not depend on how the file was written.
     std::map<std::string, VarInfo> markers;
+    std::map<std::string, MatVarPtr> headers;
     std::optional<VarInfo> timeInfo, unitsInfo;
     ErrorCollector problems;
     while (MatVarPtr var{Mat_VarReadNextInfo(mat.get())}) {
@@ -179,6 +200,7 @@ MarkerTrial readMatTrial(const std::string& path, const TrialReadOptions& option
                              "must be a double vector (N x 1 or 1 x N, seconds), got " +
                                  describeVariable(info));
             timeInfo = info;
+            headers[name] = std::move(var);
         } else if (name == "units") {
             if (info.classType != MAT_C_CHAR)
                 problems.add({path, 0, name, -1},
@@ -191,6 +213,7 @@ MarkerTrial readMatTrial(const std::string& path, const TrialReadOptions& option
                 "is not a marker (a double N x 3 matrix, N >= 1): got " + describeVariable(info));
         } else {
             markers[name] = info;
+            headers[name] = std::move(var);
         }
     }
     // No variable can hold more than the file (times zlib's largest
@@ -249,9 +272,7 @@ MarkerTrial readMatTrial(const std::string& path, const TrialReadOptions& option
 
     const auto n = static_cast<Eigen::Index>(frameCount);
     if (timeInfo) {
-        const MatVarPtr var = readVariable(mat.get(), path, "time");
-        const auto* data = static_cast<const double*>(var->data);
-        trial.time_s.assign(data, data + frameCount);
+        trial.time_s = readDoubles(mat.get(), *headers.at("time"), path, "time");
     } else {
         trial.time_s = {0.0};
     }
@@ -259,11 +280,7 @@ MarkerTrial readMatTrial(const std::string& path, const TrialReadOptions& option
     // NaN stays NaN. A row of three exact zeros is kept as a real position:
     // MATLAB users mark gaps with NaN, and the origin is a legal position.
     for (const auto& [name, info] : markers) {
-        const MatVarPtr var = readVariable(mat.get(), path, name);
-        if (var->data_type != MAT_T_DOUBLE ||
-            Mat_VarGetSize(var.get()) < 3 * frameCount * sizeof(double))
-            throw Error({path, 0, name, -1}, "variable data are not N x 3 doubles");
-        const auto* data = static_cast<const double*>(var->data);
+        const std::vector<double> data = readDoubles(mat.get(), *headers.at(name), path, name);
         Eigen::Matrix3Xd positions_m(3, n);
         adviseHugePages(positions_m.data(), sizeof(double) * 3 * static_cast<size_t>(n));
         for (Eigen::Index c = 0; c < 3; ++c)

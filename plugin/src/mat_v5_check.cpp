@@ -66,7 +66,9 @@ constexpr std::uint32_t kComplexFlag = 0x0800;
 // and loses its place in the stream beyond that.
 constexpr std::uint64_t kMaxRank = 13;
 constexpr int kMaxDepth = 32;
-constexpr std::uint64_t kMaxNestedArrays = 100000;
+// matio keeps a header (and, compressed, a copy of the inflate state) per
+// nested array and parses them all again for each variable looked up by name.
+constexpr std::uint64_t kMaxNestedArrays = 10000;
 constexpr std::size_t kInflateBufferBytes = 64 * 1024;
 // Uncompressed headers are read through a small window, so a large data
 // block is seeked over rather than read.

@@ -28,15 +28,18 @@ enum class MatFileFormat {
 /// compressed variables inflate to at least the size they declare. Numeric,
 /// logical, char, sparse, cell and struct arrays pass; function handles,
 /// objects and opaque (MCOS) variables are refused, as are more than 13
-/// dimensions, nesting deeper than 32 levels and more than 100000 nested
-/// arrays in one file (matio keeps each in memory and re-reads them for
-/// every variable it looks up).
+/// dimensions, nesting deeper than 32 levels and more than 10000 nested
+/// arrays in one file (matio keeps each in memory, with a 40 KB copy of the
+/// inflate state when compressed, and parses them all again for every
+/// variable it looks up by name).
 ///
 /// Throws Error naming the file, the variable (or the element's byte offset)
 /// and what was expected. v7.3 files are left to HDF5 and to readMatTrial's
 /// own size checks. Cost: an uncompressed file costs a read of each header
 /// and a seek over each data block; a compressed variable costs one extra
-/// inflate pass through fixed 64 KiB buffers (no decompressed data is kept).
+/// inflate pass through fixed 64 KiB buffers (no decompressed data is kept),
+/// data included, because matio hands back zeros without an error when a
+/// compressed variable's data are cut short.
 MatFileFormat checkMatFileLayout(const std::string& path);
 
 }  // namespace jointkin
