@@ -681,6 +681,12 @@ TEST(MatReaderLayout, TruncatedOrCorruptCompressedStreamIsAnError) {
     expectLayoutError(
         w.header() + w.tag(v5::miCOMPRESSED, static_cast<std::uint32_t>(damaged.size())) + damaged,
         {"compressed data element at byte 128", "the compressed data are corrupt (zlib: "});
+    // Not a zlib stream at all (the header's check bits are wrong).
+    std::string notZlib = z;
+    notZlib[1] = static_cast<char>(notZlib[1] ^ 0x01);
+    expectLayoutError(
+        w.header() + w.tag(v5::miCOMPRESSED, static_cast<std::uint32_t>(notZlib.size())) + notZlib,
+        {"compressed data element at byte 128", "do not start with a zlib header"});
 }
 
 // Deeper than 32 levels, or more than 10000 nested arrays, is refused.

@@ -154,14 +154,11 @@ std::string readCharText(const matvar_t& var, size_t count) {
 // included, once per marker.
 std::vector<double> readDoubles(mat_t* mat, matvar_t& var, const std::string& path,
                                 const std::string& name) {
-    const int maxEdge = std::numeric_limits<int>::max();
-    if (var.rank != 2 || var.dims[0] > static_cast<size_t>(maxEdge) ||
-        var.dims[1] > static_cast<size_t>(maxEdge))
+    const size_t count = var.rank == 2 ? var.dims[0] * var.dims[1] : 0;
+    if (var.rank != 2 || count > static_cast<size_t>(std::numeric_limits<int>::max()))
         throw Error({path, 0, name, -1}, "too large to read");
-    int start[2] = {0, 0}, stride[2] = {1, 1};
-    int edge[2] = {static_cast<int>(var.dims[0]), static_cast<int>(var.dims[1])};
-    std::vector<double> values(var.dims[0] * var.dims[1]);
-    if (Mat_VarReadData(mat, &var, values.data(), start, stride, edge) != 0)
+    std::vector<double> values(count);
+    if (Mat_VarReadDataLinear(mat, &var, values.data(), 0, 1, static_cast<int>(count)) != 0)
         throw Error({path, 0, name, -1}, "cannot read the variable's data");
     return values;
 }

@@ -213,6 +213,10 @@ class FileStream : public ElementStream {
 
 // The inflated bytes of the zlib stream in file bytes [begin, end). Holds one
 // input buffer and one scratch buffer for skipping; nothing else is kept.
+// The check stops at the size the array element declares, before the
+// stream's Adler-32 trailer, so the 2-byte zlib header (RFC 1950) is checked
+// here and the deflate data inflated raw, without computing a checksum that
+// would never be compared.
 class InflateStream : public ElementStream {
   public:
     InflateStream(std::ifstream& in, std::uint64_t begin, std::uint64_t end)
@@ -221,7 +225,23 @@ class InflateStream : public ElementStream {
           fileEnd_(end),
           input_(kInflateBufferBytes),
           scratch_(kInflateBufferBytes) {
-        started_ = inflateInit(&z_) == Z_OK;
+        unsigned char header[2] = {0, 0};
+        if (end - begin >= 2) {
+            in_.clear();
+            in_.seekg(static_cast<std::streamoff>(begin));
+            in_.read(reinterpret_cast<char*>(header), 2);
+        }
+        // Deflate, a window of at most 32 KiB, a valid check value, no preset
+        // dictionary.
+        const bool isZlib = in_ && (header[0] & 0x0f) == 8 && (header[0] >> 4) <= 7 &&
+                            (header[0] << 8 | header[1]) % 31 == 0 && (header[1] & 0x20) == 0;
+        in_.clear();
+        if (!isZlib) {
+            failure_ = "the compressed data do not start with a zlib header";
+            return;
+        }
+        filePos_ += 2;
+        started_ = inflateInit2(&z_, -MAX_WBITS) == Z_OK;
         if (!started_) failure_ = "zlib cannot start inflating";
     }
     ~InflateStream() override {
