@@ -140,6 +140,14 @@ std::string formatCount(std::uint64_t n) {
     return n == kSaturated ? "more than 2^64" : std::to_string(n);
 }
 
+// A 32-bit word of a file written little-endian, or big-endian if `swapped`.
+std::uint32_t read32(const unsigned char* b, bool swapped) {
+    return swapped ? (std::uint32_t{b[0]} << 24 | std::uint32_t{b[1]} << 16 |
+                      std::uint32_t{b[2]} << 8 | b[3])
+                   : (std::uint32_t{b[3]} << 24 | std::uint32_t{b[2]} << 16 |
+                      std::uint32_t{b[1]} << 8 | b[0]);
+}
+
 // Bytes of padding after `bytes` of data, to the next multiple of 8.
 std::uint64_t calcPadding(std::uint64_t bytes) {
     return (8 - bytes % 8) % 8;
@@ -389,12 +397,7 @@ class LayoutChecker {
              "cannot read the " + part + ": " + in.describeFailure() + ": truncated or corrupt");
     }
 
-    std::uint32_t get32(const unsigned char* b) const {
-        return swapped_ ? (std::uint32_t{b[0]} << 24 | std::uint32_t{b[1]} << 16 |
-                           std::uint32_t{b[2]} << 8 | b[3])
-                        : (std::uint32_t{b[3]} << 24 | std::uint32_t{b[2]} << 16 |
-                           std::uint32_t{b[1]} << 8 | b[0]);
-    }
+    std::uint32_t get32(const unsigned char* b) const { return read32(b, swapped_); }
 
     void readBytes(ElementStream& in, std::uint64_t& left, unsigned char* out, std::size_t n,
                    const std::string& name, const std::string& part) const {
@@ -730,12 +733,6 @@ MatFileFormat checkMatFileLayout(const std::string& path) {
     if (version != 0x0100) throw notMat;
 
     LayoutChecker checker(path, swapped);
-    const auto read32 = [&](const unsigned char* b) {
-        return swapped ? (std::uint32_t{b[0]} << 24 | std::uint32_t{b[1]} << 16 |
-                          std::uint32_t{b[2]} << 8 | b[3])
-                       : (std::uint32_t{b[3]} << 24 | std::uint32_t{b[2]} << 16 |
-                          std::uint32_t{b[1]} << 8 | b[0]);
-    };
     std::uint64_t offset = 128;
     while (offset + 8 <= size) {
         unsigned char tag[8];
@@ -743,8 +740,8 @@ MatFileFormat checkMatFileLayout(const std::string& path) {
         in.seekg(static_cast<std::streamoff>(offset));
         in.read(reinterpret_cast<char*>(tag), 8);
         if (!in) break;
-        const std::uint32_t type = read32(tag);
-        const std::uint64_t bytes = read32(tag + 4);
+        const std::uint32_t type = read32(tag, swapped);
+        const std::uint64_t bytes = read32(tag + 4, swapped);
         // matio lists variables up to the first element of another type.
         if (type != miMATRIX && type != miCOMPRESSED) break;
         if (offset + 8 + bytes > size)
