@@ -357,21 +357,26 @@ void calcTrialKinematics(const Model& model, const Calibration& calibration,
             track.X_GcsAcs.reserve(n);
             adviseHugePages(track.X_GcsAcs.data(), n * sizeof(SimTK::Transform));
         }
-        track.flags.resize(n);
-        track.fitResidual_m.resize(n);
+        resizeWithHugePages(track.flags, n);
+        resizeWithHugePages(track.fitResidual_m, n);
     }
     result.landmarks.resize(calibration.carriedLandmarks.size());
     for (size_t l = 0; l < calibration.carriedLandmarks.size(); ++l) {
         result.landmarks[l].landmark = calibration.carriedLandmarks[l].landmark;
         result.landmarks[l].segment = calibration.carriedLandmarks[l].segment;
-        result.landmarks[l].p_GcsL.resize(3, n);
+        result.landmarks[l].p_GcsL.resize(3, n);  // uninitialised until written below
+        adviseHugePages(result.landmarks[l].p_GcsL.data(), sizeof(double) * 3 * n);
     }
     result.joints.resize(model.joints.size());
     for (size_t j = 0; j < model.joints.size(); ++j) {
         JointAngles& angles = result.joints[j];
         angles.sets.resize(model.joints[j].angleSets.size());
-        for (auto& set : angles.sets) set.resize(n, 3);  // keeps the memory when n is unchanged
-        angles.flags.assign(n, JointOk);
+        for (auto& set : angles.sets) {
+            set.resize(n, 3);  // keeps the memory when n is unchanged; uninitialised
+            adviseHugePages(set.data(), sizeof(double) * 3 * n);
+        }
+        resizeWithHugePages(angles.flags, n);
+        std::fill(angles.flags.begin(), angles.flags.end(), JointOk);
     }
     std::vector<std::vector<ContinuityState>> continuity(model.joints.size());
     for (size_t j = 0; j < model.joints.size(); ++j)

@@ -157,7 +157,8 @@ std::vector<double> readDoubles(mat_t* mat, matvar_t& var, const std::string& pa
     const size_t count = var.rank == 2 ? var.dims[0] * var.dims[1] : 0;
     if (var.rank != 2 || count > static_cast<size_t>(std::numeric_limits<int>::max()))
         throw Error({path, 0, name, -1}, "too large to read");
-    std::vector<double> values(count);
+    std::vector<double> values;
+    resizeWithHugePages(values, count);
     if (Mat_VarReadDataLinear(mat, &var, values.data(), 0, 1, static_cast<int>(count)) != 0)
         throw Error({path, 0, name, -1}, "cannot read the variable's data");
     return values;
