@@ -218,6 +218,14 @@ TEST_P(MatReaderVersion, IgnoresDoubleUnderscoreAndRateVariables) {
     EXPECT_EQ(readMatTrial(path, {}).labels, (std::vector<std::string>{"S1", "T1", "T2"}));
 }
 
+TEST_P(MatReaderVersion, AnyOtherVariableIsAnErrorNamingIt) {
+    const std::string path = jointkin::test::makeTestDir() + "/weight.mat";
+    std::vector<MatVariable> variables = makeDynamicVariables();
+    variables.push_back({"weight", Eigen::MatrixXd::Constant(1, 1, 70.0)});
+    writeMatFile(path, GetParam(), variables, std::string("mm"));
+    expectError([&] { readMatTrial(path, {}); }, {path, "weight", "is not a marker", "1x1 double"});
+}
+
 TEST_P(MatReaderVersion, MissingUnitsWithoutOptionIsError) {
     const std::string path = jointkin::test::makeTestDir() + "/no_units.mat";
     writeMatFile(path, GetParam(), makeDynamicVariables());
