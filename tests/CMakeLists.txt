@@ -13,6 +13,11 @@ target_compile_definitions(jointkin_test_support PUBLIC
   JOINTKIN_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
   JOINTKIN_CLI_PATH="$<TARGET_FILE:jointkin_cli>")
 add_dependencies(jointkin_test_support jointkin_cli)
+# Reading result files with the HDF5 C API, independently of jointkin's writer.
+add_library(jointkin_test_h5 STATIC support/h5_reader.cpp)
+target_link_libraries(jointkin_test_h5 PUBLIC jointkin_test_support ${HDF5_C_LIBRARIES}
+                      PRIVATE jointkin_warnings)
+target_include_directories(jointkin_test_h5 SYSTEM PUBLIC ${HDF5_C_INCLUDE_DIRS})
 
 set(JOINTKIN_UNIT_TESTS
   rotation_sequence_test
@@ -51,8 +56,7 @@ endforeach()
 # The tests that write .mat files use matio directly as an independent writer.
 target_link_libraries(mat_reader_test PRIVATE PkgConfig::MATIO)
 foreach(reader IN ITEMS result_file_test setup_test)  # they read results with the HDF5 API
-  target_link_libraries(${reader} PRIVATE ${HDF5_C_LIBRARIES})
-  target_include_directories(${reader} SYSTEM PRIVATE ${HDF5_C_INCLUDE_DIRS})
+  target_link_libraries(${reader} PRIVATE jointkin_test_h5)
 endforeach()
 target_link_libraries(registry_test PRIVATE tinyxml2::tinyxml2)
 

@@ -27,6 +27,8 @@
 namespace jointkin {
 namespace {
 
+using test::replaceFirst;
+
 using test::tol::kExactAngle_deg;
 using test::tol::kExactAngle_rad;
 using Transform = SimTK::Transform;
@@ -100,15 +102,6 @@ int findLine(const std::string& text, const std::string& needle) {
     }
     return 1 +
            static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(at), '\n'));
-}
-
-std::string replaceFirst(std::string text, const std::string& from, const std::string& to) {
-    const size_t at = text.find(from);
-    if (at == std::string::npos) {
-        ADD_FAILURE() << "'" << from << "' does not occur in the document";
-        return text;
-    }
-    return text.replace(at, from.size(), to);
 }
 
 ::testing::AssertionResult contains(const std::string& message, const std::string& piece) {

@@ -16,22 +16,13 @@
 namespace jointkin {
 namespace {
 
+using test::replaceFirst;
+
 const char* const kInlineFile = "inline.xml";
 const double kDegToRad = SimTK::Pi / 180;
 
 std::string readKneeText() {
     return test::readTextFile(test::sourcePath("models/knee_right.xml"));
-}
-
-/// `text` with its first occurrence of `from` replaced by `to`; fails the test
-/// if `from` does not occur.
-std::string replaceFirst(std::string text, const std::string& from, const std::string& to) {
-    const size_t at = text.find(from);
-    if (at == std::string::npos) {
-        ADD_FAILURE() << "'" << from << "' does not occur in the document";
-        return text;
-    }
-    return text.replace(at, from.size(), to);
 }
 
 /// 1-based line of the first occurrence of `needle` in `text` (0 if absent).

@@ -51,6 +51,15 @@ void writeTextFile(const std::string& path, const std::string& text) {
     if (!out) ADD_FAILURE() << "cannot write " << path;
 }
 
+std::string replaceFirst(std::string text, const std::string& from, const std::string& to) {
+    const size_t at = text.find(from);
+    if (at == std::string::npos) {
+        ADD_FAILURE() << "'" << from << "' does not occur in the document";
+        return text;
+    }
+    return text.replace(at, from.size(), to);
+}
+
 double calcAngleBetween(const SimTK::Rotation& a, const SimTK::Rotation& b) {
     const SimTK::Rotation R = ~a * b;
     const double cosAngle = (R[0][0] + R[1][1] + R[2][2] - 1) / 2;

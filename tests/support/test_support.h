@@ -31,6 +31,9 @@ std::string sourcePath(const std::string& relative);
 std::string sharedDataPath(const std::string& relative);
 std::string readTextFile(const std::string& path);
 void writeTextFile(const std::string& path, const std::string& text);
+/// `text` with its first occurrence of `from` replaced by `to`; fails the test
+/// if `from` does not occur.
+std::string replaceFirst(std::string text, const std::string& from, const std::string& to);
 
 /// Angle (radians) of the rotation ~a * b: 0 when the rotations are equal.
 double calcAngleBetween(const SimTK::Rotation& a, const SimTK::Rotation& b);
