@@ -4,8 +4,6 @@
 
 #include <gtest/gtest.h>
 
-#include <hdf5.h>
-
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -16,6 +14,7 @@
 #include "jointkin/run.h"
 #include "jointkin/trial_checks.h"
 #include "jointkin/trial_io.h"
+#include "support/h5_reader.h"
 #include "support/test_support.h"
 
 namespace jointkin {
@@ -228,46 +227,26 @@ std::string leftSideModel(const std::string& dir, const std::string& file = "") 
            "\"/>\n  </SideModel>\n";
 }
 
-// Dataset `path` of an HDF5 file as doubles, and a string attribute.
+// A dataset, a string attribute and a link of the result file `file`, each
+// read with the file opened afresh (runs replace the file between reads).
 std::vector<double> readDataset(const std::string& file, const std::string& path) {
-    const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-    const hid_t set = H5Dopen2(f, path.c_str(), H5P_DEFAULT);
-    const hid_t space = H5Dget_space(set);
-    std::vector<double> values(static_cast<size_t>(H5Sget_simple_extent_npoints(space)));
-    H5Dread(set, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data());
-    H5Sclose(space);
-    H5Dclose(set);
-    H5Fclose(f);
-    return values;
+    return test::readDoubles(test::openFile(file).get(), path);
 }
 
 std::string readTextAttribute(const std::string& file, const std::string& object,
                               const std::string& name) {
-    const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-    std::string text = "(missing)";
-    if (H5Aexists_by_name(f, object.c_str(), name.c_str(), H5P_DEFAULT) > 0) {
-        const hid_t attr =
-            H5Aopen_by_name(f, object.c_str(), name.c_str(), H5P_DEFAULT, H5P_DEFAULT);
-        const hid_t type = H5Tcopy(H5T_C_S1);
-        H5Tset_size(type, H5T_VARIABLE);
-        H5Tset_cset(type, H5T_CSET_UTF8);
-        char* value = nullptr;
-        H5Aread(attr, type, &value);
-        text = value ? value : "";
-        H5free_memory(value);
-        H5Tclose(type);
-        H5Aclose(attr);
-    }
-    H5Fclose(f);
-    return text;
+    return test::readStringAttribute(test::openFile(file).get(), object, name);
+}
+
+// The model SHA-256 readResultFileInfo() gives subject `id` of `file`.
+std::string readInfoModel(const std::string& file, const std::string& id) {
+    for (const ResultFileInfo::Subject& s : readResultFileInfo(file).subjects)
+        if (s.id == id) return s.modelSha256;
+    return "(no subject " + id + ")";
 }
 
 bool hasObject(const std::string& file, const std::string& path) {
-    const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-    const bool found = H5Oexists_by_name(f, path.c_str(), H5P_DEFAULT) > 0;
-    H5Fclose(f);
-    return found;
+    return test::hasLink(test::openFile(file).get(), path);
 }
 
 TEST(SetupSides, ASubjectsSideChoosesTheSideModel) {
@@ -290,11 +269,10 @@ TEST(SetupSides, ASubjectsOwnModelAndAPatternSideAreUsed) {
         std::filesystem::relative(test::sourcePath("models/knee_left.xml"), dir).string();
     // The left subject names its model itself and has no side.
     std::string path = writeSideBatch(dir, "", "");
-    std::string text = test::readTextFile(path);
     const std::string anchor = "  <Subject id=\"l01\">\n";
-    text.replace(text.find(anchor), anchor.size(),
-                 anchor + "    <JointkinModel file=\"" + left + "\"/>\n");
-    test::writeTextFile(path, text);
+    test::writeTextFile(
+        path, test::replaceFirst(test::readTextFile(path), anchor,
+                                 anchor + "    <JointkinModel file=\"" + left + "\"/>\n"));
     jointkin::Setup setup = readSetupFile(path);
     EXPECT_EQ(setup.modelFor(setup.subjects[1]).name, "knee_left");
     EXPECT_EQ(setup.subjects[1].side, Side::None);
@@ -340,11 +318,10 @@ TEST(SetupSides, ASideTheModelsCannotServeIsAnError) {
 
 TEST(SetupSides, TheSummaryOfEachSubjectUsesItsOwnModel) {
     const std::string dir = test::makeTestDir();
-    std::string left = test::readTextFile(test::sourcePath("models/knee_left.xml"));
-    const std::string joint = "<Joint name=\"knee\"";
-    ASSERT_NE(left.find(joint), std::string::npos);
-    left.replace(left.find(joint), joint.size(), "<Joint name=\"left_knee\"");
-    test::writeTextFile(dir + "/left_knee.xml", left);
+    test::writeTextFile(
+        dir + "/left_knee.xml",
+        test::replaceFirst(test::readTextFile(test::sourcePath("models/knee_left.xml")),
+                           "<Joint name=\"knee\"", "<Joint name=\"left_knee\""));
     const test::CliResult run =
         test::runCli({"run", writeSideBatch(dir, leftSideModel(dir, "left_knee.xml"))});
     ASSERT_EQ(run.exitCode, 0) << run.err;
@@ -430,6 +407,25 @@ TEST(SetupSides, LeftAndRightSubjectsRunResumeAndMergeWithTheirOwnModels) {
     EXPECT_TRUE(hasObject(merged, "/provenance/models/" + rightSha));
     EXPECT_EQ(readDataset(merged, "/subjects/l01/trials/jump/joints/knee/grood_suntay"),
               readDataset(shard2, "/subjects/l01/trials/jump/joints/knee/grood_suntay"));
+
+    // A layout 1.0 shard (one model, in /provenance/model_xml only, and no
+    // per-subject model attributes) merges too: its subject gets that model.
+    {
+        const hid_t f = H5Fopen(shard1.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+        ASSERT_GE(f, 0);
+        EXPECT_GE(H5Ldelete(f, "/provenance/models", H5P_DEFAULT), 0);
+        EXPECT_GE(H5Adelete_by_name(f, "/subjects/r01", "model_sha256", H5P_DEFAULT), 0);
+        EXPECT_GE(H5Adelete_by_name(f, "/subjects/r01", "model_file", H5P_DEFAULT), 0);
+        H5Fclose(f);
+    }
+    std::filesystem::remove(merged);
+    run = test::runCli({"merge", "-o", merged, shard2, shard1});
+    ASSERT_EQ(run.exitCode, 0) << run.err;
+    EXPECT_EQ(readInfoModel(merged, "r01"), rightSha);  // the 1.0 file's one model
+    EXPECT_EQ(
+        test::readStringDataset(test::openFile(merged).get(), "/provenance/models/" + rightSha),
+        test::readTextFile(test::sourcePath("models/knee_right.xml")));
+    EXPECT_TRUE(hasObject(merged, "/provenance/models/" + leftSha));
 }
 
 }  // namespace

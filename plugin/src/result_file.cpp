@@ -427,34 +427,19 @@ ResultFileInfo readResultFileInfo(const std::string& path) {
 
 namespace {
 
-// Copies into `out` (already holding the first source's /provenance) every
-// model of the sources that /provenance/models lacks. A layout 1.0 source has
-// only /provenance/model_xml, which is taken as its one model.
-void copyMissingModels(hid_t out, const std::string& output,
-                       const std::map<std::string, ResultFileInfo>& infos, hid_t lcpl) {
-    auto present = [&](const std::string& sha) {
-        const std::string at = "/provenance/models/" + sha;
-        return H5Lexists(out, "/provenance/models", H5P_DEFAULT) > 0 &&
-               H5Lexists(out, at.c_str(), H5P_DEFAULT) > 0;
-    };
-    for (const auto& [file, info] : infos) {
-        h5::Handle src = openResultFile(file);
-        std::vector<std::string> shas;
-        if (H5Lexists(src.get(), "/provenance/models", H5P_DEFAULT) > 0) {
-            h5::Handle models(H5Gopen2(src.get(), "/provenance/models", H5P_DEFAULT), H5Gclose);
-            H5Literate(models.get(), H5_INDEX_NAME, H5_ITER_INC, nullptr, collectName, &shas);
-            for (const std::string& sha : shas) {
-                if (present(sha)) continue;
-                const std::string at = "/provenance/models/" + sha;
-                if (H5Ocopy(src.get(), at.c_str(), out, at.c_str(), H5P_DEFAULT, lcpl) < 0)
-                    h5::throwError(output, at, "cannot copy from " + file);
-            }
-        } else if (!info.modelSha256.empty() && !present(info.modelSha256)) {
-            const std::string at = "/provenance/models/" + info.modelSha256;
-            if (H5Ocopy(src.get(), "/provenance/model_xml", out, at.c_str(), H5P_DEFAULT, lcpl) < 0)
-                h5::throwError(output, at, "cannot copy from " + file);
-        }
-    }
+// Copies the model of a subject (SHA-256 `sha`) from `src` into the merged
+// file `out`, unless it is there already. A layout 1.0 source has only
+// /provenance/model_xml, its one model.
+void copyModel(hid_t src, const std::string& file, const std::string& sha, hid_t out,
+               const std::string& output, hid_t lcpl) {
+    const std::string at = "/provenance/models/" + sha;
+    const bool present = H5Lexists(out, "/provenance/models", H5P_DEFAULT) > 0 &&
+                         H5Lexists(out, at.c_str(), H5P_DEFAULT) > 0;
+    if (sha.empty() || present) return;
+    const bool layout10 = H5Lexists(src, "/provenance/models", H5P_DEFAULT) <= 0;
+    if (H5Ocopy(src, layout10 ? "/provenance/model_xml" : at.c_str(), out, at.c_str(), H5P_DEFAULT,
+                lcpl) < 0)
+        h5::throwError(output, at, "cannot copy from " + file);
 }
 
 }  // namespace
@@ -503,7 +488,6 @@ void mergeResultFiles(const std::vector<SubjectSource>& subjects, const std::str
             if (H5Ocopy(src.get(), "/provenance", id, "/provenance", H5P_DEFAULT, lcpl.get()) < 0)
                 h5::throwError(output, "/provenance", "cannot copy from " + subjects.front().file);
         }
-        copyMissingModels(id, output, infos, lcpl.get());
         h5::Handle keep;
         const h5::Location subjectsAt = h5::makeChild(root, "subjects", keep);
         for (const SubjectSource& s : subjects) {
@@ -512,6 +496,22 @@ void mergeResultFiles(const std::vector<SubjectSource>& subjects, const std::str
             if (H5Ocopy(src.get(), path.c_str(), subjectsAt.id, s.id.c_str(), H5P_DEFAULT,
                         lcpl.get()) < 0)
                 h5::throwError(output, path, "cannot copy from " + s.file);
+            for (const ResultFileInfo::Subject& info : infos[s.file].subjects) {
+                if (info.id != s.id || info.status != "ok") continue;
+                copyModel(src.get(), s.file, info.modelSha256, id, output, lcpl.get());
+                // A layout 1.0 subject names no model; in the merged file the
+                // first source's /provenance would then speak for it.
+                h5::Handle group(H5Gopen2(subjectsAt.id, s.id.c_str(), H5P_DEFAULT), H5Gclose);
+                if (H5Aexists(group.get(), "model_sha256") <= 0) {
+                    const h5::Location at{group.get(), output, path};
+                    h5::writeAttribute(group.get(), at, "model_sha256", info.modelSha256);
+                    h5::Handle provenance(H5Gopen2(src.get(), "/provenance", H5P_DEFAULT),
+                                          H5Gclose);
+                    h5::writeAttribute(
+                        group.get(), at, "model_file",
+                        readStringAttribute(provenance.get(), "model_file", s.file, "/provenance"));
+                }
+            }
         }
         keep.reset();
         if (H5Fflush(id, H5F_SCOPE_GLOBAL) < 0) h5::throwError(output, "/", "cannot flush");

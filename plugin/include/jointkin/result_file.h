@@ -97,8 +97,8 @@ struct SubjectSource {
 };
 
 /// Writes `output` (temporary name, renamed at the end) with the provenance of
-/// the first source file, every source's models under /provenance/models, and
-/// the given subjects copied from their files, in order. All sources must
+/// the first source file, the given subjects copied from their files, in
+/// order, and each subject's model under /provenance/models. All sources must
 /// share the angle unit; a subject listed twice is an Error naming both files.
 void mergeResultFiles(const std::vector<SubjectSource>& subjects, const std::string& output,
                       const std::string& commandLine);
