@@ -38,15 +38,11 @@ std::vector<std::pair<std::string, double>> processTrial(const Setup& setup, Mar
     std::vector<std::pair<std::string, double>> notes;
     const ProcessingSpec& p = setup.processing;
     if (p.gapFillMaxFrames > 0) {
-        const GapFillReport report = fillGaps(trial, p.gapFillMaxFrames);
-        long filled = 0, left = 0;
-        for (const MarkerGapFill& m : report.markers) {
-            filled += m.framesFilled;
-            left += m.framesLeft;
-        }
-        notes.insert(notes.end(), {{"gap_fill_max_frames", static_cast<double>(p.gapFillMaxFrames)},
-                                   {"gap_fill_frames_filled", static_cast<double>(filled)},
-                                   {"gap_fill_frames_left", static_cast<double>(left)}});
+        const MarkerGapFill total = fillGaps(trial, p.gapFillMaxFrames).calcTotal();
+        notes.insert(notes.end(),
+                     {{"gap_fill_max_frames", static_cast<double>(p.gapFillMaxFrames)},
+                      {"gap_fill_frames_filled", static_cast<double>(total.framesFilled)},
+                      {"gap_fill_frames_left", static_cast<double>(total.framesLeft)}});
     }
     if (p.lowpassCutoff_hz > 0 && trial.frameCount() > 1) {
         const double rate = calcTrialSummary(trial).rate_hz;
