@@ -175,6 +175,37 @@ TEST(SetupRun, AFailingSubjectIsRecordedAndTheOthersGoOn) {
     EXPECT_FALSE(std::filesystem::exists(dir + "/result.h5"));
 }
 
+TEST(SetupRun, GapFillingAndFilteringAreRecordedOnTheTrial) {
+    const std::string dir = test::makeTestDir();
+    MarkerTrial t = readTrial(test::sourcePath("examples/jump_dynamic.mat"), {});
+    const int s1 = t.findMarker("S1");
+    ASSERT_GE(s1, 0);
+    t.positions[s1].block(0, 100, 3, 5).setConstant(NAN);   // one 5-frame gap
+    t.positions[s1].block(0, 200, 3, 20).setConstant(NAN);  // one 20-frame gap
+    writeTrialCsv(t, dir + "/gappy.csv");
+    writeTrialCsv(readTrial(test::sourcePath("examples/static_trial.mat"), {}),
+                  dir + "/static.csv");
+    const std::string path =
+        writeSetup(dir,
+                   "  <Input units=\"mm\"><GapFill max_frames=\"10\"/><LowPass cutoff_hz=\"6\" "
+                   "order=\"2\"/></Input>\n",
+                   makeSubject("s01", ".", "static.csv", "gappy.csv"));
+    const test::CliResult run = test::runCli({"run", path, "--quiet"});
+    ASSERT_EQ(run.exitCode, 0) << run.err;
+    const test::H5Id out = test::openFile(dir + "/result.h5");
+    const std::string trial = "/subjects/s01/trials/gappy";
+    auto attribute = [&](const char* name) {
+        const std::vector<double> v = test::readDoublesAttribute(out.get(), trial, name);
+        return v.size() == 1 ? v[0] : NAN;
+    };
+    EXPECT_EQ(attribute("gap_fill_max_frames"), 10);
+    EXPECT_EQ(attribute("gap_fill_frames_filled"), 5);  // the 5-frame gap
+    EXPECT_EQ(attribute("gap_fill_frames_left"), 20);   // the 20-frame gap stays NaN
+    EXPECT_EQ(attribute("lowpass_cutoff_hz"), 6);
+    EXPECT_EQ(attribute("lowpass_order"), 2);
+    EXPECT_NEAR(attribute("lowpass_rate_hz"), 100, 1e-6);  // from the CSV time stamps
+}
+
 TEST(SetupRun, MarkerMapRenamesFileLabels) {
     const std::string dir = test::makeTestDir();
     MarkerTrial t = readTrial(test::sourcePath("examples/jump_dynamic.mat"), {});
