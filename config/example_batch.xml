@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- A batch over the six bundled example subjects (examples/batch/s01..s06: the
-     synthetic jump with different anatomies, made by scripts/make_example_trial.py
+     synthetic jump with different anatomies, made by scripts/reference/make_example_trial.py
      with --anatomy-seed 1..6; s06 is a left leg, made with --side left):
        jointkin run config/example_batch.xml --jobs 2
      Subjects are found by the pattern; paths are relative to this file. A listed

@@ -4,38 +4,47 @@ configure_file(include/jointkin/version.h.in
 find_package(Threads REQUIRED)
 find_package(ZLIB REQUIRED)
 add_library(jointkin SHARED
-  src/error.cpp
-  src/units.cpp
-  src/marker_trial.cpp
-  src/mat_reader.cpp
-  src/mat_v5_check.cpp
-  src/trc_reader.cpp
-  src/c3d_reader.cpp
-  src/csv_reader.cpp
-  src/trial_checks.cpp
-  src/signal.cpp
-  src/trial_io.cpp
-  src/rotation_sequence.cpp
-  src/frames.cpp
-  src/model.cpp
-  src/registry.cpp
-  src/document.cpp
-  src/setup.cpp
-  src/run.cpp
-  src/extension.cpp
-  src/model_xml.cpp
-  src/least_squares_frame.cpp
-  src/kinematics.cpp
-  src/sha256.cpp
-  src/bulk_math.cpp
-  src/bulk_math_avx2.cpp
-  src/hdf5_util.cpp
-  src/result_file.cpp
+  # support/: what every layer needs and that knows no biomechanics
+  src/support/error.cpp
+  src/support/units.cpp
+  src/support/sha256.cpp
+  src/support/bulk_math.cpp
+  src/support/bulk_math_avx2.cpp
+  # trials/: MarkerTrial and what is done to one (mean, gaps, filter, checks)
+  src/trials/marker_trial.cpp
+  src/trials/signal.cpp
+  src/trials/trial_checks.cpp
+  # formats/: files to MarkerTrial and back, one file per format
+  src/formats/trial_io.cpp
+  src/formats/mat_reader.cpp
+  src/formats/mat_v5_check.cpp
+  src/formats/trc_reader.cpp
+  src/formats/c3d_reader.cpp
+  src/formats/csv_reader.cpp
+  # kinematics/: sequences, frames, rules, conventions, calibration, the kernel
+  src/kinematics/rotation_sequence.cpp
+  src/kinematics/frames.cpp
+  src/kinematics/model.cpp
+  src/kinematics/least_squares_frame.cpp
+  src/kinematics/kinematics.cpp
+  # documents/: XML to Model and Setup through the registry; extensions
+  src/documents/registry.cpp
+  src/documents/document.cpp
+  src/documents/setup.cpp
+  src/documents/extension.cpp
+  src/documents/model_xml.cpp
+  # results/: the HDF5 layout
+  src/results/hdf5_util.cpp
+  src/results/result_file.cpp
+  # run/: scheduling subjects, resuming, one subject's pipeline
+  src/run/run.cpp
 )
 add_library(jointkin::jointkin ALIAS jointkin)
 # Only this file may use AVX2; it runs only after a run-time check.
-set_source_files_properties(src/bulk_math_avx2.cpp PROPERTIES COMPILE_OPTIONS -mavx2)
+set_source_files_properties(src/support/bulk_math_avx2.cpp PROPERTIES COMPILE_OPTIONS -mavx2)
 set_target_properties(jointkin PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+# Private headers are included by area: "support/bulk_math.h".
+target_include_directories(jointkin PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_include_directories(jointkin PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/plugin/include>

@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Batch benchmark: S subjects x F frames end to end with jointkin --jobs 1 and
 --jobs 2, beside the same batch done by the numpy implementation
-(scripts/jointkin_numpy.py) in one Python process, one subject after another,
+(scripts/reference/jointkin_numpy.py) in one Python process, one subject after another,
 each to its own HDF5 file (numpy is single-threaded here and does no merge, so
 this favours it slightly). Prints frames/s for each and the speed-up of the
 second core.
@@ -33,7 +33,7 @@ def main():
     for i in range(1, args.subjects + 1):
         folder = os.path.join(data, "s%03d" % i)
         if not os.path.exists(os.path.join(folder, "jump_dynamic.mat")):
-            subprocess.run([sys.executable, os.path.join(HERE, "make_example_trial.py"), "--out", folder,
+            subprocess.run([sys.executable, os.path.join(HERE, "reference", "make_example_trial.py"), "--out", folder,
                             "--anatomy-seed", str(i), "--seed", str(i), "--frames", str(args.frames),
                             "--cycle-frames", "247", "--no-truth"], check=True, stdout=subprocess.DEVNULL)
     print("generated %d subjects x %d frames in %.1f s (%s)" % (args.subjects, args.frames,
@@ -53,7 +53,7 @@ def main():
         subprocess.run([args.cli, "run", setup, "--quiet", "--jobs", str(jobs), "--redo"], check=True)
         results.append(("jointkin --jobs %d" % jobs, time.perf_counter() - t))
 
-    sys.path.insert(0, HERE)
+    sys.path.insert(0, os.path.join(HERE, "reference"))
     import jointkin_numpy
     env_note = ""
     for k in ("OPENBLAS_CORETYPE", "OPENBLAS_L2_SIZE"):

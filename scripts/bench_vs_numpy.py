@@ -8,7 +8,7 @@ Generates a trial of --frames frames with make_example_trial.py (the 247-frame
 jump repeated), then times, best of --repeat, with time.perf_counter around
 subprocess.run:
   C++    PATH run --model models/knee_right.xml --static ... --trial ... --subject s07 --out cli.h5
-  numpy  /usr/bin/python3 scripts/jointkin_numpy.py ... --out numpy.h5
+  numpy  /usr/bin/python3 scripts/reference/jointkin_numpy.py ... --out numpy.h5
 Both are whole runs (read .mat, calibrate, every frame, write HDF5), so process
 start-up and file I/O are in both numbers. It also reports the memory floor:
 the time to read the trial file into a fresh buffer, and the speed of touching
@@ -113,7 +113,7 @@ def main(argv=None):
     trial = os.path.join(work, "bench_dynamic.mat")
 
     t0 = time.perf_counter()
-    subprocess.run([PYTHON, os.path.join(HERE, "make_example_trial.py"), "--out", work,
+    subprocess.run([PYTHON, os.path.join(HERE, "reference", "make_example_trial.py"), "--out", work,
                     "--frames", str(args.frames), "--cycle-frames", str(args.cycle_frames),
                     "--name", "bench", "--no-truth", "--format", "mat"], check=True)
     print("generated %d frames in %.2f s (%s, %.0f MB)"
@@ -141,7 +141,7 @@ def main(argv=None):
     env = {k: v for k, v in os.environ.items() if k not in BLAS_VARS}
     removed = [k for k in BLAS_VARS if k in os.environ]
     numpy_out = os.path.join(work, "numpy.h5")
-    cmd = [PYTHON, os.path.join(HERE, "jointkin_numpy.py"), "--static", static, "--trial", trial,
+    cmd = [PYTHON, os.path.join(HERE, "reference", "jointkin_numpy.py"), "--static", static, "--trial", trial,
            "--subject", SUBJECT, "--out", numpy_out, "--timing"]
     numpy_time, numpy_log = time_runs(cmd, args.repeat, env=env)
     rows.append(("numpy jointkin_numpy.py", numpy_time))

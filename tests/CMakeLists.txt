@@ -92,6 +92,13 @@ if(JOINTKIN_PYTHON)
                    --work ${CMAKE_CURRENT_BINARY_DIR}/tmp/python_batch)
 endif()
 
+# The floor plan: no include cycles and no upward ties between areas.
+if(JOINTKIN_PYTHON)
+  add_test(NAME layers
+           COMMAND ${JOINTKIN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_check_layers.py
+                   --source ${PROJECT_SOURCE_DIR} --work ${CMAKE_CURRENT_BINARY_DIR}/tmp/layers)
+endif()
+
 if(JOINTKIN_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
 endif()

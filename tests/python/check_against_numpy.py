@@ -3,12 +3,12 @@
 
     check_against_numpy.py --cli PATH_TO_jointkin --source REPO --work WORKDIR
 
-1. REPO/scripts/make_example_trial.py writes a perturbed anatomy (--anatomy-seed 7)
+1. REPO/scripts/reference/make_example_trial.py writes a perturbed anatomy (--anatomy-seed 7)
    and a 300-frame jump into WORKDIR, with its truth csv.
 2. NaN goes into a few marker samples of the dynamic trial (T1 frames 10-12,
    S3 frame 50), rewritten with scipy.io.savemat.
 3. `jointkin run --model REPO/models/knee_right.xml ...` writes WORKDIR/cli.h5;
-   REPO/scripts/jointkin_numpy.py writes WORKDIR/numpy.h5 from the same inputs.
+   REPO/scripts/reference/jointkin_numpy.py writes WORKDIR/numpy.h5 from the same inputs.
 4. With h5py: angles (both sets) within 1e-9 deg where valid and NaN at the same
    frames, which must be exactly the frames with a NaN marker; valid and flags
    equal; per-frame X_GcsAcs and the calibration poses within 1e-12; angles within 1e-9 deg of
@@ -243,7 +243,7 @@ def main(argv=None):
         for stale in ("cli.h5", "numpy.h5"):
             if os.path.exists(os.path.join(work, stale)):
                 os.remove(os.path.join(work, stale))
-        run([python, os.path.join(source, "scripts", "make_example_trial.py"), "--out", work,
+        run([python, os.path.join(source, "scripts", "reference", "make_example_trial.py"), "--out", work,
              "--anatomy-seed", str(ANATOMY_SEED), "--frames", str(FRAMES)], "make_example_trial.py")
         static = os.path.join(work, "static_trial.mat")
         dynamic = os.path.join(work, TRIAL + ".mat")
@@ -253,7 +253,7 @@ def main(argv=None):
              "--subject", SUBJECT, "--out", cli_out], "the C++ CLI")
         if not os.path.isfile(cli_out):
             fail("the C++ CLI exited 0 but wrote no %s" % cli_out)
-        run([python, os.path.join(source, "scripts", "jointkin_numpy.py"), "--static", static,
+        run([python, os.path.join(source, "scripts", "reference", "jointkin_numpy.py"), "--static", static,
              "--trial", dynamic, "--subject", SUBJECT, "--out", numpy_out,
              "--model-file", model], "jointkin_numpy.py")
         errors = check_files(cli_out, numpy_out, os.path.join(work, "jump_truth.csv"),

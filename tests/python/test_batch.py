@@ -32,7 +32,7 @@ def fail(message):
 
 
 def make_subjects(source, data, count):
-    generator = os.path.join(source, "scripts", "make_example_trial.py")
+    generator = os.path.join(source, "scripts", "reference", "make_example_trial.py")
     for i in range(1, count + 1):
         folder = os.path.join(data, "s%02d" % i)
         subprocess.run([sys.executable, generator, "--out", folder, "--anatomy-seed", str(i),

@@ -16,12 +16,12 @@
    nothing else), which every reader must skip.
 2. Every subject/trial/joint/angle set of the merged file, read with plain
    h5py, must equal (exactly, NaN at the same places):
-   - scripts/jointkin_load.py: load() angles, time, valid, flags, side,
+   - scripts/analysis/jointkin_load.py: load() angles, time, valid, flags, side,
      frame; load_static(); load_calibration(); selections; format errors;
-   - scripts/plot_angles.py: the expected PNG files, each a non-empty PNG;
-   - scripts/export_trial.py: .mot (header and values, NaN written as NaN) and
+   - scripts/analysis/plot_angles.py: the expected PNG files, each a non-empty PNG;
+   - scripts/analysis/export_trial.py: .mot (header and values, NaN written as NaN) and
      .csv (NaN as empty), read back with pandas;
-   - scripts/jointkin_load.m under Octave (`octave` must be on PATH: without it
+   - scripts/analysis/jointkin_load.m under Octave (`octave` must be on PATH: without it
      this test FAILS, so a CI without Octave is caught), which writes what it
      loaded to a text file; within 1e-12. Twice: through its Octave reader
      (load -hdf5 + h5dump, what Octave 7 has), and through its MATLAB branch,
@@ -300,7 +300,7 @@ def make_inputs(args, work):
         raise RuntimeError("models/knee_right.xml: cannot add the test joint")
     with open(models["two"], "w") as fh:
         fh.write(xml.replace("</JointkinModel>", EXTRA_JOINT))
-    generator = os.path.join(args.source, "scripts", "make_example_trial.py")
+    generator = os.path.join(args.source, "scripts", "reference", "make_example_trial.py")
     files = []
     for subject, (anatomy, model, trials, nan_samples) in SUBJECTS.items():
         d = os.path.join(work, "inputs", subject)
@@ -708,7 +708,7 @@ def main():
     p.add_argument("--source", required=True)
     p.add_argument("--work", required=True)
     args = p.parse_args()
-    scripts = os.path.join(os.path.abspath(args.source), "scripts")
+    scripts = os.path.join(os.path.abspath(args.source), "scripts", "analysis")
     work = os.path.abspath(args.work)
     shutil.rmtree(work, ignore_errors=True)
     os.makedirs(work)

@@ -14,7 +14,7 @@
 #include <set>
 #include <sstream>
 
-#include "builtin_types.h"
+#include "documents/builtin_types.h"
 #include "jointkin/document.h"
 #include "jointkin/error.h"
 #include "jointkin/least_squares_frame.h"

@@ -3,7 +3,7 @@
 
 #include <sstream>
 
-#include "builtin_types.h"
+#include "documents/builtin_types.h"
 #include "jointkin/error.h"
 
 namespace jointkin {

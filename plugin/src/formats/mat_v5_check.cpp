@@ -18,7 +18,7 @@
 //   - the field-name length must be a small miINT32 element, the field names
 //     a miINT8 element whose size is a multiple of that length.
 // Anything else that would make matio read one header as another is refused.
-#include "mat_v5_check.h"
+#include "formats/mat_v5_check.h"
 
 #include <zlib.h>
 

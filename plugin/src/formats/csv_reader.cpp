@@ -24,7 +24,7 @@
 
 #include "jointkin/error.h"
 #include "jointkin/trial_io.h"
-#include "text_fields.h"
+#include "support/text_fields.h"
 
 namespace jointkin {
 namespace {

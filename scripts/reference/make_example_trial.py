@@ -240,7 +240,7 @@ def savemat_reproducible(path, variables):
     buf = io.BytesIO()
     scipy.io.savemat(buf, variables, format="5", do_compression=False)
     data = bytearray(buf.getvalue())
-    text = b"MATLAB 5.0 MAT-file, written by jointkin scripts/make_example_trial.py (scipy.io)"
+    text = b"MATLAB 5.0 MAT-file, written by jointkin scripts/reference/make_example_trial.py (scipy.io)"
     data[:116] = text.ljust(116, b" ")
     with open(path, "wb") as f:
         f.write(data)

@@ -13,7 +13,7 @@
 #include <optional>
 #include <sstream>
 
-#include "bulk_math.h"
+#include "support/bulk_math.h"
 #include "jointkin/error.h"
 
 namespace jointkin {

@@ -19,10 +19,10 @@
 #include <string>
 #include <vector>
 
-#include "bulk_math.h"
+#include "support/bulk_math.h"
 #include "jointkin/error.h"
 #include "jointkin/trial_io.h"
-#include "mat_v5_check.h"
+#include "formats/mat_v5_check.h"
 
 namespace jointkin {
 namespace {

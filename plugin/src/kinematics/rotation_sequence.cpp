@@ -5,7 +5,7 @@
 #include <cctype>
 #include <cmath>
 
-#include "bulk_math.h"
+#include "support/bulk_math.h"
 
 namespace jointkin {
 namespace {

@@ -11,7 +11,7 @@
 #include <limits>
 #include <map>
 
-#include "hdf5_util.h"
+#include "results/hdf5_util.h"
 #include "jointkin/error.h"
 #include "jointkin/version.h"
 

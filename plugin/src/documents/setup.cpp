@@ -7,7 +7,7 @@
 #include <regex>
 #include <set>
 
-#include "builtin_types.h"
+#include "documents/builtin_types.h"
 #include "jointkin/document.h"
 #include "jointkin/error.h"
 #include "jointkin/model_xml.h"

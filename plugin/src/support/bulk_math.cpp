@@ -1,4 +1,4 @@
-#include "bulk_math.h"
+#include "support/bulk_math.h"
 
 #include <cpuid.h>
 #include <sys/mman.h>

@@ -1,4 +1,4 @@
-#include "hdf5_util.h"
+#include "results/hdf5_util.h"
 
 #include <algorithm>
 
