@@ -2,11 +2,16 @@
 """Independent numpy reference of a whole jointkin run (knee, right leg).
 
     jointkin_numpy.py --static S.mat --trial D.mat [--subject ID] --out OUT.h5 [--timing]
+                      [--poses | --no-poses]
 
 Reads the static and one dynamic trial (MATLAB .mat, markers as N x 3 doubles,
 `units` = 'mm' | 'cm' | 'm', `time` in seconds), converts to metres once,
 calibrates thigh and shank, computes every frame's poses and both angle sets
-and writes the layout of docs/hdf5-layout.md (version 1.0) with h5py.
+and writes the layout of docs/hdf5-layout.md (version 1.0) with h5py: the same
+datasets as `jointkin run`, with the per-frame segment poses (--poses, the default)
+or without them (--no-poses: time, per joint the angle sets, valid and flags, per
+segment flags). open_results and write_subject put several subjects into one file
+(scripts/bench_batch.py).
 
 The model is hard-coded here (KNEE_RIGHT below), written from the
 description of models/knee_right.xml rather than parsed from it, so this is
@@ -75,6 +80,7 @@ KNEE_RIGHT = {
     ],
 }
 AXIS_INDEX = {"x": 0, "y": 1, "z": 2}
+REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 
 class InputError(Exception):
@@ -251,6 +257,21 @@ def calc_joint_angles(R_ProxDist, joint):
     return out
 
 
+def calc_joint(R_ProxDist, joint, prox_flags, dist_flags):
+    """One joint over N frames from R_ProxDist (N,3,3) and its segments' flags (N,):
+    {"sets": {name: clinical angles (N,3) deg}, "flags": (N,) uint8, "valid": (N,) uint8}."""
+    sets = calc_joint_angles(R_ProxDist, joint)
+    flags = (np.where(prox_flags != 0, JOINT_PROXIMAL_INVALID, 0)
+             | np.where(dist_flags != 0, JOINT_DISTAL_INVALID, 0))
+    finite = np.ones(len(prox_flags), dtype=bool)
+    for k, (angles, gimbal) in enumerate(sets.values()):
+        flags = flags | np.where(gimbal, 1 << (JOINT_GIMBAL_BIT0 + k), 0)
+        finite &= np.all(np.isfinite(angles), axis=1)
+    valid = finite & (prox_flags == 0) & (dist_flags == 0)
+    return {"sets": {n: a for n, (a, _) in sets.items()},
+            "flags": flags.astype(np.uint8), "valid": valid.astype(np.uint8)}
+
+
 def calc_calibration(static_points, model):
     """Per segment X_GcsLcs, X_GcsAcs, X_LcsAcs (4,4) of the static posture, landmarks,
     and the static joint angles. Raises InputError on a degenerate static frame."""
@@ -273,7 +294,8 @@ def calc_calibration(static_points, model):
     for joint in model["joints"]:
         Rp = calib["segments"][joint["proximal"]]["X_GcsAcs"][:3, :3]
         Rd = calib["segments"][joint["distal"]]["X_GcsAcs"][:3, :3]
-        calib["static_joints"][joint["name"]] = calc_joint_angles((Rp.T @ Rd)[None], joint)
+        built = np.zeros(1, dtype=np.uint8)  # a degenerate static cluster raised above
+        calib["static_joints"][joint["name"]] = calc_joint((Rp.T @ Rd)[None], joint, built, built)
     return calib
 
 
@@ -296,16 +318,7 @@ def calc_trial_kinematics(calib, trial, model):
         # R_ProxDist = R_GcsProx^T R_GcsDist: the rotation of ~X_GcsProxAcs * X_GcsDistAcs.
         R_ProxDist = np.einsum("nji,njk->nik", prox["X_GcsAcs"][:, :3, :3],
                                dist["X_GcsAcs"][:, :3, :3])
-        sets = calc_joint_angles(R_ProxDist, joint)
-        flags = (np.where(prox["flags"] != 0, JOINT_PROXIMAL_INVALID, 0)
-                 | np.where(dist["flags"] != 0, JOINT_DISTAL_INVALID, 0))
-        finite = np.ones(trial["frames"], dtype=bool)
-        for k, (angles, gimbal) in enumerate(sets.values()):
-            flags = flags | np.where(gimbal, 1 << (JOINT_GIMBAL_BIT0 + k), 0)
-            finite &= np.all(np.isfinite(angles), axis=1)
-        valid = finite & (prox["flags"] == 0) & (dist["flags"] == 0)
-        joints[joint["name"]] = {"sets": {n: a for n, (a, _) in sets.items()},
-                                 "flags": flags.astype(np.uint8), "valid": valid.astype(np.uint8)}
+        joints[joint["name"]] = calc_joint(R_ProxDist, joint, prox["flags"], dist["flags"])
     return {"segments": segs, "joints": joints}
 
 
@@ -343,83 +356,101 @@ def _write_joint_attrs(group, joint):
     group.attrs["angle_sets"] = _strings(a["name"] for a in joint["angle_sets"])
 
 
-def write_results(out_path, model, subject, static_trial, calib, trial, kin, model_file,
-                  command_line):
-    """The HDF5 layout of docs/hdf5-layout.md, written to a temporary sibling and renamed."""
+def open_results(path, model_file, command_line, setup_xml=""):
+    """A new results file (h5py.File, open for writing) with the root attributes and
+    /provenance of docs/hdf5-layout.md; the caller adds subjects and closes it."""
     import h5py
-    tmp = out_path + ".tmp-numpy"
-    with h5py.File(tmp, "w") as f:
-        f.attrs["format"] = "jointkin-results"
-        f.attrs["format_version_major"] = np.int32(FORMAT_VERSION[0])
-        f.attrs["format_version_minor"] = np.int32(FORMAT_VERSION[1])
-        f.attrs["program"] = "jointkin_numpy.py"
-        f.attrs["program_version"] = PROGRAM_VERSION
-        f.attrs["created_utc"] = datetime.datetime.now(datetime.timezone.utc).strftime(
-            "%Y-%m-%dT%H:%M:%SZ")
-        f.attrs["angle_unit"], f.attrs["length_unit"], f.attrs["time_unit"] = "deg", "m", "s"
+    f = h5py.File(path, "w")
+    f.attrs["format"] = "jointkin-results"
+    f.attrs["format_version_major"] = np.int32(FORMAT_VERSION[0])
+    f.attrs["format_version_minor"] = np.int32(FORMAT_VERSION[1])
+    f.attrs["program"] = "jointkin_numpy.py"
+    f.attrs["program_version"] = PROGRAM_VERSION
+    f.attrs["created_utc"] = datetime.datetime.now(datetime.timezone.utc).strftime(
+        "%Y-%m-%dT%H:%M:%SZ")
+    f.attrs["angle_unit"], f.attrs["length_unit"], f.attrs["time_unit"] = "deg", "m", "s"
 
-        prov = f.create_group("provenance")
-        model_text = ""
-        if model_file and os.path.exists(model_file):
-            with open(model_file, encoding="utf-8") as mf:
-                model_text = mf.read()
-        prov.create_dataset("model_xml", data=model_text, dtype=h5py.string_dtype("utf-8"))
-        prov.create_dataset("setup_xml", data="", dtype=h5py.string_dtype("utf-8"))
-        prov.attrs["model_file"] = model_file or ""
-        prov.attrs["model_sha256"] = sha256_of(model_file) if model_text else ""
-        prov.attrs["command_line"] = command_line
+    prov = f.create_group("provenance")
+    model_text = ""
+    if model_file and os.path.exists(model_file):
+        with open(model_file, encoding="utf-8") as mf:
+            model_text = mf.read()
+    model_sha256 = sha256_of(model_file) if model_text else ""
+    prov.create_dataset("model_xml", data=model_text, dtype=h5py.string_dtype("utf-8"))
+    prov.create_dataset("setup_xml", data=setup_xml, dtype=h5py.string_dtype("utf-8"))
+    prov.attrs["model_file"] = model_file or ""
+    prov.attrs["model_sha256"] = model_sha256
+    prov.attrs["command_line"] = command_line
+    if model_text:
+        d = prov.create_dataset("models/" + model_sha256, data=model_text,
+                                dtype=h5py.string_dtype("utf-8"))
+        d.attrs["model_file"] = model_file
+    return f
 
-        sg = f.create_group("subjects/" + subject)
-        sg.attrs["static_file"] = static_trial["path"]
-        sg.attrs["static_sha256"] = sha256_of(static_trial["path"])
-        sg.attrs["static_unit"] = static_trial["unit"]
-        sg.attrs["static_frames"] = np.int32(static_trial["frames"])
-        for seg, c in calib["segments"].items():
-            g = sg.create_group("calibration/" + seg)
-            for key in ("X_LcsAcs", "X_GcsLcs", "X_GcsAcs"):
-                g.create_dataset(key, data=c[key])
-        names = list(calib["landmarks"])
-        lm = sg.create_dataset("calibration/landmarks",
-                               data=np.array([calib["landmarks"][n] for n in names]))
-        lm.attrs["names"] = _strings(names)
-        for joint in model["joints"]:
-            jg = sg.create_group("static/joints/" + joint["name"])
-            _write_joint_attrs(jg, joint)
-            for aset in joint["angle_sets"]:
-                angles = calib["static_joints"][joint["name"]][aset["name"]][0]
-                _write_angle_set(jg, aset["name"], angles, aset)
 
-        stem = os.path.splitext(os.path.basename(trial["path"]))[0]
-        tg = sg.create_group("trials/" + stem)
-        tg.attrs["source_file"] = trial["path"]
-        tg.attrs["source_sha256"] = sha256_of(trial["path"])
-        tg.attrs["source_unit"] = trial["unit"]
-        tg.attrs["frame_count"] = np.int64(trial["frames"])
-        tg.create_dataset("time", data=trial["time"])
-        for seg, s in kin["segments"].items():
-            g = tg.create_group("segments/" + seg)
+def _write_joint_flags(group, flags, joint):
+    d = group.create_dataset("flags", data=flags)
+    d.attrs["flag_bits"] = _strings(
+        ["1: proximal segment not built", "2: distal segment not built"]
+        + ["%d: %s within its gimbal margin" % (1 << (JOINT_GIMBAL_BIT0 + k), a["name"])
+           for k, a in enumerate(joint["angle_sets"])])
+
+
+def write_subject(f, model, subject, static_trial, calib, trial, kin, poses=True,
+                  trial_name=None):
+    """Subject `subject` with its calibration, static angles and one trial (named
+    `trial_name`, default the file's stem) into the open results file `f`. Without
+    `poses`, the per-frame segment poses (X_GcsAcs) are left out: the lean output of
+    time, angle sets, valid and flags."""
+    sg = f.create_group("subjects/" + subject)
+    sg.attrs["static_file"] = static_trial["path"]
+    sg.attrs["static_sha256"] = sha256_of(static_trial["path"])
+    sg.attrs["static_unit"] = static_trial["unit"]
+    sg.attrs["static_frames"] = np.int32(static_trial["frames"])
+    for seg, c in calib["segments"].items():
+        g = sg.create_group("calibration/" + seg)
+        for key in ("X_LcsAcs", "X_GcsLcs", "X_GcsAcs"):
+            g.create_dataset(key, data=c[key])
+    names = list(calib["landmarks"])
+    lm = sg.create_dataset("calibration/landmarks",
+                           data=np.array([calib["landmarks"][n] for n in names]))
+    lm.attrs["names"] = _strings(names)
+    for joint in model["joints"]:
+        jg = sg.create_group("static/joints/" + joint["name"])
+        _write_joint_attrs(jg, joint)
+        static = calib["static_joints"][joint["name"]]
+        for aset in joint["angle_sets"]:
+            _write_angle_set(jg, aset["name"], static["sets"][aset["name"]], aset)
+        jg.create_dataset("valid", data=static["valid"])
+        _write_joint_flags(jg, static["flags"], joint)
+
+    name = trial_name or os.path.splitext(os.path.basename(trial["path"]))[0]
+    tg = sg.create_group("trials/" + name)
+    tg.attrs["source_file"] = trial["path"]
+    tg.attrs["source_sha256"] = sha256_of(trial["path"])
+    tg.attrs["source_unit"] = trial["unit"]
+    tg.attrs["frame_count"] = np.int64(trial["frames"])
+    tg.create_dataset("time", data=trial["time"])
+    for seg, s in kin["segments"].items():
+        g = tg.create_group("segments/" + seg)
+        if poses:
             g.create_dataset("X_GcsAcs", data=s["X_GcsAcs"])
-            d = g.create_dataset("flags", data=s["flags"])
-            d.attrs["flag_bits"] = _strings(["1: a cluster marker is missing",
-                                             "2: cluster degenerate"])
-        for joint in model["joints"]:
-            j = kin["joints"][joint["name"]]
-            jg = tg.create_group("joints/" + joint["name"])
-            _write_joint_attrs(jg, joint)
-            for aset in joint["angle_sets"]:
-                _write_angle_set(jg, aset["name"], j["sets"][aset["name"]], aset)
-            jg.create_dataset("valid", data=j["valid"])
-            d = jg.create_dataset("flags", data=j["flags"])
-            d.attrs["flag_bits"] = _strings(
-                ["1: proximal segment not built", "2: distal segment not built"]
-                + ["%d: %s within its gimbal margin" % (1 << (JOINT_GIMBAL_BIT0 + k), a["name"])
-                   for k, a in enumerate(joint["angle_sets"])])
-    os.replace(tmp, out_path)
+        d = g.create_dataset("flags", data=s["flags"])
+        d.attrs["flag_bits"] = _strings(["1: a cluster marker is missing",
+                                         "2: cluster degenerate"])
+    for joint in model["joints"]:
+        j = kin["joints"][joint["name"]]
+        jg = tg.create_group("joints/" + joint["name"])
+        _write_joint_attrs(jg, joint)
+        for aset in joint["angle_sets"]:
+            _write_angle_set(jg, aset["name"], j["sets"][aset["name"]], aset)
+        jg.create_dataset("valid", data=j["valid"])
+        _write_joint_flags(jg, j["flags"], joint)
 
 
-def run(static_path, trial_path, out_path, subject="subject01", model=KNEE_RIGHT,
-        model_file=None, command_line="", timing=False):
-    """The whole run; returns (calibration, kinematics) and writes out_path."""
+def calc_subject(static_path, trial_path, model=KNEE_RIGHT):
+    """Read, calibrate and compute one subject: (static trial, calibration, trial,
+    kinematics) and the seconds spent reading and computing."""
     t0 = time.perf_counter()
     dyn_names, static_names = model_marker_names(model)
     static_trial = load_mat_trial(static_path)
@@ -428,13 +459,25 @@ def run(static_path, trial_path, out_path, subject="subject01", model=KNEE_RIGHT
     t1 = time.perf_counter()
     calib = calc_calibration(static_points, model)
     kin = calc_trial_kinematics(calib, trial, model)
+    return (static_trial, calib, trial, kin), (t1 - t0, time.perf_counter() - t1)
+
+
+def run(static_path, trial_path, out_path, subject="subject01", model=KNEE_RIGHT,
+        model_file=None, command_line="", timing=False, poses=True):
+    """The whole run; returns (calibration, kinematics) and writes out_path (through a
+    temporary sibling renamed at the end). `poses`: see write_subject."""
+    (static_trial, calib, trial, kin), (load_s, compute_s) = calc_subject(
+        static_path, trial_path, model)
     t2 = time.perf_counter()
-    write_results(out_path, model, subject, static_trial, calib, trial, kin, model_file,
-                  command_line)
-    t3 = time.perf_counter()
+    tmp = out_path + ".tmp-numpy"
+    with open_results(tmp, model_file, command_line) as f:
+        write_subject(f, model, subject, static_trial, calib, trial, kin, poses)
+    os.replace(tmp, out_path)
+    write_s = time.perf_counter() - t2
     if timing:
         print("jointkin_numpy timing: %d frames  load %.3f s  compute %.3f s  write %.3f s  "
-              "total %.3f s" % (trial["frames"], t1 - t0, t2 - t1, t3 - t2, t3 - t0))
+              "total %.3f s" % (trial["frames"], load_s, compute_s, write_s,
+                                load_s + compute_s + write_s))
     return calib, kin
 
 
@@ -448,14 +491,19 @@ def main(argv=None):
                     help="model XML copied into /provenance (default: <repo>/models/"
                          "knee_right.xml if present); the math does not read it")
     ap.add_argument("--timing", action="store_true", help="print load/compute/write seconds")
+    poses = ap.add_mutually_exclusive_group()
+    poses.add_argument("--poses", dest="poses", action="store_true", default=True,
+                       help="write the per-frame segment poses X_GcsAcs (the default)")
+    poses.add_argument("--no-poses", dest="poses", action="store_false",
+                       help="lean output: time, per joint the angle sets, valid and flags, "
+                            "per segment flags")
     args = ap.parse_args(argv)
-    model_file = args.model_file or os.path.join(
-        os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "models", "knee_right.xml")
+    model_file = args.model_file or os.path.join(REPO, "models", "knee_right.xml")
     try:
         run(args.static, args.trial, args.out, args.subject, KNEE_RIGHT,
             model_file if os.path.exists(model_file) else None,
             " ".join([os.path.basename(sys.argv[0])] + (argv if argv is not None else sys.argv[1:])),
-            args.timing)
+            args.timing, args.poses)
     except InputError as exc:
         print("jointkin_numpy: error: %s" % exc, file=sys.stderr)
         return 2
