@@ -1,68 +1,270 @@
 #!/usr/bin/python3
-"""Whole-run speed: the C++ CLI against the numpy reference on one big trial.
+"""Whole-run speed and peak memory: jointkin against the numpy peer on one big trial.
 
-    bench_vs_numpy.py [--frames 1000000] [--cli PATH] [--work DIR] [--repeat 3]
-                      [--kernel-bench PATH]
+    bench_vs_numpy.py [--frames 1000000] [--repeats 5] [--cli build/plugin/jointkin]
+                      [--work DIR] [--keep-outputs] [--kernel-bench PATH]
 
-Generates a trial of --frames frames with make_example_trial.py (the 247-frame
-jump repeated), then times, best of --repeat, with time.perf_counter around
-subprocess.run:
-  C++    PATH run --model models/knee_right.xml --static ... --trial ... --subject s07 --out cli.h5
-  numpy  /usr/bin/python3 scripts/reference/jointkin_numpy.py ... --out numpy.h5
-Both are whole runs (read .mat, calibrate, every frame, write HDF5), so process
-start-up and file I/O are in both numbers. It also reports the memory floor:
-the time to read the trial file into a fresh buffer, and the speed of touching
-fresh memory against rewriting touched memory; no implementation that copies
-the trial into its own memory can beat numpy by more than numpy's time over
-that read. The numpy subprocess runs with
-OPENBLAS_CORETYPE and OPENBLAS_L2_SIZE removed from its environment (numpy
-does not call BLAS for these element-wise and einsum operations; the variables
-are removed so that nothing set for the C++ side can touch the reference).
+Generates a trial of --frames frames (make_example_trial.py: the 247-frame jump
+repeated), then, in one session and --repeats times over, runs every row's
+processes one after another, each into a new output file (a rerun on an
+existing output resumes and computes nothing), and reports medians:
+  (a) angles only: jointkin writing the lean output (`--no-poses` on a CLI whose
+      default writes poses; no flag on one with `--poses`) against
+      scripts/reference/jointkin_numpy.py --no-poses;
+  (b) with poses: jointkin writing poses (its default, or `--poses`) against
+      jointkin_numpy.py --poses;
+  (c) peak memory (VmHWM, from /usr/bin/time, the largest over the repeats) of
+      each process of (a) and (b), beside the trial's marker bytes and the
+      target <= 1.2 x marker bytes + 64 MB (MB = 10^6 bytes);
+  (d) jointkin on 2 threads over 1 thread (lean output), if `jointkin run --help`
+      lists --threads.
+Every run is a whole process (read .mat, calibrate, every frame, write HDF5),
+so start-up and file I/O are in both numbers. Before the table it checks, on the
+first repeat, that jointkin's and numpy's files of each row hold the same
+datasets and that every angle set agrees to 1e-9 deg; exit status 1 if not.
+The numpy processes run with OPENBLAS_CORETYPE and OPENBLAS_L2_SIZE removed from
+their environment (nothing set for the C++ side touches the reference).
+
+Without /usr/bin/time, memory comes from os.wait4, whose ru_maxrss also counts
+this script's own resident memory at the moment it starts the child.
 """
 import argparse
 import os
+import re
+import statistics
 import subprocess
 import sys
 import tempfile
 import time
 
-import numpy as np
-
 HERE = os.path.dirname(os.path.abspath(__file__))
 SOURCE = os.path.dirname(HERE)
 PYTHON = "/usr/bin/python3"
+NUMPY_PEER = os.path.join(HERE, "reference", "jointkin_numpy.py")
+TRIAL_MAKER = os.path.join(HERE, "reference", "make_example_trial.py")
 BLAS_VARS = ("OPENBLAS_CORETYPE", "OPENBLAS_L2_SIZE")
+TIME = "/usr/bin/time"
 SUBJECT = "s07"
+ANGLE_TOL_DEG = 1e-9
+MB = 1e6
 
 
-def time_runs(cmd, repeat, env=None):
-    """Best wall time over `repeat` runs and the last run's output; raises on failure."""
-    best, out = float("inf"), ""
-    for _ in range(repeat):
+# ---------------------------------------------------------------- processes
+def numpy_environment():
+    """os.environ without the BLAS variables, and the names of those that were set."""
+    return ({k: v for k, v in os.environ.items() if k not in BLAS_VARS},
+            [k for k in BLAS_VARS if k in os.environ])
+
+
+def run_measured(cmd, log_path, env=None):
+    """Run cmd to completion; (wall seconds, peak resident bytes VmHWM). Output goes to
+    log_path. Raises RuntimeError with the log's tail when cmd fails."""
+    use_time = os.access(TIME, os.X_OK)
+    rss_path = log_path + ".rss"
+    full = [TIME, "-f", "%M", "-o", rss_path] + cmd if use_time else cmd
+    with open(log_path, "w") as log:
         t0 = time.perf_counter()
-        proc = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                              env=env)
-        dt = time.perf_counter() - t0
-        if proc.returncode != 0:
-            raise RuntimeError("exit status %d: %s\n%s" % (proc.returncode, " ".join(cmd),
-                                                            proc.stdout[-2000:]))
-        best, out = min(best, dt), proc.stdout
-    return best, out
+        proc = subprocess.Popen(full, stdout=log, stderr=subprocess.STDOUT, env=env)
+        _, status, usage = os.wait4(proc.pid, 0)
+        seconds = time.perf_counter() - t0
+    proc.returncode = os.waitstatus_to_exitcode(status)
+    if proc.returncode != 0:
+        with open(log_path) as log:
+            tail = log.read()[-2000:]
+        raise RuntimeError("exit status %d: %s\n%s" % (proc.returncode, " ".join(cmd), tail))
+    if use_time:
+        with open(rss_path) as f:
+            peak_kib = int(f.read().split()[-1])  # after any "Command exited ..." line
+        os.remove(rss_path)
+    else:
+        peak_kib = usage.ru_maxrss
+    return seconds, peak_kib * 1024
 
 
-def measure_memory_floor(trial, repeat):
-    """What any implementation that copies the trial into its memory pays.
+def read_run_options(cli):
+    """The long options `cli run --help` lists (a set of strings like '--jobs')."""
+    proc = subprocess.run([cli, "run", "--help"], stdout=subprocess.PIPE,
+                          stderr=subprocess.STDOUT, text=True)
+    return set(re.findall(r"(?<![\w-])(--[a-z][a-z0-9-]*)", proc.stdout))
 
-    Returns (seconds to read the trial file into a fresh buffer, first-touch
-    GB/s of fresh anonymous memory, GB/s of writing memory already touched),
-    best of `repeat`. On a VM whose host backs guest memory lazily, touching
-    fresh memory can be far slower than writing memory already touched; the
-    read of the input then bounds the whole run from below.
-    """
+
+def choose_pose_flags(options):
+    """(flags for the lean output, flags for poses, a note) for a CLI with `options`:
+    a CLI with --poses is lean by default; one with only --no-poses writes poses."""
+    if "--poses" in options:
+        return [], ["--poses"], "lean by default, `--poses` for poses"
+    if "--no-poses" in options:
+        return ["--no-poses"], [], "poses by default, `--no-poses` for the lean output"
+    return [], [], "WARNING: run --help lists neither --poses nor --no-poses"
+
+
+# ---------------------------------------------------------------- inputs
+def count_mat_frames(path):
+    """Frames of a .mat trial and the bytes of its markers (every N x 3 variable but
+    `time`, as doubles), without loading it; (0, 0) if there is no such file."""
+    import scipy.io
+    if not os.path.isfile(path):
+        return 0, 0
+    frames, marker_bytes = 0, 0
+    for name, shape, _ in scipy.io.whosmat(path):
+        if name != "time" and len(shape) == 2 and shape[1] == 3:
+            frames = shape[0]
+            marker_bytes += shape[0] * 3 * 8
+    return frames, marker_bytes
+
+
+def make_trial(folder, frames, name, extra=()):
+    """<folder>/<name>_dynamic.mat and static_trial.mat of `frames` frames, generated
+    unless already there with that many frames. Returns the dynamic trial's path."""
+    path = os.path.join(folder, "%s_dynamic.mat" % name)
+    if count_mat_frames(path)[0] != frames:
+        subprocess.run([PYTHON, TRIAL_MAKER, "--out", folder, "--frames", str(frames),
+                        "--cycle-frames", "247", "--name", name, "--no-truth",
+                        "--format", "mat"] + list(extra), check=True, stdout=subprocess.DEVNULL)
+    return path
+
+
+# ---------------------------------------------------------------- output checks
+def list_datasets(path):
+    """{dataset name: (shape, dtype, compression)} of an HDF5 file."""
+    import h5py
+    out = {}
+    with h5py.File(path, "r") as f:
+        f.visititems(lambda name, obj: out.__setitem__(
+            name, (obj.shape, str(obj.dtype), obj.compression))
+            if isinstance(obj, h5py.Dataset) else None)
+    return out
+
+
+def compare_datasets(cli_h5, numpy_h5):
+    """(differences, storage notes): lines naming every dataset one file has and the
+    other lacks or whose shape or type differ, and lines naming those whose
+    compression differs; both empty when the files hold the same datasets alike."""
+    a, b = list_datasets(cli_h5), list_datasets(numpy_h5)
+    lines = ["only in jointkin's file: " + n for n in sorted(set(a) - set(b))]
+    lines += ["only in numpy's file: " + n for n in sorted(set(b) - set(a))]
+    common = sorted(set(a) & set(b))
+    lines += ["%s: jointkin %s %s, numpy %s %s" % (n, a[n][0], a[n][1], b[n][0], b[n][1])
+              for n in common if a[n][:2] != b[n][:2]]
+    notes = ["%s: compression jointkin %s, numpy %s" % (n, a[n][2], b[n][2])
+             for n in common if a[n][2] != b[n][2]]
+    return lines, notes
+
+
+def compare_angles(cli_h5, numpy_h5):
+    """{angle dataset: max |jointkin - numpy| in degrees} over every angle set (a
+    dataset with a `sequence` attribute) both files hold; inf where NaN sits at
+    different frames or the shapes differ."""
+    import h5py
+    import numpy as np
+    errors = {}
+    with h5py.File(cli_h5, "r") as c, h5py.File(numpy_h5, "r") as n:
+        names = []
+        c.visititems(lambda name, obj: names.append(name)
+                     if isinstance(obj, h5py.Dataset) and "sequence" in obj.attrs else None)
+        for name in names:
+            if name not in n:
+                continue
+            a, b = np.asarray(c[name][()], float), np.asarray(n[name][()], float)
+            if a.shape != b.shape or not np.array_equal(np.isnan(a), np.isnan(b)):
+                errors[name] = float("inf")
+                continue
+            ok = ~np.isnan(a)
+            errors[name] = float(np.max(np.abs(a[ok] - b[ok]))) if ok.any() else 0.0
+    return errors
+
+
+def check_outputs(label, cli_h5, numpy_h5):
+    """Print the dataset and angle comparison of one row; True if they hold the same
+    datasets and the angles agree (a difference in compression only is printed)."""
+    differences, notes = compare_datasets(cli_h5, numpy_h5)
+    errors = compare_angles(cli_h5, numpy_h5)
+    worst = max(errors.values()) if errors else float("inf")
+    agree = not differences and worst <= ANGLE_TOL_DEG
+    print("%s: %s datasets; angles max |jointkin - numpy| %.3g deg over %d sets (%s)"
+          % (label, "same" if not differences else "DIFFERENT", worst, len(errors),
+             "ok" if agree else "NOT OK, tolerance %g deg" % ANGLE_TOL_DEG))
+    for line in differences:
+        print("    " + line)
+    for line in notes:
+        print("    (storage) " + line)
+    return agree
+
+
+# ---------------------------------------------------------------- timing
+class Series:
+    """Repeated runs of one command: wall seconds and peak memory of each."""
+
+    def __init__(self, label, make_cmd, env=None):
+        self.label, self.make_cmd, self.env = label, make_cmd, env
+        self.seconds, self.peaks, self.first_cmd = [], [], None
+
+    def run(self, out_path, log_path):
+        if os.path.exists(out_path):
+            raise RuntimeError("%s exists: a run on it would resume, not compute" % out_path)
+        cmd = self.make_cmd(out_path)
+        self.first_cmd = self.first_cmd or cmd
+        seconds, peak = run_measured(cmd, log_path, self.env)
+        if not os.path.exists(out_path):
+            raise RuntimeError("exited 0 but wrote no %s: %s" % (out_path, " ".join(cmd)))
+        self.seconds.append(seconds)
+        self.peaks.append(peak)
+
+    def median(self):
+        return statistics.median(self.seconds)
+
+    def peak_mb(self):
+        return max(self.peaks) / MB
+
+    def describe(self):
+        return "%s: median %.3f s of %s; peak %.0f MB" % (
+            self.label, self.median(), ", ".join("%.3f" % s for s in self.seconds),
+            self.peak_mb())
+
+
+def run_repeats(series, repeats, work, keep, check=None):
+    """Run every Series once per repeat, in turn, each into a new file under work.
+    After the first repeat, check(paths by label) runs before the files go (unless
+    keep). Returns check's result."""
+    result = None
+    for r in range(repeats):
+        paths = {}
+        for s in series:
+            stem = os.path.join(work, "%s-%d" % (re.sub(r"\W+", "_", s.label), r))
+            paths[s.label] = stem + ".h5"
+            s.run(stem + ".h5", stem + ".log")
+        if r == 0 and check:
+            result = check(paths)
+        if not keep:
+            for p in paths.values():
+                os.remove(p)
+    return result
+
+
+def flags_cell(flags):
+    """How a table row names the flags it passed to jointkin."""
+    return "`%s`" % " ".join(flags) if flags else "jointkin's default"
+
+
+def print_table(title, rows):
+    """A markdown table: rows of (row, jointkin, numpy, x numpy, goal)."""
+    print()
+    print(title)
+    print()
+    print("| row | jointkin | numpy | x numpy | goal |")
+    print("|---|---|---|---|---|")
+    for row in rows:
+        print("| " + " | ".join(row) + " |")
+
+
+def measure_memory_floor(trial, repeats):
+    """What any implementation that copies the trial into its memory pays: (seconds
+    to read the trial into a fresh buffer, first-touch GB/s of fresh anonymous memory,
+    GB/s of rewriting touched memory), best of `repeats`."""
+    import numpy as np
     read_s, fresh, reused = float("inf"), 0.0, 0.0
-    size = os.path.getsize(trial)
-    for _ in range(repeat):
-        buf = bytearray(size)  # calloc: pages are touched by the read below
+    for _ in range(repeats):
+        buf = bytearray(os.path.getsize(trial))
         t0 = time.perf_counter()
         with open(trial, "rb", buffering=0) as f:
             f.readinto(buf)
@@ -80,98 +282,119 @@ def measure_memory_floor(trial, repeat):
     return read_s, fresh, reused
 
 
-def compare_outputs(cli_h5, numpy_h5, trial):
-    """Max |cli - numpy| of both angle sets (a sanity check of the timed runs)."""
-    import h5py
-    errs = []
-    with h5py.File(cli_h5, "r") as c, h5py.File(numpy_h5, "r") as n:
-        base = "subjects/%s/trials/%s/joints/knee/" % (SUBJECT, trial)
-        for name in ("grood_suntay", "cardan_zyx"):
-            a, b = c[base + name][()], n[base + name][()]
-            ok = np.isfinite(a) & np.isfinite(b)
-            errs.append("%s %.3g deg" % (name, float(np.max(np.abs(a[ok] - b[ok])))))
-    return ", ".join(errs)
-
-
+# ---------------------------------------------------------------- main
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--frames", type=int, default=1000000)
-    default_cli = os.path.join(SOURCE, "build", "plugin", "jointkin")
-    ap.add_argument("--cli", default=default_cli, help="jointkin executable (default %(default)s)")
+    ap.add_argument("--cli", default=os.path.join(SOURCE, "build", "plugin", "jointkin"),
+                    help="jointkin executable (default %(default)s)")
     ap.add_argument("--work", default=None, help="directory for the trial and results "
                                                  "(default: a new temporary directory)")
-    ap.add_argument("--repeat", type=int, default=3, help="runs per implementation (best of)")
-    ap.add_argument("--cycle-frames", type=int, default=247, help="frames per repeated jump")
+    ap.add_argument("--repeats", "--repeat", type=int, default=5, help="runs of each process; "
+                    "the table shows medians (default %(default)s)")
     ap.add_argument("--model", default=os.path.join(SOURCE, "models", "knee_right.xml"),
-                    help="model XML for the CLI (default %(default)s)")
+                    help="model XML (default %(default)s)")
+    ap.add_argument("--keep-outputs", action="store_true",
+                    help="keep every result file (default: each is removed after its repeat)")
+    ap.add_argument("--no-floor", action="store_true", help="skip the memory floor measurement")
     ap.add_argument("--kernel-bench", default=None, help="kernel benchmark executable to run too")
     args = ap.parse_args(argv)
+    if not (os.path.isfile(args.cli) and os.access(args.cli, os.X_OK)):
+        ap.error("--cli %s is not an executable" % args.cli)
     work = args.work or tempfile.mkdtemp(prefix="jointkin_bench_")
     os.makedirs(work, exist_ok=True)
-    model = args.model
-    static = os.path.join(work, "static_trial.mat")
-    trial = os.path.join(work, "bench_dynamic.mat")
 
     t0 = time.perf_counter()
-    subprocess.run([PYTHON, os.path.join(HERE, "reference", "make_example_trial.py"), "--out", work,
-                    "--frames", str(args.frames), "--cycle-frames", str(args.cycle_frames),
-                    "--name", "bench", "--no-truth", "--format", "mat"], check=True)
-    print("generated %d frames in %.2f s (%s, %.0f MB)"
-          % (args.frames, time.perf_counter() - t0, trial, os.path.getsize(trial) / 1e6))
+    trial = make_trial(work, args.frames, "bench")
+    static = os.path.join(work, "static_trial.mat")
+    _, marker_bytes = count_mat_frames(trial)
+    print("trial: %d frames, %s (%.0f MB file, %.0f MB of markers), ready in %.1f s"
+          % (args.frames, trial, os.path.getsize(trial) / MB, marker_bytes / MB,
+             time.perf_counter() - t0))
 
-    rows = []
-    cli_time = None
-    cli_out = os.path.join(work, "cli.h5")
-    if not (os.path.isfile(args.cli) and os.access(args.cli, os.X_OK)):
-        print("C++ CLI: %s is not an executable; skipped" % args.cli)
-    elif not os.path.isfile(model):
-        print("C++ CLI: model %s not found; skipped" % model)
+    options = read_run_options(args.cli)
+    lean_flags, pose_flags, pose_note = choose_pose_flags(options)
+    print("jointkin run: %s; %s" % (pose_note, "--threads listed" if "--threads" in options
+                                    else "no --threads"))
+    env, removed = numpy_environment()
+    print("numpy environment: %s unset (%s)" % (" and ".join(BLAS_VARS), "were set: "
+          + ", ".join(removed) if removed else "neither was set"))
+
+    def jointkin(flags):
+        return lambda out: [args.cli, "run", "--quiet", "--model", args.model, "--static", static,
+                            "--trial", trial, "--subject", SUBJECT, "--out", out] + flags
+
+    def numpy_peer(flag):
+        return lambda out: [PYTHON, NUMPY_PEER, "--static", static, "--trial", trial,
+                            "--subject", SUBJECT, "--model-file", args.model, "--out", out,
+                            "--timing", flag]
+
+    rows = {"a": (Series("jointkin lean", jointkin(lean_flags)),
+                  Series("numpy lean", numpy_peer("--no-poses"), env)),
+            "b": (Series("jointkin poses", jointkin(pose_flags)),
+                  Series("numpy poses", numpy_peer("--poses"), env))}
+    series = [s for pair in rows.values() for s in pair]
+    threads = None
+    if "--threads" in options:
+        threads = (Series("jointkin 2 threads", jointkin(lean_flags + ["--threads", "2"])),
+                   Series("jointkin 1 thread", jointkin(lean_flags + ["--threads", "1"])))
+        series += threads
+
+    def check(paths):
+        print()
+        pairs = [("(%s)" % key, c, n) for key, (c, n) in rows.items()]
+        pairs += [("(d) %s" % s.label, s, rows["a"][1]) for s in threads or ()]
+        return all([check_outputs(label, paths[c.label], paths[n.label])
+                    for label, c, n in pairs])
+
+    agree = run_repeats(series, args.repeats, work, args.keep_outputs, check)
+
+    target = 1.2 * marker_bytes / MB + 64
+    (a_cli, a_np), (b_cli, b_np) = rows["a"], rows["b"]
+
+    def memory_cell(s):
+        mb = s.peak_mb()
+        return "%.0f MB (%.2fx markers, %s)" % (mb, mb * MB / marker_bytes,
+                                              "met" if mb <= target else "over")
+
+    table = [
+        ("(a) angles only, %s" % flags_cell(lean_flags),
+         "%.3f s" % a_cli.median(), "%.3f s" % a_np.median(),
+         "%.1f" % (a_np.median() / a_cli.median()), ">= 25"),
+        ("(b) with poses, %s" % flags_cell(pose_flags),
+         "%.3f s" % b_cli.median(), "%.3f s" % b_np.median(),
+         "%.1f" % (b_np.median() / b_cli.median()), ">= 12"),
+        ("(c) peak memory (a), marker bytes %.0f MB" % (marker_bytes / MB),
+         memory_cell(a_cli), "%.0f MB" % a_np.peak_mb(), "", "<= %.0f MB" % target),
+        ("(c) peak memory (b)", memory_cell(b_cli), "%.0f MB" % b_np.peak_mb(), "",
+         "<= %.0f MB" % target)]
+    if threads:
+        two, one = threads
+        table.append(("(d) 2 threads over 1 `--threads 2` / `--threads 1`",
+                      "%.3f s / %.3f s" % (two.median(), one.median()), "", "%.2f (1 / 2)"
+                      % (one.median() / two.median()), ">= 1.6"))
     else:
-        cmd = [args.cli, "run", "--redo", "--model", model, "--static", static, "--trial", trial,
-               "--subject", SUBJECT, "--out", cli_out]
-        try:
-            cli_time, _ = time_runs(cmd, args.repeat)
-            if not os.path.isfile(cli_out):
-                raise RuntimeError("exited 0 but wrote no %s" % cli_out)
-            rows.append(("C++ jointkin run", cli_time))
-        except RuntimeError as exc:
-            print("C++ CLI failed: %s" % exc)
-            cli_time = None
-
-    env = {k: v for k, v in os.environ.items() if k not in BLAS_VARS}
-    removed = [k for k in BLAS_VARS if k in os.environ]
-    numpy_out = os.path.join(work, "numpy.h5")
-    cmd = [PYTHON, os.path.join(HERE, "reference", "jointkin_numpy.py"), "--static", static, "--trial", trial,
-           "--subject", SUBJECT, "--out", numpy_out, "--timing"]
-    numpy_time, numpy_log = time_runs(cmd, args.repeat, env=env)
-    rows.append(("numpy jointkin_numpy.py", numpy_time))
+        table.append(("(d) 2 threads over 1", "n/a: CLI has no --threads", "", "", ">= 1.6"))
+    print_table("whole run, %d frames, median of %d, each into a new file (x numpy = numpy "
+                "seconds / jointkin seconds; memory: VmHWM, largest of the repeats, "
+                "1 MB = 10^6 bytes)" % (args.frames, args.repeats), table)
 
     print()
-    print("whole run, %d frames, best of %d (wall clock around subprocess.run):"
-          % (args.frames, args.repeat))
-    print("%-26s %10s %14s %18s" % ("implementation", "seconds", "frames/s", "ratio numpy/C++"))
-    for name, sec in rows:
-        ratio = ("%.2f" % (numpy_time / cli_time)) if cli_time else "-"
-        if name.startswith("C++"):
-            ratio = "1.00"
-        print("%-26s %10.3f %14.0f %18s" % (name, sec, args.frames / sec, ratio))
-    print("numpy breakdown (last run): " + numpy_log.strip().splitlines()[-1])
-    read_s, fresh, reused = measure_memory_floor(trial, args.repeat)
-    print("memory floor: reading the %.0f MB trial into a fresh buffer takes %.3f s; fresh "
-          "memory is first touched at %.2f GB/s, touched memory rewritten at %.1f GB/s"
-          % (os.path.getsize(trial) / 1e6, read_s, fresh, reused))
-    print("  so a whole run that copies the trial into memory takes at least %.3f s here: "
-          "at most %.1fx numpy's time" % (read_s, numpy_time / read_s))
-    print("numpy subprocess environment: %s unset (%s)"
-          % (" and ".join(BLAS_VARS), "were set: " + ", ".join(removed) if removed
-             else "neither was set"))
-    if cli_time:
-        try:
-            print("agreement of the timed outputs: " +
-                  compare_outputs(cli_out, numpy_out, "bench_dynamic"))
-        except Exception as exc:  # noqa: BLE001 - a report line, not the benchmark
-            print("could not compare the outputs: %s" % exc)
+    for s in series:
+        print(s.describe())
+    print("commands (first repeat):")
+    for s in series:
+        print("  " + " ".join(s.first_cmd))
+    for s in (a_np, b_np):
+        with open(os.path.join(work, "%s-%d.log" % (re.sub(r"\W+", "_", s.label),
+                                                    args.repeats - 1))) as log:
+            print("%s, last repeat: %s" % (s.label, log.read().strip().splitlines()[-1]))
 
+    if not args.no_floor:
+        read_s, fresh, reused = measure_memory_floor(trial, min(args.repeats, 3))
+        print("memory floor: reading the %.0f MB trial into a fresh buffer takes %.3f s; fresh "
+              "memory is first touched at %.2f GB/s, touched memory rewritten at %.1f GB/s"
+              % (os.path.getsize(trial) / MB, read_s, fresh, reused))
     if args.kernel_bench:
         print()
         print("kernel benchmark: %s" % args.kernel_bench)
@@ -180,6 +403,9 @@ def main(argv=None):
         print(proc.stdout.rstrip())
         if proc.returncode != 0:
             print("(exit status %d)" % proc.returncode)
+    if not agree:
+        print("the outputs of jointkin and numpy differ (see above)", file=sys.stderr)
+        return 1
     return 0
 
 

@@ -388,8 +388,18 @@ def open_results(path, model_file, command_line, setup_xml=""):
     return f
 
 
+def _write_bytes(group, name, data):
+    """A uint8 dataset stored as jointkin stores one: from 4096 values on, in chunks of
+    up to 65536 deflated at level 4 (flags are mostly zero)."""
+    n = len(data)
+    if n < 4096:
+        return group.create_dataset(name, data=data)
+    return group.create_dataset(name, data=data, chunks=(min(n, 1 << 16),),
+                                compression="gzip", compression_opts=4)
+
+
 def _write_joint_flags(group, flags, joint):
-    d = group.create_dataset("flags", data=flags)
+    d = _write_bytes(group, "flags", flags)
     d.attrs["flag_bits"] = _strings(
         ["1: proximal segment not built", "2: distal segment not built"]
         + ["%d: %s within its gimbal margin" % (1 << (JOINT_GIMBAL_BIT0 + k), a["name"])
@@ -421,7 +431,7 @@ def write_subject(f, model, subject, static_trial, calib, trial, kin, poses=True
         static = calib["static_joints"][joint["name"]]
         for aset in joint["angle_sets"]:
             _write_angle_set(jg, aset["name"], static["sets"][aset["name"]], aset)
-        jg.create_dataset("valid", data=static["valid"])
+        _write_bytes(jg, "valid", static["valid"])
         _write_joint_flags(jg, static["flags"], joint)
 
     name = trial_name or os.path.splitext(os.path.basename(trial["path"]))[0]
@@ -435,7 +445,7 @@ def write_subject(f, model, subject, static_trial, calib, trial, kin, poses=True
         g = tg.create_group("segments/" + seg)
         if poses:
             g.create_dataset("X_GcsAcs", data=s["X_GcsAcs"])
-        d = g.create_dataset("flags", data=s["flags"])
+        d = _write_bytes(g, "flags", s["flags"])
         d.attrs["flag_bits"] = _strings(["1: a cluster marker is missing",
                                          "2: cluster degenerate"])
     for joint in model["joints"]:
@@ -444,7 +454,7 @@ def write_subject(f, model, subject, static_trial, calib, trial, kin, poses=True
         _write_joint_attrs(jg, joint)
         for aset in joint["angle_sets"]:
             _write_angle_set(jg, aset["name"], j["sets"][aset["name"]], aset)
-        jg.create_dataset("valid", data=j["valid"])
+        _write_bytes(jg, "valid", j["valid"])
         _write_joint_flags(jg, j["flags"], joint)
 
 
