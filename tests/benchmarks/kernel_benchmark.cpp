@@ -1,9 +1,17 @@
 // The per-frame kernel: markers of both clusters -> technical frames ->
 // anatomical frames -> knee rotation -> both angle sets, on the bundled jump
-// repeated to the requested length. Reports frames per second (items/s).
+// repeated to the requested length. Reports frames per second (items/s, and
+// the frames/s counter of the 1 M-frame case). The whole process runs on one
+// CPU (see main), so every case measures one core even where the library
+// spreads work over threads.
 #include <benchmark/benchmark.h>
 
 #include <random>
+#include <string>
+
+#if defined(__linux__)
+#include <sched.h>
+#endif
 
 #include "jointkin/kinematics.h"
 #include "jointkin/model_xml.h"
@@ -58,6 +66,29 @@ void BM_KneeTrialKinematics(benchmark::State& state) {
 }
 BENCHMARK(BM_KneeTrialKinematics)->Arg(1 << 14)->Arg(1 << 20)->Unit(benchmark::kMillisecond);
 
+// Issue 10's kernel row: the knee model on one core, 1 M frames resident in
+// memory (the trial is built once and the result reused, so neither the reader
+// nor first touch of fresh memory is timed), through the public
+// calcTrialKinematics. Reports wall-clock frames/s.
+void BM_KneeKernelMillionFramesResident(benchmark::State& state) {
+    constexpr long kFrames = 1000000;
+    const Fixture& fx = getFixture();
+    static const jointkin::MarkerTrial trial = fx.makeTrial(kFrames);
+    jointkin::TrialKinematics k;
+    jointkin::calcTrialKinematics(fx.model, fx.calibration, trial, k);  // touches k's buffers
+    for (auto _ : state) {
+        jointkin::calcTrialKinematics(fx.model, fx.calibration, trial, k);
+        benchmark::DoNotOptimize(k.joints[0].sets[0].data());
+    }
+    state.counters["frames/s"] = benchmark::Counter(static_cast<double>(kFrames),
+                                                    benchmark::Counter::kIsIterationInvariantRate);
+    size_t angleSets = 0;
+    for (const jointkin::JointAngles& joint : k.joints) angleSets += joint.sets.size();
+    state.SetLabel(fx.model.name + ": " + std::to_string(fx.model.segments.size()) + " segments, " +
+                   std::to_string(angleSets) + " angle sets");
+}
+BENCHMARK(BM_KneeKernelMillionFramesResident)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 void BM_SequenceAnglesBatch(benchmark::State& state) {
     const long n = state.range(0);
     std::mt19937_64 rng(1);
@@ -97,6 +128,28 @@ void BM_ThreeMarkerFrame(benchmark::State& state) {
 }
 BENCHMARK(BM_ThreeMarkerFrame)->Arg(1 << 14);
 
+// Restricts this process, and every thread it starts from now on, to the CPU it
+// runs on. Returns that CPU, or -1 where it cannot (then the cases may use more).
+int pinToOneCpu() {
+#if defined(__linux__)
+    const int cpu = sched_getcpu();
+    cpu_set_t one;
+    CPU_ZERO(&one);
+    CPU_SET(cpu, &one);
+    if (cpu >= 0 && sched_setaffinity(0, sizeof one, &one) == 0) return cpu;
+#endif
+    return -1;
+}
+
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+    const int cpu = pinToOneCpu();
+    benchmark::AddCustomContext("cpu", cpu >= 0 ? "pinned to CPU " + std::to_string(cpu)
+                                                : "not pinned (may use several cores)");
+    benchmark::Initialize(&argc, argv);
+    if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+    benchmark::RunSpecifiedBenchmarks();
+    benchmark::Shutdown();
+    return 0;
+}
