@@ -10,23 +10,26 @@ add_library(jointkin SHARED
   src/support/sha256.cpp
   src/support/bulk_math.cpp
   src/support/bulk_math_avx2.cpp
-  # trials/: MarkerTrial and what is done to one (mean, gaps, filter, checks)
+  # trials/: MarkerTrial and what is done to one (mean, gaps, filter, summary, import steps)
   src/trials/marker_trial.cpp
   src/trials/signal.cpp
-  src/trials/trial_checks.cpp
-  # formats/: files to MarkerTrial and back, one file per format
+  src/trials/trial_summary.cpp
+  src/trials/trial_import.cpp
+  # formats/: files to MarkerTrial and back, one file per format, plus the table
   src/formats/trial_io.cpp
   src/formats/mat_reader.cpp
   src/formats/mat_v5_check.cpp
   src/formats/trc_reader.cpp
   src/formats/c3d_reader.cpp
   src/formats/csv_reader.cpp
+  src/formats/csv_writer.cpp
   # kinematics/: sequences, frames, rules, conventions, calibration, the kernel
   src/kinematics/rotation_sequence.cpp
   src/kinematics/frames.cpp
   src/kinematics/model.cpp
   src/kinematics/least_squares_frame.cpp
   src/kinematics/kinematics.cpp
+  src/kinematics/static_checks.cpp
   # documents/: XML to Model and Setup through the registry; extensions
   src/documents/registry.cpp
   src/documents/document.cpp

@@ -30,7 +30,10 @@ set(JOINTKIN_UNIT_TESTS
   result_file_test
   cli_test
   csv_reader_test
-  trial_checks_test
+  trial_summary_test
+  static_checks_test
+  csv_writer_test
+  trial_import_test
   formats_test
   inspect_test
   signal_test

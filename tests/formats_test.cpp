@@ -25,7 +25,6 @@
 #include "jointkin/c3d_reader.h"
 #include "jointkin/kinematics.h"
 #include "jointkin/model_xml.h"
-#include "jointkin/trial_checks.h"
 #include "jointkin/trial_io.h"
 #include "support/test_support.h"
 
@@ -267,6 +266,51 @@ TEST(Formats, InspectReportsTheSameLabelsAndFrames) {
         EXPECT_NE(r.out.find("markers:  6\n"), std::string::npos) << r.out;
         EXPECT_NE(r.out.find("unit:     mm ("), std::string::npos) << r.out;
         EXPECT_EQ(parseMarkerTable(r.out), expected) << r.out;
+    }
+}
+
+// ---- the format table ---------------------------------------------------------
+
+TEST(TrialFormat, ByExtensionInAnyCase) {
+    const auto nameOf = [](const std::string& path) {
+        const jointkin::TrialFormatInfo* format = jointkin::findTrialFormat(path);
+        return format ? format->name : std::string("unknown");
+    };
+    EXPECT_EQ(nameOf("a/b.C3D"), "C3D");
+    EXPECT_EQ(nameOf("b.csv"), "CSV (wide)");
+    EXPECT_EQ(nameOf("b.Mat"), "MATLAB .mat");
+    EXPECT_EQ(nameOf("b.txt"), "unknown");
+    EXPECT_FALSE(jointkin::findTrialFormat("b.csv")->canDeclareUnit);
+    EXPECT_TRUE(jointkin::findTrialFormat("b.c3d")->canDeclareUnit);
+}
+
+TEST(TrialFormat, TheTableListsEveryFormatOnce) {
+    std::vector<std::string> extensions;
+    for (const jointkin::TrialFormatInfo& format : jointkin::trialFormats()) {
+        ASSERT_NE(format.read, nullptr) << format.name;
+        EXPECT_FALSE(format.rateSource.empty()) << format.name;
+        for (const std::string& e : format.extensions) {
+            EXPECT_EQ(jointkin::findTrialFormat("x" + e), &format) << e;
+            extensions.push_back(e);
+        }
+    }
+    EXPECT_EQ(extensions, (std::vector<std::string>{".c3d", ".csv", ".mat", ".trc"}));
+    EXPECT_EQ(jointkin::describeTrialFormats(),
+              "C3D (.c3d), CSV (wide) (.csv), MATLAB .mat (.mat), OpenSim TRC (.trc)");
+    test::expectError([] { jointkin::readTrial("walk.txt", {}); },
+                      {"walk.txt", "unsupported trial file type ('.txt')",
+                       "supported extensions are .c3d, .csv, .mat and .trc (any case)"});
+}
+
+TEST(TrialFormat, AWriterReadsBackThroughItsRow) {
+    const MarkerTrial trial = test::readExampleTrial("examples/jump_dynamic.mat");
+    for (const jointkin::TrialFormatInfo& format : jointkin::trialFormats()) {
+        if (!format.write) continue;
+        const std::string path = test::makeTestDir(format.name) + "/jump" + format.extensions[0];
+        format.write(trial, path);
+        TrialReadOptions mm;
+        mm.unit = LengthUnit::Millimetre;
+        test::expectSameTrial(trial, jointkin::readTrial(path, mm));
     }
 }
 

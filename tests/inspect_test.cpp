@@ -9,7 +9,6 @@
 #include <string>
 #include <vector>
 
-#include "jointkin/trial_checks.h"
 #include "jointkin/trial_io.h"
 #include "support/test_support.h"
 

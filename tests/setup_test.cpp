@@ -12,7 +12,7 @@
 #include "jointkin/kinematics.h"
 #include "jointkin/result_file.h"
 #include "jointkin/run.h"
-#include "jointkin/trial_checks.h"
+#include "jointkin/trial_import.h"
 #include "jointkin/trial_io.h"
 #include "support/h5_reader.h"
 #include "support/test_support.h"

@@ -210,7 +210,7 @@ TEST(ButterworthLowpass, SteadyStateAmplitudeIsAnalyticPowerResponse) {
         std::vector<Eigen::Matrix3Xd> sines;
         for (double f : frequencies) sines.push_back(makeSines(f, rate, frames));
         MarkerTrial trial = makeTrial(sines, rate);
-        calcButterworthLowpass(trial, cutoff, order, rate);
+        applyLowpass(trial, cutoff, order, rate);
         for (std::size_t i = 0; i < frequencies.size(); ++i) {
             const double expected = calcAnalyticPower(frequencies[i], cutoff, order, rate);
             for (int c = 0; c < 2; ++c) {
@@ -232,7 +232,7 @@ TEST(ButterworthLowpass, SteadyStateAmplitudeIsAnalyticPowerResponse) {
 TEST(ButterworthLowpass, CutoffIsSinglePassSoCombinedGainThereIsOneHalf) {
     const double rate = 200, cutoff = 10;
     MarkerTrial trial = makeTrial({makeSines(cutoff, rate, 4000)}, rate);
-    calcButterworthLowpass(trial, cutoff, 4, rate);
+    applyLowpass(trial, cutoff, 4, rate);
     EXPECT_NEAR(fitSine(trial.positions[0], 0, cutoff, rate, 1000, 3000).amplitude, 0.5,
                 tol::kFilteredResponse);
     // The documented -3 dB point of the combined filter.
@@ -240,7 +240,7 @@ TEST(ButterworthLowpass, CutoffIsSinglePassSoCombinedGainThereIsOneHalf) {
         rate / kPi *
         std::atan(std::tan(kPi * cutoff / rate) * std::pow(std::sqrt(2.0) - 1, 1.0 / 8));
     MarkerTrial atF3 = makeTrial({makeSines(f3, rate, 4000)}, rate);
-    calcButterworthLowpass(atF3, cutoff, 4, rate);
+    applyLowpass(atF3, cutoff, 4, rate);
     EXPECT_NEAR(fitSine(atF3.positions[0], 0, f3, rate, 1000, 3000).amplitude, std::sqrt(0.5),
                 tol::kFilteredResponse);
 }
@@ -250,7 +250,7 @@ TEST(ButterworthLowpass, HasZeroPhase) {
     for (int order : {1, 2, 4, 7}) {
         for (double f : {1.0, 3.0, 5.0}) {
             MarkerTrial trial = makeTrial({makeSines(f, rate, 4000)}, rate);
-            calcButterworthLowpass(trial, 6, order, rate);
+            applyLowpass(trial, 6, order, rate);
             const SineFit fit = fitSine(trial.positions[0], 0, f, rate, 1000, 3000);
             EXPECT_LE(std::abs(fit.phase_rad), tol::kZeroPhase_rad)
                 << "order " << order << " at " << f << " Hz";
@@ -265,7 +265,7 @@ TEST(ButterworthLowpass, HasZeroPhase) {
         pulse.col(k) << std::exp(-u * u), 0.3 * std::exp(-u * u) * u, 0;
     }
     MarkerTrial trial = makeTrial({pulse}, rate);
-    calcButterworthLowpass(trial, 4, 6, rate);
+    applyLowpass(trial, 4, 6, rate);
     Eigen::Index peak = 0;
     trial.positions[0].row(0).maxCoeff(&peak);
     EXPECT_EQ(peak, centre);
@@ -294,14 +294,14 @@ TEST(ButterworthLowpass, GapLeavesNeighbouringRunsAsIfFilteredAlone) {
     Eigen::Matrix3Xd p = makeNoisy(rate, frames, 7);
     setMissing(p, gapBegin, gapEnd);
     MarkerTrial whole = makeTrial({p}, rate);
-    const LowpassReport report = calcButterworthLowpass(whole, 6, 4, rate);
+    const LowpassReport report = applyLowpass(whole, 6, 4, rate);
     EXPECT_EQ(report.markers.at(0).runsFiltered, 2);
     EXPECT_EQ(report.markers.at(0).runsUnfiltered, 0);
 
     MarkerTrial before = makeTrial({p.leftCols(gapBegin)}, rate);
     MarkerTrial after = makeTrial({p.rightCols(frames - gapEnd)}, rate);
-    calcButterworthLowpass(before, 6, 4, rate);
-    calcButterworthLowpass(after, 6, 4, rate);
+    applyLowpass(before, 6, 4, rate);
+    applyLowpass(after, 6, 4, rate);
     for (long f = 0; f < frames; ++f)
         for (int c = 0; c < 3; ++c) {
             const double got = whole.positions[0](c, f);
@@ -333,7 +333,7 @@ TEST(ButterworthLowpass, ShortRunsGetLessPaddingOrStayUnfiltered) {
     // A sample with one NaN coordinate is missing too and stays as it was.
     p(1, frames - 1) = 0.5;
     MarkerTrial trial = makeTrial({p}, 100);
-    const LowpassReport report = calcButterworthLowpass(trial, 6, order, 100);
+    const LowpassReport report = applyLowpass(trial, 6, order, 100);
     EXPECT_EQ(report.padFrames, 15);
     EXPECT_EQ(report.minRunFrames, 13);
     const MarkerLowpass& counts = report.markers.at(0);
@@ -376,7 +376,7 @@ TEST(ButterworthLowpass, MatchesScipySosfiltfiltAndFiltfilt) {
         MarkerTrial trial = makeTrial({makeNoisy(c.rate_hz, c.frames, c.seed)}, c.rate_hz);
         std::vector<double> raw;
         for (long k = 0; k < c.frames; ++k) raw.push_back(trial.positions[0](0, k));
-        const LowpassReport report = calcButterworthLowpass(trial, c.cutoff_hz, c.order, c.rate_hz);
+        const LowpassReport report = applyLowpass(trial, c.cutoff_hz, c.order, c.rate_hz);
         ASSERT_EQ(report.markers[0].runsFiltered, 1);
         const long padlen = c.frames > report.padFrames ? -1 : c.frames - 1;
         input << c.order << ' ' << c.cutoff_hz << ' ' << c.rate_hz << ' ' << padlen
@@ -427,8 +427,8 @@ TEST(ButterworthLowpass, IsDeterministic) {
     Eigen::Matrix3Xd p = makeNoisy(100, 700, 3);
     setMissing(p, 100, 103);
     MarkerTrial a = makeTrial({p, p}, 100), b = makeTrial({p, p}, 100);
-    calcButterworthLowpass(a, 8, 5, 100);
-    calcButterworthLowpass(b, 8, 5, 100);
+    applyLowpass(a, 8, 5, 100);
+    applyLowpass(b, 8, 5, 100);
     for (int m = 0; m < 2; ++m)
         for (long f = 0; f < p.cols(); ++f)
             for (int c = 0; c < 3; ++c) {
@@ -646,7 +646,7 @@ TEST(GapFill, PartlyMissingSamplesAndEdgeCases) {
     EXPECT_TRUE(isMissing(none.positions[0], 10));
     MarkerTrial empty;
     EXPECT_TRUE(fillGaps(empty, 5).markers.empty());
-    EXPECT_TRUE(calcButterworthLowpass(empty, 6, 4, 100).markers.empty());
+    EXPECT_TRUE(applyLowpass(empty, 6, 4, 100).markers.empty());
 }
 
 // ---------------------------------------------------------------------------
@@ -675,7 +675,7 @@ TEST(SignalErrors, BadLowpassArgumentsThrowAndLeaveTrialUnchanged) {
     for (const Bad& bad : cases) {
         MarkerTrial trial = makeTrial({p}, 100);
         try {
-            calcButterworthLowpass(trial, bad.cutoff_hz, bad.order, bad.rate_hz);
+            applyLowpass(trial, bad.cutoff_hz, bad.order, bad.rate_hz);
             ADD_FAILURE() << "no error for " << bad.item << " " << bad.text;
         } catch (const Error& e) {
             EXPECT_EQ(e.where().item, bad.item);
@@ -688,7 +688,7 @@ TEST(SignalErrors, BadLowpassArgumentsThrowAndLeaveTrialUnchanged) {
     // Every problem in one message.
     MarkerTrial trial = makeTrial({p}, 100);
     try {
-        calcButterworthLowpass(trial, 0, 9, 100);
+        applyLowpass(trial, 0, 9, 100);
         ADD_FAILURE() << "no error";
     } catch (const Error& e) {
         const std::string message = e.what();

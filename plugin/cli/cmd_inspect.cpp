@@ -9,8 +9,8 @@
 
 #include "commands.h"
 #include "jointkin/error.h"
-#include "jointkin/trial_checks.h"
 #include "jointkin/trial_io.h"
+#include "jointkin/trial_summary.h"
 
 namespace jointkin::cli {
 namespace {
@@ -71,9 +71,9 @@ std::string describeUnitSource(const std::string& source) {
     return "from " + source;
 }
 
-void printSummary(const TrialSummary& s, bool isUnitAssumed) {
+void printSummary(const TrialSummary& s, const TrialFormatInfo& format, bool isUnitAssumed) {
     std::printf("file:     %s\n", s.sourceFile.c_str());
-    std::printf("format:   %s\n", toString(s.format));
+    std::printf("format:   %s\n", format.name.c_str());
     std::printf("frames:   %ld\n", s.frameCount);
     if (std::isnan(s.rate_hz))
         std::printf("rate:     n/a (fewer than 2 frames)\n");
@@ -119,13 +119,14 @@ int runInspect(const std::vector<std::string>& args) {
         readOptions.unitSource = "--units";
         // A format without a place for units (CSV) would always need --units;
         // inspecting it should not, so it is read as mm and says so.
-        const bool isUnitAssumed = !o.unit && !canDeclareUnit(findTrialFormat(o.file));
+        const TrialFormatInfo* format = findTrialFormat(o.file);
+        const bool isUnitAssumed = format && !o.unit && !format->canDeclareUnit;
         if (isUnitAssumed) {
             readOptions.unit = LengthUnit::Millimetre;
             readOptions.unitSource = "assumption";
         }
         const MarkerTrial trial = readTrial(o.file, readOptions);
-        printSummary(calcTrialSummary(trial), isUnitAssumed);
+        printSummary(calcTrialSummary(trial), *format, isUnitAssumed);
         if (!o.csvOut.empty()) {
             writeTrialCsv(trial, o.csvOut);
             std::printf("wrote %s (wide CSV, mm)\n", o.csvOut.c_str());

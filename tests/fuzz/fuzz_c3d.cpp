@@ -5,6 +5,7 @@
 #include "fuzz_support.h"
 #include "jointkin/c3d_reader.h"
 #include "jointkin/error.h"
+#include "jointkin/trial_io.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
     const std::string path = jointkin::fuzz::writeInputFile(data, size);

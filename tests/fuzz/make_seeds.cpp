@@ -22,7 +22,6 @@
 
 #include "jointkin/c3d_reader.h"
 #include "jointkin/error.h"
-#include "jointkin/trial_checks.h"
 #include "jointkin/trial_io.h"
 
 namespace fs = std::filesystem;

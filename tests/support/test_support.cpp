@@ -1,6 +1,7 @@
 #include "support/test_support.h"
 
 #include "jointkin/error.h"
+#include "jointkin/trial_io.h"
 
 #include <sys/wait.h>
 #include <unistd.h>
@@ -154,6 +155,36 @@ CliResult runCli(const std::vector<std::string>& args) {
     result.out = readTextFile(outPath);
     result.err = readTextFile(errPath);
     return result;
+}
+
+MarkerTrial makeMarkerTrial(const std::vector<std::string>& labels,
+                            const std::vector<Eigen::Matrix3Xd>& positions_m,
+                            const std::string& sourceFile) {
+    MarkerTrial trial;
+    trial.sourceFile = sourceFile;
+    trial.unitSource = "file";
+    const long n = positions_m.empty() ? 0 : positions_m.front().cols();
+    for (long f = 0; f < n; ++f) trial.time_s.push_back(static_cast<double>(f) / 100);
+    for (size_t m = 0; m < labels.size(); ++m) trial.addMarker(labels[m], positions_m[m]);
+    return trial;
+}
+
+MarkerTrial readExampleTrial(const std::string& relative) {
+    return readTrial(sourcePath(relative), TrialReadOptions{});
+}
+
+void expectSameTrial(const MarkerTrial& a, const MarkerTrial& b) {
+    ASSERT_EQ(a.labels, b.labels);
+    ASSERT_EQ(a.time_s, b.time_s);
+    for (int m = 0; m < a.markerCount(); ++m) {
+        ASSERT_EQ(a.positions[m].cols(), b.positions[m].cols());
+        for (Eigen::Index f = 0; f < a.positions[m].cols(); ++f)
+            for (Eigen::Index c = 0; c < 3; ++c) {
+                const double x = a.positions[m](c, f), y = b.positions[m](c, f);
+                if (std::isnan(x) && std::isnan(y)) continue;
+                ASSERT_EQ(x, y) << a.labels[m] << " frame " << f << " coordinate " << c;
+            }
+    }
 }
 
 }  // namespace jointkin::test

@@ -5,11 +5,15 @@
 #include <SimTKcommon.h>
 #include <gtest/gtest.h>
 
+#include <Eigen/Core>
+
 #include <functional>
 #include <map>
 #include <random>
 #include <string>
 #include <vector>
+
+#include "jointkin/marker_trial.h"
 
 namespace jointkin::test {
 
@@ -52,6 +56,17 @@ extern const NamedPoint kStaticMarkers_mm[12];
 
 /// Label -> missing samples, from the marker table `jointkin inspect` prints.
 std::map<std::string, long> parseMarkerTable(const std::string& inspectOutput);
+
+/// A trial from columns of x, y, z (metres) per marker; times f / 100,
+/// unitSource "file".
+MarkerTrial makeMarkerTrial(const std::vector<std::string>& labels,
+                            const std::vector<Eigen::Matrix3Xd>& positions_m,
+                            const std::string& sourceFile = "hand.csv");
+/// A trial file of the source tree read with default options.
+MarkerTrial readExampleTrial(const std::string& relative);
+/// Bit-for-bit equality of two trials' labels, times and coordinates (NaN
+/// equals NaN).
+void expectSameTrial(const MarkerTrial& a, const MarkerTrial& b);
 
 /// Runs `call` and expects it to throw jointkin::Error whose message contains
 /// every string of `parts`; any other outcome fails the test.

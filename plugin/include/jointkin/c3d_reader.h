@@ -21,8 +21,6 @@
 #include <string>
 #include <vector>
 
-#include "jointkin/trial_io.h"
-
 namespace jointkin {
 
 /// Number format of a C3D file, from the processor byte of the parameter
@@ -106,11 +104,7 @@ C3dFile readC3dFile(const std::string& path);
 /// Throws Error naming `path` when the content does not fit the format.
 void writeC3dFile(const std::string& path, const C3dFile& file);
 
-/// A C3D file as a MarkerTrial in metres. The unit comes from POINT:UNITS
-/// (options.unit if the file has none; a different options.unit is an
-/// error). time_s[f] = (firstFrame - 1 + f) / rate. Labels lose their subject
-/// prefix unless the file holds several subjects; an empty label becomes
-/// "point<N>" (1-based). Duplicate labels throw Error naming both points.
-MarkerTrial readC3dTrial(const std::string& path, const TrialReadOptions& options);
+// readC3dTrial(), the C3D file as a MarkerTrial, is in trial_io.h with the
+// other trial readers.
 
 }  // namespace jointkin

@@ -23,6 +23,11 @@ struct MarkerTrial {
 
     int frameCount() const { return static_cast<int>(time_s.size()); }
     int markerCount() const { return static_cast<int>(labels.size()); }
+    /// Frames per second, Hz: 1 / the median of the time steps, so a few
+    /// dropped frames do not move it. NaN with fewer than 2 frames or a
+    /// median step that is not positive. Cost: one copy of the steps and a
+    /// partial sort.
+    double findSampleRate() const;
     /// Index of `label` in labels, or -1.
     int findMarker(const std::string& label) const;
     /// Appends a marker (positions in metres) after checking the name is new

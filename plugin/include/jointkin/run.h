@@ -65,8 +65,14 @@ RunReport runSetup(const Setup& setup, const std::string& commandLine,
 /// positions i with i % count == index - 1, in setup order.
 std::vector<const SubjectSpec*> selectShard(const Setup& setup, int index, int count);
 
-/// Reads one trial file as the setup says: unit, lab axes and marker names
-/// (gap filling and filtering follow in runSetup, recorded per trial).
+/// How the trials of `subject` are imported (trial_import.h): the setup's
+/// unit and lab axes, the setup's marker map then the subject's
+/// (mergeMarkerMaps), and the setup's processing.
+ImportSpec makeImportSpec(const Setup& setup, const SubjectSpec& subject);
+
+/// Reads one trial file as the setup says: unit, lab axes and marker names,
+/// without gap filling and filtering (as the static trial is read; runSetup
+/// imports dynamic trials with makeImportSpec(), processing included).
 MarkerTrial readSetupTrial(const Setup& setup, const SubjectSpec& subject, const std::string& path);
 
 }  // namespace jointkin

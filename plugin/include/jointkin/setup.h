@@ -14,12 +14,10 @@
 
 #include "jointkin/marker_trial.h"
 #include "jointkin/model.h"
+#include "jointkin/trial_import.h"
 #include "jointkin/units.h"
 
 namespace jointkin {
-
-/// File label -> model marker name, applied to every trial at import.
-using MarkerMap = std::vector<std::pair<std::string, std::string>>;
 
 struct TrialSpec {
     std::string path;  ///< resolved path of the trial file
@@ -37,7 +35,7 @@ struct SubjectSpec {
     std::string id;
     std::string staticPath;
     std::vector<TrialSpec> trials;
-    MarkerMap markerMap;  ///< added to (and overriding) the setup's map
+    MarkerMap markerMap;  ///< applied after the setup's map (mergeMarkerMaps)
     /// The leg (or side) measured; it picks the setup's <SideModel> of that
     /// side. Side::None: the subject takes the setup's model.
     Side side = Side::None;
@@ -45,13 +43,6 @@ struct SubjectSpec {
     /// its side; null for the setup's model. Use Setup::modelFor().
     std::shared_ptr<const SetupModel> model;
     SourceLocation where;
-};
-
-/// Optional signal processing of every trial after import, in this order.
-struct ProcessingSpec {
-    long gapFillMaxFrames = 0;    ///< 0: no gap filling
-    double lowpassCutoff_hz = 0;  ///< 0: no filtering
-    int lowpassOrder = 4;
 };
 
 struct Setup {
@@ -63,7 +54,7 @@ struct Setup {
     std::string labAxes = "z-up";         ///< lab-axes spec, see parseLabAxes()
     SimTK::Rotation R_LabFile;            ///< applied to every trial at import
     MarkerMap markerMap;
-    ProcessingSpec processing;
+    ProcessingSpec processing;  ///< of the dynamic trials (the static one is averaged)
     std::string outputPath;
     AngleUnit angleUnit = AngleUnit::Degree;
     bool writePoses = true;
@@ -80,9 +71,5 @@ struct Setup {
 
 /// Reads and checks a setup document; one Error lists every problem.
 Setup readSetupFile(const std::string& path);
-
-/// Renames the labels of `trial` by `map` (file label -> model name). Throws
-/// Error naming the trial file if two labels end up with the same name.
-void applyMarkerMap(MarkerTrial& trial, const MarkerMap& map);
 
 }  // namespace jointkin

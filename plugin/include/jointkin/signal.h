@@ -96,7 +96,7 @@ int findLowpassPadFrames(int order);
 /// filtfilt refuses data of 3 order samples or fewer.
 int findMinLowpassRunFrames(int order);
 
-/// What calcButterworthLowpass() did to one marker.
+/// What applyLowpass() did to one marker.
 struct MarkerLowpass {
     std::string label;
     long runsFiltered = 0;  ///< runs filtered, with full or reduced padding
@@ -107,7 +107,7 @@ struct MarkerLowpass {
     long framesUnfiltered = 0;  ///< valid frames in those runs
 };
 
-/// What calcButterworthLowpass() did to a trial.
+/// What applyLowpass() did to a trial.
 struct LowpassReport {
     int padFrames = 0;                   ///< findLowpassPadFrames(order)
     int minRunFrames = 0;                ///< findMinLowpassRunFrames(order)
@@ -136,7 +136,6 @@ struct LowpassReport {
 ///
 /// Throws Error unless rate_hz > 0, 0 < cutoff_hz < rate_hz / 2 and
 /// 1 <= order <= 8 (the trial is then unchanged).
-LowpassReport calcButterworthLowpass(MarkerTrial& trial, double cutoff_hz, int order,
-                                     double rate_hz);
+LowpassReport applyLowpass(MarkerTrial& trial, double cutoff_hz, int order, double rate_hz);
 
 }  // namespace jointkin

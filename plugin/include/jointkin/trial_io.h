@@ -1,12 +1,18 @@
-// Reading marker trials from files. One reader per format; readTrial() picks
-// one by the file extension. Every reader converts to metres on input.
+// Reading marker trials from files. One reader per format, one row per
+// format in trialFormats(); readTrial() picks the row by the file extension.
+// Every reader converts to metres on input.
+//
+// Adding a format: one new file in plugin/src/formats/ defining its readXxxTrial
+// (declared below) and one row in trialFormats() (formats/trial_io.cpp).
 #pragma once
 
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "jointkin/error.h"
 #include "jointkin/marker_trial.h"
+#include "jointkin/trial_import.h"
 #include "jointkin/units.h"
 
 namespace jointkin {
@@ -46,7 +52,56 @@ MarkerTrial readTrcTrial(const std::string& path, const TrialReadOptions& option
 /// or too few fields, and a time that does not increase.
 MarkerTrial readCsvTrial(const std::string& path, const TrialReadOptions& options);
 
-/// Dispatch on the extension (.c3d, .csv, .mat, .trc; case-insensitive).
+/// A C3D file (c3d_reader.h) as a MarkerTrial in metres. The unit comes from
+/// POINT:UNITS (options.unit if the file has none; a different options.unit
+/// is an error). time_s[f] = (firstFrame - 1 + f) / rate. Labels lose their
+/// subject prefix unless the file holds several subjects; an empty label
+/// becomes "point<N>" (1-based). Duplicate labels throw Error naming both points.
+MarkerTrial readC3dTrial(const std::string& path, const TrialReadOptions& options);
+
+/// Writes `trial` as a wide CSV readable by readCsvTrial() with unit mm:
+/// header `time,<m>_X,<m>_Y,<m>_Z,...`, time in seconds, coordinates in mm,
+/// both with 17 significant digits; a NaN coordinate is an empty field.
+/// Every coordinate that a millimetre reader can produce (any trial read from
+/// a file in mm) reads back bit for bit; other values within one ulp.
+/// Throws Error naming `path` when it cannot be written or a label holds a
+/// line break.
+void writeTrialCsv(const MarkerTrial& trial, const std::string& path);
+
+// ---- the format table -----------------------------------------------------
+
+/// One trial file format: a row of trialFormats().
+struct TrialFormatInfo {
+    std::vector<std::string> extensions;  ///< lower case with the dot: {".c3d"}
+    std::string name;                     ///< for people: "C3D", "OpenSim TRC"
+    /// False for formats that have no place for a unit (CSV): their unit
+    /// always comes from TrialReadOptions.
+    bool canDeclareUnit = false;
+    /// Where the frame times come from, for people: "POINT:RATE", "Time column".
+    std::string rateSource;
+    MarkerTrial (*read)(const std::string& path, const TrialReadOptions& options) = nullptr;
+    /// Writes a trial that `read` reads back; nullptr when jointkin cannot
+    /// write the format.
+    void (*write)(const MarkerTrial& trial, const std::string& path) = nullptr;
+};
+
+/// Every format readTrial() knows, in the order help texts list them.
+const std::vector<TrialFormatInfo>& trialFormats();
+
+/// The row whose extension `path` has (case-insensitive), or nullptr.
+const TrialFormatInfo* findTrialFormat(const std::string& path);
+
+/// The formats for a help text: "C3D (.c3d), OpenSim TRC (.trc), ...".
+std::string describeTrialFormats();
+
+/// Reads `path` with the reader of its format (findTrialFormat). Throws Error
+/// naming the file for an extension no format has.
 MarkerTrial readTrial(const std::string& path, const TrialReadOptions& options);
+
+/// Imports the trial file `path` in the order of trial_import.h: reads it
+/// (readTrial, with spec.unit for a file that declares none), then
+/// importTrial(trial, spec, warn). Throws Error as the reader and the steps do.
+ImportedTrial importTrial(const std::string& path, const ImportSpec& spec,
+                          const ImportWarning& warn);
 
 }  // namespace jointkin

@@ -11,7 +11,7 @@
 #include "jointkin/document.h"
 #include "jointkin/error.h"
 #include "jointkin/model_xml.h"
-#include "jointkin/trial_checks.h"
+#include "jointkin/trial_import.h"
 
 namespace jointkin {
 namespace {
@@ -245,18 +245,6 @@ void registerSetupTypes(Registry& r) {
         {makeProperty("path", ValueKind::Path, true, "", "trial file (.c3d, .trc, .csv, .mat)"),
          makeProperty("name", ValueKind::Name, false, "",
                       "output group name (default: the file stem)")}));
-}
-
-void applyMarkerMap(MarkerTrial& trial, const MarkerMap& map) {
-    if (map.empty()) return;
-    std::map<std::string, std::string> rename(map.begin(), map.end());
-    for (std::string& label : trial.labels)
-        if (const auto it = rename.find(label); it != rename.end()) label = it->second;
-    std::set<std::string> seen;
-    for (const std::string& label : trial.labels)
-        if (!seen.insert(label).second)
-            throw Error(ErrorContext{trial.sourceFile, 0, label, -1},
-                        "after the marker map two markers of the trial are named '" + label + "'");
 }
 
 Setup readSetupFile(const std::string& path) {

@@ -21,6 +21,7 @@
 #include <sstream>
 
 #include "jointkin/error.h"
+#include "jointkin/trial_io.h"
 
 namespace jointkin {
 namespace {

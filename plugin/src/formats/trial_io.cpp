@@ -1,27 +1,66 @@
-// Picks the trial reader by file extension.
+// The table of trial formats, dispatch by extension, importing a file and
+// the unit rule.
 #include "jointkin/trial_io.h"
 
 #include <algorithm>
 #include <cctype>
 #include <filesystem>
 
-#include "jointkin/c3d_reader.h"
 #include "jointkin/error.h"
 
 namespace jointkin {
 
-MarkerTrial readTrial(const std::string& path, const TrialReadOptions& options) {
+const std::vector<TrialFormatInfo>& trialFormats() {
+    static const std::vector<TrialFormatInfo> formats = {
+        {{".c3d"}, "C3D", true, "POINT:RATE", readC3dTrial, nullptr},
+        {{".csv"}, "CSV (wide)", false, "time column", readCsvTrial, writeTrialCsv},
+        {{".mat"}, "MATLAB .mat", true, "time variable", readMatTrial, nullptr},
+        {{".trc"}, "OpenSim TRC", true, "Time column", readTrcTrial, nullptr},
+    };
+    return formats;
+}
+
+const TrialFormatInfo* findTrialFormat(const std::string& path) {
     std::string extension = std::filesystem::path(path).extension().string();
     std::transform(extension.begin(), extension.end(), extension.begin(),
                    [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-    if (extension == ".mat") return readMatTrial(path, options);
-    if (extension == ".trc") return readTrcTrial(path, options);
-    if (extension == ".c3d") return readC3dTrial(path, options);
-    if (extension == ".csv") return readCsvTrial(path, options);
+    for (const TrialFormatInfo& format : trialFormats())
+        for (const std::string& e : format.extensions)
+            if (e == extension) return &format;
+    return nullptr;
+}
+
+std::string describeTrialFormats() {
+    std::string text;
+    for (const TrialFormatInfo& format : trialFormats()) {
+        std::string extensions;
+        for (const std::string& e : format.extensions)
+            extensions += (extensions.empty() ? "" : ", ") + e;
+        text += (text.empty() ? "" : ", ") + format.name + " (" + extensions + ")";
+    }
+    return text;
+}
+
+MarkerTrial readTrial(const std::string& path, const TrialReadOptions& options) {
+    if (const TrialFormatInfo* format = findTrialFormat(path)) return format->read(path, options);
+    std::vector<std::string> known;
+    for (const TrialFormatInfo& format : trialFormats())
+        known.insert(known.end(), format.extensions.begin(), format.extensions.end());
+    std::string list;
+    for (size_t k = 0; k < known.size(); ++k)
+        list += (k == 0 ? "" : k + 1 == known.size() ? " and " : ", ") + known[k];
+    const std::string extension = std::filesystem::path(path).extension().string();
     const std::string shown = extension.empty() ? "no extension" : "'" + extension + "'";
-    throw Error({path, 0, "", -1},
-                "unsupported trial file type (" + shown +
-                    "); supported extensions are .c3d, .csv, .mat and .trc (any case)");
+    throw Error({path, 0, "", -1}, "unsupported trial file type (" + shown +
+                                       "); supported extensions are " + list + " (any case)");
+}
+
+ImportedTrial importTrial(const std::string& path, const ImportSpec& spec,
+                          const ImportWarning& warn) {
+    TrialReadOptions options;
+    options.unit = spec.unit;
+    options.unitSource = spec.unitSource;
+    return importTrial(readTrial(path, options), spec, warn);
 }
 
 void resolveTrialUnit(const std::optional<std::string>& declared, const TrialReadOptions& options,

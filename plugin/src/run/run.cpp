@@ -15,9 +15,9 @@
 
 #include "jointkin/error.h"
 #include "jointkin/kinematics.h"
-#include "jointkin/signal.h"
-#include "jointkin/trial_checks.h"
+#include "jointkin/static_checks.h"
 #include "jointkin/trial_io.h"
+#include "jointkin/trial_summary.h"
 
 namespace jointkin {
 namespace {
@@ -30,35 +30,6 @@ std::string formatMillimetres(double metres) {
     out.precision(3);
     out << metres * 1000 << " mm";
     return out.str();
-}
-
-// Processing notes of one trial, as numeric attributes.
-std::vector<std::pair<std::string, double>> processTrial(const Setup& setup, MarkerTrial& trial,
-                                                         const RunCallbacks& callbacks) {
-    std::vector<std::pair<std::string, double>> notes;
-    const ProcessingSpec& p = setup.processing;
-    if (p.gapFillMaxFrames > 0) {
-        const MarkerGapFill total = fillGaps(trial, p.gapFillMaxFrames).calcTotal();
-        notes.insert(notes.end(),
-                     {{"gap_fill_max_frames", static_cast<double>(p.gapFillMaxFrames)},
-                      {"gap_fill_frames_filled", static_cast<double>(total.framesFilled)},
-                      {"gap_fill_frames_left", static_cast<double>(total.framesLeft)}});
-    }
-    if (p.lowpassCutoff_hz > 0 && trial.frameCount() > 1) {
-        const double rate = calcTrialSummary(trial).rate_hz;
-        const LowpassReport report =
-            calcButterworthLowpass(trial, p.lowpassCutoff_hz, p.lowpassOrder, rate);
-        const MarkerLowpass total = report.calcTotal();
-        if (total.framesUnfiltered > 0 && callbacks.warn)
-            callbacks.warn(trial.sourceFile + ": " + std::to_string(total.framesUnfiltered) +
-                           " valid frames lie in runs too short to filter and are left unfiltered");
-        notes.insert(notes.end(),
-                     {{"lowpass_cutoff_hz", p.lowpassCutoff_hz},
-                      {"lowpass_order", static_cast<double>(p.lowpassOrder)},
-                      {"lowpass_rate_hz", rate},
-                      {"lowpass_frames_unfiltered", static_cast<double>(total.framesUnfiltered)}});
-    }
-    return notes;
 }
 
 // Checksums of a subject's files, on the second core while the first reads.
@@ -86,16 +57,21 @@ int RunReport::countFailed() const {
     return failed;
 }
 
+ImportSpec makeImportSpec(const Setup& setup, const SubjectSpec& subject) {
+    ImportSpec spec;
+    spec.unit = setup.inputUnit;
+    spec.unitSource = setup.sourceFile.empty() ? "--units option" : "setup " + setup.sourceFile;
+    spec.R_LabFile = setup.R_LabFile;
+    spec.markerMap = mergeMarkerMaps(setup.markerMap, subject.markerMap);
+    spec.processing = setup.processing;
+    return spec;
+}
+
 MarkerTrial readSetupTrial(const Setup& setup, const SubjectSpec& subject,
                            const std::string& path) {
-    TrialReadOptions options;
-    options.unit = setup.inputUnit;
-    options.unitSource = setup.sourceFile.empty() ? "--units option" : "setup " + setup.sourceFile;
-    MarkerTrial trial = readTrial(path, options);
-    applyLabRotation(trial, setup.R_LabFile);
-    applyMarkerMap(trial, setup.markerMap);
-    applyMarkerMap(trial, subject.markerMap);
-    return trial;
+    ImportSpec spec = makeImportSpec(setup, subject);
+    spec.processing = {};
+    return importTrial(path, spec, nullptr).trial;
 }
 
 std::vector<const SubjectSpec*> selectShard(const Setup& setup, int index, int count) {
@@ -125,6 +101,7 @@ std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpe
     subject.side = spec.side;
     try {
         std::future<std::vector<std::string>> checksums = startChecksums(spec);
+        // The static trial is averaged, not filtered.
         work->staticTrial = readSetupTrial(setup, spec, spec.staticPath);
         const Model& model = setup.modelFor(spec);
         checkLengthPlausibility(model, work->staticTrial);
@@ -136,11 +113,13 @@ std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpe
                                    formatMillimetres(s.rms_m) + ") during the static trial");
         subject.staticMarkers = &work->staticTrial;
         subject.calibration = calcCalibration(model, work->staticTrial);
+        const ImportSpec importSpec = makeImportSpec(setup, spec);
         for (const TrialSpec& t : spec.trials) {
-            MarkerTrial& markers = work->trials.emplace_back(readSetupTrial(setup, spec, t.path));
+            ImportedTrial imported = importTrial(t.path, importSpec, callbacks.warn);
+            MarkerTrial& markers = work->trials.emplace_back(std::move(imported.trial));
             TrialResult trial;
             trial.name = t.name;
-            trial.processing = processTrial(setup, markers, callbacks);
+            trial.processing = std::move(imported.processing);
             trial.markers = &markers;
             trial.kinematics = calcTrialKinematics(
                 model, subject.calibration, markers, [&](long done, long total) {

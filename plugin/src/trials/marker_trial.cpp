@@ -1,5 +1,6 @@
 #include "jointkin/marker_trial.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -11,6 +12,21 @@ int MarkerTrial::findMarker(const std::string& label) const {
     for (int m = 0; m < markerCount(); ++m)
         if (labels[m] == label) return m;
     return -1;
+}
+
+double MarkerTrial::findSampleRate() const {
+    if (time_s.size() < 2) return std::numeric_limits<double>::quiet_NaN();
+    std::vector<double> steps_s(time_s.size() - 1);
+    for (size_t f = 0; f + 1 < time_s.size(); ++f) steps_s[f] = time_s[f + 1] - time_s[f];
+    const size_t half = steps_s.size() / 2;
+    std::nth_element(steps_s.begin(), steps_s.begin() + static_cast<long>(half), steps_s.end());
+    double median_s = steps_s[half];
+    if (steps_s.size() % 2 == 0) {
+        const double below =
+            *std::max_element(steps_s.begin(), steps_s.begin() + static_cast<long>(half));
+        median_s = (median_s + below) / 2;
+    }
+    return median_s > 0 ? 1 / median_s : std::numeric_limits<double>::quiet_NaN();
 }
 
 void MarkerTrial::addMarker(const std::string& label, Eigen::Matrix3Xd positions_m) {

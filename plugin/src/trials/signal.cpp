@@ -334,8 +334,7 @@ MarkerLowpass LowpassReport::calcTotal() const {
     return total;
 }
 
-LowpassReport calcButterworthLowpass(MarkerTrial& trial, double cutoff_hz, int order,
-                                     double rate_hz) {
+LowpassReport applyLowpass(MarkerTrial& trial, double cutoff_hz, int order, double rate_hz) {
     checkLowpassArguments(trial.sourceFile, cutoff_hz, order, rate_hz);
     const std::vector<SecondOrderSection> sections =
         calcButterworthSections(cutoff_hz, order, rate_hz);
