@@ -41,6 +41,9 @@ add_library(jointkin SHARED
   src/results/result_file.cpp
   # run/: scheduling subjects, resuming, one subject's pipeline
   src/run/run.cpp
+  src/run/resume.cpp
+  src/run/subject_pipeline.cpp
+  src/run/subject_scheduler.cpp
 )
 add_library(jointkin::jointkin ALIAS jointkin)
 # Only this file may use AVX2; it runs only after a run-time check.

@@ -1,0 +1,76 @@
+// Resuming a run: subjects of earlier result files whose model and inputs
+// are unchanged.
+#include "run/resume.h"
+
+#include <filesystem>
+
+#include "jointkin/error.h"
+#include "jointkin/result_file.h"
+
+namespace jointkin {
+
+const std::string& ModelDigests::get(const SubjectSpec& subject) {
+    const Model* model = &setup_.modelFor(subject);
+    auto it = digests_.find(model);
+    if (it == digests_.end()) it = digests_.emplace(model, calcSha256(model->sourceText)).first;
+    return it->second;
+}
+
+std::map<std::string, std::string> findFinishedSubjects(const Setup& setup,
+                                                        const std::string& partsDir,
+                                                        ModelDigests& modelDigests,
+                                                        const RunCallbacks& callbacks) {
+    std::map<std::string, const SubjectSpec*> specs;
+    for (const SubjectSpec& s : setup.subjects) specs[s.id] = &s;
+    std::map<std::string, std::string> digests;  // path -> SHA-256, computed once
+    auto digestOf = [&](const std::string& path) -> const std::string& {
+        auto it = digests.find(path);
+        if (it == digests.end()) {
+            std::string d;
+            try {
+                d = calcFileSha256(path);
+            } catch (const Error&) {
+            }
+            it = digests.emplace(path, d).first;
+        }
+        return it->second;
+    };
+    auto sameInputs = [&](const ResultFileInfo::Subject& done, const SubjectSpec& spec) {
+        if (done.staticSha256.empty() || done.staticSha256 != digestOf(spec.staticPath))
+            return false;
+        if (done.trialSha256.size() != spec.trials.size()) return false;
+        for (const TrialSpec& t : spec.trials) {
+            bool match = false;
+            for (const auto& [name, sha] : done.trialSha256)
+                match = match || (name == t.name && sha == digestOf(t.path));
+            if (!match) return false;
+        }
+        return true;
+    };
+    std::map<std::string, std::string> finished;
+    auto take = [&](const std::string& file) {
+        try {
+            const ResultFileInfo info = readResultFileInfo(file);
+            for (const ResultFileInfo::Subject& s : info.subjects) {
+                const auto spec = specs.find(s.id);
+                if (s.status != "ok" || spec == specs.end()) continue;
+                if (s.modelSha256 != modelDigests.get(*spec->second)) {
+                    if (callbacks.warn)
+                        callbacks.warn(file + ": subject '" + s.id +
+                                       "' was made with another model and is computed again");
+                    continue;
+                }
+                if (sameInputs(s, *spec->second)) finished[s.id] = file;
+            }
+        } catch (const Error& e) {
+            if (callbacks.warn) callbacks.warn(std::string("ignoring ") + e.what());
+        }
+    };
+    if (std::filesystem::exists(setup.outputPath)) take(setup.outputPath);
+    if (std::filesystem::is_directory(partsDir))
+        for (const auto& entry : std::filesystem::directory_iterator(partsDir))
+            if (entry.path().extension() == ".h5") take(entry.path().string());
+    return finished;
+}
+
+}  // namespace jointkin

@@ -1,0 +1,110 @@
+// One subject's work, from its trial files to its SubjectResult.
+#include "run/subject_pipeline.h"
+
+#include <future>
+#include <sstream>
+#include <vector>
+
+#include "jointkin/error.h"
+#include "jointkin/kinematics.h"
+#include "jointkin/result_file.h"
+#include "jointkin/static_checks.h"
+#include "jointkin/trial_io.h"
+#include "jointkin/trial_summary.h"
+
+namespace jointkin {
+namespace {
+
+/// Markers of a static trial moving more than this are reported.
+constexpr double kStaticSpreadWarning_m = 0.005;
+
+std::string formatMillimetres(double metres) {
+    std::ostringstream out;
+    out.precision(3);
+    out << metres * 1000 << " mm";
+    return out.str();
+}
+
+// Checksums of a subject's files, on the second core while the first reads.
+std::future<std::vector<std::string>> startChecksums(const SubjectSpec& subject) {
+    std::vector<std::string> paths = {subject.staticPath};
+    for (const TrialSpec& t : subject.trials) paths.push_back(t.path);
+    return std::async(std::launch::async, [paths] {
+        std::vector<std::string> digests;
+        for (const std::string& path : paths) {
+            try {
+                digests.push_back(calcFileSha256(path));
+            } catch (const Error&) {
+                digests.push_back("");  // the reader reports the unreadable file
+            }
+        }
+        return digests;
+    });
+}
+
+}  // namespace
+
+ImportSpec makeImportSpec(const Setup& setup, const SubjectSpec& subject) {
+    ImportSpec spec;
+    spec.unit = setup.inputUnit;
+    spec.unitSource = setup.sourceFile.empty() ? "--units option" : "setup " + setup.sourceFile;
+    spec.R_LabFile = setup.R_LabFile;
+    spec.markerMap = mergeMarkerMaps(setup.markerMap, subject.markerMap);
+    spec.processing = setup.processing;
+    return spec;
+}
+
+MarkerTrial readSetupTrial(const Setup& setup, const SubjectSpec& subject,
+                           const std::string& path) {
+    ImportSpec spec = makeImportSpec(setup, subject);
+    spec.processing = {};
+    return importTrial(path, spec, nullptr).trial;
+}
+
+std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpec& spec,
+                                            const RunCallbacks& callbacks, bool reportFrames) {
+    auto work = std::make_unique<SubjectWork>();
+    SubjectResult& subject = work->result;
+    subject.id = spec.id;
+    subject.side = spec.side;
+    try {
+        std::future<std::vector<std::string>> checksums = startChecksums(spec);
+        // The static trial is averaged, not filtered.
+        work->staticTrial = readSetupTrial(setup, spec, spec.staticPath);
+        const Model& model = setup.modelFor(spec);
+        checkLengthPlausibility(model, work->staticTrial);
+        if (callbacks.warn && work->staticTrial.frameCount() > 1)
+            for (const MarkerSpread& s : calcStaticSpread(work->staticTrial))
+                if (s.max_m > kStaticSpreadWarning_m)
+                    callbacks.warn(spec.staticPath + ": marker '" + s.label + "' moves up to " +
+                                   formatMillimetres(s.max_m) + " (RMS " +
+                                   formatMillimetres(s.rms_m) + ") during the static trial");
+        subject.staticMarkers = &work->staticTrial;
+        subject.calibration = calcCalibration(model, work->staticTrial);
+        const ImportSpec importSpec = makeImportSpec(setup, spec);
+        for (const TrialSpec& t : spec.trials) {
+            ImportedTrial imported = importTrial(t.path, importSpec, callbacks.warn);
+            MarkerTrial& markers = work->trials.emplace_back(std::move(imported.trial));
+            TrialResult trial;
+            trial.name = t.name;
+            trial.processing = std::move(imported.processing);
+            trial.markers = &markers;
+            trial.kinematics = calcTrialKinematics(
+                model, subject.calibration, markers, [&](long done, long total) {
+                    if (reportFrames && callbacks.progress)
+                        callbacks.progress(spec.id, t.name, done, total);
+                });
+            work->frames += markers.frameCount();
+            subject.trials.push_back(std::move(trial));
+        }
+        const std::vector<std::string> digests = checksums.get();
+        subject.staticSource = {spec.staticPath, digests[0]};
+        for (size_t t = 0; t < subject.trials.size(); ++t)
+            subject.trials[t].source = {spec.trials[t].path, digests[1 + t]};
+    } catch (const Error& e) {
+        work->error = e.what();
+    }
+    return work;
+}
+
+}  // namespace jointkin

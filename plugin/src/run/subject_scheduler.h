@@ -1,0 +1,55 @@
+// The bounded worker pool of a run: subjects computed on worker threads,
+// their results taken one at a time by the one thread that writes HDF5.
+#pragma once
+
+#include <condition_variable>
+#include <cstddef>
+#include <deque>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <thread>
+#include <utility>
+#include <vector>
+
+#include "run/subject_pipeline.h"
+
+namespace jointkin {
+
+/// Computes subjects 0 .. count-1 with `compute` on `jobs` threads. The
+/// caller takes each result with takeNext(), in the order they finish, and
+/// calls release() once it is done with it (written and freed). At most
+/// `jobs` subjects are computed or waiting to be released at once, which
+/// bounds the memory a run holds.
+class SubjectScheduler {
+  public:
+    using Compute = std::function<std::unique_ptr<SubjectWork>(std::size_t subject)>;
+
+    /// Starts `jobs` (>= 1) threads.
+    SubjectScheduler(std::size_t count, int jobs, Compute compute);
+    /// Lets the threads finish the subjects they are computing, starts no
+    /// more, and joins them.
+    ~SubjectScheduler();
+    SubjectScheduler(const SubjectScheduler&) = delete;
+    SubjectScheduler& operator=(const SubjectScheduler&) = delete;
+
+    /// Blocks until a subject is computed: its index and its work.
+    std::pair<std::size_t, std::unique_ptr<SubjectWork>> takeNext();
+    /// The caller is done with one taken result: another subject may start.
+    void release();
+
+  private:
+    void work();
+
+    std::size_t count_;
+    int jobs_;
+    Compute compute_;
+    std::mutex mutex_;
+    std::condition_variable changed_;
+    std::deque<std::pair<std::size_t, std::unique_ptr<SubjectWork>>> ready_;
+    std::size_t next_ = 0;
+    int inFlight_ = 0;
+    std::vector<std::thread> workers_;
+};
+
+}  // namespace jointkin
