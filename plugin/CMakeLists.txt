@@ -21,6 +21,7 @@ add_library(jointkin SHARED
   src/formats/mat_v5_check.cpp
   src/formats/trc_reader.cpp
   src/formats/c3d_reader.cpp
+  src/formats/c3d_writer.cpp
   src/formats/csv_reader.cpp
   src/formats/csv_writer.cpp
   # kinematics/: sequences, frames, rules, conventions, calibration, the kernel

@@ -2,6 +2,7 @@
 // Intel, SGI/MIPS and DEC processors, as scaled integers and as floats),
 // round trips through writeC3dFile, and damaged files.
 #include "jointkin/c3d_reader.h"
+#include "jointkin/c3d_writer.h"
 #include "jointkin/trial_io.h"
 
 #include <gtest/gtest.h>

@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "jointkin/c3d_reader.h"
+#include "jointkin/c3d_writer.h"
 #include "jointkin/kinematics.h"
 #include "jointkin/model_xml.h"
 #include "jointkin/trial_io.h"

@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "jointkin/c3d_reader.h"
+#include "jointkin/c3d_writer.h"
 #include "jointkin/error.h"
 #include "jointkin/trial_io.h"
 

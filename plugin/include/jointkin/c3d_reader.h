@@ -96,15 +96,7 @@ struct C3dFile {
 /// wrong for unreadable, truncated or inconsistent files.
 C3dFile readC3dFile(const std::string& path);
 
-/// Writes `file` as an Intel C3D with float storage: header, POINT, ANALOG
-/// and EVENT groups (LABELS2 ... beyond 255 points), header events (the first
-/// 18, labels cut to 4 characters) and the data. Missing samples (any NaN
-/// coordinate) are written as 0, 0, 0 with residual -1; labelSubjects are put
-/// back as prefixes. Residuals are stored as multiples of |scale| (0..255).
-/// Throws Error naming `path` when the content does not fit the format.
-void writeC3dFile(const std::string& path, const C3dFile& file);
-
 // readC3dTrial(), the C3D file as a MarkerTrial, is in trial_io.h with the
-// other trial readers.
+// other trial readers; writeC3dFile() is in c3d_writer.h.
 
 }  // namespace jointkin
