@@ -21,8 +21,8 @@
 #include <vector>
 
 #include "jointkin/c3d_reader.h"
+#include "jointkin/c3d_writer.h"
 #include "jointkin/error.h"
-#include "jointkin/trial_checks.h"
 #include "jointkin/trial_io.h"
 
 namespace fs = std::filesystem;
