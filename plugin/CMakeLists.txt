@@ -24,15 +24,23 @@ add_library(jointkin SHARED
   # kinematics/: sequences, frames, rules, conventions, calibration, the kernel
   src/kinematics/rotation_sequence.cpp
   src/kinematics/frames.cpp
+  src/kinematics/rules.cpp
+  src/kinematics/three_marker_frame.cpp
+  src/kinematics/cluster_fit_frame.cpp
+  src/kinematics/sequence_convention.cpp
   src/kinematics/model.cpp
-  src/kinematics/least_squares_frame.cpp
   src/kinematics/kinematics.cpp
   # documents/: XML to Model and Setup through the registry; extensions
   src/documents/registry.cpp
+  src/documents/builtin_types.cpp
   src/documents/document.cpp
-  src/documents/setup.cpp
   src/documents/extension.cpp
+  src/documents/model_types.cpp
+  src/documents/model_builder.cpp
   src/documents/model_xml.cpp
+  src/documents/setup_types.cpp
+  src/documents/subject_patterns.cpp
+  src/documents/setup.cpp
   # results/: the HDF5 layout
   src/results/hdf5_util.cpp
   src/results/result_file.cpp

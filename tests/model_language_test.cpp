@@ -17,11 +17,12 @@
 #include <string>
 #include <vector>
 
+#include "jointkin/cluster_fit_frame.h"
 #include "jointkin/error.h"
 #include "jointkin/kinematics.h"
-#include "jointkin/least_squares_frame.h"
 #include "jointkin/model_xml.h"
 #include "jointkin/registry.h"
+#include "jointkin/three_marker_frame.h"
 #include "support/test_support.h"
 
 namespace jointkin {

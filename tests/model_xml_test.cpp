@@ -4,6 +4,7 @@
 // documents are models/knee_right.xml with one edit, so the line of the edit is
 // known from the text itself (findLine), independent of the parser.
 #include "jointkin/model_xml.h"
+#include "jointkin/three_marker_frame.h"
 
 #include <gtest/gtest.h>
 

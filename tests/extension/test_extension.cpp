@@ -7,7 +7,8 @@
 
 #include "jointkin/document.h"
 #include "jointkin/extension.h"
-#include "jointkin/model.h"
+#include "jointkin/frames.h"
+#include "jointkin/rules.h"
 
 namespace {
 

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,11 @@ class Element {
     const std::string& getText(const std::string& property) const;
     double getNumber(const std::string& property) const;  ///< 0 if absent without default
     long getInteger(const std::string& property) const;
+    /// A Number property in degrees ("deg"), in radians.
+    double getAngle(const std::string& property) const;
+    /// A Text property holding space-separated finite numbers; nullopt if an
+    /// item is not one.
+    std::optional<std::vector<double>> getNumbers(const std::string& property) const;
     std::vector<std::string> getLabels(const std::string& property) const;
     /// A Path property resolved against the document's folder.
     std::string getPath(const std::string& property) const;

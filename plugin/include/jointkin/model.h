@@ -12,10 +12,9 @@
 
 #include "jointkin/frames.h"
 #include "jointkin/rotation_sequence.h"
+#include "jointkin/rules.h"
 
 namespace jointkin {
-
-struct MarkerTrial;
 
 /// Where a model item was declared, for error messages.
 struct SourceLocation {
@@ -56,54 +55,6 @@ struct LandmarkDef {
     SourceLocation where;
 };
 
-/// How a segment's technical frame (Lcs) is built from its cluster markers in
-/// each sample. Subclasses are the frame rules the model language offers.
-class TechnicalFrameRule {
-  public:
-    virtual ~TechnicalFrameRule() = default;
-    /// XML element name of the rule, e.g. "ThreeMarkerFrame".
-    virtual const char* typeName() const = 0;
-    /// The cluster markers the rule reads, in the order calcPoses() expects.
-    virtual const std::vector<std::string>& markerNames() const = 0;
-    /// X_GcsLcs for frames [0, n): markers[k] points to marker k's positions
-    /// (3 x n, column-major, metres in Gcs). Frames that cannot be built get a
-    /// NaN pose and a FrameFlag; the others are unaffected.
-    virtual void calcPoses(const double* const* markers, long n, SimTK::Transform* X_GcsLcs,
-                           unsigned char* flags) const = 0;
-    /// calcPoses() plus, per frame, the RMS distance (m) between the measured
-    /// markers and the fitted cluster: NaN where the rule fits nothing (an
-    /// exact construction such as ThreeMarkerFrame, the default) or the frame
-    /// was not built.
-    virtual void calcPosesWithResidual(const double* const* markers, long n,
-                                       SimTK::Transform* X_GcsLcs, unsigned char* flags,
-                                       double* fitResidual_m) const;
-    /// Calibration hook, called once on the static trial (one frame, metres,
-    /// Gcs; it holds every marker of markerNames()). A rule that needs a
-    /// reference from the static posture (ClusterFitFrame: the cluster's shape)
-    /// returns a calibrated copy, which dynamic trials then use; nullptr (the
-    /// default) means this rule is used as it is. Throws Error naming the
-    /// static file and the marker when the static trial cannot calibrate it.
-    virtual std::shared_ptr<const TechnicalFrameRule> calibrate(
-        const MarkerTrial& staticTrial) const;
-};
-
-/// The source document's rule: origin marker, x-axis marker, plane marker.
-class ThreeMarkerFrameRule final : public TechnicalFrameRule {
-  public:
-    ThreeMarkerFrameRule(std::string origin, std::string axis, std::string plane,
-                         double minAngle_rad);
-    const char* typeName() const override { return "ThreeMarkerFrame"; }
-    const std::vector<std::string>& markerNames() const override { return markers_; }
-    void calcPoses(const double* const* markers, long n, SimTK::Transform* X_GcsLcs,
-                   unsigned char* flags) const override;
-    double getMinAngle() const { return minAngle_rad_; }
-
-  private:
-    std::vector<std::string> markers_;  // origin, axis, plane
-    double minAngle_rad_;
-    double sinMinAngle_;
-};
-
 /// A direction from one point to another (marker or landmark names), or the
 /// cross product of two such directions:
 /// (to - from) x (to2 - from2) when from2 is not empty.
@@ -142,53 +93,6 @@ struct AngleDef {
     double offset_rad = 0;
     std::string positive;  ///< what a positive value means, e.g. "knee flexed"
     SourceLocation where;
-};
-
-/// How three raw angles are taken from a joint rotation R_ProxDist. The
-/// built-in convention is an Euler/Cardan sequence; extension libraries add
-/// others (registry.h).
-class AngleConvention {
-  public:
-    virtual ~AngleConvention() = default;
-    /// Raw angles (radians) of n joint rotations: q[3 * i + k] is angle k of R[i].
-    virtual void calcAngles(const SimTK::Mat33* R_ProxDist, size_t n, double* q,
-                            std::vector<double>& scratch) const = 0;
-    /// True when one frame's raw angles q[0..2] lie within `margin_rad` of a
-    /// configuration where the convention is singular (gimbal lock). `q` is
-    /// as calcAngles() returns it (principal ranges).
-    virtual bool isNearSingularity(const double* q, double margin_rad) const = 0;
-    /// Of the angle triples that describe the same rotation as q, the one
-    /// nearest `previous` (sum of squared differences), for continuous angle
-    /// sets. The default shifts each angle by a multiple of 2 pi.
-    virtual void calcNearestEquivalent(const double* q, const double* previous,
-                                       double* nearest) const;
-    /// Name/value pairs written as attributes of the angle dataset, e.g.
-    /// {"sequence", "XYZ"}, {"rotation_type", "body-fixed"}.
-    virtual std::vector<std::pair<std::string, std::string>> describe() const = 0;
-    /// One line for people, e.g. "body-fixed XYZ".
-    virtual std::string describeBriefly() const = 0;
-};
-
-/// An Euler/Cardan sequence (rotation_sequence.h): the source document's
-/// formulas for Z-Y-X and X-Y-Z, and the ten other sequences alike.
-class SequenceConvention final : public AngleConvention {
-  public:
-    explicit SequenceConvention(const RotationSequence& sequence) : sequence_(sequence) {}
-    const RotationSequence& getSequence() const { return sequence_; }
-    void calcAngles(const SimTK::Mat33* R_ProxDist, size_t n, double* q,
-                    std::vector<double>& scratch) const override;
-    bool isNearSingularity(const double* q, double margin_rad) const override;
-    /// Besides 2 pi shifts, the sequence's second solution: (q1 + pi, pi - q2,
-    /// q3 + pi) for Cardan, (q1 + pi, -q2, q3 + pi) for Euler sequences. Near
-    /// gimbal lock only q1 + q3 (or q1 - q3) is defined, and the split between
-    /// them may jump.
-    void calcNearestEquivalent(const double* q, const double* previous,
-                               double* nearest) const override;
-    std::vector<std::pair<std::string, std::string>> describe() const override;
-    std::string describeBriefly() const override;
-
-  private:
-    RotationSequence sequence_;
 };
 
 /// Angles of the distal Acs in the proximal Acs in one convention.

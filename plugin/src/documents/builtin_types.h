@@ -5,7 +5,10 @@
 
 namespace jointkin {
 
-void registerModelTypes(Registry& registry);  // model_xml.cpp
-void registerSetupTypes(Registry& registry);  // setup.cpp
+/// Every built-in type, area by area (builtin_types.cpp); the Registry calls it once.
+void registerBuiltinTypes(Registry& registry);
+
+void registerModelTypes(Registry& registry);  // model_types.cpp
+void registerSetupTypes(Registry& registry);  // setup_types.cpp
 
 }  // namespace jointkin

@@ -3,6 +3,7 @@
 
 #include <tinyxml2.h>
 
+#include <cassert>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -12,6 +13,8 @@
 #include <optional>
 #include <set>
 #include <sstream>
+
+#include "jointkin/units.h"
 
 namespace jointkin {
 namespace {
@@ -91,6 +94,22 @@ double Element::getNumber(const std::string& property) const {
 
 long Element::getInteger(const std::string& property) const {
     return parseInteger(getText(property)).value_or(0);
+}
+
+double Element::getAngle(const std::string& property) const {
+    assert(info_ && info_->findProperty(property) && info_->findProperty(property)->unit == "deg");
+    return getNumber(property) * radiansPer(AngleUnit::Degree);
+}
+
+std::optional<std::vector<double>> Element::getNumbers(const std::string& property) const {
+    std::istringstream in(getText(property));
+    std::vector<double> values;
+    for (std::string item; in >> item;) {
+        const std::optional<double> v = parseNumber(item);
+        if (!v) return std::nullopt;
+        values.push_back(*v);
+    }
+    return values;
 }
 
 std::vector<std::string> Element::getLabels(const std::string& property) const {

@@ -50,8 +50,7 @@ TypeInfo makeTypeInfo(std::string name, std::string category, std::string doc,
 }
 
 Registry::Registry() {
-    registerModelTypes(*this);
-    registerSetupTypes(*this);
+    registerBuiltinTypes(*this);
 }
 
 Registry& Registry::get() {

@@ -1,13 +1,13 @@
-// Setup documents: the built-in setup types and reading them into a Setup.
+// Reading setup documents into a Setup (setup.h). The setup's types are in
+// setup_types.cpp, finding subjects by path patterns in subject_patterns.cpp.
 #include "jointkin/setup.h"
 
 #include <algorithm>
 #include <filesystem>
 #include <map>
-#include <regex>
 #include <set>
 
-#include "documents/builtin_types.h"
+#include "documents/subject_patterns.h"
 #include "jointkin/document.h"
 #include "jointkin/error.h"
 #include "jointkin/model_xml.h"
@@ -15,13 +15,6 @@
 
 namespace jointkin {
 namespace {
-
-PropertyInfo makeProperty(const std::string& name, ValueKind kind, bool required,
-                          const std::string& def, const std::string& doc,
-                          std::vector<std::string> choices = {}, double lo = -1e300,
-                          double hi = 1e300, const std::string& unit = "") {
-    return {name, kind, unit, required, def, std::move(choices), lo, hi, doc};
-}
 
 MarkerMap buildMarkerMap(const Element* map, ErrorCollector& errors) {
     MarkerMap result;
@@ -33,98 +26,6 @@ MarkerMap buildMarkerMap(const Element* map, ErrorCollector& errors) {
         result.emplace_back(m->getText("from"), m->getText("to"));
     }
     return result;
-}
-
-// The parts of `pattern` (an absolute or setup-relative path with {subject}
-// and {trial} fields) as a regex over paths below `base`, the folder before
-// the first field.
-struct PathPattern {
-    std::filesystem::path base;
-    std::regex regex;
-    std::vector<std::string> fields;  // in order of the capture groups
-};
-
-PathPattern makePathPattern(const std::string& pattern, const ErrorContext& where) {
-    const size_t firstField = pattern.find('{');
-    if (firstField == std::string::npos)
-        throw Error(where, "pattern '" + pattern + "' has no {subject} field");
-    const size_t slash = pattern.rfind('/', firstField);
-    PathPattern p;
-    p.base = slash == std::string::npos ? std::filesystem::path(".")
-                                        : std::filesystem::path(pattern.substr(0, slash));
-    std::string rest = slash == std::string::npos ? pattern : pattern.substr(slash + 1), expression;
-    for (size_t i = 0; i < rest.size(); ++i) {
-        if (rest[i] == '{') {
-            const size_t close = rest.find('}', i);
-            const std::string field =
-                close == std::string::npos ? "" : rest.substr(i + 1, close - i - 1);
-            if (field != "subject" && field != "trial")
-                throw Error(where,
-                            "pattern '" + pattern + "': only {subject} and {trial} are fields");
-            p.fields.push_back(field);
-            expression += "([^/]+)";
-            i = close;
-        } else if (std::string("\\^$.|?*+()[]").find(rest[i]) != std::string::npos) {
-            expression += std::string("\\") + rest[i];
-        } else {
-            expression += rest[i];
-        }
-    }
-    p.regex = std::regex(expression);
-    return p;
-}
-
-// Matches of `pattern` below its base folder: field name -> value, per file.
-std::vector<std::pair<std::string, std::map<std::string, std::string>>> findPatternFiles(
-    const PathPattern& pattern) {
-    std::vector<std::pair<std::string, std::map<std::string, std::string>>> files;
-    if (!std::filesystem::is_directory(pattern.base)) return files;
-    for (const auto& entry : std::filesystem::recursive_directory_iterator(pattern.base)) {
-        if (!entry.is_regular_file()) continue;
-        const std::string relative =
-            std::filesystem::relative(entry.path(), pattern.base).generic_string();
-        std::smatch m;
-        if (!std::regex_match(relative, m, pattern.regex)) continue;
-        std::map<std::string, std::string> values;
-        bool consistent = true;
-        for (size_t k = 0; k < pattern.fields.size(); ++k) {
-            const auto [it, fresh] = values.emplace(pattern.fields[k], m[k + 1].str());
-            consistent = consistent && (fresh || it->second == m[k + 1].str());
-        }
-        if (consistent) files.emplace_back(entry.path().string(), values);
-    }
-    std::sort(files.begin(), files.end());
-    return files;
-}
-
-std::vector<SubjectSpec> findPatternSubjects(const std::string& staticPattern,
-                                             const std::string& trialPattern, const Element& at) {
-    const PathPattern statics = makePathPattern(staticPattern, at.at("static"));
-    std::vector<SubjectSpec> subjects;
-    for (const auto& [file, values] : findPatternFiles(statics)) {
-        SubjectSpec s;
-        s.id = values.at("subject");
-        s.staticPath = file;
-        s.where = {at.getFile(), at.getLine()};
-        std::string trials = trialPattern;
-        for (size_t pos; (pos = trials.find("{subject}")) != std::string::npos;)
-            trials.replace(pos, 9, s.id);
-        for (const auto& [trialFile, trialValues] :
-             findPatternFiles(makePathPattern(trials, at.at("trials")))) {
-            if (trialFile == file) continue;  // the static trial may match the trial pattern too
-            const auto name = trialValues.find("trial");
-            s.trials.push_back({trialFile,
-                                name != trialValues.end()
-                                    ? name->second
-                                    : std::filesystem::path(trialFile).stem().string(),
-                                s.where});
-        }
-        if (s.trials.empty())
-            throw Error(at.at("trials"), "subject '" + s.id + "' (" + file +
-                                             ") has no trial matching '" + trials + "'");
-        subjects.push_back(std::move(s));
-    }
-    return subjects;
 }
 
 Side parseSide(const std::string& text) {
@@ -159,105 +60,6 @@ void checkModelSide(const SubjectSpec& subject, const Model& model, const std::s
 }
 
 }  // namespace
-
-void registerSetupTypes(Registry& r) {
-    r.add(makeTypeInfo(
-        "JointkinSetup", "Document",
-        "A run: the model, how to read the trials, the output file and the subjects. Relative "
-        "paths "
-        "resolve against this file's folder.",
-        {makeProperty("format_version", ValueKind::Integer, false, "1", "setup format version (1)",
-                      {}, 1, 1)},
-        {{"JointkinModel", 1, 1, "the model, inline or as <JointkinModel file=\"model.xml\"/>"},
-         {"Input", 0, 1, "units, lab axes and processing of the trial files"},
-         {"MarkerMap", 0, 1, "file labels to model marker names"},
-         {"Output", 1, 1, "the HDF5 file"},
-         {"SideModel", 0, 2, "the model for the subjects of one side"},
-         {"Subject", 0, -1, "a subject with its static and dynamic trials"},
-         {"SubjectPattern", 0, -1, "subjects found by path patterns"}}));
-    r.add(makeTypeInfo(
-        "SubjectPattern", "Setup",
-        "Finds subjects on disk: {subject} and {trial} each stand for one part of a file or folder "
-        "name. Every match of `static` is a subject; its trials are the matches of `trials` with "
-        "that subject. An explicit <Subject> of the same id replaces the found one.",
-        {makeProperty("static", ValueKind::Path, true, "", "e.g. data/{subject}/static.c3d"),
-         makeProperty("trials", ValueKind::Path, true, "",
-                      "e.g. data/{subject}/{trial}.c3d; {trial} names the trial"),
-         makeProperty("side", ValueKind::Choice, false, "",
-                      "side of the subjects found; picks the <SideModel> of that side",
-                      {"right", "left"})},
-        {{"MarkerMap", 0, 1, "label renames for the subjects found"}}));
-    r.add(makeTypeInfo(
-        "Input", "Setup", "How trial files are read.",
-        {makeProperty("units", ValueKind::Choice, false, "",
-                      "unit of files that declare none (a file declaring another unit is an error)",
-                      {"mm", "cm", "m"}),
-         makeProperty("lab_axes", ValueKind::Text, false, "z-up",
-                      "lab rotation at import: z-up, y-up (X forward, Y up, Z right) or new X,Y,Z "
-                      "as old axes, e.g. \"x,-z,y\"")},
-        {{"GapFill", 0, 1, "fill short gaps"},
-         {"LowPass", 0, 1, "zero-lag Butterworth low-pass"}}));
-    r.add(makeTypeInfo(
-        "GapFill", "Processing",
-        "Fills interior gaps of at most max_frames by a cubic spline; longer gaps stay NaN.",
-        {makeProperty("max_frames", ValueKind::Integer, true, "", "longest gap filled, in frames",
-                      {}, 1, 1e9)}));
-    r.add(makeTypeInfo(
-        "LowPass", "Processing",
-        "Zero-lag Butterworth low-pass (forward and backward), each run of valid samples alone.",
-        {makeProperty("cutoff_hz", ValueKind::Number, true, "",
-                      "cutoff of one pass (as MATLAB butter + filtfilt)", {}, 1e-6, 1e9, "Hz"),
-         makeProperty("order", ValueKind::Integer, false, "4", "filter order of one pass", {}, 1,
-                      8)}));
-    r.add(makeTypeInfo("MarkerMap", "Setup", "Renames file labels to the model's marker names.", {},
-                       {{"Map", 0, -1, "one label"}}));
-    r.add(
-        makeTypeInfo("Map", "Setup", "One renamed label.",
-                     {makeProperty("from", ValueKind::Label, true, "", "label in the trial files"),
-                      makeProperty("to", ValueKind::Label, true, "", "marker name in the model")}));
-    r.add(makeTypeInfo("Output", "Setup", "The HDF5 result file (layout: docs/hdf5-layout.md).",
-                       {makeProperty("path", ValueKind::Path, true, "", "output file"),
-                        makeProperty("angle_units", ValueKind::Choice, false, "deg",
-                                     "unit of the angle datasets", {"deg", "rad"}),
-                        makeProperty("poses", ValueKind::Choice, false, "true",
-                                     "write per-frame segment poses", {"true", "false"})}));
-    r.add(makeTypeInfo(
-        "Subject", "Setup", "One subject: a static trial and one or more dynamic trials.",
-        {makeProperty("id", ValueKind::Name, true, "", "subject name (HDF5 group)"),
-         makeProperty("side", ValueKind::Choice, false, "",
-                      "side measured; picks the <SideModel> of that side", {"right", "left"})},
-        {{"JointkinModel", 0, 1, "this subject's own model (overrides the setup's)"},
-         {"Static", 1, 1, "the static calibration trial"},
-         {"Trial", 1, -1, "a dynamic trial"},
-         {"MarkerMap", 0, 1, "extra label renames for this subject"}}));
-    r.add(makeTypeInfo(
-        "SideModel", "Setup",
-        "The model for subjects with this side=, e.g. knee_left.xml beside a right-knee setup "
-        "model. Subjects without a side take the setup's model.",
-        {makeProperty("side", ValueKind::Choice, true, "", "the subjects' side",
-                      {"right", "left"})},
-        {{"JointkinModel", 1, 1, "the model, inline or as <JointkinModel file=\"model.xml\"/>"}}));
-    r.add(makeTypeInfo(
-        "Static", "Setup", "The static calibration trial (several frames are averaged).",
-        {makeProperty("path", ValueKind::Path, true, "", "trial file (.c3d, .trc, .csv, .mat)")}));
-    r.add(makeTypeInfo(
-        "Trial", "Setup", "A dynamic trial.",
-        {makeProperty("path", ValueKind::Path, true, "", "trial file (.c3d, .trc, .csv, .mat)"),
-         makeProperty("name", ValueKind::Name, false, "",
-                      "output group name (default: the file stem)")}));
-}
-
-void applyMarkerMap(MarkerTrial& trial, const MarkerMap& map) {
-    if (map.empty()) return;
-    std::map<std::string, std::string> rename(map.begin(), map.end());
-    for (std::string& label : trial.labels)
-        if (const auto it = rename.find(label); it != rename.end()) label = it->second;
-    std::set<std::string> seen;
-    for (const std::string& label : trial.labels)
-        if (!seen.insert(label).second)
-            throw Error(ErrorContext{trial.sourceFile, 0, label, -1},
-                        "after the marker map two markers of the trial are named '" + label + "'");
-}
 
 Setup readSetupFile(const std::string& path) {
     Setup setup;
@@ -363,6 +165,19 @@ Setup readSetupFile(const std::string& path) {
             "the setup has no subjects (no <Subject>, and no <SubjectPattern> matched a file)");
     errors.throwIfAny();
     return setup;
+}
+
+// applyMarkerMap: moves to trial_import (helper A)
+void applyMarkerMap(MarkerTrial& trial, const MarkerMap& map) {
+    if (map.empty()) return;
+    std::map<std::string, std::string> rename(map.begin(), map.end());
+    for (std::string& label : trial.labels)
+        if (const auto it = rename.find(label); it != rename.end()) label = it->second;
+    std::set<std::string> seen;
+    for (const std::string& label : trial.labels)
+        if (!seen.insert(label).second)
+            throw Error(ErrorContext{trial.sourceFile, 0, label, -1},
+                        "after the marker map two markers of the trial are named '" + label + "'");
 }
 
 }  // namespace jointkin

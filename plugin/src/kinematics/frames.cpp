@@ -1,8 +1,6 @@
 // Segment frames from points. Notation: docs/notation.md.
 #include "jointkin/frames.h"
 
-#include "jointkin/model.h"
-
 #include <cmath>
 #include <limits>
 
@@ -161,21 +159,6 @@ bool calcHipJointCentre(HipRegression method, bool rightHip, const SimTK::Vec3& 
     const double PD = (X_GcsPelvis.p() - (p_rightPsis + p_leftPsis) / 2).norm();
     p_GcsHjc = X_GcsPelvis * calcHipJointCentreInPelvis(method, rightHip, PW, PD);
     return true;
-}
-
-// Here rather than in model.cpp so the per-frame rule inlines into the loop.
-void ThreeMarkerFrameRule::calcPoses(const double* const* markers, long n,
-                                     SimTK::Transform* X_GcsLcs, unsigned char* flags) const {
-    const double* origin = markers[0];
-    const double* axis = markers[1];
-    const double* plane = markers[2];
-    for (long f = 0; f < n; ++f) {
-        const long o = 3 * f;
-        flags[f] = calcThreeMarkerFrameSine(SimTK::Vec3(origin[o], origin[o + 1], origin[o + 2]),
-                                            SimTK::Vec3(axis[o], axis[o + 1], axis[o + 2]),
-                                            SimTK::Vec3(plane[o], plane[o + 1], plane[o + 2]),
-                                            sinMinAngle_, X_GcsLcs[f]);
-    }
 }
 
 }  // namespace jointkin

@@ -1,5 +1,6 @@
-// Technical frames from clusters of three or more markers by a least-squares
-// rigid fit (Soderkvist & Wedin 1993). Metres, lab frame (Gcs).
+// The cluster-fit technical-frame rule: a cluster of three or more markers
+// fitted to its static shape by a least-squares rigid fit (Soderkvist & Wedin
+// 1993) in every frame, and the fit itself. Metres, lab frame (Gcs).
 // Notation: docs/notation.md.
 #pragma once
 
@@ -10,7 +11,7 @@
 #include <vector>
 
 #include "jointkin/frames.h"
-#include "jointkin/model.h"
+#include "jointkin/rules.h"
 
 namespace jointkin {
 

@@ -5,7 +5,7 @@
 // a_bar)^T = U S V^T, the rotation is R = U diag(1, 1, det(U V^T)) V^T (the
 // last factor rules out a reflection) and the translation t = b_bar - R a_bar.
 // Notation: docs/notation.md.
-#include "jointkin/least_squares_frame.h"
+#include "jointkin/cluster_fit_frame.h"
 
 #include <Eigen/LU>
 #include <Eigen/SVD>

@@ -1,0 +1,109 @@
+// Finding subjects on disk by path patterns (<SubjectPattern>).
+#include "documents/subject_patterns.h"
+
+#include <algorithm>
+#include <filesystem>
+#include <map>
+#include <regex>
+
+#include "jointkin/document.h"
+#include "jointkin/error.h"
+
+namespace jointkin {
+namespace {
+
+// The parts of `pattern` (an absolute or setup-relative path with {subject}
+// and {trial} fields) as a regex over paths below `base`, the folder before
+// the first field.
+struct PathPattern {
+    std::filesystem::path base;
+    std::regex regex;
+    std::vector<std::string> fields;  // in order of the capture groups
+};
+
+PathPattern makePathPattern(const std::string& pattern, const ErrorContext& where) {
+    const size_t firstField = pattern.find('{');
+    if (firstField == std::string::npos)
+        throw Error(where, "pattern '" + pattern + "' has no {subject} field");
+    const size_t slash = pattern.rfind('/', firstField);
+    PathPattern p;
+    p.base = slash == std::string::npos ? std::filesystem::path(".")
+                                        : std::filesystem::path(pattern.substr(0, slash));
+    std::string rest = slash == std::string::npos ? pattern : pattern.substr(slash + 1), expression;
+    for (size_t i = 0; i < rest.size(); ++i) {
+        if (rest[i] == '{') {
+            const size_t close = rest.find('}', i);
+            const std::string field =
+                close == std::string::npos ? "" : rest.substr(i + 1, close - i - 1);
+            if (field != "subject" && field != "trial")
+                throw Error(where,
+                            "pattern '" + pattern + "': only {subject} and {trial} are fields");
+            p.fields.push_back(field);
+            expression += "([^/]+)";
+            i = close;
+        } else if (std::string("\\^$.|?*+()[]").find(rest[i]) != std::string::npos) {
+            expression += std::string("\\") + rest[i];
+        } else {
+            expression += rest[i];
+        }
+    }
+    p.regex = std::regex(expression);
+    return p;
+}
+
+// Matches of `pattern` below its base folder: field name -> value, per file.
+std::vector<std::pair<std::string, std::map<std::string, std::string>>> findPatternFiles(
+    const PathPattern& pattern) {
+    std::vector<std::pair<std::string, std::map<std::string, std::string>>> files;
+    if (!std::filesystem::is_directory(pattern.base)) return files;
+    for (const auto& entry : std::filesystem::recursive_directory_iterator(pattern.base)) {
+        if (!entry.is_regular_file()) continue;
+        const std::string relative =
+            std::filesystem::relative(entry.path(), pattern.base).generic_string();
+        std::smatch m;
+        if (!std::regex_match(relative, m, pattern.regex)) continue;
+        std::map<std::string, std::string> values;
+        bool consistent = true;
+        for (size_t k = 0; k < pattern.fields.size(); ++k) {
+            const auto [it, fresh] = values.emplace(pattern.fields[k], m[k + 1].str());
+            consistent = consistent && (fresh || it->second == m[k + 1].str());
+        }
+        if (consistent) files.emplace_back(entry.path().string(), values);
+    }
+    std::sort(files.begin(), files.end());
+    return files;
+}
+
+}  // namespace
+
+std::vector<SubjectSpec> findPatternSubjects(const std::string& staticPattern,
+                                             const std::string& trialPattern, const Element& at) {
+    const PathPattern statics = makePathPattern(staticPattern, at.at("static"));
+    std::vector<SubjectSpec> subjects;
+    for (const auto& [file, values] : findPatternFiles(statics)) {
+        SubjectSpec s;
+        s.id = values.at("subject");
+        s.staticPath = file;
+        s.where = {at.getFile(), at.getLine()};
+        std::string trials = trialPattern;
+        for (size_t pos; (pos = trials.find("{subject}")) != std::string::npos;)
+            trials.replace(pos, 9, s.id);
+        for (const auto& [trialFile, trialValues] :
+             findPatternFiles(makePathPattern(trials, at.at("trials")))) {
+            if (trialFile == file) continue;  // the static trial may match the trial pattern too
+            const auto name = trialValues.find("trial");
+            s.trials.push_back({trialFile,
+                                name != trialValues.end()
+                                    ? name->second
+                                    : std::filesystem::path(trialFile).stem().string(),
+                                s.where});
+        }
+        if (s.trials.empty())
+            throw Error(at.at("trials"), "subject '" + s.id + "' (" + file +
+                                             ") has no trial matching '" + trials + "'");
+        subjects.push_back(std::move(s));
+    }
+    return subjects;
+}
+
+}  // namespace jointkin

@@ -1,0 +1,28 @@
+// The defaults of the rule interfaces (rules.h).
+#include "jointkin/rules.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace jointkin {
+
+void TechnicalFrameRule::calcPosesWithResidual(const double* const* markers, long n,
+                                               SimTK::Transform* X_GcsLcs, unsigned char* flags,
+                                               double* fitResidual_m) const {
+    calcPoses(markers, n, X_GcsLcs, flags);
+    std::fill(fitResidual_m, fitResidual_m + n, std::numeric_limits<double>::quiet_NaN());
+}
+
+std::shared_ptr<const TechnicalFrameRule> TechnicalFrameRule::calibrate(const MarkerTrial&) const {
+    return nullptr;
+}
+
+// Each angle shifted by the multiple of 2 pi nearest `previous`.
+void AngleConvention::calcNearestEquivalent(const double* q, const double* previous,
+                                            double* nearest) const {
+    for (int k = 0; k < 3; ++k)
+        nearest[k] = q[k] + 2 * SimTK::Pi * std::round((previous[k] - q[k]) / (2 * SimTK::Pi));
+}
+
+}  // namespace jointkin
