@@ -82,17 +82,139 @@ TEST(Registry, TemplatesDocumentEveryProperty) {
 
 TEST(Registry, RejectsDuplicateAndIncompleteTypes) {
     Registry& registry = Registry::get();
-    EXPECT_THROW(registry.add(makeTypeInfo("Segment", "Segment", "again")), Error);
-    EXPECT_THROW(registry.add(makeTypeInfo("NoFactoryRule", "TechnicalFrameRule", "no factory")),
+    EXPECT_THROW(registry.add(TypeBuilder("Segment", "Segment").doc("again")), Error);
+    EXPECT_THROW(registry.add(TypeBuilder("NoFactoryRule", "TechnicalFrameRule").doc("no factory")),
                  Error);
-    TypeInfo convention =
-        makeTypeInfo("NoAnglesConvention", "AngleConvention", "no Angle slot",
-                     {{"name", ValueKind::Name, "", true, "", {}, -1e300, 1e300, ""}});
+    // Built by hand: TypeBuilder::angleConvention() would supply the slot.
+    TypeInfo convention = TypeBuilder("NoAnglesConvention", "AngleConvention")
+                              .doc("no Angle slot")
+                              .name("name", "")
+                              .number("gimbal_margin_deg", "deg", "")
+                              .choice("continuous", {"true", "false"}, "")
+                              .build();
     convention.makeAngleConvention = [](const Element&) {
         return std::shared_ptr<const AngleConvention>();
     };
     EXPECT_THROW(registry.add(std::move(convention)), Error);
     EXPECT_EQ(registry.find("NoFactoryRule"), nullptr);
+}
+
+TEST(Registry, AngleConventionsNeedWhatModelBuilderReads) {
+    // A hand-made convention without gimbal_margin_deg and continuous.
+    TypeInfo convention = TypeBuilder("NoMarginConvention", "AngleConvention")
+                              .doc("no gimbal_margin_deg")
+                              .name("name", "")
+                              .child("Angle", 3, 3, "")
+                              .build();
+    convention.makeAngleConvention = [](const Element&) {
+        return std::shared_ptr<const AngleConvention>();
+    };
+    try {
+        Registry::get().add(std::move(convention));
+        ADD_FAILURE() << "registered a convention without gimbal_margin_deg";
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("'gimbal_margin_deg' (number, deg)"),
+                  std::string::npos)
+            << e.what();
+    }
+    EXPECT_EQ(Registry::get().find("NoMarginConvention"), nullptr);
+}
+
+TEST(Registry, RefusesLandmarkTypesFromExtensions) {
+    // Landmark kinds are built into ModelBuilder and the kinematics, so an
+    // extension's would pass the registry and fail only when a model uses it.
+    TypeInfo landmark;
+    landmark.name = "ExtensionLandmark";
+    landmark.category = "Landmark";
+    landmark.doc = "a landmark kind this version cannot build";
+    Registry& registry = Registry::get();
+    registry.setOrigin("libsome_extension.so");
+    std::string message;
+    try {
+        registry.add(landmark);
+    } catch (const Error& e) {
+        message = e.what();
+    }
+    registry.setOrigin("built-in");
+    EXPECT_NE(message.find("libsome_extension.so"), std::string::npos) << message;
+    EXPECT_NE(message.find("an extension cannot add a Landmark type"), std::string::npos)
+        << message;
+    EXPECT_NE(message.find("Midpoint, WeightedPoint, OffsetPoint, HipJointCentre"),
+              std::string::npos)
+        << message;
+    EXPECT_EQ(registry.find("ExtensionLandmark"), nullptr);
+}
+
+TEST(TypeBuilder, NamedCallsFillEveryField) {
+    const TypeInfo t = TypeBuilder("Example", "Test")
+                           .doc("an example")
+                           .label("required_label", "doc 1")
+                           .number("angle_deg", "deg", "doc 2")
+                           .byDefault("1")
+                           .range(0, 45)
+                           .choice("side", {"right", "left"}, "doc 3")
+                           .optional()
+                           .text("offset_m", "doc 4")
+                           .unit("m")
+                           .child("Angle", 0, kAnyNumber, "doc 5")
+                           .takesText()
+                           .build();
+    EXPECT_EQ(t.name, "Example");
+    EXPECT_EQ(t.category, "Test");
+    EXPECT_EQ(t.doc, "an example");
+    EXPECT_TRUE(t.takesText);
+    ASSERT_EQ(t.properties.size(), 4u);
+    const PropertyInfo& label = t.properties[0];
+    EXPECT_EQ(label.kind, ValueKind::Label);
+    EXPECT_TRUE(label.required);
+    EXPECT_EQ(label.defaultValue, "");
+    EXPECT_EQ(label.doc, "doc 1");
+    const PropertyInfo& angle = t.properties[1];
+    EXPECT_EQ(angle.kind, ValueKind::Number);
+    EXPECT_EQ(angle.unit, "deg");
+    EXPECT_FALSE(angle.required);
+    EXPECT_EQ(angle.defaultValue, "1");
+    EXPECT_EQ(angle.min, 0);
+    EXPECT_EQ(angle.max, 45);
+    const PropertyInfo& side = t.properties[2];
+    EXPECT_EQ(side.kind, ValueKind::Choice);
+    EXPECT_FALSE(side.required);
+    EXPECT_EQ(side.defaultValue, "");
+    EXPECT_EQ(side.choices, (std::vector<std::string>{"right", "left"}));
+    EXPECT_EQ(t.properties[3].kind, ValueKind::Text);
+    EXPECT_EQ(t.properties[3].unit, "m");
+    ASSERT_EQ(t.children.size(), 1u);
+    EXPECT_EQ(t.children[0].max, kAnyNumber);
+    EXPECT_EQ(t.children[0].doc, "doc 5");
+}
+
+TEST(TypeBuilder, SuppliesWhatEveryAngleConventionShares) {
+    const auto factory = [](const Element&) { return std::shared_ptr<const AngleConvention>(); };
+    const TypeInfo bare = TypeBuilder("Bare", "AngleConvention")
+                              .text("own", "its own")
+                              .angleConvention(factory)
+                              .build();
+    std::vector<std::string> names;
+    for (const PropertyInfo& p : bare.properties) names.push_back(p.name);
+    EXPECT_EQ(names, (std::vector<std::string>{"name", "own", "gimbal_margin_deg", "continuous"}));
+    ASSERT_EQ(bare.children.size(), 1u);
+    EXPECT_EQ(bare.children[0].element, "Angle");
+    EXPECT_EQ(bare.children[0].min, 3);
+    EXPECT_EQ(bare.children[0].max, 3);
+    // A convention's own declaration is kept, not replaced.
+    const TypeInfo own = TypeBuilder("Own", "AngleConvention")
+                             .number("gimbal_margin_deg", "deg", "its own margin")
+                             .byDefault("2")
+                             .angleConvention(factory)
+                             .build();
+    ASSERT_NE(own.findProperty("gimbal_margin_deg"), nullptr);
+    EXPECT_EQ(own.findProperty("gimbal_margin_deg")->doc, "its own margin");
+    EXPECT_EQ(own.findProperty("gimbal_margin_deg")->defaultValue, "2");
+    // The built-in AngleSet is declared this way.
+    const TypeInfo* set = Registry::get().find("AngleSet");
+    ASSERT_NE(set, nullptr);
+    EXPECT_EQ(set->properties.front().name, "name");
+    EXPECT_NE(set->findProperty("continuous"), nullptr);
 }
 
 std::string readError(const std::string& text, const std::string& root) {

@@ -4,6 +4,7 @@
 // jointkin version (must be refused), and with a registration that throws
 // (must be reported, not crash).
 #include <cmath>
+#include <memory>
 
 #include "jointkin/document.h"
 #include "jointkin/extension.h"
@@ -46,6 +47,11 @@ class RotationVectorConvention final : public jointkin::AngleConvention {
     bool isNearSingularity(const double* q, double margin_rad) const override {
         return std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]) >= SimTK::Pi - margin_rad;
     }
+    // The default shifts each angle by 2 pi, which is no equivalent rotation
+    // for a rotation vector: continuous="true" keeps the principal value.
+    void calcNearestEquivalent(const double* q, const double*, double* nearest) const override {
+        for (int k = 0; k < 3; ++k) nearest[k] = q[k];
+    }
     std::vector<std::pair<std::string, std::string>> describe() const override {
         return {{"convention", "rotation vector (axis times angle)"}};
     }
@@ -56,36 +62,32 @@ void registerTypes(jointkin::Registry& registry) {
 #ifdef JOINTKIN_TEST_EXTENSION_THROWS
     throw std::runtime_error("this build of the test extension refuses to register");
 #endif
-    using jointkin::PropertyInfo;
-    using jointkin::ValueKind;
-    jointkin::TypeInfo frame = jointkin::makeTypeInfo(
-        "CentroidFrame", "TechnicalFrameRule",
-        "The document's three-marker axes with the origin at the centroid of the three markers.",
-        {{"a", ValueKind::Label, "", true, "", {}, -1e300, 1e300, "origin-side marker"},
-         {"b", ValueKind::Label, "", true, "", {}, -1e300, 1e300, "marker the x axis points to"},
-         {"c", ValueKind::Label, "", true, "", {}, -1e300, 1e300, "plane marker"}});
-    frame.makeFrameRule = [](const jointkin::Element& e) {
-        return std::make_shared<CentroidFrameRule>(e.getText("a"), e.getText("b"), e.getText("c"));
-    };
-    registry.add(std::move(frame));
-    jointkin::TypeInfo angles = jointkin::makeTypeInfo(
-        "RotationVectorAngles", "AngleConvention",
-        "The joint rotation as a rotation vector: the unit axis times the angle.",
-        {{"name", ValueKind::Name, "", true, "", {}, -1e300, 1e300, "dataset name"},
-         {"gimbal_margin_deg",
-          ValueKind::Number,
-          "deg",
-          false,
-          "1",
-          {},
-          0,
-          45,
-          "frames this close to a half turn are flagged"}},
-        {{"Angle", 3, 3, "the x, y and z components"}});
-    angles.makeAngleConvention = [](const jointkin::Element&) {
-        return std::make_shared<RotationVectorConvention>();
-    };
-    registry.add(std::move(angles));
+    // One TypeBuilder per type: its element name and category, what it is,
+    // its attributes, and the factory that makes the rule from an element.
+    registry.add(jointkin::TypeBuilder("CentroidFrame", "TechnicalFrameRule")
+                     .doc("The document's three-marker axes with the origin at the centroid of "
+                          "the three markers.")
+                     .label("a", "origin-side marker")
+                     .label("b", "marker the x axis points to")
+                     .label("c", "plane marker")
+                     .frameRule([](const jointkin::Element& e) {
+                         return std::make_shared<CentroidFrameRule>(e.getText("a"), e.getText("b"),
+                                                                    e.getText("c"));
+                     }));
+    // An angle convention gets name, gimbal_margin_deg, continuous and its
+    // three Angle children from the builder; it declares the two whose
+    // meaning differs here.
+    registry.add(
+        jointkin::TypeBuilder("RotationVectorAngles", "AngleConvention")
+            .doc("The joint rotation as a rotation vector: the unit axis times the "
+                 "angle.")
+            .number("gimbal_margin_deg", "deg", "frames this close to a half turn are flagged")
+            .byDefault("1")
+            .range(0, 45)
+            .child("Angle", 3, 3, "the x, y and z components")
+            .angleConvention([](const jointkin::Element&) {
+                return std::make_shared<RotationVectorConvention>();
+            }));
 }
 
 }  // namespace

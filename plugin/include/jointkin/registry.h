@@ -65,10 +65,69 @@ struct TypeInfo {
     const PropertyInfo* findProperty(const std::string& property) const;
 };
 
-/// A TypeInfo without factories (set them afterwards for the extensible categories).
-TypeInfo makeTypeInfo(std::string name, std::string category, std::string doc,
-                      std::vector<PropertyInfo> properties = {},
-                      std::vector<ChildInfo> children = {}, bool takesText = false);
+/// ChildInfo::max of a slot that takes any number of children.
+constexpr int kAnyNumber = -1;
+
+/// Declares a type by named calls; the one way types are written, built-in
+/// or in an extension (tests/extension/test_extension.cpp is the tutorial):
+///
+///     registry.add(TypeBuilder("CentroidFrame", "TechnicalFrameRule")
+///                      .doc("The three-marker axes with the origin at the centroid.")
+///                      .label("a", "origin-side marker")
+///                      .number("min_angle_deg", "deg", "frames this flat are flagged")
+///                      .byDefault("1")
+///                      .range(0.001, 89.999)
+///                      .frameRule(makeCentroidFrame));
+///
+/// Each property call adds one property, required unless optional() or
+/// byDefault() follows it; unit() and range() also change the property just
+/// added. A type with an angleConvention() factory gets what every convention
+/// shares unless it declares them itself: `name` (first), `gimbal_margin_deg`,
+/// `continuous` and three Angle children (last), as the built-in AngleSet.
+class TypeBuilder {
+  public:
+    /// `name` is the XML element name; `category` e.g. "TechnicalFrameRule".
+    TypeBuilder(std::string name, std::string category);
+    /// What the type is, one or two sentences.
+    TypeBuilder& doc(std::string text);
+
+    /// Properties (attributes); `doc` is one line.
+    TypeBuilder& text(std::string property, std::string doc);
+    TypeBuilder& name(std::string property, std::string doc);  ///< ValueKind::Name
+    TypeBuilder& label(std::string property, std::string doc);
+    TypeBuilder& labels(std::string property, std::string doc);
+    TypeBuilder& number(std::string property, std::string unit, std::string doc);
+    TypeBuilder& integer(std::string property, std::string doc);
+    TypeBuilder& choice(std::string property, std::vector<std::string> choices, std::string doc);
+    TypeBuilder& path(std::string property, std::string doc);
+    /// The property just added may be absent, with no default.
+    TypeBuilder& optional();
+    /// The property just added may be absent and then reads `value`.
+    TypeBuilder& byDefault(std::string value);
+    /// The unit of the property just added ("deg", "Hz", "m").
+    TypeBuilder& unit(std::string unit);
+    /// The inclusive range of the Number or Integer just added.
+    TypeBuilder& range(double min, double max);
+
+    /// A child slot, `min` to `max` (or kAnyNumber) elements of type or
+    /// category `element` ("<TechnicalFrameRule>": any type of it).
+    TypeBuilder& child(std::string element, int min, int max, std::string doc);
+    /// The element holds free text (a description).
+    TypeBuilder& takesText();
+
+    /// Factories of the extensible categories.
+    TypeBuilder& frameRule(
+        std::function<std::shared_ptr<const TechnicalFrameRule>(const Element&)> factory);
+    TypeBuilder& angleConvention(
+        std::function<std::shared_ptr<const AngleConvention>(const Element&)> factory);
+
+    TypeInfo build() const;
+
+  private:
+    TypeBuilder& addProperty(std::string property, ValueKind kind, std::string doc);
+    PropertyInfo& getLast();
+    TypeInfo type_;
+};
 
 /// All registered types. The built-in ones are there from the start.
 class Registry {
@@ -76,8 +135,11 @@ class Registry {
     /// The process-wide registry, with the built-in types registered.
     static Registry& get();
 
-    /// Adds a type; throws Error if the name is taken or the info inconsistent.
+    /// Adds a type; throws Error if the name is taken or the info
+    /// inconsistent, and for a Landmark type from an extension (landmark
+    /// kinds are built in: ModelBuilder and the kinematics know each one).
     void add(TypeInfo type);
+    void add(const TypeBuilder& type) { add(type.build()); }
     /// nullptr if no type has that name.
     const TypeInfo* find(const std::string& name) const;
     /// Every type in registration order.

@@ -72,7 +72,8 @@ class ModelBuilder {
                 e.getText("method") == "bell" ? HipRegression::Bell : HipRegression::Harrington;
             l.side = e.getText("side") == "left" ? Side::Left : Side::Right;
         } else {
-            // A Landmark type without a builder (an extension's): reported, not guessed.
+            // A built-in Landmark type without a builder here: a bug of this
+            // version (Registry::add refuses extension landmarks).
             errors_.add(e.at(), "landmark type '" + type + "' cannot be built by this version");
         }
         static const char* const kPelvisAttributes[4] = {"asis_right", "asis_left", "psis_right",

@@ -16,41 +16,10 @@
 namespace jointkin {
 namespace {
 
-PropertyInfo makeName(const std::string& doc) {
-    return {"name", ValueKind::Name, "", true, "", {}, -1e300, 1e300, doc};
-}
-PropertyInfo makeLabel(const std::string& name, const std::string& doc) {
-    return {name, ValueKind::Label, "", true, "", {}, -1e300, 1e300, doc};
-}
-PropertyInfo makeNumber(const std::string& name, const std::string& unit, const std::string& def,
-                        double lo, double hi, const std::string& doc) {
-    return {name, ValueKind::Number, unit, def.empty(), def, {}, lo, hi, doc};
-}
-PropertyInfo makeChoice(const std::string& name, std::vector<std::string> choices,
-                        const std::string& def, const std::string& doc) {
-    return {name, ValueKind::Choice, "", def.empty(), def, std::move(choices), -1e300, 1e300, doc};
-}
-
-PropertyInfo makeOptionalLabel(const std::string& name, const std::string& doc) {
-    return {name, ValueKind::Label, "", false, "", {}, -1e300, 1e300, doc};
-}
-PropertyInfo makeLabels(const std::string& name, const std::string& doc) {
-    return {name, ValueKind::Labels, "", true, "", {}, -1e300, 1e300, doc};
-}
-PropertyInfo makeText(const std::string& name, const std::string& unit, const std::string& doc) {
-    return {name, ValueKind::Text, unit, true, "", {}, -1e300, 1e300, doc};
-}
-PropertyInfo makeCarrier() {
-    return {"segment",
-            ValueKind::Name,
-            "",
-            false,
-            "",
-            {},
-            -1e300,
-            1e300,
-            "segment whose cluster carries the landmark into every dynamic frame (optional)"};
-}
+const char* const kLandmarkName = "landmark name, usable wherever a marker name is";
+const char* const kPoints = "markers or earlier landmarks, space separated";
+const char* const kCarrier =
+    "segment whose cluster carries the landmark into every dynamic frame (optional)";
 
 std::vector<std::string> makeSequenceNames() {
     return {"XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX", "XYX", "XZX", "YXY", "YZY", "ZXZ", "ZYZ"};
@@ -95,200 +64,172 @@ std::shared_ptr<const AngleConvention> makeSequenceConvention(const Element& e) 
 }  // namespace
 
 void registerModelTypes(Registry& r) {
-    r.add(makeTypeInfo("JointkinModel", "Document",
-                       "A model: landmarks, segments with technical and anatomical frames, joints "
-                       "with their angle "
-                       "conventions. Lengths in metres, angles in degrees in the document.",
-                       {makeName("model name"),
-                        {"format_version",
-                         ValueKind::Integer,
-                         "",
-                         false,
-                         "1",
-                         {},
-                         1,
-                         1,
-                         "model format version (1)"}},
-                       {{"Description", 0, 1, "free text"},
-                        {"Landmarks", 0, 1, "points derived from static-trial markers"},
-                        {"Segment", 1, -1, "a rigid segment"},
-                        {"Joint", 1, -1, "a joint between two segments"}}));
-    r.add(makeTypeInfo("Description", "Documentation", "Free text describing the enclosing item.",
-                       {}, {}, true));
-    r.add(makeTypeInfo("Landmarks", "Landmarks",
-                       "Points of the static trial derived from markers, evaluated in order.", {},
-                       {{"<Landmark>", 0, -1, "a landmark"}}));
-    r.add(makeTypeInfo(
-        "Midpoint", "Landmark", "The mean of two or more points (markers or landmarks above it).",
-        {makeName("landmark name, usable wherever a marker name is"),
-         makeLabels("points", "markers or earlier landmarks, space separated"), makeCarrier()},
-        {}));
-    r.add(makeTypeInfo(
-        "WeightedPoint", "Landmark",
-        "A weighted combination sum_i w_i p_i of two or more points; the weights sum to 1, so the "
-        "point does not depend on where the lab's origin is.",
-        {makeName("landmark name, usable wherever a marker name is"),
-         makeLabels("points", "markers or earlier landmarks, space separated"),
-         makeText("weights", "", "one weight per point, space separated, summing to 1"),
-         makeCarrier()},
-        {}));
-    r.add(makeTypeInfo(
-        "OffsetPoint", "Landmark",
-        "A point at a fixed offset from another point (or from a frame's origin) along the axes of "
-        "a segment's technical or anatomical frame in the static trial; the segment carries it.",
-        {makeName("landmark name, usable wherever a marker name is"),
-         {"segment",
-          ValueKind::Name,
-          "",
-          true,
-          "",
-          {},
-          -1e300,
-          1e300,
-          "segment whose frame holds the offset; it carries the point into every dynamic frame"},
-         makeChoice("frame", {"technical", "anatomical"}, "technical",
-                    "the segment frame the offset is expressed in (static posture)"),
-         makeOptionalLabel("from",
-                           "marker or earlier landmark the offset starts from (default: the "
-                           "frame's origin)"),
-         makeText("offset_m", "m", "offset 'x y z' along the frame's axes, metres")},
-        {}));
-    r.add(makeTypeInfo(
-        "HipJointCentre", "Landmark",
-        "The hip joint centre by a regression on pelvic width (inter-ASIS distance) and depth "
-        "(ASIS midpoint to PSIS midpoint) in the ISB pelvis frame (Wu et al. 2002).",
-        {makeName("landmark name, usable wherever a marker name is"),
-         makeChoice("method", {"bell", "harrington"}, "",
-                    "bell: Bell et al. 1990 (width only); harrington: Harrington et al. 2007"),
-         makeChoice("side", {"right", "left"}, "", "which hip"),
-         makeLabel("asis_right", "right anterior superior iliac spine (marker or landmark)"),
-         makeLabel("asis_left", "left anterior superior iliac spine (marker or landmark)"),
-         makeLabel("psis_right", "right posterior superior iliac spine (marker or landmark)"),
-         makeLabel("psis_left", "left posterior superior iliac spine (marker or landmark)"),
-         makeCarrier()},
-        {}));
-    r.add(makeTypeInfo(
-        "Segment", "Segment",
-        "A rigid segment: a technical frame from its cluster and an anatomical frame.",
-        {makeName("segment name")},
-        {{"TechnicalFrame", 1, 1, "the cluster frame (Lcs)"},
-         {"AnatomicalFrame", 1, 1, "the anatomical frame (Acs), calibrated on the static trial"}}));
-    r.add(makeTypeInfo("TechnicalFrame", "Frame",
-                       "The technical frame (Lcs), rebuilt from markers in every frame.", {},
-                       {{"<TechnicalFrameRule>", 1, 1, "how the frame is built"}}));
-    TypeInfo three = makeTypeInfo(
-        "ThreeMarkerFrame", "TechnicalFrameRule",
-        "The source document's rule: origin at the origin marker; x = unit(axis - origin); "
-        "y = unit((plane - origin) x x); z = unit(x x y).",
-        {makeLabel("origin", "origin marker"), makeLabel("axis", "marker the x axis points to"),
-         makeLabel("plane", "marker fixing the x-z plane (on the +z side)"),
-         makeNumber("min_angle_deg", "deg", "1", 0.001, 89.999,
-                    "frames whose markers are within this angle of a line are flagged degenerate")},
-        {});
-    three.makeFrameRule = makeThreeMarkerRule;
-    r.add(std::move(three));
-    TypeInfo fit = makeTypeInfo(
-        "ClusterFitFrame", "TechnicalFrameRule",
-        "A least-squares rigid fit of a cluster of three or more markers (Soderkvist & Wedin "
-        "1993). The Lcs is the ThreeMarkerFrame of origin, axis and plane in the static trial; "
-        "each frame fits the static shape to the markers present.",
-        {makeLabels("markers", "cluster markers, three or more, space separated"),
-         makeLabel("origin", "one of markers: origin of the Lcs (as ThreeMarkerFrame)"),
-         makeLabel("axis", "one of markers: the Lcs x axis points to it in the static trial"),
-         makeLabel("plane", "one of markers: fixes the Lcs x-z plane in the static trial"),
-         {"min_markers",
-          ValueKind::Integer,
-          "",
-          false,
-          "3",
-          {},
-          3,
-          1000,
-          "frames with fewer markers present are flagged missing"},
-         makeNumber("min_angle_deg", "deg", "1", 0.001, 89.999,
-                    "frames whose present markers are within about this angle of a line are "
-                    "flagged degenerate")},
-        {});
-    fit.makeFrameRule = makeClusterFitRule;
-    r.add(std::move(fit));
-    r.add(makeTypeInfo("AnatomicalFrame", "Frame",
-                       "The anatomical frame (Acs) in the static trial: origin at a point, the "
-                       "primary axis exactly along "
-                       "its direction, the secondary orthogonalised against it, the third "
-                       "completing a right-handed set.",
-                       {makeLabel("origin", "marker or landmark")},
-                       {{"<PrimaryAxis>", 1, 1, "kept exactly (PrimaryAxis or PrimaryCrossAxis)"},
-                        {"<SecondaryAxis>", 1, 1,
-                         "orthogonalised against the primary (SecondaryAxis or "
-                         "SecondaryCrossAxis)"}}));
+    r.add(TypeBuilder("JointkinModel", "Document")
+              .doc("A model: landmarks, segments with technical and anatomical frames, joints "
+                   "with their angle conventions. Lengths in metres, angles in degrees in the "
+                   "document.")
+              .name("name", "model name")
+              .integer("format_version", "model format version (1)")
+              .byDefault("1")
+              .range(1, 1)
+              .child("Description", 0, 1, "free text")
+              .child("Landmarks", 0, 1, "points derived from static-trial markers")
+              .child("Segment", 1, kAnyNumber, "a rigid segment")
+              .child("Joint", 1, kAnyNumber, "a joint between two segments"));
+    r.add(TypeBuilder("Description", "Documentation")
+              .doc("Free text describing the enclosing item.")
+              .takesText());
+    r.add(TypeBuilder("Landmarks", "Landmarks")
+              .doc("Points of the static trial derived from markers, evaluated in order.")
+              .child("<Landmark>", 0, kAnyNumber, "a landmark"));
+
+    // Landmarks: each kind is also built by ModelBuilder::buildLandmark and
+    // evaluated in kinematics.cpp (LandmarkDef::Kind).
+    r.add(TypeBuilder("Midpoint", "Landmark")
+              .doc("The mean of two or more points (markers or landmarks above it).")
+              .name("name", kLandmarkName)
+              .labels("points", kPoints)
+              .name("segment", kCarrier)
+              .optional());
+    r.add(TypeBuilder("WeightedPoint", "Landmark")
+              .doc("A weighted combination sum_i w_i p_i of two or more points; the weights sum "
+                   "to 1, so the point does not depend on where the lab's origin is.")
+              .name("name", kLandmarkName)
+              .labels("points", kPoints)
+              .text("weights", "one weight per point, space separated, summing to 1")
+              .name("segment", kCarrier)
+              .optional());
+    r.add(TypeBuilder("OffsetPoint", "Landmark")
+              .doc("A point at a fixed offset from another point (or from a frame's origin) "
+                   "along the axes of a segment's technical or anatomical frame in the static "
+                   "trial; the segment carries it.")
+              .name("name", kLandmarkName)
+              .name("segment",
+                    "segment whose frame holds the offset; it carries the point "
+                    "into every dynamic frame")
+              .choice("frame", {"technical", "anatomical"},
+                      "the segment frame the offset is expressed in (static posture)")
+              .byDefault("technical")
+              .label("from",
+                     "marker or earlier landmark the offset starts from (default: the "
+                     "frame's origin)")
+              .optional()
+              .text("offset_m", "offset 'x y z' along the frame's axes, metres")
+              .unit("m"));
+    r.add(TypeBuilder("HipJointCentre", "Landmark")
+              .doc("The hip joint centre by a regression on pelvic width (inter-ASIS distance) "
+                   "and depth (ASIS midpoint to PSIS midpoint) in the ISB pelvis frame (Wu et "
+                   "al. 2002).")
+              .name("name", kLandmarkName)
+              .choice("method", {"bell", "harrington"},
+                      "bell: Bell et al. 1990 (width only); harrington: Harrington et al. 2007")
+              .choice("side", {"right", "left"}, "which hip")
+              .label("asis_right", "right anterior superior iliac spine (marker or landmark)")
+              .label("asis_left", "left anterior superior iliac spine (marker or landmark)")
+              .label("psis_right", "right posterior superior iliac spine (marker or landmark)")
+              .label("psis_left", "left posterior superior iliac spine (marker or landmark)")
+              .name("segment", kCarrier)
+              .optional());
+
+    r.add(TypeBuilder("Segment", "Segment")
+              .doc("A rigid segment: a technical frame from its cluster and an anatomical frame.")
+              .name("name", "segment name")
+              .child("TechnicalFrame", 1, 1, "the cluster frame (Lcs)")
+              .child("AnatomicalFrame", 1, 1,
+                     "the anatomical frame (Acs), calibrated on the static trial"));
+    r.add(TypeBuilder("TechnicalFrame", "Frame")
+              .doc("The technical frame (Lcs), rebuilt from markers in every frame.")
+              .child("<TechnicalFrameRule>", 1, 1, "how the frame is built"));
+
+    // Frame rules: each in a file of its own in kinematics/.
+    r.add(TypeBuilder("ThreeMarkerFrame", "TechnicalFrameRule")
+              .doc("The source document's rule: origin at the origin marker; x = unit(axis - "
+                   "origin); y = unit((plane - origin) x x); z = unit(x x y).")
+              .label("origin", "origin marker")
+              .label("axis", "marker the x axis points to")
+              .label("plane", "marker fixing the x-z plane (on the +z side)")
+              .number("min_angle_deg", "deg",
+                      "frames whose markers are within this angle of a line are flagged "
+                      "degenerate")
+              .byDefault("1")
+              .range(0.001, 89.999)
+              .frameRule(makeThreeMarkerRule));
+    r.add(TypeBuilder("ClusterFitFrame", "TechnicalFrameRule")
+              .doc("A least-squares rigid fit of a cluster of three or more markers (Soderkvist "
+                   "& Wedin 1993). The Lcs is the ThreeMarkerFrame of origin, axis and plane in "
+                   "the static trial; each frame fits the static shape to the markers present.")
+              .labels("markers", "cluster markers, three or more, space separated")
+              .label("origin", "one of markers: origin of the Lcs (as ThreeMarkerFrame)")
+              .label("axis", "one of markers: the Lcs x axis points to it in the static trial")
+              .label("plane", "one of markers: fixes the Lcs x-z plane in the static trial")
+              .integer("min_markers", "frames with fewer markers present are flagged missing")
+              .byDefault("3")
+              .range(3, 1000)
+              .number("min_angle_deg", "deg",
+                      "frames whose present markers are within about this angle of a line are "
+                      "flagged degenerate")
+              .byDefault("1")
+              .range(0.001, 89.999)
+              .frameRule(makeClusterFitRule));
+
+    r.add(TypeBuilder("AnatomicalFrame", "Frame")
+              .doc("The anatomical frame (Acs) in the static trial: origin at a point, the "
+                   "primary axis exactly along its direction, the secondary orthogonalised "
+                   "against it, the third completing a right-handed set.")
+              .label("origin", "marker or landmark")
+              .child("<PrimaryAxis>", 1, 1, "kept exactly (PrimaryAxis or PrimaryCrossAxis)")
+              .child("<SecondaryAxis>", 1, 1,
+                     "orthogonalised against the primary (SecondaryAxis or SecondaryCrossAxis)"));
     for (const char* role : {"Primary", "Secondary"}) {
         const std::string axis = std::string(role) + "Axis";
-        r.add(makeTypeInfo(
-            axis, axis, "A frame axis along the direction from one point to another.",
-            {makeChoice("axis", {"x", "y", "z"}, "", "which axis of the frame"),
-             makeLabel("from", "marker or landmark"), makeLabel("to", "marker or landmark")},
-            {}));
-        r.add(makeTypeInfo(
-            std::string(role) + "CrossAxis", axis,
-            "A frame axis along the cross product (first_to - first_from) x (second_to - "
-            "second_from), formed before the axis takes its role (primary: kept exactly; "
-            "secondary: orthogonalised against the primary).",
-            {makeChoice("axis", {"x", "y", "z"}, "", "which axis of the frame"),
-             makeLabel("first_from", "marker or landmark: start of the first direction"),
-             makeLabel("first_to", "marker or landmark: end of the first direction"),
-             makeLabel("second_from", "marker or landmark: start of the second direction"),
-             makeLabel("second_to", "marker or landmark: end of the second direction")},
-            {}));
+        r.add(TypeBuilder(axis, axis)
+                  .doc("A frame axis along the direction from one point to another.")
+                  .choice("axis", {"x", "y", "z"}, "which axis of the frame")
+                  .label("from", "marker or landmark")
+                  .label("to", "marker or landmark"));
+        r.add(TypeBuilder(std::string(role) + "CrossAxis", axis)
+                  .doc("A frame axis along the cross product (first_to - first_from) x "
+                       "(second_to - second_from), formed before the axis takes its role "
+                       "(primary: kept exactly; secondary: orthogonalised against the primary).")
+                  .choice("axis", {"x", "y", "z"}, "which axis of the frame")
+                  .label("first_from", "marker or landmark: start of the first direction")
+                  .label("first_to", "marker or landmark: end of the first direction")
+                  .label("second_from", "marker or landmark: start of the second direction")
+                  .label("second_to", "marker or landmark: end of the second direction"));
     }
-    r.add(makeTypeInfo(
-        "Joint", "Joint", "The distal segment's anatomical frame in the proximal one's, as angles.",
-        {makeName("joint name"),
-         {"proximal", ValueKind::Name, "", true, "", {}, -1e300, 1e300, "proximal segment"},
-         {"distal", ValueKind::Name, "", true, "", {}, -1e300, 1e300, "distal segment"},
-         makeChoice("side", {"right", "left", "none"}, "",
-                    "body side (left models mirror right ones)")},
-        {{"<AngleConvention>", 1, kMaxAngleSetsPerJoint, "angle sets, one dataset each"}}));
-    TypeInfo set = makeTypeInfo(
-        "AngleSet", "AngleConvention",
-        "An Euler/Cardan sequence of the joint rotation with a clinical name, sign and offset per "
-        "angle.",
-        {makeName("dataset name"),
-         makeChoice("sequence", makeSequenceNames(), "", "rotation axes, first to last"),
-         makeChoice("rotation_type", {"body-fixed", "space-fixed"}, "body-fixed",
-                    "body-fixed: R = R1 R2 R3 about moving axes; space-fixed: R = R3 R2 R1"),
-         makeNumber("gimbal_margin_deg", "deg", "1", 0, 44.999,
-                    "frames this close to gimbal lock are flagged"),
-         makeChoice("continuous", {"true", "false"}, "false",
-                    "true: each frame takes the equivalent angles nearest the previous frame "
-                    "(no wrap at +-180 deg)")},
-        {{"Angle", 3, 3, "one per rotation, in output column order"}});
-    set.makeAngleConvention = makeSequenceConvention;
-    r.add(std::move(set));
-    r.add(makeTypeInfo(
-        "Angle", "Angle", "One clinical angle: clinical = sign * raw + offset.",
-        {{"rotation", ValueKind::Integer, "", true, "", {}, 1, 3, "which raw angle (1, 2 or 3)"},
-         {"axis",
-          ValueKind::Choice,
-          "",
-          false,
-          "",
-          {"x", "y", "z"},
-          -1e300,
-          1e300,
-          "the rotation's axis, checked against the sequence (optional)"},
-         makeName("clinical name, e.g. flexion"),
-         makeChoice("sign", {"1", "-1"}, "", "clinical sign"),
-         makeNumber("offset_deg", "deg", "0", -360, 360, "added after the sign"),
-         {"positive",
-          ValueKind::Text,
-          "",
-          false,
-          "",
-          {},
-          -1e300,
-          1e300,
-          "what a positive value means"}},
-        {}));
+
+    r.add(
+        TypeBuilder("Joint", "Joint")
+            .doc("The distal segment's anatomical frame in the proximal one's, as angles.")
+            .name("name", "joint name")
+            .name("proximal", "proximal segment")
+            .name("distal", "distal segment")
+            .choice("side", {"right", "left", "none"}, "body side (left models mirror right ones)")
+            .child("<AngleConvention>", 1, kMaxAngleSetsPerJoint, "angle sets, one dataset each"));
+    // Angle conventions: each in a file of its own in kinematics/. The
+    // builder adds name, gimbal_margin_deg, continuous and the Angle slot.
+    r.add(TypeBuilder("AngleSet", "AngleConvention")
+              .doc("An Euler/Cardan sequence of the joint rotation with a clinical name, sign "
+                   "and offset per angle.")
+              .choice("sequence", makeSequenceNames(), "rotation axes, first to last")
+              .choice("rotation_type", {"body-fixed", "space-fixed"},
+                      "body-fixed: R = R1 R2 R3 about moving axes; space-fixed: R = R3 R2 R1")
+              .byDefault("body-fixed")
+              .angleConvention(makeSequenceConvention));
+    r.add(TypeBuilder("Angle", "Angle")
+              .doc("One clinical angle: clinical = sign * raw + offset.")
+              .integer("rotation", "which raw angle (1, 2 or 3)")
+              .range(1, 3)
+              .choice("axis", {"x", "y", "z"},
+                      "the rotation's axis, checked against the sequence (optional)")
+              .optional()
+              .name("name", "clinical name, e.g. flexion")
+              .choice("sign", {"1", "-1"}, "clinical sign")
+              .number("offset_deg", "deg", "added after the sign")
+              .byDefault("0")
+              .range(-360, 360)
+              .text("positive", "what a positive value means")
+              .optional());
 }
 
 }  // namespace jointkin

@@ -1,6 +1,7 @@
 // The type registry, its template printer and its listing.
 #include "jointkin/registry.h"
 
+#include <cassert>
 #include <sstream>
 
 #include "documents/builtin_types.h"
@@ -36,17 +37,131 @@ const PropertyInfo* TypeInfo::findProperty(const std::string& property) const {
     return nullptr;
 }
 
-TypeInfo makeTypeInfo(std::string name, std::string category, std::string doc,
-                      std::vector<PropertyInfo> properties, std::vector<ChildInfo> children,
-                      bool takesText) {
-    TypeInfo t;
-    t.name = std::move(name);
-    t.category = std::move(category);
-    t.doc = std::move(doc);
-    t.properties = std::move(properties);
-    t.children = std::move(children);
-    t.takesText = takesText;
-    return t;
+TypeBuilder::TypeBuilder(std::string name, std::string category) {
+    type_.name = std::move(name);
+    type_.category = std::move(category);
+}
+
+TypeBuilder& TypeBuilder::doc(std::string text) {
+    type_.doc = std::move(text);
+    return *this;
+}
+
+TypeBuilder& TypeBuilder::addProperty(std::string property, ValueKind kind, std::string doc) {
+    PropertyInfo p;
+    p.name = std::move(property);
+    p.kind = kind;
+    p.required = true;
+    p.doc = std::move(doc);
+    type_.properties.push_back(std::move(p));
+    return *this;
+}
+
+TypeBuilder& TypeBuilder::text(std::string property, std::string doc) {
+    return addProperty(std::move(property), ValueKind::Text, std::move(doc));
+}
+TypeBuilder& TypeBuilder::name(std::string property, std::string doc) {
+    return addProperty(std::move(property), ValueKind::Name, std::move(doc));
+}
+TypeBuilder& TypeBuilder::label(std::string property, std::string doc) {
+    return addProperty(std::move(property), ValueKind::Label, std::move(doc));
+}
+TypeBuilder& TypeBuilder::labels(std::string property, std::string doc) {
+    return addProperty(std::move(property), ValueKind::Labels, std::move(doc));
+}
+TypeBuilder& TypeBuilder::number(std::string property, std::string unit, std::string doc) {
+    addProperty(std::move(property), ValueKind::Number, std::move(doc));
+    getLast().unit = std::move(unit);
+    return *this;
+}
+TypeBuilder& TypeBuilder::integer(std::string property, std::string doc) {
+    return addProperty(std::move(property), ValueKind::Integer, std::move(doc));
+}
+TypeBuilder& TypeBuilder::choice(std::string property, std::vector<std::string> choices,
+                                 std::string doc) {
+    addProperty(std::move(property), ValueKind::Choice, std::move(doc));
+    getLast().choices = std::move(choices);
+    return *this;
+}
+TypeBuilder& TypeBuilder::path(std::string property, std::string doc) {
+    return addProperty(std::move(property), ValueKind::Path, std::move(doc));
+}
+
+TypeBuilder& TypeBuilder::optional() {
+    getLast().required = false;
+    return *this;
+}
+TypeBuilder& TypeBuilder::byDefault(std::string value) {
+    getLast().required = false;
+    getLast().defaultValue = std::move(value);
+    return *this;
+}
+TypeBuilder& TypeBuilder::unit(std::string unit) {
+    getLast().unit = std::move(unit);
+    return *this;
+}
+TypeBuilder& TypeBuilder::range(double min, double max) {
+    getLast().min = min;
+    getLast().max = max;
+    return *this;
+}
+
+TypeBuilder& TypeBuilder::child(std::string element, int min, int max, std::string doc) {
+    type_.children.push_back({std::move(element), min, max, std::move(doc)});
+    return *this;
+}
+TypeBuilder& TypeBuilder::takesText() {
+    type_.takesText = true;
+    return *this;
+}
+
+TypeBuilder& TypeBuilder::frameRule(
+    std::function<std::shared_ptr<const TechnicalFrameRule>(const Element&)> factory) {
+    type_.makeFrameRule = std::move(factory);
+    return *this;
+}
+TypeBuilder& TypeBuilder::angleConvention(
+    std::function<std::shared_ptr<const AngleConvention>(const Element&)> factory) {
+    type_.makeAngleConvention = std::move(factory);
+    return *this;
+}
+
+PropertyInfo& TypeBuilder::getLast() {
+    assert(!type_.properties.empty() && "a property modifier before any property");
+    return type_.properties.back();
+}
+
+namespace {
+// Every angle convention's `name`, `gimbal_margin_deg`, `continuous` and
+// Angle slot (what ModelBuilder reads from any of them), where `type` has
+// not declared its own.
+void addSharedConventionItems(TypeInfo& type) {
+    TypeBuilder shared("", "");
+    shared.name("name", "dataset name")
+        .number("gimbal_margin_deg", "deg", "frames this close to gimbal lock are flagged")
+        .byDefault("1")
+        .range(0, 44.999)
+        .choice("continuous", {"true", "false"},
+                "true: each frame takes the equivalent angles nearest the previous frame (no "
+                "wrap at +-180 deg)")
+        .byDefault("false")
+        .child("Angle", 3, 3, "one per rotation, in output column order");
+    const TypeInfo items = shared.build();
+    if (!type.findProperty("name"))
+        type.properties.insert(type.properties.begin(), items.properties[0]);
+    for (size_t k = 1; k < items.properties.size(); ++k)
+        if (!type.findProperty(items.properties[k].name))
+            type.properties.push_back(items.properties[k]);
+    bool slot = false;
+    for (const ChildInfo& c : type.children) slot = slot || c.element == "Angle";
+    if (!slot) type.children.push_back(items.children[0]);
+}
+}  // namespace
+
+TypeInfo TypeBuilder::build() const {
+    TypeInfo type = type_;
+    if (type.makeAngleConvention) addSharedConventionItems(type);
+    return type;
 }
 
 Registry::Registry() {
@@ -73,10 +188,25 @@ void Registry::add(TypeInfo type) {
         bool slot = false;
         for (const ChildInfo& c : type.children)
             slot = slot || (c.element == "Angle" && c.min == 3 && c.max == 3);
-        if (!type.findProperty("name") || !slot)
-            throw Error(
-                where,
-                "an AngleConvention type needs a 'name' property and exactly three Angle children");
+        const PropertyInfo* name = type.findProperty("name");
+        const PropertyInfo* margin = type.findProperty("gimbal_margin_deg");
+        const PropertyInfo* continuous = type.findProperty("continuous");
+        if (!slot || !name || name->kind != ValueKind::Name || !margin ||
+            margin->kind != ValueKind::Number || margin->unit != "deg" || !continuous ||
+            continuous->kind != ValueKind::Choice || continuous->choices.size() != 2)
+            throw Error(where,
+                        "an AngleConvention type needs a 'name' (name), a 'gimbal_margin_deg' "
+                        "(number, deg) and a 'continuous' (true/false) property and exactly "
+                        "three Angle children; TypeBuilder::angleConvention() supplies them");
+    }
+    if (type.category == "Landmark" && type.origin != "built-in") {
+        std::string kinds;
+        for (const TypeInfo* t : listCategory("Landmark"))
+            kinds += (kinds.empty() ? "" : ", ") + t->name;
+        throw Error(where,
+                    "an extension cannot add a Landmark type: this version builds only its "
+                    "own landmark kinds (" +
+                        kinds + ")");
     }
     for (const PropertyInfo& p : type.properties) {
         if (p.kind == ValueKind::Choice && p.choices.empty())
