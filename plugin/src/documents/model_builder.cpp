@@ -226,7 +226,8 @@ class ModelBuilder {
         return a;
     }
 
-    int findSegment(const Element& e, const char* role) {
+    // The index of the segment named by attribute `role`; -1, reported, if none.
+    int resolveSegment(const Element& e, const char* role) {
         const std::string name = e.getText(role);
         const int index = model_.findSegment(name);
         if (index < 0)
@@ -240,8 +241,8 @@ class ModelBuilder {
         j.where = {e.getFile(), e.getLine()};
         if (!jointNames_.insert(j.name).second)
             errors_.add(e.at("name"), "joint '" + j.name + "' is declared twice");
-        j.proximal = findSegment(e, "proximal");
-        j.distal = findSegment(e, "distal");
+        j.proximal = resolveSegment(e, "proximal");
+        j.distal = resolveSegment(e, "distal");
         if (j.proximal >= 0 && j.proximal == j.distal)
             errors_.add(e.at(), "proximal and distal are the same segment");
         const std::string side = e.getText("side");

@@ -193,7 +193,8 @@ void Registry::add(TypeInfo type) {
         const PropertyInfo* continuous = type.findProperty("continuous");
         if (!slot || !name || name->kind != ValueKind::Name || !margin ||
             margin->kind != ValueKind::Number || margin->unit != "deg" || !continuous ||
-            continuous->kind != ValueKind::Choice || continuous->choices.size() != 2)
+            continuous->kind != ValueKind::Choice ||
+            continuous->choices != std::vector<std::string>{"true", "false"})
             throw Error(where,
                         "an AngleConvention type needs a 'name' (name), a 'gimbal_margin_deg' "
                         "(number, deg) and a 'continuous' (true/false) property and exactly "

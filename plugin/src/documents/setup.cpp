@@ -123,7 +123,7 @@ Setup readSetupFile(const std::string& path) {
     for (const Element* p : root.findChildren("SubjectPattern")) {
         try {
             for (SubjectSpec& s :
-                 findPatternSubjects(p->getPath("static"), p->getPath("trials"), *p)) {
+                 discoverPatternSubjects(p->getPath("static"), p->getPath("trials"), *p)) {
                 s.markerMap = buildMarkerMap(p->findChild("MarkerMap"), errors);
                 s.side = parseSide(p->getText("side"));
                 chooseModel(s, *p);

@@ -51,8 +51,9 @@ PathPattern makePathPattern(const std::string& pattern, const ErrorContext& wher
     return p;
 }
 
-// Matches of `pattern` below its base folder: field name -> value, per file.
-std::vector<std::pair<std::string, std::map<std::string, std::string>>> findPatternFiles(
+// Walks the folder tree below the base of `pattern`: every matching file with
+// its field values (field name -> value), sorted by path.
+std::vector<std::pair<std::string, std::map<std::string, std::string>>> listPatternMatches(
     const PathPattern& pattern) {
     std::vector<std::pair<std::string, std::map<std::string, std::string>>> files;
     if (!std::filesystem::is_directory(pattern.base)) return files;
@@ -76,11 +77,12 @@ std::vector<std::pair<std::string, std::map<std::string, std::string>>> findPatt
 
 }  // namespace
 
-std::vector<SubjectSpec> findPatternSubjects(const std::string& staticPattern,
-                                             const std::string& trialPattern, const Element& at) {
+std::vector<SubjectSpec> discoverPatternSubjects(const std::string& staticPattern,
+                                                 const std::string& trialPattern,
+                                                 const Element& at) {
     const PathPattern statics = makePathPattern(staticPattern, at.at("static"));
     std::vector<SubjectSpec> subjects;
-    for (const auto& [file, values] : findPatternFiles(statics)) {
+    for (const auto& [file, values] : listPatternMatches(statics)) {
         SubjectSpec s;
         s.id = values.at("subject");
         s.staticPath = file;
@@ -89,7 +91,7 @@ std::vector<SubjectSpec> findPatternSubjects(const std::string& staticPattern,
         for (size_t pos; (pos = trials.find("{subject}")) != std::string::npos;)
             trials.replace(pos, 9, s.id);
         for (const auto& [trialFile, trialValues] :
-             findPatternFiles(makePathPattern(trials, at.at("trials")))) {
+             listPatternMatches(makePathPattern(trials, at.at("trials")))) {
             if (trialFile == file) continue;  // the static trial may match the trial pattern too
             const auto name = trialValues.find("trial");
             s.trials.push_back({trialFile,
