@@ -3,11 +3,12 @@ configure_file(include/jointkin/version.h.in
 
 find_package(Threads REQUIRED)
 find_package(ZLIB REQUIRED)
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 add_library(jointkin SHARED
   # support/: what every layer needs and that knows no biomechanics
   src/support/error.cpp
   src/support/units.cpp
-  src/support/sha256.cpp
+  src/support/checksum.cpp
   src/support/bulk_math.cpp
   src/support/bulk_math_avx2.cpp
   # trials/: MarkerTrial and what is done to one (mean, gaps, filter, checks)
@@ -52,7 +53,8 @@ target_include_directories(jointkin PUBLIC
 # Public headers expose SimTK::Transform and Eigen matrices.
 target_link_libraries(jointkin
   PUBLIC SimTKcommon Eigen3::Eigen
-  PRIVATE tinyxml2::tinyxml2 PkgConfig::MATIO ${HDF5_C_LIBRARIES} mvec ${CMAKE_DL_LIBS} Threads::Threads ZLIB::ZLIB jointkin_warnings)
+  PRIVATE tinyxml2::tinyxml2 PkgConfig::MATIO ${HDF5_C_LIBRARIES} mvec ${CMAKE_DL_LIBS} Threads::Threads ZLIB::ZLIB
+          OpenSSL::Crypto jointkin_warnings)
 target_include_directories(jointkin SYSTEM PRIVATE ${HDF5_C_INCLUDE_DIRS})
 target_compile_definitions(jointkin PRIVATE ${HDF5_C_DEFINITIONS})
 

@@ -28,6 +28,7 @@ set(JOINTKIN_UNIT_TESTS
   trc_reader_test
   c3d_reader_test
   result_file_test
+  checksum_test
   cli_test
   csv_reader_test
   trial_checks_test

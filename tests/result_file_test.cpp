@@ -1,6 +1,6 @@
 // The HDF5 result file (docs/hdf5-layout.md), read back with the HDF5 C API as
-// an independent reader: layout, shapes, attributes, values, provenance, the
-// temporary-name-then-rename rule, and the SHA-256 used for provenance.
+// an independent reader: layout, shapes, attributes, values, provenance and the
+// temporary-name-then-rename rule.
 //
 // The run is the bundled right-knee model on a synthetic subject: the static
 // trial is the source document's table (SPEC.md) in metres, the dynamic trial
@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "jointkin/checksum.h"
 #include "jointkin/error.h"
 #include "jointkin/kinematics.h"
 #include "jointkin/model_xml.h"
@@ -37,14 +38,6 @@ constexpr double kWrittenAngle_deg = test::tol::kRoundoff;
 /// A position through two stored transforms (one inverted): rounding of
 /// metre-sized values, a few 1e-16 each.
 constexpr double kRebuiltPosition_m = 1e-12;
-
-// FIPS 180-2 test vectors (Appendix B) and the digest of the empty string.
-const char* const kSha256Abc = "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad";
-const char* const kSha256Empty = "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855";
-const char* const kSha256TwoBlocks =
-    "248d6a61d20638b8e5c026930c3e6039a33ce45964ff2167f6ecedd419db06c1";
-const char* const kSha256MillionA =
-    "cdc76e5c9914fb9281a1c7e284d73e67f1809a48a497200e046d39ccc7112cd0";
 
 // ---------------------------------------------------------------------------
 // Synthetic subject.
@@ -399,8 +392,8 @@ TEST_F(ResultFileTest, WritesProvenance) {
     // The stand-in files hold "abc" and nothing: their digests are known.
     EXPECT_EQ(readStringAttribute(file.get(), kTrial, "source_sha256"),
               calcFileSha256(dynamicPath_));
-    EXPECT_EQ(readStringAttribute(file.get(), kTrial, "source_sha256"), kSha256Abc);
-    EXPECT_EQ(readStringAttribute(file.get(), kSubject, "static_sha256"), kSha256Empty);
+    EXPECT_EQ(readStringAttribute(file.get(), kTrial, "source_sha256"), test::kSha256Abc);
+    EXPECT_EQ(readStringAttribute(file.get(), kSubject, "static_sha256"), test::kSha256Empty);
 }
 
 TEST_F(ResultFileTest, RadiansWhenAsked) {
@@ -483,41 +476,6 @@ TEST_F(ResultFileTest, MissingOutputFolderIsAnErrorNamingIt) {
         EXPECT_NE(std::string(e.what()).find(folder), std::string::npos) << e.what();
     }
     EXPECT_FALSE(fs::exists(folder));
-}
-
-// ---------------------------------------------------------------------------
-// SHA-256 against the FIPS 180-2 vectors.
-
-TEST(Sha256, MatchesFips180Vectors) {
-    EXPECT_EQ(calcSha256("abc"), kSha256Abc);
-    EXPECT_EQ(calcSha256(""), kSha256Empty);
-    // 448 bits: the padding needs a second block.
-    EXPECT_EQ(calcSha256("abcdbcdecdefdefgefghfghighijhijkijkljklmklmnlmnomnopnopq"),
-              kSha256TwoBlocks);
-    EXPECT_EQ(calcSha256(std::string(1000000, 'a')), kSha256MillionA);
-}
-
-TEST(Sha256, FileDigestEqualsByteDigest) {
-    const std::string dir = test::makeTestDir();
-    test::writeTextFile(dir + "/abc.txt", "abc");
-    EXPECT_EQ(calcFileSha256(dir + "/abc.txt"), kSha256Abc);
-    test::writeTextFile(dir + "/million.txt", std::string(1000000, 'a'));
-    EXPECT_EQ(calcFileSha256(dir + "/million.txt"), kSha256MillionA);
-    // Longer than the reader's buffer, so the file is hashed in pieces.
-    std::string bytes(3 * (1 << 20) + 17, '\0');
-    for (size_t i = 0; i < bytes.size(); ++i) bytes[i] = static_cast<char>((i * 131) % 251);
-    test::writeTextFile(dir + "/long.bin", bytes);
-    EXPECT_EQ(calcFileSha256(dir + "/long.bin"), calcSha256(bytes));
-}
-
-TEST(Sha256, UnreadableFileIsAnErrorNamingIt) {
-    const std::string path = test::makeTestDir() + "/missing.bin";
-    try {
-        calcFileSha256(path);
-        FAIL() << "no Error";
-    } catch (const Error& e) {
-        EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
-    }
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "jointkin/checksum.h"
 #include "jointkin/error.h"
 #include "jointkin/kinematics.h"
 #include "jointkin/result_file.h"

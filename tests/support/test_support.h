@@ -23,6 +23,13 @@ constexpr double kExactAngle_rad = kExactAngle_deg * 3.14159265358979323846 / 18
 constexpr double kRoundoff = 1e-12;
 }  // namespace tol
 
+/// SHA-256 of "abc" and of no bytes (FIPS 180-4 examples), for stand-in files
+/// whose digest is known without the code under test.
+constexpr const char* kSha256Abc =
+    "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad";
+constexpr const char* kSha256Empty =
+    "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855";
+
 /// A fresh, empty folder for this test only:
 /// $JOINTKIN_TEST_TMP/<suite>.<test>[/<name>]. Created, emptied if it exists.
 std::string makeTestDir(const std::string& name = "");

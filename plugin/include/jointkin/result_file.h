@@ -103,9 +103,4 @@ struct SubjectSource {
 void mergeResultFiles(const std::vector<SubjectSource>& subjects, const std::string& output,
                       const std::string& commandLine);
 
-/// SHA-256 of a file's bytes as lowercase hex. Throws Error if unreadable.
-std::string calcFileSha256(const std::string& path);
-/// SHA-256 of a byte string as lowercase hex.
-std::string calcSha256(const std::string& bytes);
-
 }  // namespace jointkin

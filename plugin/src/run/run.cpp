@@ -13,6 +13,7 @@
 #include <sstream>
 #include <thread>
 
+#include "jointkin/checksum.h"
 #include "jointkin/error.h"
 #include "jointkin/kinematics.h"
 #include "jointkin/signal.h"

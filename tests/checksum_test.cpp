@@ -1,0 +1,68 @@
+// SHA-256 of bytes and of files, against digests that do not come from the
+// code under test: the FIPS 180-4 examples and `sha256sum` of a file.
+#include "jointkin/checksum.h"
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "jointkin/error.h"
+#include "support/test_support.h"
+
+namespace jointkin {
+namespace {
+
+using test::kSha256Abc;    // FIPS 180-4 examples (csrc.nist.gov, SHA256.pdf and
+using test::kSha256Empty;  // SHA2_Additional.pdf), as the next two
+const char* const kSha256TwoBlocks =
+    "248d6a61d20638b8e5c026930c3e6039a33ce45964ff2167f6ecedd419db06c1";
+const char* const kSha256MillionA =
+    "cdc76e5c9914fb9281a1c7e284d73e67f1809a48a497200e046d39ccc7112cd0";
+// `sha256sum` of the 3 MiB + 17 bytes (i * 131) % 251 that makeLongBytes()
+// writes, computed once outside jointkin.
+const char* const kSha256LongBytes =
+    "c9a30582b8e24db2de2d9341e30096a523e2bcfda4331e6c7c27ccc56d17a419";
+
+// Longer than the file reader's 1 MiB buffer and not a multiple of it, so
+// the file is hashed in pieces with a short last one.
+std::string makeLongBytes() {
+    std::string bytes(3 * (1 << 20) + 17, '\0');
+    for (size_t i = 0; i < bytes.size(); ++i) bytes[i] = static_cast<char>((i * 131) % 251);
+    return bytes;
+}
+
+TEST(Sha256, MatchesFips180Vectors) {
+    EXPECT_EQ(calcSha256("abc"), kSha256Abc);
+    EXPECT_EQ(calcSha256(""), kSha256Empty);
+    // 448 bits: the padding needs a second block.
+    EXPECT_EQ(calcSha256("abcdbcdecdefdefgefghfghighijhijkijkljklmklmnlmnomnopnopq"),
+              kSha256TwoBlocks);
+    EXPECT_EQ(calcSha256(std::string(1000000, 'a')), kSha256MillionA);
+}
+
+TEST(Sha256, FileDigestMatchesSha256sum) {
+    const std::string dir = test::makeTestDir();
+    test::writeTextFile(dir + "/abc.txt", "abc");
+    EXPECT_EQ(calcFileSha256(dir + "/abc.txt"), kSha256Abc);
+    test::writeTextFile(dir + "/empty.txt", "");
+    EXPECT_EQ(calcFileSha256(dir + "/empty.txt"), kSha256Empty);
+    test::writeTextFile(dir + "/million.txt", std::string(1000000, 'a'));
+    EXPECT_EQ(calcFileSha256(dir + "/million.txt"), kSha256MillionA);
+    const std::string bytes = makeLongBytes();
+    test::writeTextFile(dir + "/long.bin", bytes);
+    EXPECT_EQ(calcFileSha256(dir + "/long.bin"), kSha256LongBytes);
+    EXPECT_EQ(calcSha256(bytes), kSha256LongBytes);
+}
+
+TEST(Sha256, UnreadableFileIsAnErrorNamingIt) {
+    const std::string path = test::makeTestDir() + "/missing.bin";
+    try {
+        calcFileSha256(path);
+        FAIL() << "no Error";
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+    }
+}
+
+}  // namespace
+}  // namespace jointkin
