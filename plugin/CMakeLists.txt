@@ -34,9 +34,13 @@ add_library(jointkin SHARED
   src/documents/setup.cpp
   src/documents/extension.cpp
   src/documents/model_xml.cpp
-  # results/: the HDF5 layout
+  # results/: the HDF5 layout: write, read the index, merge
   src/results/hdf5_util.cpp
+  src/results/partial_file.cpp
+  src/results/result_layout.cpp
   src/results/result_file.cpp
+  src/results/result_info.cpp
+  src/results/result_merge.cpp
   # run/: scheduling subjects, resuming, one subject's pipeline
   src/run/run.cpp
 )

@@ -16,6 +16,7 @@ herr_t collectMessage(unsigned n, const H5E_error2_t* e, void* data) {
 }
 
 std::string join(const Location& at, const std::string& name) {
+    if (!name.empty() && name[0] == '/') return name;
     return at.path == "/" ? "/" + name : at.path + "/" + name;
 }
 
@@ -41,6 +42,13 @@ void writeAttributeRaw(hid_t object, const Location& at, const std::string& name
                         name, "cannot create attribute"),
                 H5Aclose);
     check(H5Awrite(attr.get(), type, data), at, name, "cannot write attribute");
+}
+
+// Link creation properties that create missing intermediate groups.
+Handle makeIntermediateGroupsLcpl() {
+    Handle lcpl(H5Pcreate(H5P_LINK_CREATE), H5Pclose);
+    H5Pset_create_intermediate_group(lcpl.get(), 1);
+    return lcpl;
 }
 
 Handle makeSpace(const std::vector<hsize_t>& dims) {
@@ -72,9 +80,19 @@ void throwError(const std::string& file, const std::string& path, const std::str
                 what + (detail.empty() ? "" : " (HDF5: " + detail + ")"));
 }
 
+Handle createFile(const std::string& path, const std::string& file) {
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // errors are reported through Error
+    const hid_t id = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    if (id < 0) throwError(file, "/", "cannot create the output file " + path);
+    return Handle(id, H5Fclose);
+}
+
+void flushFile(const Location& at) {
+    if (H5Fflush(at.id, H5F_SCOPE_GLOBAL) < 0) throwError(at.file, "/", "cannot flush the file");
+}
+
 Handle createGroup(const Location& parent, const std::string& name) {
-    Handle lcpl(H5Pcreate(H5P_LINK_CREATE), H5Pclose);
-    H5Pset_create_intermediate_group(lcpl.get(), 1);
+    const Handle lcpl = makeIntermediateGroupsLcpl();
     return Handle(checkId(H5Gcreate2(parent.id, name.c_str(), lcpl.get(), H5P_DEFAULT, H5P_DEFAULT),
                           parent, name, "cannot create group"),
                   H5Gclose);
@@ -83,6 +101,13 @@ Handle createGroup(const Location& parent, const std::string& name) {
 Location makeChild(const Location& parent, const std::string& name, Handle& keep) {
     keep = createGroup(parent, name);
     return Location{keep.get(), parent.file, join(parent, name)};
+}
+
+void copyObject(const Location& from, const std::string& fromName, const Location& to,
+                const std::string& toName) {
+    const Handle lcpl = makeIntermediateGroupsLcpl();
+    check(H5Ocopy(from.id, fromName.c_str(), to.id, toName.c_str(), H5P_DEFAULT, lcpl.get()), to,
+          toName, ("cannot copy from " + from.file).c_str());
 }
 
 void writeDoubles(const Location& at, const std::string& name, const std::vector<hsize_t>& dims,
@@ -219,6 +244,90 @@ void writeAttribute(hid_t object, const Location& at, const std::string& name, l
 void writeAttribute(hid_t object, const Location& at, const std::string& name,
                     const std::vector<long>& values) {
     writeInts(object, at, name, values, false);
+}
+
+// ---------------------------------------------------------------------------
+// Reading.
+
+namespace {
+
+herr_t collectName(hid_t, const char* name, const H5L_info_t*, void* data) {
+    static_cast<std::vector<std::string>*>(data)->push_back(name);
+    return 0;
+}
+
+// The attribute `name` of `object`, checked to hold one value of `typeClass`
+// (`kind` names it in the message).
+Handle openScalarAttribute(hid_t object, const Location& at, const std::string& name,
+                           H5T_class_t typeClass, const char* kind) {
+    Handle attr(
+        checkId(H5Aopen(object, name.c_str(), H5P_DEFAULT), at, name, "cannot open attribute"),
+        H5Aclose);
+    Handle type(checkId(H5Aget_type(attr.get()), at, name, "cannot read the attribute's type"),
+                H5Tclose);
+    Handle space(checkId(H5Aget_space(attr.get()), at, name, "cannot read the attribute's shape"),
+                 H5Sclose);
+    if (H5Tget_class(type.get()) != typeClass || H5Sget_simple_extent_npoints(space.get()) != 1)
+        throw Error(ErrorContext{at.file, 0, at.path, -1},
+                    "attribute '" + name + "' is not " + kind);
+    return attr;
+}
+
+}  // namespace
+
+Handle openFile(const std::string& path) {
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // errors are reported through Error
+    const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    if (file < 0) throwError(path, "/", "cannot open as an HDF5 file");
+    return Handle(file, H5Fclose);
+}
+
+Location openGroup(const Location& parent, const std::string& name, Handle& keep) {
+    keep = Handle(checkId(H5Gopen2(parent.id, name.c_str(), H5P_DEFAULT), parent, name,
+                          "missing, or not a group"),
+                  H5Gclose);
+    return Location{keep.get(), parent.file, join(parent, name)};
+}
+
+bool hasLink(const Location& at, const std::string& name) {
+    const htri_t exists = H5Lexists(at.id, name.c_str(), H5P_DEFAULT);
+    check(exists, at, name, "cannot look up the link");
+    return exists > 0;
+}
+
+std::vector<std::string> listLinks(const Location& at) {
+    std::vector<std::string> names;
+    if (H5Literate(at.id, H5_INDEX_NAME, H5_ITER_INC, nullptr, collectName, &names) < 0)
+        throwError(at.file, at.path, "cannot list the group");
+    return names;
+}
+
+bool hasAttribute(hid_t object, const Location& at, const std::string& name) {
+    const htri_t exists = H5Aexists(object, name.c_str());
+    check(exists, at, name, "cannot look up the attribute");
+    return exists > 0;
+}
+
+std::optional<std::string> readTextAttribute(hid_t object, const Location& at,
+                                             const std::string& name) {
+    if (!hasAttribute(object, at, name)) return std::nullopt;
+    const Handle attr = openScalarAttribute(object, at, name, H5T_STRING, "text");
+    const Handle memory = makeStringType();
+    char* value = nullptr;
+    check(H5Aread(attr.get(), memory.get(), &value), at, name, "cannot read attribute");
+    std::string text = value ? value : "";
+    const Handle space(H5Screate(H5S_SCALAR), H5Sclose);
+    check(H5Dvlen_reclaim(memory.get(), space.get(), H5P_DEFAULT, &value), at, name,
+          "cannot free the attribute's text");
+    return text;
+}
+
+std::optional<long> readIntAttribute(hid_t object, const Location& at, const std::string& name) {
+    if (!hasAttribute(object, at, name)) return std::nullopt;
+    const Handle attr = openScalarAttribute(object, at, name, H5T_INTEGER, "an integer");
+    long value = 0;
+    check(H5Aread(attr.get(), H5T_NATIVE_LONG, &value), at, name, "cannot read attribute");
+    return value;
 }
 
 }  // namespace jointkin::h5

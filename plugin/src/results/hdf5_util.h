@@ -1,11 +1,12 @@
 // Thin checked wrappers over the HDF5 C API (private to the library): every
 // call is checked once, failures throw Error with the object path and HDF5's
-// own message, and ids live in RAII handles.
+// own message, and ids live in RAII handles. Writing first, then reading.
 #pragma once
 
 #include <hdf5.h>
 
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -41,9 +42,21 @@ struct Location {
     std::string path;
 };
 
+/// Creates (truncates) the file `path`; `file` names it in messages (e.g. the
+/// final name of a temporary file). HDF5's own error printing is turned off.
+Handle createFile(const std::string& path, const std::string& file);
+/// Flushes the whole file `at` (any location in it) to disk.
+void flushFile(const Location& at);
+
 Handle createGroup(const Location& parent, const std::string& name);
 /// Group at `parent/name`, creating intermediate groups as needed.
 Location makeChild(const Location& parent, const std::string& name, Handle& keep);
+
+/// Copies the object `fromName` of `from` (a group with all it holds, or a
+/// dataset) to `toName` in `to`, creating intermediate groups. Names may be
+/// absolute paths.
+void copyObject(const Location& from, const std::string& fromName, const Location& to,
+                const std::string& toName);
 
 /// Writes a float64 dataset of shape `dims` (row-major data).
 void writeDoubles(const Location& at, const std::string& name, const std::vector<hsize_t>& dims,
@@ -73,5 +86,28 @@ void writeAttribute(hid_t object, const Location& at, const std::string& name,
 void writeAttribute(hid_t object, const Location& at, const std::string& name, long value);
 void writeAttribute(hid_t object, const Location& at, const std::string& name,
                     const std::vector<long>& values);
+
+// Reading.
+
+/// Opens `path` read-only; Error naming it if it is not an HDF5 file. HDF5's
+/// own error printing is turned off.
+Handle openFile(const std::string& path);
+/// The group `name` under `parent` (a relative or absolute path); Error if
+/// it is missing or not a group.
+Location openGroup(const Location& parent, const std::string& name, Handle& keep);
+/// Whether the link `name` (a relative or absolute path whose parent groups
+/// exist) is in `at`.
+bool hasLink(const Location& at, const std::string& name);
+/// The names of the links in the group `at`, in name order.
+std::vector<std::string> listLinks(const Location& at);
+
+bool hasAttribute(hid_t object, const Location& at, const std::string& name);
+/// A text attribute of `object` (at `at`); nullopt if there is none, Error
+/// if it is not text.
+std::optional<std::string> readTextAttribute(hid_t object, const Location& at,
+                                             const std::string& name);
+/// A scalar integer attribute; nullopt if there is none, Error if it is not
+/// a number.
+std::optional<long> readIntAttribute(hid_t object, const Location& at, const std::string& name);
 
 }  // namespace jointkin::h5

@@ -1,19 +1,15 @@
-// The HDF5 result file, layout docs/hdf5-layout.md.
+// Writing the HDF5 result file, layout docs/hdf5-layout.md. Reading its index
+// is result_info.cpp, merging files result_merge.cpp.
 #include "jointkin/result_file.h"
-
-#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <ctime>
-#include <filesystem>
 #include <limits>
-#include <map>
 
-#include "results/hdf5_util.h"
 #include "jointkin/error.h"
-#include "jointkin/version.h"
+#include "results/hdf5_util.h"
+#include "results/partial_file.h"
+#include "results/result_layout.h"
 
 namespace jointkin {
 namespace {
@@ -24,29 +20,6 @@ const char* const kSegmentFlagBits =
 const char* const kJointFlagBits =
     "1: proximal segment not built; 2: distal segment not built; "
     "4 << k: angle set k (attribute angle_sets) near gimbal lock";
-
-std::string makeUtcTimestamp();
-
-void writeRootAttributes(hid_t file, const h5::Location& root, const std::string& angleUnit) {
-    h5::writeAttribute(file, root, "format", std::string("jointkin-results"));
-    h5::writeAttribute(file, root, "format_version_major", static_cast<long>(kFormatVersionMajor));
-    h5::writeAttribute(file, root, "format_version_minor", static_cast<long>(kFormatVersionMinor));
-    h5::writeAttribute(file, root, "program", std::string("jointkin"));
-    h5::writeAttribute(file, root, "program_version", std::string(kVersion));
-    h5::writeAttribute(file, root, "created_utc", makeUtcTimestamp());
-    h5::writeAttribute(file, root, "angle_unit", angleUnit);
-    h5::writeAttribute(file, root, "length_unit", std::string("m"));
-    h5::writeAttribute(file, root, "time_unit", std::string("s"));
-}
-
-std::string makeUtcTimestamp() {
-    const std::time_t now = std::time(nullptr);
-    std::tm utc{};
-    gmtime_r(&now, &utc);
-    char text[32];
-    std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%SZ", &utc);
-    return text;
-}
 
 // Row-major 4x4 [R p; 0 0 0 1] of each pose into `o` (16 doubles each). A
 // pose that could not be built (NaN) is NaN in all 16 elements, so no part of
@@ -83,19 +56,15 @@ void writePose(const h5::Location& at, const std::string& name, const SimTK::Tra
 }  // namespace
 
 struct ResultFile::Impl {
-    std::string finalPath, tempPath;
+    PartialFile file;  // first, so it is closed after the groups below
     const Model& model;
     InputFile modelSource;
     ResultOptions options;
-    h5::Handle file;
     h5::Handle subjectsGroup;
     h5::Location subjects;
-    bool committed = false;
 
     Impl(const std::string& path, const Model& m, const InputFile& source, const ResultOptions& o)
-        : finalPath(path), model(m), modelSource(source), options(o) {}
-
-    h5::Location root() const { return {file.get(), finalPath, "/"}; }
+        : file(path), model(m), modelSource(source), options(o) {}
 
     void writeAngleAttributes(hid_t set, const h5::Location& at, const JointDef& joint,
                               const AngleSetDef& def) const {
@@ -236,20 +205,8 @@ struct ResultFile::Impl {
 ResultFile::ResultFile(const std::string& path, const Model& model, const InputFile& modelSource,
                        const ResultOptions& options)
     : impl_(std::make_unique<Impl>(path, model, modelSource, options)) {
-    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // errors are reported through Error
-    const std::filesystem::path target(path);
-    const std::filesystem::path folder =
-        target.has_parent_path() ? target.parent_path() : std::filesystem::path(".");
-    if (!std::filesystem::is_directory(folder))
-        throw Error(ErrorContext{path, 0, "", -1},
-                    "the output folder '" + folder.string() + "' does not exist");
-    impl_->tempPath = path + ".partial-" + std::to_string(::getpid());
-    const hid_t file = H5Fcreate(impl_->tempPath.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
-    if (file < 0) h5::throwError(path, "/", "cannot create the output file " + impl_->tempPath);
-    impl_->file = h5::Handle(file, H5Fclose);
-
-    const h5::Location root = impl_->root();
-    writeRootAttributes(file, root, toString(options.angleUnit));
+    const h5::Location root = impl_->file.getRoot();
+    writeRootAttributes(root, toString(options.angleUnit));
 
     h5::Handle keep;
     const h5::Location provenance = h5::makeChild(root, "provenance", keep);
@@ -266,17 +223,17 @@ ResultFile::ResultFile(const std::string& path, const Model& model, const InputF
     impl_->subjects = h5::makeChild(root, "subjects", impl_->subjectsGroup);
 }
 
-ResultFile::~ResultFile() {
-    if (impl_->committed) return;
+ResultFile::~ResultFile() = default;  // Impl's PartialFile removes an uncommitted file
+
+void ResultFile::commit() {
     impl_->subjectsGroup.reset();
-    impl_->file.reset();
-    std::remove(impl_->tempPath.c_str());
+    impl_->file.commit();
 }
 
 void ResultFile::writeSubject(const SubjectResult& subject) {
     Impl& m = *impl_;
-    if (H5Lexists(m.subjects.id, subject.id.c_str(), H5P_DEFAULT) > 0)
-        throw Error(ErrorContext{m.finalPath, 0, "subject '" + subject.id + "'", -1},
+    if (h5::hasLink(m.subjects, subject.id))
+        throw Error(ErrorContext{m.subjects.file, 0, "subject '" + subject.id + "'", -1},
                     "the subject is written twice");
     h5::Handle keep;
     const h5::Location at = h5::makeChild(m.subjects, subject.id, keep);
@@ -319,7 +276,7 @@ void ResultFile::writeSubject(const SubjectResult& subject) {
     h5::Handle keepTrials;
     const h5::Location trials = h5::makeChild(at, "trials", keepTrials);
     for (const TrialResult& trial : subject.trials) {
-        if (H5Lexists(trials.id, trial.name.c_str(), H5P_DEFAULT) > 0)
+        if (h5::hasLink(trials, trial.name))
             throw Error(ErrorContext{trial.source.path, 0, "trial '" + trial.name + "'", -1},
                         "two trials of subject '" + subject.id + "' have this name");
         m.writeTrial(trials, trial);
@@ -328,214 +285,13 @@ void ResultFile::writeSubject(const SubjectResult& subject) {
 
 void ResultFile::writeFailedSubject(const std::string& id, const std::string& error) {
     Impl& m = *impl_;
-    if (H5Lexists(m.subjects.id, id.c_str(), H5P_DEFAULT) > 0)
-        throw Error(ErrorContext{m.finalPath, 0, "subject '" + id + "'", -1},
+    if (h5::hasLink(m.subjects, id))
+        throw Error(ErrorContext{m.subjects.file, 0, "subject '" + id + "'", -1},
                     "the subject is written twice");
     h5::Handle keep;
     const h5::Location at = h5::makeChild(m.subjects, id, keep);
     h5::writeAttribute(at.id, at, "status", std::string("failed"));
     h5::writeAttribute(at.id, at, "error", error);
-}
-
-namespace {
-
-std::string readStringAttribute(hid_t object, const char* name, const std::string& file,
-                                const std::string& path) {
-    if (H5Aexists(object, name) <= 0) return "";
-    h5::Handle attr(H5Aopen(object, name, H5P_DEFAULT), H5Aclose);
-    h5::Handle type(H5Aget_type(attr.get()), H5Tclose);
-    if (attr.get() < 0 || H5Tget_class(type.get()) != H5T_STRING)
-        throw Error(ErrorContext{file, 0, path, -1},
-                    std::string("attribute '") + name + "' is not text");
-    h5::Handle memory(H5Tcopy(H5T_C_S1), H5Tclose);
-    H5Tset_size(memory.get(), H5T_VARIABLE);
-    H5Tset_cset(memory.get(), H5T_CSET_UTF8);
-    char* value = nullptr;
-    if (H5Aread(attr.get(), memory.get(), &value) < 0)
-        h5::throwError(file, path, std::string("cannot read ") + name);
-    std::string text = value ? value : "";
-    h5::Handle space(H5Aget_space(attr.get()), H5Sclose);
-    H5Dvlen_reclaim(memory.get(), space.get(), H5P_DEFAULT, &value);
-    return text;
-}
-
-long readIntAttribute(hid_t object, const char* name) {
-    if (H5Aexists(object, name) <= 0) return -1;
-    h5::Handle attr(H5Aopen(object, name, H5P_DEFAULT), H5Aclose);
-    int value = -1;
-    H5Aread(attr.get(), H5T_NATIVE_INT, &value);
-    return value;
-}
-
-h5::Handle openResultFile(const std::string& path) {
-    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-    const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-    if (file < 0) h5::throwError(path, "/", "cannot open as an HDF5 file");
-    h5::Handle handle(file, H5Fclose);
-    if (readStringAttribute(file, "format", path, "/") != "jointkin-results")
-        throw Error(ErrorContext{path, 0, "/", -1},
-                    "not a jointkin result file (no format attribute)");
-    if (readIntAttribute(file, "format_version_major") != kFormatVersionMajor)
-        throw Error(ErrorContext{path, 0, "/", -1},
-                    "result format major version " +
-                        std::to_string(readIntAttribute(file, "format_version_major")) +
-                        ", this jointkin reads " + std::to_string(kFormatVersionMajor));
-    return handle;
-}
-
-herr_t collectName(hid_t, const char* name, const H5L_info_t*, void* data) {
-    static_cast<std::vector<std::string>*>(data)->push_back(name);
-    return 0;
-}
-
-}  // namespace
-
-ResultFileInfo readResultFileInfo(const std::string& path) {
-    const h5::Handle file = openResultFile(path);
-    ResultFileInfo info;
-    info.angleUnit = readStringAttribute(file.get(), "angle_unit", path, "/");
-    h5::Handle provenance(H5Gopen2(file.get(), "/provenance", H5P_DEFAULT), H5Gclose);
-    if (provenance.get() < 0) h5::throwError(path, "/provenance", "missing");
-    info.modelSha256 = readStringAttribute(provenance.get(), "model_sha256", path, "/provenance");
-    h5::Handle subjects(H5Gopen2(file.get(), "/subjects", H5P_DEFAULT), H5Gclose);
-    if (subjects.get() < 0) h5::throwError(path, "/subjects", "missing");
-    std::vector<std::string> names;
-    H5Literate(subjects.get(), H5_INDEX_NAME, H5_ITER_INC, nullptr, collectName, &names);
-    for (const std::string& id : names) {
-        const std::string at = "/subjects/" + id;
-        h5::Handle group(H5Gopen2(subjects.get(), id.c_str(), H5P_DEFAULT), H5Gclose);
-        ResultFileInfo::Subject s;
-        s.id = id;
-        s.status = readStringAttribute(group.get(), "status", path, at);
-        s.staticSha256 = readStringAttribute(group.get(), "static_sha256", path, at);
-        s.modelSha256 = readStringAttribute(group.get(), "model_sha256", path, at);
-        if (s.modelSha256.empty()) s.modelSha256 = info.modelSha256;  // layout 1.0
-        if (H5Lexists(group.get(), "trials", H5P_DEFAULT) > 0) {
-            h5::Handle trials(H5Gopen2(group.get(), "trials", H5P_DEFAULT), H5Gclose);
-            std::vector<std::string> trialNames;
-            H5Literate(trials.get(), H5_INDEX_NAME, H5_ITER_INC, nullptr, collectName, &trialNames);
-            for (const std::string& t : trialNames) {
-                h5::Handle trial(H5Gopen2(trials.get(), t.c_str(), H5P_DEFAULT), H5Gclose);
-                s.trialSha256.emplace_back(t, readStringAttribute(trial.get(), "source_sha256",
-                                                                  path, at + "/trials/" + t));
-            }
-        }
-        info.subjects.push_back(std::move(s));
-    }
-    return info;
-}
-
-namespace {
-
-// Copies the model of a subject (SHA-256 `sha`) from `src` into the merged
-// file `out`, unless it is there already. A layout 1.0 source has only
-// /provenance/model_xml, its one model.
-void copyModel(hid_t src, const std::string& file, const std::string& sha, hid_t out,
-               const std::string& output, hid_t lcpl) {
-    const std::string at = "/provenance/models/" + sha;
-    const bool present = H5Lexists(out, "/provenance/models", H5P_DEFAULT) > 0 &&
-                         H5Lexists(out, at.c_str(), H5P_DEFAULT) > 0;
-    if (sha.empty() || present) return;
-    const bool layout10 = H5Lexists(src, "/provenance/models", H5P_DEFAULT) <= 0;
-    if (H5Ocopy(src, layout10 ? "/provenance/model_xml" : at.c_str(), out, at.c_str(), H5P_DEFAULT,
-                lcpl) < 0)
-        h5::throwError(output, at, "cannot copy from " + file);
-}
-
-}  // namespace
-
-void mergeResultFiles(const std::vector<SubjectSource>& subjects, const std::string& output,
-                      const std::string& commandLine) {
-    if (subjects.empty()) throw Error(ErrorContext{output, 0, "", -1}, "nothing to merge");
-    std::map<std::string, ResultFileInfo> infos;
-    for (const SubjectSource& s : subjects)
-        if (!infos.count(s.file)) infos[s.file] = readResultFileInfo(s.file);
-    const ResultFileInfo& first = infos[subjects.front().file];
-    std::map<std::string, std::string> seen;
-    for (const SubjectSource& s : subjects) {
-        const ResultFileInfo& info = infos[s.file];
-        if (info.angleUnit != first.angleUnit)
-            throw Error(ErrorContext{s.file, 0, "/", -1}, "angles in " + info.angleUnit + ", but " +
-                                                              subjects.front().file + " has " +
-                                                              first.angleUnit);
-        if (const auto it = seen.find(s.id); it != seen.end())
-            throw Error(ErrorContext{s.file, 0, "subject '" + s.id + "'", -1},
-                        "also in " + it->second);
-        seen[s.id] = s.file;
-    }
-    const std::string temp = output + ".partial-" + std::to_string(::getpid());
-    struct Cleanup {
-        std::string path;
-        bool keep = false;
-        ~Cleanup() {
-            if (!keep) std::remove(path.c_str());
-        }
-    } cleanup{temp};
-    {
-        const hid_t id = H5Fcreate(temp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
-        if (id < 0) h5::throwError(output, "/", "cannot create the merged file " + temp);
-        h5::Handle out(id, H5Fclose);
-        const h5::Location root{id, output, "/"};
-        writeRootAttributes(id, root, first.angleUnit);
-        std::vector<std::string> sources;
-        for (const auto& [file, info] : infos) sources.push_back(file);
-        h5::writeAttribute(id, root, "merged_from", sources);
-        h5::writeAttribute(id, root, "merge_command_line", commandLine);
-        h5::Handle lcpl(H5Pcreate(H5P_LINK_CREATE), H5Pclose);
-        H5Pset_create_intermediate_group(lcpl.get(), 1);
-        {
-            h5::Handle src = openResultFile(subjects.front().file);
-            if (H5Ocopy(src.get(), "/provenance", id, "/provenance", H5P_DEFAULT, lcpl.get()) < 0)
-                h5::throwError(output, "/provenance", "cannot copy from " + subjects.front().file);
-        }
-        h5::Handle keep;
-        const h5::Location subjectsAt = h5::makeChild(root, "subjects", keep);
-        for (const SubjectSource& s : subjects) {
-            h5::Handle src = openResultFile(s.file);
-            const std::string path = "/subjects/" + s.id;
-            if (H5Ocopy(src.get(), path.c_str(), subjectsAt.id, s.id.c_str(), H5P_DEFAULT,
-                        lcpl.get()) < 0)
-                h5::throwError(output, path, "cannot copy from " + s.file);
-            for (const ResultFileInfo::Subject& info : infos[s.file].subjects) {
-                if (info.id != s.id || info.status != "ok") continue;
-                copyModel(src.get(), s.file, info.modelSha256, id, output, lcpl.get());
-                // A layout 1.0 subject names no model; in the merged file the
-                // first source's /provenance would then speak for it.
-                h5::Handle group(H5Gopen2(subjectsAt.id, s.id.c_str(), H5P_DEFAULT), H5Gclose);
-                if (H5Aexists(group.get(), "model_sha256") <= 0) {
-                    const h5::Location at{group.get(), output, path};
-                    h5::writeAttribute(group.get(), at, "model_sha256", info.modelSha256);
-                    h5::Handle provenance(H5Gopen2(src.get(), "/provenance", H5P_DEFAULT),
-                                          H5Gclose);
-                    h5::writeAttribute(
-                        group.get(), at, "model_file",
-                        readStringAttribute(provenance.get(), "model_file", s.file, "/provenance"));
-                }
-            }
-        }
-        keep.reset();
-        if (H5Fflush(id, H5F_SCOPE_GLOBAL) < 0) h5::throwError(output, "/", "cannot flush");
-    }
-    std::error_code error;
-    std::filesystem::rename(temp, output, error);
-    if (error)
-        throw Error(ErrorContext{output, 0, "", -1},
-                    "cannot move the merged file into place: " + error.message());
-    cleanup.keep = true;
-}
-
-void ResultFile::commit() {
-    Impl& m = *impl_;
-    m.subjectsGroup.reset();
-    if (H5Fflush(m.file.get(), H5F_SCOPE_GLOBAL) < 0)
-        h5::throwError(m.finalPath, "/", "cannot flush the output file");
-    m.file.reset();
-    std::error_code error;
-    std::filesystem::rename(m.tempPath, m.finalPath, error);
-    if (error)
-        throw Error(ErrorContext{m.finalPath, 0, "", -1},
-                    "cannot move the finished file into place: " + error.message());
-    m.committed = true;
 }
 
 }  // namespace jointkin

@@ -1,0 +1,52 @@
+// The index of a result file (its subjects and their input digests), read to
+// resume a run and to merge shards. Layout: docs/hdf5-layout.md.
+#include <string>
+#include <vector>
+
+#include "jointkin/result_file.h"
+#include "results/hdf5_util.h"
+#include "results/result_layout.h"
+
+namespace jointkin {
+namespace {
+
+// A text attribute of the group `at`; "" if it has none.
+std::string readText(const h5::Location& at, const char* name) {
+    return h5::readTextAttribute(at.id, at, name).value_or("");
+}
+
+}  // namespace
+
+ResultFileInfo readResultFileInfo(const std::string& path) {
+    const h5::Handle file = openResultFile(path);
+    const h5::Location root{file.get(), path, "/"};
+    ResultFileInfo info;
+    info.angleUnit = readText(root, "angle_unit");
+    h5::Handle keepProvenance, keepSubjects;
+    const h5::Location provenance = h5::openGroup(root, "provenance", keepProvenance);
+    info.modelSha256 = readText(provenance, "model_sha256");
+    const h5::Location subjects = h5::openGroup(root, "subjects", keepSubjects);
+    for (const std::string& id : h5::listLinks(subjects)) {
+        h5::Handle keep;
+        const h5::Location at = h5::openGroup(subjects, id, keep);
+        ResultFileInfo::Subject s;
+        s.id = id;
+        s.status = readText(at, "status");
+        s.staticSha256 = readText(at, "static_sha256");
+        s.modelSha256 = readText(at, "model_sha256");
+        if (s.modelSha256.empty()) s.modelSha256 = info.modelSha256;  // layout 1.0
+        if (h5::hasLink(at, "trials")) {
+            h5::Handle keepTrials;
+            const h5::Location trials = h5::openGroup(at, "trials", keepTrials);
+            for (const std::string& t : h5::listLinks(trials)) {
+                h5::Handle keepTrial;
+                const h5::Location trial = h5::openGroup(trials, t, keepTrial);
+                s.trialSha256.emplace_back(t, readText(trial, "source_sha256"));
+            }
+        }
+        info.subjects.push_back(std::move(s));
+    }
+    return info;
+}
+
+}  // namespace jointkin

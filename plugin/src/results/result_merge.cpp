@@ -1,0 +1,94 @@
+// Result files of one model (e.g. the shards of a run) merged into one of the
+// same layout (docs/hdf5-layout.md).
+#include <map>
+#include <string>
+#include <vector>
+
+#include "jointkin/error.h"
+#include "jointkin/result_file.h"
+#include "results/hdf5_util.h"
+#include "results/partial_file.h"
+#include "results/result_layout.h"
+
+namespace jointkin {
+namespace {
+
+// Copies the model of a subject (SHA-256 `sha`) from `src` into the merged
+// file `out`, unless it is there already. A layout 1.0 source has only
+// /provenance/model_xml, its one model.
+void copyModel(const h5::Location& src, const std::string& sha, const h5::Location& out) {
+    const std::string at = "/provenance/models/" + sha;
+    const bool present = h5::hasLink(out, "/provenance/models") && h5::hasLink(out, at);
+    if (sha.empty() || present) return;
+    const bool layout10 = !h5::hasLink(src, "/provenance/models");
+    h5::copyObject(src, layout10 ? "/provenance/model_xml" : at, out, at);
+}
+
+// Checks that every source shares the angle unit of the first and that no
+// subject is listed twice. Returns the index of each source file.
+std::map<std::string, ResultFileInfo> readSourceInfos(const std::vector<SubjectSource>& subjects) {
+    std::map<std::string, ResultFileInfo> infos;
+    for (const SubjectSource& s : subjects)
+        if (!infos.count(s.file)) infos[s.file] = readResultFileInfo(s.file);
+    const ResultFileInfo& first = infos[subjects.front().file];
+    std::map<std::string, std::string> seen;
+    for (const SubjectSource& s : subjects) {
+        const ResultFileInfo& info = infos[s.file];
+        if (info.angleUnit != first.angleUnit)
+            throw Error(ErrorContext{s.file, 0, "/", -1}, "angles in " + info.angleUnit + ", but " +
+                                                              subjects.front().file + " has " +
+                                                              first.angleUnit);
+        if (const auto it = seen.find(s.id); it != seen.end())
+            throw Error(ErrorContext{s.file, 0, "subject '" + s.id + "'", -1},
+                        "also in " + it->second);
+        seen[s.id] = s.file;
+    }
+    return infos;
+}
+
+}  // namespace
+
+void mergeResultFiles(const std::vector<SubjectSource>& subjects, const std::string& output,
+                      const std::string& commandLine) {
+    if (subjects.empty()) throw Error(ErrorContext{output, 0, "", -1}, "nothing to merge");
+    std::map<std::string, ResultFileInfo> infos = readSourceInfos(subjects);
+    PartialFile out(output);
+    const h5::Location root = out.getRoot();
+    writeRootAttributes(root, infos[subjects.front().file].angleUnit);
+    std::vector<std::string> sources;
+    for (const auto& [file, info] : infos) sources.push_back(file);
+    h5::writeAttribute(root.id, root, "merged_from", sources);
+    h5::writeAttribute(root.id, root, "merge_command_line", commandLine);
+    {
+        const h5::Handle file = openResultFile(subjects.front().file);
+        h5::copyObject({file.get(), subjects.front().file, "/"}, "/provenance", root,
+                       "/provenance");
+    }
+    {
+        h5::Handle keep;
+        const h5::Location subjectsAt = h5::makeChild(root, "subjects", keep);
+        for (const SubjectSource& s : subjects) {
+            const h5::Handle file = openResultFile(s.file);
+            const h5::Location src{file.get(), s.file, "/"};
+            h5::copyObject(src, "/subjects/" + s.id, subjectsAt, s.id);
+            for (const ResultFileInfo::Subject& info : infos[s.file].subjects) {
+                if (info.id != s.id || info.status != "ok") continue;
+                copyModel(src, info.modelSha256, root);
+                // A layout 1.0 subject names no model; in the merged file the
+                // first source's /provenance would then speak for it.
+                h5::Handle keepGroup;
+                const h5::Location at = h5::openGroup(subjectsAt, s.id, keepGroup);
+                if (h5::hasAttribute(at.id, at, "model_sha256")) continue;
+                h5::writeAttribute(at.id, at, "model_sha256", info.modelSha256);
+                h5::Handle keepProvenance;
+                const h5::Location provenance = h5::openGroup(src, "provenance", keepProvenance);
+                h5::writeAttribute(
+                    at.id, at, "model_file",
+                    h5::readTextAttribute(provenance.id, provenance, "model_file").value_or(""));
+            }
+        }
+    }
+    out.commit();
+}
+
+}  // namespace jointkin
