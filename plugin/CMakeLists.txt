@@ -62,12 +62,15 @@ target_link_libraries(jointkin
 target_include_directories(jointkin SYSTEM PRIVATE ${HDF5_C_INCLUDE_DIRS})
 target_compile_definitions(jointkin PRIVATE ${HDF5_C_DEFINITIONS})
 
+find_package(CLI11 REQUIRED)  # header-only; the tool's argument parser
 add_executable(jointkin_cli
   cli/main.cpp
+  cli/args.cpp
   cli/cmd_run.cpp
+  cli/run_report.cpp
   cli/cmd_inspect.cpp
   cli/cmd_registry.cpp
   cli/cmd_merge.cpp
 )
 set_target_properties(jointkin_cli PROPERTIES OUTPUT_NAME jointkin)
-target_link_libraries(jointkin_cli PRIVATE jointkin Threads::Threads jointkin_warnings)
+target_link_libraries(jointkin_cli PRIVATE jointkin CLI11::CLI11 Threads::Threads jointkin_warnings)

@@ -265,10 +265,97 @@ TEST(Cli, HelpExitsZeroAndPrintsUsage) {
     EXPECT_TRUE(contains(r.out, "run"));
 }
 
+TEST(Cli, HelpListsEveryExitStatusAndNoMissingDocument) {
+    const test::CliResult r = test::runCli({"--help"});
+    for (const char* status : {"0 when", "1 when", "2 on", "3 when"})
+        EXPECT_TRUE(contains(r.out, status));
+    EXPECT_FALSE(contains(r.out, "models/README.md"));
+    for (const char* command : {"run", "inspect", "merge", "print-xml", "info"})
+        EXPECT_TRUE(contains(r.out, std::string("  ") + command + " "));
+}
+
 TEST(Cli, RunHelpExitsZero) {
     const test::CliResult r = test::runCli({"run", "--help"});
     EXPECT_EQ(r.exitCode, kExitOk);
     EXPECT_TRUE(contains(r.out, "usage: jointkin run"));
+}
+
+TEST(Cli, RunHelpShowsBothFormsAndEveryTrialFormat) {
+    const test::CliResult r = test::runCli({"run", "--help"});
+    EXPECT_EQ(r.exitCode, kExitOk);
+    EXPECT_TRUE(contains(r.out, "jointkin run SETUP.xml"));
+    EXPECT_TRUE(contains(r.out, "jointkin run --model MODEL.xml --static STATIC --trial DYNAMIC"));
+    for (const char* format : {".c3d", ".trc", ".csv", ".mat"})
+        EXPECT_TRUE(contains(r.out, format));
+    for (const char* option : {"--jobs", "--shard", "--redo", "--quiet", "--units", "--angle-units",
+                               "--no-poses", "--subject"})
+        EXPECT_TRUE(contains(r.out, option));
+}
+
+TEST(Cli, EverySubcommandHasHelp) {
+    for (const char* command : {"run", "inspect", "merge", "print-xml", "info"}) {
+        const test::CliResult r = test::runCli({command, "--help"});
+        EXPECT_EQ(r.exitCode, kExitOk) << command;
+        EXPECT_TRUE(contains(r.out, std::string("usage: jointkin ")));
+        EXPECT_TRUE(contains(r.out, command));
+        EXPECT_EQ(r.err, "") << command;
+    }
+}
+
+TEST(Cli, UnknownOptionIsAUsageErrorNamingItOnEverySubcommand) {
+    const std::vector<std::vector<std::string>> cases = {
+        {"--bogus"},
+        {"run", "--bogus"},
+        {"run", "setup.xml", "--bogus"},
+        {"inspect", "trial.trc", "--bogus"},
+        {"merge", "-o", "out.h5", "--bogus", "in.h5"},
+        {"print-xml", "--bogus", "JointkinSetup"},
+        {"info", "--bogus"},
+    };
+    for (const std::vector<std::string>& args : cases) {
+        const test::CliResult r = test::runCli(args);
+        EXPECT_EQ(r.exitCode, kExitUsage) << args[0] << " " << r.err;
+        EXPECT_TRUE(contains(r.err, "unknown option '--bogus'"));
+        EXPECT_TRUE(contains(r.err, "--help"));
+    }
+}
+
+TEST(Cli, MergeWithAnUnknownOptionIsAUsageErrorNotAMissingFile) {
+    const std::string dir = test::makeTestDir();
+    const test::CliResult r = test::runCli({"merge", "--bogus", dir + "/a.h5"});
+    EXPECT_EQ(r.exitCode, kExitUsage);
+    EXPECT_TRUE(contains(r.err, "jointkin merge: unknown option '--bogus'"));
+    EXPECT_FALSE(contains(r.err, "cannot open")) << r.err;
+    EXPECT_EQ(findOutputFiles(dir), std::vector<std::string>{});
+}
+
+TEST(Cli, NumbersMustBeWholeNumbers) {
+    // A usage error stops before the setup is read: it need not exist.
+    const std::string setup = test::makeTestDir() + "/setup.xml";
+    for (const std::vector<std::string>& args :
+         std::vector<std::vector<std::string>>{{"--jobs", "2x"},
+                                               {"--jobs", "0"},
+                                               {"-j", "0x10"},
+                                               {"--shard", "1/3x"},
+                                               {"--shard", "4/3"}}) {
+        const test::CliResult r = test::runCli({"run", setup, args[0], args[1]});
+        EXPECT_EQ(r.exitCode, kExitUsage) << args[1];
+        EXPECT_TRUE(contains(r.err, "jointkin run: "));
+        EXPECT_TRUE(contains(r.err, "'" + args[1] + "'"));
+    }
+}
+
+TEST(Cli, OptionWithoutItsValueIsAUsageErrorNamingIt) {
+    const test::CliResult r = test::runCli({"inspect", "trial.trc", "--units"});
+    EXPECT_EQ(r.exitCode, kExitUsage);
+    EXPECT_TRUE(contains(r.err, "option --units needs a value"));
+}
+
+TEST(Cli, SetupAndCommandLineSubjectAreNotMixed) {
+    const test::CliResult r =
+        test::runCli({"run", test::makeTestDir() + "/setup.xml", "--units", "mm"});
+    EXPECT_EQ(r.exitCode, kExitUsage);
+    EXPECT_TRUE(contains(r.err, "--units"));
 }
 
 TEST(Cli, VersionExitsZeroAndPrintsTheVersion) {

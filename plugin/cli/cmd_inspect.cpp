@@ -2,13 +2,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <optional>
-#include <stdexcept>
 #include <string>
-#include <vector>
 
+#include "args.h"
 #include "commands.h"
-#include "jointkin/error.h"
 #include "jointkin/trial_checks.h"
 #include "jointkin/trial_io.h"
 
@@ -20,58 +19,12 @@ struct InspectOptions {
     std::optional<LengthUnit> unit;
 };
 
-class UsageError : public std::runtime_error {
-  public:
-    using std::runtime_error::runtime_error;
-};
-
-void printInspectHelp() {
-    std::printf(
-        "usage: jointkin inspect FILE [--units mm|cm|m] [--csv OUT.csv]\n\n"
-        "Prints what a trial file holds: format, frame count, rate (from the time\n"
-        "column), time range, unit and where it came from, and per marker the number\n"
-        "of missing samples. Files: .c3d, .trc, .csv (wide: time,<m>_X,<m>_Y,<m>_Z),\n"
-        ".mat (v5 or v7.3).\n\n"
-        "options:\n"
-        "  --units mm|cm|m  unit of a file that declares none (a file that declares a\n"
-        "                   different one is an error); a .csv without it is read as mm\n"
-        "  --csv OUT.csv    also write the trajectories as a wide CSV in mm (missing\n"
-        "                   samples as empty fields)\n"
-        "  -h, --help       this text\n");
-}
-
-InspectOptions parseInspectOptions(const std::vector<std::string>& args) {
-    InspectOptions o;
-    for (size_t i = 0; i < args.size(); ++i) {
-        const std::string& a = args[i];
-        const auto value = [&]() -> std::string {
-            if (i + 1 >= args.size()) throw UsageError("option " + a + " needs a value");
-            return args[++i];
-        };
-        if (a == "--units") {
-            const std::string text = value();
-            o.unit = parseLengthUnit(text);
-            if (!o.unit) throw UsageError("--units '" + text + "' is not mm, cm or m");
-        } else if (a == "--csv") {
-            o.csvOut = value();
-        } else if (a.size() > 1 && a[0] == '-') {
-            throw UsageError("unknown option '" + a + "'");
-        } else if (!o.file.empty()) {
-            throw UsageError("one file at a time ('" + o.file + "' and '" + a + "')");
-        } else {
-            o.file = a;
-        }
-    }
-    if (o.file.empty()) throw UsageError("a trial file is required");
-    return o;
-}
-
 std::string describeUnitSource(const std::string& source) {
     if (source == "file") return "declared by the file";
     return "from " + source;
 }
 
-void printSummary(const TrialSummary& s, bool isUnitAssumed) {
+void printTrialSummary(const TrialSummary& s, bool isUnitAssumed) {
     std::printf("file:     %s\n", s.sourceFile.c_str());
     std::printf("format:   %s\n", toString(s.format));
     std::printf("frames:   %ld\n", s.frameCount);
@@ -98,43 +51,48 @@ void printSummary(const TrialSummary& s, bool isUnitAssumed) {
     }
 }
 
+int inspect(const InspectOptions& o) {
+    TrialReadOptions readOptions;
+    readOptions.unit = o.unit;
+    readOptions.unitSource = "--units";
+    // A format without a place for units (CSV) would always need --units;
+    // inspecting it should not, so it is read as mm and says so.
+    const bool isUnitAssumed = !o.unit && !canDeclareUnit(findTrialFormat(o.file));
+    if (isUnitAssumed) {
+        readOptions.unit = LengthUnit::Millimetre;
+        readOptions.unitSource = "assumption";
+    }
+    const MarkerTrial trial = readTrial(o.file, readOptions);
+    printTrialSummary(calcTrialSummary(trial), isUnitAssumed);
+    if (!o.csvOut.empty()) {
+        writeTrialCsv(trial, o.csvOut);
+        std::printf("wrote %s (wide CSV, mm)\n", o.csvOut.c_str());
+    }
+    return kExitOk;
+}
+
 }  // namespace
 
-int runInspect(const std::vector<std::string>& args) {
-    for (const std::string& a : args)
-        if (a == "--help" || a == "-h") {
-            printInspectHelp();
-            return kExitOk;
-        }
-    InspectOptions o;
-    try {
-        o = parseInspectOptions(args);
-    } catch (const UsageError& e) {
-        std::fprintf(stderr, "jointkin inspect: %s (see jointkin inspect --help)\n", e.what());
-        return kExitUsage;
-    }
-    try {
-        TrialReadOptions readOptions;
-        readOptions.unit = o.unit;
-        readOptions.unitSource = "--units";
-        // A format without a place for units (CSV) would always need --units;
-        // inspecting it should not, so it is read as mm and says so.
-        const bool isUnitAssumed = !o.unit && !canDeclareUnit(findTrialFormat(o.file));
-        if (isUnitAssumed) {
-            readOptions.unit = LengthUnit::Millimetre;
-            readOptions.unitSource = "assumption";
-        }
-        const MarkerTrial trial = readTrial(o.file, readOptions);
-        printSummary(calcTrialSummary(trial), isUnitAssumed);
-        if (!o.csvOut.empty()) {
-            writeTrialCsv(trial, o.csvOut);
-            std::printf("wrote %s (wide CSV, mm)\n", o.csvOut.c_str());
-        }
-        return kExitOk;
-    } catch (const Error& e) {
-        std::fprintf(stderr, "jointkin: error: %s\n", e.what());
-        return kExitFailed;
-    }
+Command addInspectCommand(CLI::App& app) {
+    CLI::App* command = addCommand(
+        app, "inspect", "what a trial file holds: labels, frames, rate, units, gaps",
+        "jointkin inspect FILE [--units mm|cm|m] [--csv OUT.csv]",
+        std::string("Prints what a trial file holds: format, frame count, rate (from the time\n"
+                    "column), time range, unit and where it came from, and per marker the number\n"
+                    "of missing samples.\n\n") +
+            kTrialFormatsHelp + "\n");
+    const auto o = std::make_shared<InspectOptions>();
+    command->add_option("FILE", o->file, "the trial file")->required();
+    addLengthUnitOption(*command, o->unit,
+                        "unit of a file that declares none (a file that\n"
+                        "declares a different one is an error); a .csv\n"
+                        "without it is read as mm");
+    command
+        ->add_option("--csv", o->csvOut,
+                     "also write the trajectories as a wide CSV in mm\n"
+                     "(missing samples as empty fields)")
+        ->type_name("OUT.csv");
+    return {command, [o] { return inspect(*o); }};
 }
 
 }  // namespace jointkin::cli

@@ -1,11 +1,15 @@
 // jointkin print-xml <Type> and jointkin info [<Type>]: the registry, read.
 #include <cstdio>
+#include <memory>
+#include <string>
 
+#include "args.h"
 #include "commands.h"
 #include "jointkin/registry.h"
 
 namespace jointkin::cli {
 namespace {
+
 const TypeInfo* findTypeOrComplain(const std::string& name) {
     const TypeInfo* type = Registry::get().find(name);
     if (!type)
@@ -15,37 +19,45 @@ const TypeInfo* findTypeOrComplain(const std::string& name) {
                      name.c_str());
     return type;
 }
-}  // namespace
 
-int runPrintXml(const std::vector<std::string>& args) {
-    if (args.size() != 1 || args[0] == "--help") {
-        std::fprintf(args.size() == 1 ? stdout : stderr,
-                     "usage: jointkin [-L lib.so ...] print-xml <Type>\n"
-                     "Prints a commented template of a registered type; fill in the required "
-                     "(empty) values and it is a valid document.\n");
-        return args.size() == 1 ? kExitOk : kExitUsage;
-    }
-    const TypeInfo* type = findTypeOrComplain(args[0]);
+int printXml(const std::string& name) {
+    const TypeInfo* type = findTypeOrComplain(name);
     if (!type) return kExitFailed;
     std::printf("%s", printTemplate(*type, Registry::get()).c_str());
     return kExitOk;
 }
 
-int runInfo(const std::vector<std::string>& args) {
-    if (args.size() > 1 || (args.size() == 1 && args[0] == "--help")) {
-        std::fprintf(args.size() == 1 ? stdout : stderr,
-                     "usage: jointkin [-L lib.so ...] info [<Type>]\n"
-                     "Lists the registered types, or one type's properties and children.\n");
-        return args.size() == 1 ? kExitOk : kExitUsage;
-    }
-    if (args.empty()) {
+int printInfo(const std::string& name) {
+    if (name.empty()) {
         std::printf("%s", printTypeInfo(Registry::get()).c_str());
         return kExitOk;
     }
-    const TypeInfo* type = findTypeOrComplain(args[0]);
+    const TypeInfo* type = findTypeOrComplain(name);
     if (!type) return kExitFailed;
     std::printf("%s", printTypeInfo(*type).c_str());
     return kExitOk;
+}
+
+}  // namespace
+
+Command addPrintXmlCommand(CLI::App& app) {
+    CLI::App* command = addCommand(app, "print-xml", "a commented template of a document type",
+                                   "jointkin [-L lib.so ...] print-xml <Type>",
+                                   "Prints a commented template of a registered type; fill in the "
+                                   "required\n(empty) values and it is a valid document.\n");
+    const auto name = std::make_shared<std::string>();
+    command->add_option("Type", *name, "a registered type (jointkin info lists them)")->required();
+    return {command, [name] { return printXml(*name); }};
+}
+
+Command addInfoCommand(CLI::App& app) {
+    CLI::App* command =
+        addCommand(app, "info", "the registered types, or one type's properties",
+                   "jointkin [-L lib.so ...] info [<Type>]",
+                   "Lists the registered types, or one type's properties and children.\n");
+    const auto name = std::make_shared<std::string>();
+    command->add_option("Type", *name, "a registered type");
+    return {command, [name] { return printInfo(*name); }};
 }
 
 }  // namespace jointkin::cli

@@ -1,0 +1,91 @@
+#include "run_report.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "commands.h"
+
+namespace jointkin::cli {
+namespace {
+
+void printAngleRow(const char* label, const JointAngles& angles, long frame, const AngleSetDef& set,
+                   double scale) {
+    std::printf("    %-14s", label);
+    for (int c = 0; c < 3; ++c)
+        std::printf(" %s %8.2f", set.angles[c].name.c_str(), angles.sets[0](frame, c) * scale);
+    std::printf("\n");
+}
+
+}  // namespace
+
+void printSummary(const Model& model, const SubjectResult& subject, AngleUnit angleUnit) {
+    const double scale = 1 / radiansPer(angleUnit);
+    const char* unit = toString(angleUnit);
+    std::printf("subject %s: static posture from %s\n", subject.id.c_str(),
+                subject.staticSource.path.c_str());
+    for (size_t j = 0; j < model.joints.size(); ++j) {
+        const AngleSetDef& set = model.joints[j].angleSets[0];
+        std::printf("  %s (%s, %s, %s):\n", model.joints[j].name.c_str(), set.name.c_str(),
+                    set.convention->describeBriefly().c_str(), unit);
+        printAngleRow("static", subject.calibration.staticAngles[j], 0, set, scale);
+    }
+    for (const TrialResult& trial : subject.trials) {
+        const long n = trial.markers->frameCount();
+        std::printf("trial %s: %ld frames, %.3f s to %.3f s\n", trial.name.c_str(), n,
+                    trial.markers->time_s.front(), trial.markers->time_s.back());
+        for (size_t j = 0; j < model.joints.size(); ++j) {
+            const JointDef& joint = model.joints[j];
+            const JointAngles& angles = trial.kinematics.joints[j];
+            long valid = 0;
+            for (long f = 0; f < n; ++f) valid += angles.isValid(f) ? 1 : 0;
+            std::printf("  %s: %ld of %ld frames valid\n", joint.name.c_str(), valid, n);
+            for (size_t k = 0; k < joint.angleSets.size(); ++k) {
+                const AngleSetDef& set = joint.angleSets[k];
+                std::printf("    %s (%s, %s):\n", set.name.c_str(),
+                            set.convention->describeBriefly().c_str(), unit);
+                for (int c = 0; c < 3; ++c) {
+                    double lo = INFINITY, hi = -INFINITY;
+                    long at = -1;
+                    for (long f = 0; f < n; ++f) {
+                        const double v = angles.sets[k](f, c);
+                        if (!std::isfinite(v)) continue;
+                        lo = std::min(lo, v);
+                        if (v > hi) hi = v, at = f;
+                    }
+                    if (at < 0) {
+                        std::printf("      %-18s no valid frame\n", set.angles[c].name.c_str());
+                        continue;
+                    }
+                    std::printf("      %-18s min %8.2f  peak %8.2f at %.3f s\n",
+                                set.angles[c].name.c_str(), lo * scale, hi * scale,
+                                trial.markers->time_s[at]);
+                }
+            }
+        }
+    }
+}
+
+int reportRun(const RunReport& report, const std::string& outputPath, bool quiet) {
+    const int failed = report.countFailed();
+    for (const SubjectOutcome& s : report.subjects)
+        if (!s.ok)
+            std::fprintf(stderr, "jointkin: subject %s failed: %s\n", s.id.c_str(),
+                         s.error.c_str());
+    int resumed = 0;
+    for (const SubjectOutcome& s : report.subjects) resumed += s.resumed ? 1 : 0;
+    if (resumed > 0 && !quiet)
+        std::printf("%d subjects taken from an earlier run (--redo computes them again)\n",
+                    resumed);
+    if (failed == static_cast<int>(report.subjects.size())) {
+        std::fprintf(stderr, "jointkin: error: no subject succeeded; nothing was written\n");
+        return kExitFailed;
+    }
+    if (!quiet)
+        std::printf("wrote %s: %d of %zu subjects, %ld frames in %.2f s\n", outputPath.c_str(),
+                    static_cast<int>(report.subjects.size()) - failed, report.subjects.size(),
+                    report.frames, report.seconds);
+    return failed > 0 ? kExitPartial : kExitOk;
+}
+
+}  // namespace jointkin::cli
