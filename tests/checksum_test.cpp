@@ -6,7 +6,6 @@
 
 #include <string>
 
-#include "jointkin/error.h"
 #include "support/test_support.h"
 
 namespace jointkin {
@@ -56,12 +55,7 @@ TEST(Sha256, FileDigestMatchesSha256sum) {
 
 TEST(Sha256, UnreadableFileIsAnErrorNamingIt) {
     const std::string path = test::makeTestDir() + "/missing.bin";
-    try {
-        calcFileSha256(path);
-        FAIL() << "no Error";
-    } catch (const Error& e) {
-        EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
-    }
+    test::expectError([&] { calcFileSha256(path); }, {path, "cannot open"});
 }
 
 }  // namespace
