@@ -3,11 +3,12 @@ configure_file(include/jointkin/version.h.in
 
 find_package(Threads REQUIRED)
 find_package(ZLIB REQUIRED)
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 add_library(jointkin SHARED
   # support/: what every layer needs and that knows no biomechanics
   src/support/error.cpp
   src/support/units.cpp
-  src/support/sha256.cpp
+  src/support/checksum.cpp
   src/support/bulk_math.cpp
   src/support/bulk_math_avx2.cpp
   # trials/: MarkerTrial and what is done to one (mean, gaps, filter, summary, import steps)
@@ -45,9 +46,13 @@ add_library(jointkin SHARED
   src/documents/setup_types.cpp
   src/documents/subject_patterns.cpp
   src/documents/setup.cpp
-  # results/: the HDF5 layout
+  # results/: the HDF5 layout: write, read the index, merge
   src/results/hdf5_util.cpp
+  src/results/partial_file.cpp
+  src/results/result_layout.cpp
   src/results/result_file.cpp
+  src/results/result_info.cpp
+  src/results/result_merge.cpp
   # run/: scheduling subjects, resuming, one subject's pipeline
   src/run/run.cpp
   src/run/resume.cpp
@@ -67,16 +72,20 @@ target_include_directories(jointkin PUBLIC
 # Public headers expose SimTK::Transform and Eigen matrices.
 target_link_libraries(jointkin
   PUBLIC SimTKcommon Eigen3::Eigen
-  PRIVATE tinyxml2::tinyxml2 PkgConfig::MATIO ${HDF5_C_LIBRARIES} mvec ${CMAKE_DL_LIBS} Threads::Threads ZLIB::ZLIB jointkin_warnings)
+  PRIVATE tinyxml2::tinyxml2 PkgConfig::MATIO ${HDF5_C_LIBRARIES} mvec ${CMAKE_DL_LIBS} Threads::Threads ZLIB::ZLIB
+          OpenSSL::Crypto jointkin_warnings)
 target_include_directories(jointkin SYSTEM PRIVATE ${HDF5_C_INCLUDE_DIRS})
 target_compile_definitions(jointkin PRIVATE ${HDF5_C_DEFINITIONS})
 
+find_package(CLI11 REQUIRED)  # header-only; the tool's argument parser
 add_executable(jointkin_cli
   cli/main.cpp
+  cli/args.cpp
   cli/cmd_run.cpp
+  cli/run_report.cpp
   cli/cmd_inspect.cpp
   cli/cmd_registry.cpp
   cli/cmd_merge.cpp
 )
 set_target_properties(jointkin_cli PROPERTIES OUTPUT_NAME jointkin)
-target_link_libraries(jointkin_cli PRIVATE jointkin Threads::Threads jointkin_warnings)
+target_link_libraries(jointkin_cli PRIVATE jointkin CLI11::CLI11 Threads::Threads jointkin_warnings)

@@ -83,6 +83,8 @@ struct TrialFormatInfo {
     /// Writes a trial that `read` reads back; nullptr when jointkin cannot
     /// write the format.
     void (*write)(const MarkerTrial& trial, const std::string& path) = nullptr;
+    /// For help texts: what of the format is read, e.g. "v5 or v7.3".
+    std::string details;
 };
 
 /// Every format readTrial() knows, in the order help texts list them.

@@ -12,10 +12,13 @@ namespace jointkin {
 
 const std::vector<TrialFormatInfo>& trialFormats() {
     static const std::vector<TrialFormatInfo> formats = {
-        {{".c3d"}, "C3D", true, "POINT:RATE", readC3dTrial, nullptr},
-        {{".csv"}, "CSV (wide)", false, "time column", readCsvTrial, writeTrialCsv},
-        {{".mat"}, "MATLAB .mat", true, "time variable", readMatTrial, nullptr},
-        {{".trc"}, "OpenSim TRC", true, "Time column", readTrcTrial, nullptr},
+        {{".c3d"}, "C3D", true, "POINT:RATE", readC3dTrial, nullptr,
+         "Intel, DEC and SGI; integer and float storage"},
+        {{".csv"}, "CSV (wide)", false, "time column", readCsvTrial, writeTrialCsv,
+         "time,<m>_X,<m>_Y,<m>_Z; no units of its own"},
+        {{".mat"}, "MATLAB .mat", true, "time variable", readMatTrial, nullptr,
+         "v5 or v7.3: one N x 3 variable per marker, and time"},
+        {{".trc"}, "OpenSim TRC", true, "Time column", readTrcTrial, nullptr, ""},
     };
     return formats;
 }

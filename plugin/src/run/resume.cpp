@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "jointkin/error.h"
+#include "jointkin/checksum.h"
 #include "jointkin/result_file.h"
 
 namespace jointkin {

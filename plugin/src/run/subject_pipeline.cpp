@@ -7,6 +7,7 @@
 
 #include "jointkin/error.h"
 #include "jointkin/kinematics.h"
+#include "jointkin/checksum.h"
 #include "jointkin/result_file.h"
 #include "jointkin/static_checks.h"
 #include "jointkin/trial_io.h"
