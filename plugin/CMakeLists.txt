@@ -34,6 +34,7 @@ add_library(jointkin SHARED
   src/kinematics/sequence_convention.cpp
   src/kinematics/model.cpp
   src/kinematics/kinematics.cpp
+  src/kinematics/kinematics_block.cpp
   src/kinematics/static_checks.cpp
   # documents/: XML to Model and Setup through the registry; extensions
   src/documents/registry.cpp

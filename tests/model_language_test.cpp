@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <cstdio>
 #include <functional>
 #include <limits>
@@ -20,6 +21,7 @@
 #include "jointkin/cluster_fit_frame.h"
 #include "jointkin/error.h"
 #include "jointkin/kinematics.h"
+#include "jointkin/kinematics_block.h"
 #include "jointkin/model_xml.h"
 #include "jointkin/registry.h"
 #include "jointkin/three_marker_frame.h"
@@ -687,6 +689,8 @@ MarkerTrial makeSpinTrial(const std::vector<Transform>& X_GcsA,
 struct SpinRun {
     TrialKinematics k;
     std::vector<Vec3> q;  ///< generating angles, radians
+    Calibration calibration;
+    MarkerTrial trial;
 };
 
 /// b turns in a by R(q(f)) = makeJoint(q(f)); a moves anywhere in the lab.
@@ -696,18 +700,17 @@ SpinRun runSpin(const Model& model, std::mt19937_64& rng, int frames,
                 const std::function<void(MarkerTrial&)>& edit = {}) {
     // Within 0.5 m of the lab origin the markers' rounding stays below 1e-16 m.
     const Transform X0 = makeRandomPose(rng, 0.5);
-    const Calibration calibration =
-        calcCalibration(model, makeSpinTrial({X0}, {X0}, "static.synthetic"));
     SpinRun run;
+    run.calibration = calcCalibration(model, makeSpinTrial({X0}, {X0}, "static.synthetic"));
     std::vector<Transform> X_GcsA, X_GcsB;
     for (int f = 0; f < frames; ++f) {
         run.q.push_back(angles_deg(static_cast<double>(f) / (frames - 1)) * kDeg);
         X_GcsA.push_back(makeRandomPose(rng, 0.5));
         X_GcsB.push_back(X_GcsA.back() * Transform(makeJoint(run.q.back()), Vec3(0.01, 0, 0)));
     }
-    MarkerTrial trial = makeSpinTrial(X_GcsA, X_GcsB, "spin.synthetic");
-    if (edit) edit(trial);
-    run.k = calcTrialKinematics(model, calibration, trial);
+    run.trial = makeSpinTrial(X_GcsA, X_GcsB, "spin.synthetic");
+    if (edit) edit(run.trial);
+    run.k = calcTrialKinematics(model, run.calibration, run.trial);
     return run;
 }
 
@@ -766,6 +769,56 @@ TEST(Continuity, ASpinPastHalfATurnStaysSmoothAndEqualsTheGeneratingAngles) {
             worst =
                 std::max(worst, std::abs(space.k.joints[0].sets[kXyzSpace](f, c) - space.q[f][c]));
     EXPECT_LT(worst, kExactAngle_rad);
+}
+
+// Bit for bit, including where NaN stands.
+bool isSameBits(const double* a, const double* b, size_t n) {
+    return std::memcmp(a, b, n * sizeof(double)) == 0;
+}
+
+TEST(Continuity, BlocksAndThreadsGiveTheOneBlockResultBitForBit) {
+    const Model model = readInline(kSpinModel);
+    std::mt19937_64 rng(33);
+    // q3 passes +180 deg at frame 77; b is missing in frames 60-70, so with
+    // 64-frame blocks the last valid frame before the gap (59) lies in the
+    // block before the wrap, and continuity must come across the boundary.
+    const SpinRun run = runSpin(
+        model, rng, 200,
+        [](double t) { return Vec3(25 * std::sin(5 * t), 30 * std::cos(3 * t), -30 + 540 * t); },
+        [](const Vec3& q) { return makeRotation(q, SimTK::XAxis, SimTK::YAxis, SimTK::ZAxis); },
+        [](MarkerTrial& t) {
+            for (long f = 60; f <= 70; ++f)
+                t.positions[t.findMarker("B2")].col(f).setConstant(kNaN);
+        });
+    TrialKinematics one;
+    calcTrialKinematics(model, run.calibration, run.trial, one, {}, StreamOptions{200, 1});
+    const auto& xyz = one.joints[0].sets[kXyz];
+    for (int f = 0; f < 200; ++f) {
+        if (f >= 60 && f <= 70) continue;
+        ASSERT_NEAR(xyz(f, 2), -run.q[f][2] + 10 * kDeg, kExactAngle_rad) << "frame " << f;
+    }
+
+    const StreamOptions cases[] = {{64, 1}, {64, 2}, {7, 2}, {1, 1}, {13, 3}, {1000, 2}};
+    for (const StreamOptions& o : cases) {
+        TrialKinematics k;
+        calcTrialKinematics(model, run.calibration, run.trial, k, {}, o);
+        const std::string where =
+            std::to_string(o.blockFrames) + "-frame blocks, " + std::to_string(o.threads) + " threads";
+        for (size_t s = 0; s < one.joints[0].sets.size(); ++s)
+            EXPECT_TRUE(isSameBits(k.joints[0].sets[s].data(), one.joints[0].sets[s].data(), 600))
+                << where << ", angle set " << s;
+        EXPECT_EQ(k.joints[0].flags, one.joints[0].flags) << where;
+        for (size_t s = 0; s < one.segments.size(); ++s) {
+            EXPECT_EQ(k.segments[s].flags, one.segments[s].flags) << where;
+            EXPECT_TRUE(isSameBits(k.segments[s].fitResidual_m.data(),
+                                   one.segments[s].fitResidual_m.data(), 200))
+                << where;
+            for (long f = 0; f < 200; ++f)
+                ASSERT_TRUE(isSameBits(&k.segments[s].X_GcsAcs[f].R().asMat33()(0, 0),
+                                       &one.segments[s].X_GcsAcs[f].R().asMat33()(0, 0), 12))
+                    << where << ", segment " << s << " frame " << f;
+        }
+    }
 }
 
 TEST(Continuity, TheMiddleAngleCrossesGimbalLockThroughTheSecondSolution) {

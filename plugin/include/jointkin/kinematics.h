@@ -99,11 +99,25 @@ struct TrialKinematics {
     std::vector<LandmarkTrack> landmarks;  ///< Calibration::carriedLandmarks order
 };
 
+/// Frames per block unless the caller says otherwise: 16 k frames keep one
+/// block's working memory (about 3 MB for the knee model) in the caches, and
+/// blocks of 4-16 k were the fastest measured on the target machine; 64 k and
+/// more got slower.
+constexpr long kDefaultBlockFrames = 1 << 14;
+
+/// How a trial is cut into blocks and how many threads compute them
+/// (streamTrialKinematics() in kinematics_block.h).
+struct StreamOptions {
+    long blockFrames = kDefaultBlockFrames;
+    int threads = 1;  ///< blocks computed at once; finished blocks still leave in order
+};
+
 /// Progress callback: frames done so far, of total.
 using ProgressFn = std::function<void(long done, long total)>;
 
-/// Every frame of `trial`: X_GcsLcs from the markers (with the calibrated
-/// rules), X_GcsAcs, the carried landmarks, and for each joint X_ProxDist =
+/// Every frame of `trial` into whole-trial arrays (streamTrialKinematics()
+/// in kinematics_block.h computes the same without them): X_GcsLcs from the markers (with the
+/// calibrated rules), X_GcsAcs, the carried landmarks, and for each joint X_ProxDist =
 /// ~X_GcsProxAcs * X_GcsDistAcs and its angles (continuous angle sets carry
 /// their state across frames; a flagged frame keeps the last valid one). Throws
 /// Error if the trial lacks a marker the model needs (naming file and marker);
@@ -114,7 +128,11 @@ TrialKinematics calcTrialKinematics(const Model& model, const Calibration& calib
 /// The same into `result`, reusing its memory (for many trials in a row).
 void calcTrialKinematics(const Model& model, const Calibration& calibration,
                          const MarkerTrial& trial, TrialKinematics& result,
-                         const ProgressFn& progress = {});
+                         const ProgressFn& progress = {}, const StreamOptions& options = {});
+
+/// Throws Error naming the trial file and, per marker, the model item that
+/// needs it, if `trial` lacks a marker of Model::calcDynamicMarkers().
+void checkTrialMarkers(const Model& model, const MarkerTrial& trial);
 
 /// Clinical angles of one rotation, per AngleSetDef: sign * q + offset.
 SimTK::Vec3 calcClinicalAngles(const SimTK::Rotation& R_ProxDist, const AngleSetDef& set);

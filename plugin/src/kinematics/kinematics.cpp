@@ -7,19 +7,19 @@
 // Notation: docs/notation.md.
 #include "jointkin/kinematics.h"
 
+#include "jointkin/kinematics_block.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <optional>
 #include <sstream>
 
-#include "support/bulk_math.h"
 #include "jointkin/error.h"
 
 namespace jointkin {
 namespace {
 
-constexpr long kBlockFrames = 1 << 12;  // frames per pass: a block's working memory stays in L2
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // Where the model uses `marker`, for error messages: "segment 'thigh' (file:line)".
@@ -196,61 +196,6 @@ class StaticPosture {
     std::vector<std::optional<SimTK::Transform>> anatomical_;
 };
 
-// X_GcsLcs by `rule` for frames [begin, begin + n) of `trial`, with the fit residuals.
-void calcTechnicalPoses(const TechnicalFrameRule& rule, const MarkerTrial& trial, long begin,
-                        long n, SimTK::Transform* X_GcsLcs, unsigned char* flags,
-                        double* fitResidual_m) {
-    const std::vector<std::string>& names = rule.markerNames();
-    std::vector<const double*> markers(names.size());
-    for (size_t k = 0; k < names.size(); ++k)
-        markers[k] = trial.positions[trial.findMarker(names[k])].data() + 3 * begin;
-    rule.calcPosesWithResidual(markers.data(), n, X_GcsLcs, flags, fitResidual_m);
-}
-
-// The last valid frame's raw angles of a continuous angle set.
-struct ContinuityState {
-    double q[3] = {0, 0, 0};
-    bool valid = false;
-};
-
-// Clinical angles of one angle set for frames [begin, begin + count) into
-// `angles`, from the joint rotations R_ProxDist[0, count). Frames already
-// flagged invalid get NaN; valid ones near gimbal lock (judged on the
-// principal angles) get the set's flag bit. With `continuity`, each valid
-// frame takes the equivalent angles nearest the last valid frame.
-void storeAngleSetBlock(const AngleSetDef& set, size_t setIndex, const SimTK::Mat33* R_ProxDist,
-                        long begin, long count, std::vector<double>& q,
-                        std::vector<double>& scratch, JointAngles& angles,
-                        ContinuityState* continuity) {
-    q.resize(3 * count);
-    set.convention->calcAngles(R_ProxDist, count, q.data(), scratch);
-    auto& out = angles.sets[setIndex];
-    const auto gimbalBit = static_cast<unsigned char>(1u << (kJointGimbalBit0 + setIndex));
-    for (long f = 0; f < count; ++f) {
-        const long g = begin + f;
-        if (!angles.isValid(g)) {
-            out.row(g).setConstant(kNaN);
-            continue;
-        }
-        double* qf = &q[3 * f];
-        if (set.convention->isNearSingularity(qf, set.gimbalMargin_rad))
-            angles.flags[g] |= gimbalBit;
-        if (continuity) {
-            if (continuity->valid) {
-                double nearest[3];
-                set.convention->calcNearestEquivalent(qf, continuity->q, nearest);
-                std::copy(nearest, nearest + 3, qf);
-            }
-            std::copy(qf, qf + 3, continuity->q);
-            continuity->valid = true;
-        }
-        for (int c = 0; c < 3; ++c) {
-            const AngleDef& a = set.angles[c];
-            out(g, c) = a.sign * qf[a.rotation] + a.offset_rad;
-        }
-    }
-}
-
 JointAngles makeJointAngles(const JointDef& joint, long n) {
     JointAngles angles;
     for (size_t k = 0; k < joint.angleSets.size(); ++k)
@@ -260,6 +205,10 @@ JointAngles makeJointAngles(const JointDef& joint, long n) {
 }
 
 }  // namespace
+
+void checkTrialMarkers(const Model& model, const MarkerTrial& trial) {
+    checkModelMarkers(model, trial, model.calcDynamicMarkers(), "dynamic");
+}
 
 SimTK::Vec3 calcClinicalAngles(const SimTK::Rotation& R_ProxDist, const AngleSetDef& set) {
     double q[3];
@@ -328,104 +277,20 @@ Calibration calcCalibration(const Model& model, const MarkerTrial& staticInput) 
         const SimTK::Mat33 R_ProxDist = (~calibration.segments[joint.proximal].X_GcsAcs.R() *
                                          calibration.segments[joint.distal].X_GcsAcs.R())
                                             .asMat33();
-        std::vector<double> q, scratch;
-        for (size_t k = 0; k < joint.angleSets.size(); ++k)
-            storeAngleSetBlock(joint.angleSets[k], k, &R_ProxDist, 0, 1, q, scratch, angles,
-                               nullptr);
+        std::vector<double> scratch;
+        for (size_t k = 0; k < joint.angleSets.size(); ++k) {
+            const AngleSetDef& set = joint.angleSets[k];
+            double q[3];
+            set.convention->calcAngles(&R_ProxDist, 1, q, scratch);
+            if (set.convention->isNearSingularity(q, set.gimbalMargin_rad))
+                angles.flags[0] |= static_cast<unsigned char>(1u << (kJointGimbalBit0 + k));
+            for (int c = 0; c < 3; ++c)
+                angles.sets[k](0, c) = set.angles[c].sign * q[set.angles[c].rotation] +
+                                       set.angles[c].offset_rad;
+        }
         calibration.staticAngles.push_back(std::move(angles));
     }
     return calibration;
-}
-
-TrialKinematics calcTrialKinematics(const Model& model, const Calibration& calibration,
-                                    const MarkerTrial& trial, const ProgressFn& progress) {
-    TrialKinematics result;
-    calcTrialKinematics(model, calibration, trial, result, progress);
-    return result;
-}
-
-void calcTrialKinematics(const Model& model, const Calibration& calibration,
-                         const MarkerTrial& trial, TrialKinematics& result,
-                         const ProgressFn& progress) {
-    checkModelMarkers(model, trial, model.calcDynamicMarkers(), "dynamic");
-    const long n = trial.frameCount();
-    result.segments.resize(model.segments.size());
-    for (SegmentTrack& track : result.segments) {
-        track.X_GcsAcs.clear();
-        if (track.X_GcsAcs.capacity() < static_cast<size_t>(n)) {
-            track.X_GcsAcs = std::vector<SimTK::Transform>();
-            track.X_GcsAcs.reserve(n);
-            adviseHugePages(track.X_GcsAcs.data(), n * sizeof(SimTK::Transform));
-        }
-        resizeWithHugePages(track.flags, n);
-        resizeWithHugePages(track.fitResidual_m, n);
-    }
-    result.landmarks.resize(calibration.carriedLandmarks.size());
-    for (size_t l = 0; l < calibration.carriedLandmarks.size(); ++l) {
-        result.landmarks[l].landmark = calibration.carriedLandmarks[l].landmark;
-        result.landmarks[l].segment = calibration.carriedLandmarks[l].segment;
-        result.landmarks[l].p_GcsL.resize(3, n);  // uninitialised until written below
-        adviseHugePages(result.landmarks[l].p_GcsL.data(), sizeof(double) * 3 * n);
-    }
-    result.joints.resize(model.joints.size());
-    for (size_t j = 0; j < model.joints.size(); ++j) {
-        JointAngles& angles = result.joints[j];
-        angles.sets.resize(model.joints[j].angleSets.size());
-        for (auto& set : angles.sets) {
-            set.resize(n, 3);  // keeps the memory when n is unchanged; uninitialised
-            adviseHugePages(set.data(), sizeof(double) * 3 * n);
-        }
-        resizeWithHugePages(angles.flags, n);
-        std::fill(angles.flags.begin(), angles.flags.end(), JointOk);
-    }
-    std::vector<std::vector<ContinuityState>> continuity(model.joints.size());
-    for (size_t j = 0; j < model.joints.size(); ++j)
-        continuity[j].resize(model.joints[j].angleSets.size());
-
-    // Working memory for one block, reused: technical poses, joint rotations,
-    // raw angles and the batch atan2's scratch.
-    std::vector<SimTK::Transform> X_GcsLcs(std::min(kBlockFrames, n));
-    std::vector<SimTK::Mat33> R_ProxDist(X_GcsLcs.size());
-    std::vector<double> q(3 * X_GcsLcs.size()), scratch;
-    for (long begin = 0; begin < n; begin += kBlockFrames) {
-        const long count = std::min(kBlockFrames, n - begin);
-        for (size_t s = 0; s < model.segments.size(); ++s) {
-            SegmentTrack& track = result.segments[s];
-            const SegmentCalibration& c = calibration.segments[s];
-            calcTechnicalPoses(c.technical ? *c.technical : *model.segments[s].technical, trial,
-                               begin, count, X_GcsLcs.data(), &track.flags[begin],
-                               &track.fitResidual_m[begin]);
-            for (long f = 0; f < count; ++f) track.X_GcsAcs.push_back(X_GcsLcs[f] * c.X_LcsAcs);
-            for (size_t l = 0; l < calibration.carriedLandmarks.size(); ++l) {
-                const CarriedLandmark& carried = calibration.carriedLandmarks[l];
-                if (carried.segment != static_cast<int>(s)) continue;
-                Eigen::Matrix3Xd& p_GcsL = result.landmarks[l].p_GcsL;
-                for (long f = 0; f < count; ++f) {
-                    const SimTK::Vec3 p = X_GcsLcs[f] * carried.p_LcsL;  // NaN pose: NaN point
-                    p_GcsL.col(begin + f) << p[0], p[1], p[2];
-                }
-            }
-        }
-        for (size_t j = 0; j < model.joints.size(); ++j) {
-            const JointDef& joint = model.joints[j];
-            const SegmentTrack& prox = result.segments[joint.proximal];
-            const SegmentTrack& dist = result.segments[joint.distal];
-            JointAngles& angles = result.joints[j];
-            for (long f = 0; f < count; ++f) {
-                const long g = begin + f;
-                unsigned char flag = JointOk;
-                if (prox.flags[g] != FrameOk) flag |= JointProximalInvalid;
-                if (dist.flags[g] != FrameOk) flag |= JointDistalInvalid;
-                angles.flags[g] = flag;
-                R_ProxDist[f] = (~prox.X_GcsAcs[g].R() * dist.X_GcsAcs[g].R()).asMat33();
-            }
-            for (size_t k = 0; k < joint.angleSets.size(); ++k)
-                storeAngleSetBlock(joint.angleSets[k], k, R_ProxDist.data(), begin, count, q,
-                                   scratch, angles,
-                                   joint.angleSets[k].continuous ? &continuity[j][k] : nullptr);
-        }
-        if (progress) progress(begin + count, n);
-    }
 }
 
 }  // namespace jointkin

@@ -9,6 +9,7 @@ namespace jointkin {
 /// out[i] = atan2(y[i], x[i]) for i < n. Uses glibc's vector math library
 /// (libmvec, AVX2, at most 4 ulp from the correctly rounded value) where the
 /// processor has AVX2, std::atan2 otherwise. Same special cases as std::atan2.
+/// Each out[i] depends on y[i] and x[i] alone, not on n or i.
 void calcAtan2(const double* y, const double* x, double* out, std::size_t n);
 
 /// Asks the kernel to back [data, data + bytes) with transparent huge pages

@@ -1,0 +1,92 @@
+// A dynamic trial computed block by block, in reused memory: the per-frame
+// kernel of calcTrialKinematics(), and the stream that feeds a writer blocks
+// of finished frames in order while several threads compute the next ones.
+// Metres, radians. Notation: docs/notation.md.
+#pragma once
+
+#include <SimTKcommon.h>
+
+#include <functional>
+#include <vector>
+
+#include "jointkin/kinematics.h"
+
+namespace jointkin {
+
+/// Frames [begin, begin + count) of one trial. Every array holds `count`
+/// frames; the memory is kept from block to block.
+struct KinematicsBlock {
+    long begin = 0;
+    long count = 0;
+    struct Segment {
+        std::vector<SimTK::Transform> X_GcsAcs;  ///< NaN where flagged
+        std::vector<unsigned char> flags;        ///< FrameFlag bits
+        std::vector<double> fitResidual_m;       ///< NaN where flagged or nothing is fitted
+    };
+    struct Joint {
+        std::vector<unsigned char> flags;  ///< JointFlag bits, gimbal bits included
+        /// Per angle set, 3 * count values, row-major (frame, column): raw
+        /// angles in the convention's principal ranges after
+        /// calcKinematicsBlock(), clinical angles (AngleSetDef::angles order,
+        /// NaN in invalid frames) after finishKinematicsBlock().
+        std::vector<std::vector<double>> sets;
+    };
+    std::vector<Segment> segments;  ///< Model::segments order
+    std::vector<Joint> joints;      ///< Model::joints order
+    /// Per Calibration::carriedLandmarks entry, 3 * count values, row-major
+    /// (frame, x/y/z), metres in Gcs; NaN where the carrier is flagged.
+    std::vector<std::vector<double>> landmarks;
+
+    // Working memory of calcKinematicsBlock().
+    std::vector<SimTK::Transform> X_GcsLcs;
+    std::vector<SimTK::Mat33> R_ProxDist;
+    std::vector<double> scratch;
+};
+
+/// X_GcsLcs by `rule` for frames [begin, begin + n) of `trial`, with the
+/// rule's flags and fit residuals (TechnicalFrameRule::calcPosesWithResidual).
+void calcTechnicalPoses(const TechnicalFrameRule& rule, const MarkerTrial& trial, long begin,
+                        long n, SimTK::Transform* X_GcsLcs, unsigned char* flags,
+                        double* fitResidual_m);
+
+/// What continuous angle sets carry from one block to the next: per joint and
+/// angle set, the last valid frame's raw angles.
+struct KinematicsCarry {
+    struct Continuity {
+        double q[3] = {0, 0, 0};
+        bool valid = false;
+    };
+    std::vector<std::vector<Continuity>> joints;
+};
+
+/// Frames [begin, begin + count) of `trial` into `block`: technical frames
+/// from the markers with the calibrated rules, X_GcsAcs = X_GcsLcs * X_LcsAcs,
+/// the carried landmarks, and per joint the raw angles of R_ProxDist =
+/// ~R_GcsProxAcs * R_GcsDistAcs with the flags (gimbal bits judged on the raw
+/// angles). Depends on nothing but its arguments, so blocks of one trial can
+/// be computed at once on several threads. The trial must hold every marker
+/// the model needs (checked by streamTrialKinematics()).
+void calcKinematicsBlock(const Model& model, const Calibration& calibration,
+                         const MarkerTrial& trial, long begin, long count, KinematicsBlock& block);
+
+/// Turns the raw angles of `block` into clinical ones (sign * q + offset, NaN
+/// in invalid frames). Continuous angle sets take, frame by frame, the
+/// equivalent angles nearest the last valid frame, which `carry` brings from
+/// the previous block. Blocks must pass here in frame order, each once.
+void finishKinematicsBlock(const Model& model, KinematicsBlock& block, KinematicsCarry& carry);
+
+/// Receives each finished block, in frame order, on one thread at a time.
+using BlockSink = std::function<void(const KinematicsBlock& block)>;
+
+/// Every frame of `trial`, block by block: `threads` workers each compute a
+/// block into memory of their own, then finish it and hand it to `sink` in
+/// frame order, so at most `threads` blocks exist at once whatever the trial's
+/// length. The result equals one block of the whole trial exactly (the same
+/// operations on every frame, continuity carried across blocks). Throws Error
+/// if the trial lacks a marker the model needs, naming file and marker; an
+/// exception from `sink` stops the stream and is rethrown here.
+void streamTrialKinematics(const Model& model, const Calibration& calibration,
+                           const MarkerTrial& trial, const StreamOptions& options,
+                           const BlockSink& sink, const ProgressFn& progress = {});
+
+}  // namespace jointkin
