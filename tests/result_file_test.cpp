@@ -12,6 +12,7 @@
 #include <hdf5.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <limits>
 #include <memory>
@@ -21,6 +22,7 @@
 #include "jointkin/checksum.h"
 #include "jointkin/error.h"
 #include "jointkin/kinematics.h"
+#include "jointkin/kinematics_block.h"
 #include "jointkin/model_xml.h"
 #include "jointkin/version.h"
 #include "support/h5_reader.h"
@@ -197,6 +199,12 @@ class ResultFileTest : public ::testing::Test {
 
     const TrialKinematics& getKinematics() const { return subject_.trials[0].kinematics; }
 
+    static ResultOptions makePosesOptions() {
+        ResultOptions options;
+        options.writePoses = true;
+        return options;
+    }
+
     std::string dir_, modelPath_, staticPath_, dynamicPath_;
     Model model_;
     std::unique_ptr<MarkerTrial> static_, dynamic_;
@@ -213,7 +221,7 @@ TEST_F(ResultFileTest, WritesTheRootAttributes) {
     ASSERT_TRUE(file.isValid());
     EXPECT_EQ(readStringAttribute(file.get(), "/", "format"), "jointkin-results");
     EXPECT_EQ(readIntsAttribute(file.get(), "/", "format_version_major"), std::vector<int>{1});
-    EXPECT_EQ(readIntsAttribute(file.get(), "/", "format_version_minor"), std::vector<int>{1});
+    EXPECT_EQ(readIntsAttribute(file.get(), "/", "format_version_minor"), std::vector<int>{2});
     EXPECT_EQ(readStringAttribute(file.get(), "/", "program"), "jointkin");
     EXPECT_EQ(readStringAttribute(file.get(), "/", "program_version"), kVersion);
     EXPECT_EQ(readStringAttribute(file.get(), "/", "angle_unit"), "deg");
@@ -226,7 +234,7 @@ TEST_F(ResultFileTest, WritesTheRootAttributes) {
 }
 
 TEST_F(ResultFileTest, WritesEveryDatasetWithItsShape) {
-    const H5Id file = openFile(writeCommitted("out.h5"));
+    const H5Id file = openFile(writeCommitted("out.h5", makePosesOptions()));
     ASSERT_TRUE(file.isValid());
     const hsize_t n = kDynamicFrames;
     EXPECT_EQ(readShape(file.get(), kTrial + "/time"), Shape{n});
@@ -249,6 +257,77 @@ TEST_F(ResultFileTest, WritesEveryDatasetWithItsShape) {
               (std::vector<std::string>{"KJC", "AJC"}));
     EXPECT_EQ(readShape(file.get(), kSubject + "/static/joints/knee/grood_suntay"), (Shape{1, 3}));
     EXPECT_EQ(readShape(file.get(), kSubject + "/static/joints/knee/cardan_zyx"), (Shape{1, 3}));
+}
+
+// The same values bit for bit, NaN where NaN.
+bool isSameBits(const std::vector<double>& a, const std::vector<double>& b) {
+    return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+}
+
+TEST_F(ResultFileTest, LeavesThePosesOutUnlessAsked) {
+    const H5Id lean = openFile(writeCommitted("lean.h5"));
+    const H5Id poses = openFile(writeCommitted("poses.h5", makePosesOptions()));
+    ASSERT_TRUE(lean.isValid() && poses.isValid());
+    for (const char* segment : {"thigh", "shank"}) {
+        const std::string at = kTrial + "/segments/" + segment;
+        EXPECT_FALSE(hasLink(lean.get(), at + "/X_GcsAcs")) << segment;
+        EXPECT_TRUE(hasLink(lean.get(), at + "/flags")) << segment;
+        EXPECT_TRUE(hasLink(poses.get(), at + "/X_GcsAcs")) << segment;
+    }
+    // Everything else is the same in both.
+    for (const std::string& set : {kKnee + "/grood_suntay", kKnee + "/cardan_zyx"})
+        EXPECT_TRUE(isSameBits(readDoubles(lean.get(), set), readDoubles(poses.get(), set))) << set;
+    EXPECT_EQ(readBytes(lean.get(), kKnee + "/flags"), readBytes(poses.get(), kKnee + "/flags"));
+}
+
+TEST_F(ResultFileTest, StreamedInSmallBlocksOnTwoThreadsEqualsTheWholeTrial) {
+    // 6 frames in blocks of 4 (one whole chunk, one padded) and of 1, with
+    // and without compression: every dataset as writeSubject() writes it.
+    const std::string whole = writeCommitted("whole.h5", makePosesOptions());
+    for (const auto& [blockFrames, gzip] : {std::pair<long, int>{4, 0}, {1, 0}, {4, 3}}) {
+        ResultOptions options = makePosesOptions();
+        options.gzip = gzip;
+        const std::string path =
+            dir_ + "/blocks" + std::to_string(blockFrames) + "_" + std::to_string(gzip) + ".h5";
+        {
+            ResultFile out(path, model_, getModelSource(), options);
+            out.beginSubject(subject_, model_, getModelSource());
+            std::unique_ptr<TrialStream> stream =
+                out.beginTrial(subject_.id, subject_.trials[0], blockFrames);
+            streamTrialKinematics(model_, subject_.calibration, *dynamic_,
+                                  StreamOptions{blockFrames, 2},
+                                  [&](const KinematicsBlock& block) { stream->write(block); });
+            stream.reset();
+            out.finishSubject(subject_.id, subject_.staticSource.sha256,
+                              {subject_.trials[0].source.sha256});
+            out.commit();
+        }
+        const H5Id a = openFile(whole), b = openFile(path);
+        ASSERT_TRUE(a.isValid() && b.isValid());
+        for (const std::string& set :
+             {kKnee + "/grood_suntay", kKnee + "/cardan_zyx", kTrial + "/segments/thigh/X_GcsAcs",
+              kTrial + "/segments/shank/X_GcsAcs", kTrial + "/time"})
+            EXPECT_TRUE(isSameBits(readDoubles(a.get(), set), readDoubles(b.get(), set)))
+                << set << ", blocks of " << blockFrames << ", gzip " << gzip;
+        for (const std::string& set :
+             {kKnee + "/valid", kKnee + "/flags", kTrial + "/segments/thigh/flags"})
+            EXPECT_EQ(readBytes(a.get(), set), readBytes(b.get(), set)) << set;
+        EXPECT_EQ(readStringAttribute(b.get(), kSubject, "status"), "ok");
+        EXPECT_EQ(readStringAttribute(b.get(), kTrial, "source_sha256"), test::kSha256Abc);
+    }
+}
+
+TEST_F(ResultFileTest, CompressesWhenAskedWithTheSameValues) {
+    ResultOptions gzip = makePosesOptions();
+    gzip.gzip = 6;
+    const H5Id plain = openFile(writeCommitted("plain.h5", makePosesOptions()));
+    const H5Id packed = openFile(writeCommitted("packed.h5", gzip));
+    ASSERT_TRUE(plain.isValid() && packed.isValid());
+    for (const std::string& set :
+         {kKnee + "/grood_suntay", kTrial + "/segments/thigh/X_GcsAcs", kTrial + "/time"})
+        EXPECT_TRUE(isSameBits(readDoubles(plain.get(), set), readDoubles(packed.get(), set)))
+            << set;
+    EXPECT_EQ(readBytes(plain.get(), kKnee + "/valid"), readBytes(packed.get(), kKnee + "/valid"));
 }
 
 TEST_F(ResultFileTest, WritesTheAnglesInDegreesWithTheirConventions) {
@@ -295,7 +374,7 @@ TEST_F(ResultFileTest, WritesTheAnglesInDegreesWithTheirConventions) {
 }
 
 TEST_F(ResultFileTest, MarksTheFrameWithoutAClusterMarker) {
-    const H5Id file = openFile(writeCommitted("out.h5"));
+    const H5Id file = openFile(writeCommitted("out.h5", makePosesOptions()));
     ASSERT_TRUE(file.isValid());
     const std::vector<unsigned char> valid = readBytes(file.get(), kKnee + "/valid");
     const std::vector<unsigned char> jointFlags = readBytes(file.get(), kKnee + "/flags");
@@ -321,7 +400,7 @@ TEST_F(ResultFileTest, MarksTheFrameWithoutAClusterMarker) {
 }
 
 TEST_F(ResultFileTest, WritesPosesRowMajor) {
-    const H5Id file = openFile(writeCommitted("out.h5"));
+    const H5Id file = openFile(writeCommitted("out.h5", makePosesOptions()));
     ASSERT_TRUE(file.isValid());
     for (size_t s = 0; s < model_.segments.size(); ++s) {
         const std::string segment = model_.segments[s].name;

@@ -26,7 +26,7 @@ struct CommandOptions {
     std::vector<std::string> trials;
     std::optional<LengthUnit> unit;
     AngleUnit angleUnit = AngleUnit::Degree;
-    bool writePoses = true;
+    std::optional<bool> writePoses;  ///< --poses / --no-poses; unset: the setup says
     bool quiet = false;
     RunOptions run;
 };
@@ -109,7 +109,6 @@ Setup makeCommandLineSetup(const CommandOptions& o) {
     setup.inputUnit = o.unit;
     setup.outputPath = o.out;
     setup.angleUnit = o.angleUnit;
-    setup.writePoses = o.writePoses;
     SubjectSpec subject;
     subject.id = o.subject;
     subject.staticPath = o.staticTrial;
@@ -127,7 +126,8 @@ Setup makeCommandLineSetup(const CommandOptions& o) {
 }
 
 int run(const CommandOptions& o, const std::string& commandLine) {
-    const Setup setup = o.setupFile.empty() ? makeCommandLineSetup(o) : readSetupFile(o.setupFile);
+    Setup setup = o.setupFile.empty() ? makeCommandLineSetup(o) : readSetupFile(o.setupFile);
+    if (o.writePoses) setup.writePoses = *o.writePoses;
     Progress progress(!o.quiet);
     RunCallbacks callbacks;
     callbacks.progress = [&](const std::string& subject, const std::string& trial, long done,
@@ -161,8 +161,25 @@ Command addRunCommand(CLI::App& app, const std::string& commandLine) {
     command
         ->add_option_function<std::string>(
             "-j,--jobs", [o](const std::string& text) { o->run.jobs = parseJobs(text); },
-            "compute N subjects at once (one writer)")
+            "compute N subjects at once, all into the one output\n(default: one per core when "
+            "there are that many)")
         ->type_name("N");
+    command
+        ->add_option_function<std::string>(
+            "--threads",
+            [o](const std::string& text) {
+                const std::optional<int> n = parseWholeNumber(text);
+                if (!n || *n < 1)
+                    throw UsageError("--threads '" + text + "' is not a positive number");
+                o->run.threads = *n;
+            },
+            "cores to use (default: all): subjects in parallel,\nor the blocks of one trial")
+        ->type_name("N");
+    command->add_flag_callback(
+        "--poses", [o] { o->writePoses = true; },
+        "also write each segment's pose in every frame\n(X_GcsAcs; or <Output poses=\"true\">)");
+    command->add_flag_callback(
+        "--no-poses", [o] { o->writePoses = false; }, "leave the poses out (the default)");
     command
         ->add_option_function<std::string>(
             "--shard", [o](const std::string& text) { parseShard(text, o->run); },
@@ -195,8 +212,6 @@ Command addRunCommand(CLI::App& app, const std::string& commandLine) {
                 },
                 "angle unit of the output (default deg)")
             ->type_name("deg|rad"),
-        command->add_flag_callback(
-            "--no-poses", [o] { o->writePoses = false; }, "leave out the per-frame segment poses"),
     };
     command->callback([o, modelForm] { checkForm(*o, modelForm); });
     return {command, [o, commandLine] { return run(*o, commandLine); }};

@@ -36,30 +36,22 @@ void printSummary(const Model& model, const SubjectResult& subject, AngleUnit an
                     trial.markers->time_s.front(), trial.markers->time_s.back());
         for (size_t j = 0; j < model.joints.size(); ++j) {
             const JointDef& joint = model.joints[j];
-            const JointAngles& angles = trial.kinematics.joints[j];
-            long valid = 0;
-            for (long f = 0; f < n; ++f) valid += angles.isValid(f) ? 1 : 0;
-            std::printf("  %s: %ld of %ld frames valid\n", joint.name.c_str(), valid, n);
+            const TrialAngleSummary::Joint& angles = trial.summary.joints[j];
+            std::printf("  %s: %ld of %ld frames valid\n", joint.name.c_str(), angles.validFrames,
+                        n);
             for (size_t k = 0; k < joint.angleSets.size(); ++k) {
                 const AngleSetDef& set = joint.angleSets[k];
                 std::printf("    %s (%s, %s):\n", set.name.c_str(),
                             set.convention->describeBriefly().c_str(), unit);
                 for (int c = 0; c < 3; ++c) {
-                    double lo = INFINITY, hi = -INFINITY;
-                    long at = -1;
-                    for (long f = 0; f < n; ++f) {
-                        const double v = angles.sets[k](f, c);
-                        if (!std::isfinite(v)) continue;
-                        lo = std::min(lo, v);
-                        if (v > hi) hi = v, at = f;
-                    }
-                    if (at < 0) {
+                    const TrialAngleSummary::Column& column = angles.sets[k][c];
+                    if (column.maxFrame < 0) {
                         std::printf("      %-18s no valid frame\n", set.angles[c].name.c_str());
                         continue;
                     }
                     std::printf("      %-18s min %8.2f  peak %8.2f at %.3f s\n",
-                                set.angles[c].name.c_str(), lo * scale, hi * scale,
-                                trial.markers->time_s[at]);
+                                set.angles[c].name.c_str(), column.min * scale, column.max * scale,
+                                trial.markers->time_s[column.maxFrame]);
                 }
             }
         }

@@ -249,7 +249,7 @@ def main(argv=None):
         dynamic = os.path.join(work, TRIAL + ".mat")
         nan_frames = insert_nans(dynamic)
         cli_out, numpy_out = os.path.join(work, "cli.h5"), os.path.join(work, "numpy.h5")
-        run([args.cli, "run", "--model", model, "--static", static, "--trial", dynamic,
+        run([args.cli, "run", "--poses", "--model", model, "--static", static, "--trial", dynamic,
              "--subject", SUBJECT, "--out", cli_out], "the C++ CLI")
         if not os.path.isfile(cli_out):
             fail("the C++ CLI exited 0 but wrote no %s" % cli_out)

@@ -137,25 +137,33 @@ def main():
 
     # 3: killed midway, then run again.
     write_setup(os.path.join(args.work, "kill.xml"), args.source, data, "kill.h5")
-    parts = os.path.join(args.work, "kill.h5.parts")
-    process = subprocess.Popen([args.cli, "run", os.path.join(args.work, "kill.xml"), "--quiet"],
-                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    deadline = time.time() + 60
-    while time.time() < deadline and process.poll() is None:
-        if os.path.isdir(parts) and len([p for p in os.listdir(parts) if p.endswith(".h5")]) >= 6:
+    # The run streams every subject into kill.h5.partial-<pid> and reports
+    # each finished one on stderr; it is killed once six are done.
+    process = subprocess.Popen([args.cli, "run", os.path.join(args.work, "kill.xml"), "--jobs", "1"],
+                               stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    for line in process.stderr:
+        if "subjects 6/20 done" in line:
+            process.send_signal(signal.SIGKILL)
             break
-        time.sleep(0.005)
-    if process.poll() is not None:
+    else:
         fail("the run finished before it could be killed; make the subjects bigger")
-    process.send_signal(signal.SIGKILL)
     process.wait()
-    done_before = len([p for p in os.listdir(parts) if p.endswith(".h5")])
+    partials = [p for p in os.listdir(args.work) if p.startswith("kill.h5.partial-")]
+    if len(partials) != 1:
+        fail("a killed run should leave one temporary file, found %s" % partials)
+    with h5py.File(os.path.join(args.work, partials[0]), "r") as f:
+        done_before = sum(1 for s in f["subjects"] if f["subjects"][s].attrs["status"] == "ok")
+    if done_before < 5:
+        fail("the killed run's temporary file holds %d finished subjects, expected 5 or more"
+             % done_before)
     if os.path.exists(os.path.join(args.work, "kill.h5")):
         fail("a killed run left an output file")
     result = run(args.cli, os.path.join(args.work, "kill.xml"), check_exit=3)
     if "subjects taken from an earlier run" not in result.stdout:
         fail("the second run did not resume:\n" + result.stdout[-1000:])
     expect_same(os.path.join(args.work, "kill.h5"), ref, "killed after %d subjects and resumed" % done_before)
+    if any(p.startswith("kill.h5.partial-") for p in os.listdir(args.work)):
+        fail("the resumed run left the killed run's temporary file behind")
 
     # 4: three shards in parallel, merged.
     shards = []

@@ -47,7 +47,7 @@ def main():
     outputs = {}
     for name, m in (("fit", model), ("plain", os.path.join(args.source, "models", "knee_right.xml"))):
         out = os.path.join(args.work, name + ".h5")
-        r = subprocess.run([args.cli, "run", "--model", m, "--static",
+        r = subprocess.run([args.cli, "run", "--poses", "--model", m, "--static",
                             os.path.join(args.source, "examples", "static_trial.mat"), "--trial",
                             os.path.join(args.source, "examples", "jump_dynamic.mat"), "--out", out, "-q"],
                            capture_output=True, text=True)

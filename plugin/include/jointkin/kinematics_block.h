@@ -6,6 +6,7 @@
 
 #include <SimTKcommon.h>
 
+#include <array>
 #include <functional>
 #include <vector>
 
@@ -74,6 +75,24 @@ void calcKinematicsBlock(const Model& model, const Calibration& calibration,
 /// equivalent angles nearest the last valid frame, which `carry` brings from
 /// the previous block. Blocks must pass here in frame order, each once.
 void finishKinematicsBlock(const Model& model, KinematicsBlock& block, KinematicsCarry& carry);
+
+/// Valid frames, range and peak of every angle of a trial, gathered block by
+/// block (for the summary a run prints): no whole-trial array needed.
+struct TrialAngleSummary {
+    struct Column {
+        double min = 0, max = 0;  ///< radians, over the finite values
+        long maxFrame = -1;       ///< first frame of the maximum; -1: no finite value
+    };
+    struct Joint {
+        long validFrames = 0;
+        std::vector<std::array<Column, 3>> sets;  ///< per angle set, per column
+    };
+    long frames = 0;
+    std::vector<Joint> joints;  ///< Model::joints order
+
+    /// Takes in a finished block (finishKinematicsBlock), in frame order.
+    void add(const KinematicsBlock& block);
+};
 
 /// Receives each finished block, in frame order, on one thread at a time.
 using BlockSink = std::function<void(const KinematicsBlock& block)>;

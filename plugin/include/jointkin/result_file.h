@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "jointkin/kinematics.h"
+#include "jointkin/kinematics_block.h"
 #include "jointkin/model.h"
 #include "jointkin/units.h"
 
@@ -15,7 +16,7 @@ namespace jointkin {
 
 /// Version of the layout in docs/hdf5-layout.md, written as root attributes.
 constexpr int kFormatVersionMajor = 1;
-constexpr int kFormatVersionMinor = 1;
+constexpr int kFormatVersionMinor = 2;
 
 /// A file the run read, for provenance.
 struct InputFile {
@@ -30,7 +31,10 @@ struct TrialResult {
     /// written as numeric attributes of the trial group.
     std::vector<std::pair<std::string, double>> processing;
     const MarkerTrial* markers = nullptr;  ///< time and the source unit
+    /// The whole trial, for ResultFile::writeSubject(); empty when the trial
+    /// was streamed into the file block by block (ResultFile::beginTrial()).
     TrialKinematics kinematics;
+    TrialAngleSummary summary;  ///< valid frames, ranges and peaks, for reports
 };
 
 struct SubjectResult {
@@ -44,29 +48,70 @@ struct SubjectResult {
 
 struct ResultOptions {
     AngleUnit angleUnit = AngleUnit::Degree;
-    bool writePoses = true;   ///< per-frame X_GcsLcs and X_GcsAcs of each segment
+    bool writePoses = false;  ///< per-frame X_GcsAcs of each segment (opt-in)
+    /// Deflate level 1-9 of the per-frame datasets (with the shuffle filter),
+    /// 0 for none. None by default: angles are doubles that deflate shrinks
+    /// little (about 10-20 %) at a large cost in run time.
+    int gzip = 0;
     std::string commandLine;  ///< how the run was started
     std::string setupText;    ///< setup document text, if any
 };
 
+/// One dynamic trial being written block by block (ResultFile::beginTrial).
+class TrialStream {
+  public:
+    virtual ~TrialStream() = default;
+    /// Writes a finished block (finishKinematicsBlock): blocks must come in
+    /// frame order, each `blockFrames` long (the last may be shorter).
+    virtual void write(const KinematicsBlock& block) = 0;
+};
+
+/// The result file of a run. Every member may be called from several threads
+/// at once (one lock inside), so subjects computed in parallel stream into the
+/// one file.
 class ResultFile {
   public:
-    /// Creates `path`'s temporary sibling. Throws Error naming the path.
+    /// Creates `path`'s temporary sibling with the provenance of `model` (the
+    /// file's first model). Throws Error naming the path.
     ResultFile(const std::string& path, const Model& model, const InputFile& modelSource,
                const ResultOptions& options);
     ~ResultFile();  ///< without commit(): removes the temporary file
     ResultFile(const ResultFile&) = delete;
     ResultFile& operator=(const ResultFile&) = delete;
 
+    /// A whole computed subject (its trials' `kinematics`), with the file's
+    /// first model: beginSubject(), a TrialStream per trial, finishSubject().
     void writeSubject(const SubjectResult& subject);
+
+    /// Starts subject `subject` (computed with `model`): its group with
+    /// status = "incomplete", its calibration and static posture, and the
+    /// model's text under /provenance/models. Its trials follow with
+    /// beginTrial(), then finishSubject() or discardSubject().
+    void beginSubject(const SubjectResult& subject, const Model& model,
+                      const InputFile& modelSource);
+    /// The group and datasets of `trial` (its name, source, processing and
+    /// markers; `trial.kinematics` is not read) for blocks of `blockFrames`.
+    std::unique_ptr<TrialStream> beginTrial(const std::string& subject, const TrialResult& trial,
+                                            long blockFrames);
+    /// Writes the SHA-256 of the subject's static and trial files (trials in
+    /// beginTrial() order), marks it done (status = "ok") and flushes the
+    /// file, so a run killed later still holds it for a resume.
+    void finishSubject(const std::string& subject, const std::string& staticSha256,
+                       const std::vector<std::string>& trialSha256);
+    /// Removes a subject begun but not finished (its trial streams closed).
+    void discardSubject(const std::string& subject);
     /// A subject that could not be processed: its group holds only
     /// status = "failed" and the error message.
     void writeFailedSubject(const std::string& id, const std::string& error);
+    /// Copies subject `id` and its model text from an earlier result file
+    /// (a resumed subject).
+    void copySubject(const std::string& file, const std::string& id);
     /// Closes the file and renames it to its final path.
     void commit();
 
-  private:
     struct Impl;
+
+  private:
     std::unique_ptr<Impl> impl_;
 };
 

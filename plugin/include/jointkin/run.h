@@ -3,8 +3,10 @@
 // missing marker) is recorded with its error and the others go on.
 #pragma once
 
+#include <algorithm>
 #include <functional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "jointkin/result_file.h"
@@ -28,7 +30,12 @@ struct RunReport {
 
 /// How to run: parallelism, a share of the subjects, resuming.
 struct RunOptions {
-    int jobs = 1;        ///< subjects computed at once (one HDF5 writer)
+    /// Subjects computed at once; 0: as many as `threads` when there are that
+    /// many subjects. Every subject streams into the one output file.
+    int jobs = 0;
+    /// Cores the run uses: `jobs` subjects, each trial's blocks on
+    /// threads / jobs threads. Default: the cores the machine has.
+    int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     int shardIndex = 1;  ///< with shardCount: process subjects i with i % count == index - 1
     int shardCount = 1;
     bool redo = false;  ///< recompute subjects an earlier (interrupted) run finished
@@ -51,13 +58,15 @@ struct RunCallbacks {
 /// whole run (output folder missing); subject problems are reported in the
 /// RunReport and in the file. When every subject failed, no file is written.
 ///
-/// Each finished subject is first written as a complete result file of its
-/// own in `<output>.parts/` (renamed into place when complete), and the parts
-/// are merged into the output at the end. An interrupted run therefore leaves
-/// only valid files; running it again takes the subjects already in the parts
-/// folder or in an existing output instead of recomputing them when the model
-/// and every input file (SHA-256) are unchanged, unless options.redo. Memory is bounded by the
-/// subjects in flight (jobs).
+/// Every subject is streamed, block by block as it is computed, into one
+/// temporary file `<output>.partial-<pid>`, renamed to the output at the end:
+/// each byte is written once. A subject is marked done (and the file flushed)
+/// only after all its data, so a killed run leaves a temporary file whose
+/// finished subjects a rerun takes (copying them into its own file) instead
+/// of recomputing them, when the model and every input file (SHA-256) are
+/// unchanged, unless options.redo; so does an existing output. Memory is
+/// bounded by the subjects in flight (jobs): one trial's markers and one
+/// block per thread each. docs/architecture.md says more.
 RunReport runSetup(const Setup& setup, const std::string& commandLine,
                    const RunCallbacks& callbacks, const RunOptions& options = {});
 

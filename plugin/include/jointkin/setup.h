@@ -57,7 +57,8 @@ struct Setup {
     ProcessingSpec processing;  ///< of the dynamic trials (the static one is averaged)
     std::string outputPath;
     AngleUnit angleUnit = AngleUnit::Degree;
-    bool writePoses = true;
+    bool writePoses = false;  ///< <Output poses="true">: per-frame segment poses
+    int outputGzip = 0;       ///< <Output compression="gzip">: its gzip_level; 0 none
     std::vector<SubjectSpec> subjects;
 
     /// The model `subject` is computed with, and the file its text came from.

@@ -117,6 +117,8 @@ Setup readSetupFile(const std::string& path) {
         setup.angleUnit =
             output->getText("angle_units") == "rad" ? AngleUnit::Radian : AngleUnit::Degree;
         setup.writePoses = output->getText("poses") == "true";
+        if (output->getText("compression") == "gzip")
+            setup.outputGzip = static_cast<int>(output->getInteger("gzip_level"));
     }
     std::set<std::string> ids;
     std::vector<SubjectSpec> found;
@@ -166,6 +168,5 @@ Setup readSetupFile(const std::string& path) {
     errors.throwIfAny();
     return setup;
 }
-
 
 }  // namespace jointkin

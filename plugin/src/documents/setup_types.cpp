@@ -67,8 +67,15 @@ void registerSetupTypes(Registry& r) {
               .path("path", "output file")
               .choice("angle_units", {"deg", "rad"}, "unit of the angle datasets")
               .byDefault("deg")
-              .choice("poses", {"true", "false"}, "write per-frame segment poses")
-              .byDefault("true"));
+              .choice("poses", {"true", "false"}, "write per-frame segment poses (X_GcsAcs)")
+              .byDefault("false")
+              .choice("compression", {"none", "gzip"},
+                      "of the per-frame datasets; none is fastest, gzip shrinks flags a lot and "
+                      "angles little")
+              .byDefault("none")
+              .integer("gzip_level", "deflate level with compression=\"gzip\"")
+              .byDefault("4")
+              .range(1, 9));
     r.add(
         TypeBuilder("Subject", "Setup")
             .doc("One subject: a static trial and one or more dynamic trials.")

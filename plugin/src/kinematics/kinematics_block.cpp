@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <condition_variable>
 #include <exception>
 #include <limits>
@@ -136,6 +137,33 @@ void finishKinematicsBlock(const Model& model, KinematicsBlock& block, Kinematic
             }
         }
     }
+}
+
+void TrialAngleSummary::add(const KinematicsBlock& block) {
+    joints.resize(block.joints.size());
+    for (size_t j = 0; j < block.joints.size(); ++j) {
+        const KinematicsBlock::Joint& from = block.joints[j];
+        Joint& to = joints[j];
+        to.sets.resize(from.sets.size());
+        for (long f = 0; f < block.count; ++f)
+            to.validFrames += (from.flags[f] & (JointProximalInvalid | JointDistalInvalid)) ? 0 : 1;
+        for (size_t k = 0; k < from.sets.size(); ++k)
+            for (int c = 0; c < 3; ++c) {
+                Column& column = to.sets[k][c];
+                for (long f = 0; f < block.count; ++f) {
+                    const double v = from.sets[k][3 * f + c];
+                    if (!std::isfinite(v)) continue;
+                    if (column.maxFrame < 0) {
+                        column.min = column.max = v;
+                        column.maxFrame = block.begin + f;
+                        continue;
+                    }
+                    column.min = std::min(column.min, v);
+                    if (v > column.max) column.max = v, column.maxFrame = block.begin + f;
+                }
+            }
+    }
+    frames += block.count;
 }
 
 void streamTrialKinematics(const Model& model, const Calibration& calibration,

@@ -153,6 +153,62 @@ void writeDoublesByRows(const Location& at, const std::string& name,
     if (dataset) *dataset = std::move(set);
 }
 
+RowWriter::RowWriter(const Location& at, const std::string& name, hid_t type,
+                     const std::vector<hsize_t>& dims, hsize_t chunkRows, int gzip)
+    : at_(at), name_(name), dims_(dims), raw_(gzip == 0) {
+    const bool isDouble = H5Tequal(type, H5T_IEEE_F64LE) > 0;
+    memoryType_ = isDouble ? H5T_NATIVE_DOUBLE : H5T_NATIVE_UCHAR;
+    rowBytes_ = isDouble ? sizeof(double) : 1;
+    for (size_t d = 1; d < dims.size(); ++d) rowBytes_ *= dims[d];
+    chunkRows_ = std::max<hsize_t>(1, std::min(chunkRows, dims[0]));
+    std::vector<hsize_t> chunk = dims;
+    chunk[0] = chunkRows_;
+    Handle space = makeSpace(dims);
+    Handle dcpl(checkId(H5Pcreate(H5P_DATASET_CREATE), at, name, "cannot create properties"),
+                H5Pclose);
+    if (dims[0] > 0) {
+        check(H5Pset_chunk(dcpl.get(), static_cast<int>(chunk.size()), chunk.data()), at, name,
+              "cannot set chunks");
+        if (gzip > 0) {
+            check(H5Pset_shuffle(dcpl.get()), at, name, "cannot set the shuffle filter");
+            check(H5Pset_deflate(dcpl.get(), static_cast<unsigned>(gzip)), at, name,
+                  "cannot set deflate");
+        }
+    }
+    set_ = Handle(checkId(H5Dcreate2(at.id, name.c_str(), type, space.get(), H5P_DEFAULT,
+                                     dcpl.get(), H5P_DEFAULT),
+                          at, name, "cannot create dataset"),
+                  H5Dclose);
+}
+
+void RowWriter::write(hsize_t row, hsize_t rows, const void* data) {
+    if (rows == 0) return;
+    if (raw_) {
+        std::vector<hsize_t> offset(dims_.size(), 0);
+        offset[0] = row;
+        const std::size_t chunkBytes = rowBytes_ * chunkRows_;
+        const void* chunk = data;
+        if (rows < chunkRows_) {  // the last chunk: HDF5 keeps whole chunks
+            padded_.assign(chunkBytes, 0);
+            std::copy_n(static_cast<const unsigned char*>(data), rowBytes_ * rows, padded_.data());
+            chunk = padded_.data();
+        }
+        check(H5Dwrite_chunk(set_.get(), H5P_DEFAULT, 0, offset.data(), chunkBytes, chunk), at_,
+              name_, "cannot write chunk");
+        return;
+    }
+    Handle space(checkId(H5Dget_space(set_.get()), at_, name_, "cannot get dataspace"), H5Sclose);
+    std::vector<hsize_t> start(dims_.size(), 0), edge = dims_;
+    start[0] = row;
+    edge[0] = rows;
+    check(H5Sselect_hyperslab(space.get(), H5S_SELECT_SET, start.data(), nullptr, edge.data(),
+                              nullptr),
+          at_, name_, "cannot select rows");
+    Handle memory = makeSpace(edge);
+    check(H5Dwrite(set_.get(), memoryType_, memory.get(), space.get(), H5P_DEFAULT, data), at_,
+          name_, "cannot write dataset");
+}
+
 void writeBytes(const Location& at, const std::string& name, hsize_t n, const unsigned char* data,
                 Handle* dataset) {
     // Flags are mostly zero: deflate shrinks them by 100x or more at little cost.
@@ -293,6 +349,14 @@ bool hasLink(const Location& at, const std::string& name) {
     const htri_t exists = H5Lexists(at.id, name.c_str(), H5P_DEFAULT);
     check(exists, at, name, "cannot look up the link");
     return exists > 0;
+}
+
+void deleteLink(const Location& at, const std::string& name) {
+    check(H5Ldelete(at.id, name.c_str(), H5P_DEFAULT), at, name, "cannot remove the link");
+}
+
+void deleteAttribute(hid_t object, const Location& at, const std::string& name) {
+    check(H5Adelete(object, name.c_str()), at, name, "cannot remove the attribute");
 }
 
 std::vector<std::string> listLinks(const Location& at) {

@@ -5,6 +5,7 @@
 
 #include <hdf5.h>
 
+#include <cstddef>
 #include <functional>
 #include <optional>
 #include <string>
@@ -69,6 +70,34 @@ void writeDoublesByRows(const Location& at, const std::string& name,
                         const std::function<void(hsize_t, hsize_t, double*)>& fill,
                         Handle* dataset = nullptr);
 
+/// A dataset written row block by row block: shape {rows, rest...} of float64
+/// or uint8, chunked by `chunkRows` rows (the last chunk may be partial).
+/// Uncompressed (gzip 0), each whole chunk goes to the file as it is
+/// (H5Dwrite_chunk: no chunk cache, no hyperslab machinery); with gzip 1-9
+/// (and the shuffle filter) HDF5's filter pipeline writes the rows.
+class RowWriter {
+  public:
+    RowWriter() = default;
+    /// Creates `name` in `at`. `type` is H5T_IEEE_F64LE or H5T_STD_U8LE.
+    RowWriter(const Location& at, const std::string& name, hid_t type,
+              const std::vector<hsize_t>& dims, hsize_t chunkRows, int gzip);
+    /// Writes rows [row, row + rows) from `data` (row-major, native type):
+    /// `row` must start a chunk and `rows` fill it (or end the dataset).
+    void write(hsize_t row, hsize_t rows, const void* data);
+    hid_t get() const { return set_.get(); }
+
+  private:
+    Location at_;
+    std::string name_;
+    Handle set_;
+    hid_t memoryType_ = -1;
+    std::vector<hsize_t> dims_;
+    hsize_t chunkRows_ = 0;
+    std::size_t rowBytes_ = 0;
+    bool raw_ = true;
+    std::vector<unsigned char> padded_;  // a partial last chunk, padded to a whole one
+};
+
 /// Writes a uint8 dataset of length n, chunked and deflated when large.
 void writeBytes(const Location& at, const std::string& name, hsize_t n, const unsigned char* data,
                 Handle* dataset = nullptr);
@@ -98,6 +127,10 @@ Location openGroup(const Location& parent, const std::string& name, Handle& keep
 /// Whether the link `name` (a relative or absolute path whose parent groups
 /// exist) is in `at`.
 bool hasLink(const Location& at, const std::string& name);
+/// Removes the link `name` from `at` (a subject begun and given up).
+void deleteLink(const Location& at, const std::string& name);
+/// Removes the attribute `name` of `object` (at `at`) so it can be written anew.
+void deleteAttribute(hid_t object, const Location& at, const std::string& name);
 /// The names of the links in the group `at`, in name order.
 std::vector<std::string> listLinks(const Location& at);
 

@@ -2,10 +2,16 @@
 // are unchanged.
 #include "run/resume.h"
 
+#include <signal.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+
 #include <filesystem>
 
-#include "jointkin/error.h"
 #include "jointkin/checksum.h"
+#include "jointkin/error.h"
 #include "jointkin/result_file.h"
 
 namespace jointkin {
@@ -18,7 +24,7 @@ const std::string& ModelDigests::get(const SubjectSpec& subject) {
 }
 
 std::map<std::string, std::string> findFinishedSubjects(const Setup& setup,
-                                                        const std::string& partsDir,
+                                                        const std::vector<std::string>& partials,
                                                         ModelDigests& modelDigests,
                                                         const RunCallbacks& callbacks) {
     std::map<std::string, const SubjectSpec*> specs;
@@ -68,10 +74,27 @@ std::map<std::string, std::string> findFinishedSubjects(const Setup& setup,
         }
     };
     if (std::filesystem::exists(setup.outputPath)) take(setup.outputPath);
-    if (std::filesystem::is_directory(partsDir))
-        for (const auto& entry : std::filesystem::directory_iterator(partsDir))
-            if (entry.path().extension() == ".h5") take(entry.path().string());
+    for (const std::string& partial : partials) take(partial);
     return finished;
+}
+
+std::vector<std::string> findStalePartials(const std::string& output) {
+    const std::filesystem::path path(output);
+    const std::filesystem::path folder = path.has_parent_path() ? path.parent_path() : ".";
+    const std::string prefix = path.filename().string() + ".partial-";
+    std::vector<std::string> stale;
+    std::error_code error;
+    for (const auto& entry : std::filesystem::directory_iterator(folder, error)) {
+        const std::string name = entry.path().filename().string();
+        if (name.compare(0, prefix.size(), prefix) != 0) continue;
+        const std::string digits = name.substr(prefix.size());
+        if (digits.empty() || digits.find_first_not_of("0123456789") != std::string::npos) continue;
+        const long pid = std::stol(digits);
+        if (pid != ::getpid() && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH)
+            stale.push_back((folder / name).string());
+    }
+    std::sort(stale.begin(), stale.end());
+    return stale;
 }
 
 }  // namespace jointkin

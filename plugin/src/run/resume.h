@@ -3,6 +3,7 @@
 
 #include <map>
 #include <string>
+#include <vector>
 
 #include "jointkin/run.h"
 
@@ -19,12 +20,17 @@ class ModelDigests {
     std::map<const Model*, std::string> digests_;
 };
 
+// The temporary files `output.partial-<pid>` of runs that are no longer
+// running (killed, or stopped by a crash): what a resume can take from.
+std::vector<std::string> findStalePartials(const std::string& output);
+
 // Subjects already finished by an earlier run with the same model and the
 // same input files (by SHA-256): id -> file holding them. Looks in
-// setup.outputPath and in the .h5 files of `partsDir`; a file it cannot read
-// is warned about and ignored.
+// setup.outputPath and in `partials` (findStalePartials: subjects there are
+// taken only where their status says "ok", which is written after their data
+// are on disk); a file it cannot read is warned about and ignored.
 std::map<std::string, std::string> findFinishedSubjects(const Setup& setup,
-                                                        const std::string& partsDir,
+                                                        const std::vector<std::string>& partials,
                                                         ModelDigests& modelDigests,
                                                         const RunCallbacks& callbacks);
 

@@ -1,5 +1,5 @@
-// Running a setup: the subjects of the shard, resumed or computed, each
-// written as a part file, then merged into the output.
+// Running a setup: the subjects of the shard, resumed (copied from an earlier
+// file) or computed and streamed into the one output file.
 #include "jointkin/run.h"
 
 #include <algorithm>
@@ -8,6 +8,7 @@
 #include <map>
 #include <memory>
 
+#include "jointkin/checksum.h"
 #include "jointkin/error.h"
 #include "run/resume.h"
 #include "run/subject_pipeline.h"
@@ -23,35 +24,6 @@ void checkOutputFolder(const Setup& setup) {
     if (!std::filesystem::is_directory(folder))
         throw Error(ErrorContext{setup.outputPath, 0, "", -1},
                     "the output folder '" + folder.string() + "' does not exist");
-}
-
-// Writes one computed subject as a complete result file `part` (a failed one
-// with its error); a write error turns into the subject's error.
-void writeSubjectPart(const Setup& setup, const SubjectSpec& spec, const std::string& part,
-                      const ResultOptions& options, ModelDigests& modelDigests, SubjectWork& work) {
-    try {
-        ResultFile file(part, setup.modelFor(spec),
-                        {setup.modelFileFor(spec), modelDigests.get(spec)}, options);
-        if (work.error.empty())
-            file.writeSubject(work.result);
-        else
-            file.writeFailedSubject(work.result.id, work.error);
-        file.commit();
-    } catch (const Error& e) {
-        work.error = e.what();
-    }
-}
-
-// Every subject, failed ones included, in setup order, into the output. A
-// run in which no subject succeeded produced nothing worth a file.
-void assembleOutput(const Setup& setup, const RunReport& report,
-                    const std::vector<SubjectSource>& sources, const std::string& commandLine) {
-    if (report.countFailed() == static_cast<int>(report.subjects.size())) return;
-    const bool onePart = sources.size() == 1 && sources.front().file != setup.outputPath;
-    if (onePart)  // already a complete file: no copy needed
-        std::filesystem::rename(sources.front().file, setup.outputPath);
-    else
-        mergeResultFiles(sources, setup.outputPath, commandLine);
 }
 
 }  // namespace
@@ -79,59 +51,81 @@ RunReport runSetup(const Setup& setup, const std::string& commandLine,
     ResultOptions options;
     options.angleUnit = setup.angleUnit;
     options.writePoses = setup.writePoses;
+    options.gzip = setup.outputGzip;
     options.commandLine = commandLine;
     options.setupText = setup.sourceText;
     ModelDigests modelDigests(setup);
 
-    // 1. Where the output goes, and what an earlier run already finished.
+    // 1. Where the output goes, and what an earlier run already finished:
+    // the output itself, or the temporary file of a run that was killed.
     checkOutputFolder(setup);
-    const std::string partsDir = setup.outputPath + ".parts";
+    const std::vector<std::string> stale = findStalePartials(setup.outputPath);
     const std::map<std::string, std::string> finished =
         runOptions.redo ? std::map<std::string, std::string>()
-                        : findFinishedSubjects(setup, partsDir, modelDigests, callbacks);
-    std::filesystem::create_directories(partsDir);
+                        : findFinishedSubjects(setup, stale, modelDigests, callbacks);
 
     // 2. This shard's subjects: resumed ones are done, the others to compute.
     const std::vector<const SubjectSpec*> subjects =
         selectShard(setup, runOptions.shardIndex, runOptions.shardCount);
     RunReport report;
-    std::vector<SubjectSource> sources(subjects.size());
     std::vector<const SubjectSpec*> todo;
     std::vector<size_t> todoIndex;
     report.subjects.resize(subjects.size());
     for (size_t i = 0; i < subjects.size(); ++i) {
         report.subjects[i].id = subjects[i]->id;
-        if (const auto it = finished.find(subjects[i]->id); it != finished.end()) {
+        if (finished.count(subjects[i]->id)) {
             report.subjects[i].ok = report.subjects[i].resumed = true;
-            sources[i] = {subjects[i]->id, it->second};
         } else {
             todo.push_back(subjects[i]);
             todoIndex.push_back(i);
         }
     }
 
-    // 3. Compute on the workers; this thread alone writes HDF5, one part per
-    // subject, in the order the results arrive.
+    // 3. One output file, written once: resumed subjects are copied in, the
+    // others streamed into it block by block as they are computed.
+    const SubjectSpec* first = subjects.empty() ? nullptr : subjects.front();
+    const Model& firstModel = first ? setup.modelFor(*first) : setup.model;
+    ResultFile file(setup.outputPath, firstModel,
+                    {first ? setup.modelFileFor(*first) : setup.modelFile,
+                     first ? modelDigests.get(*first) : calcSha256(setup.model.sourceText)},
+                    options);
+    for (const SubjectSpec* spec : subjects)
+        if (const auto it = finished.find(spec->id); it != finished.end())
+            file.copySubject(it->second, spec->id);
+
+    // 4. Subjects on `jobs` workers, each trial's blocks on the threads left.
+    const int cores = std::max(1, runOptions.threads);
+    const int jobs = std::max(1, std::min<int>(runOptions.jobs > 0 ? runOptions.jobs : cores,
+                                               static_cast<int>(todo.size())));
+    StreamOptions stream;
+    stream.threads = std::max(1, cores / jobs);
+    std::vector<InputFile> modelSources;
+    for (const SubjectSpec* spec : todo)
+        modelSources.push_back({setup.modelFileFor(*spec), modelDigests.get(*spec)});
     {
-        const int jobs = std::max(1, std::min<int>(runOptions.jobs, static_cast<int>(todo.size())));
         SubjectScheduler scheduler(todo.size(), jobs, [&](size_t k) {
-            return computeSubject(setup, *todo[k], callbacks, jobs == 1);
+            return computeSubject(setup, *todo[k], callbacks, jobs == 1,
+                                  {file, modelSources[k], stream});
         });
         int done = static_cast<int>(subjects.size() - todo.size());
-        for (size_t written = 0; written < todo.size(); ++written) {
+        for (size_t taken = 0; taken < todo.size(); ++taken) {
             auto [k, work] = scheduler.takeNext();
             const SubjectSpec& spec = *todo[k];
-            const size_t i = todoIndex[k];
-            const std::string part = partsDir + "/" + work->result.id + ".h5";
-            writeSubjectPart(setup, spec, part, options, modelDigests, *work);
-            SubjectOutcome& outcome = report.subjects[i];
+            SubjectOutcome& outcome = report.subjects[todoIndex[k]];
+            if (!work->error.empty()) {
+                try {
+                    file.writeFailedSubject(spec.id, work->error);
+                } catch (const Error& e) {
+                    work->error +=
+                        std::string(" (and its failure could not be written: ") + e.what() + ")";
+                }
+            }
             outcome.ok = work->error.empty();
             outcome.error = work->error;
-            sources[i] = {work->result.id, part};
             report.frames += work->frames;
             if (outcome.ok && callbacks.subjectDone)
                 callbacks.subjectDone(setup.modelFor(spec), work->result);
-            work.reset();  // free the subject's memory before taking the next
+            work.reset();
             scheduler.release();
             ++done;
             if (callbacks.subjectsProgress)
@@ -140,10 +134,11 @@ RunReport runSetup(const Setup& setup, const std::string& commandLine,
         }
     }
 
-    // 4. Assemble the output from the parts.
-    assembleOutput(setup, report, sources, commandLine);
-    std::error_code ignored;
-    std::filesystem::remove_all(partsDir, ignored);
+    // 5. A run in which no subject succeeded produced nothing worth a file.
+    if (report.countFailed() < static_cast<int>(report.subjects.size())) {
+        file.commit();
+        for (const std::string& partial : stale) std::filesystem::remove(partial);
+    }
     report.seconds = elapsed();
     return report;
 }

@@ -5,9 +5,9 @@
 #include <sstream>
 #include <vector>
 
+#include "jointkin/checksum.h"
 #include "jointkin/error.h"
 #include "jointkin/kinematics.h"
-#include "jointkin/checksum.h"
 #include "jointkin/result_file.h"
 #include "jointkin/static_checks.h"
 #include "jointkin/trial_io.h"
@@ -63,11 +63,13 @@ MarkerTrial readSetupTrial(const Setup& setup, const SubjectSpec& subject,
 }
 
 std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpec& spec,
-                                            const RunCallbacks& callbacks, bool reportFrames) {
+                                            const RunCallbacks& callbacks, bool reportFrames,
+                                            const SubjectOutput& output) {
     auto work = std::make_unique<SubjectWork>();
     SubjectResult& subject = work->result;
     subject.id = spec.id;
     subject.side = spec.side;
+    bool begun = false;
     try {
         std::future<std::vector<std::string>> checksums = startChecksums(spec);
         // The static trial is averaged, not filtered.
@@ -81,29 +83,52 @@ std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpe
                                    formatMillimetres(s.max_m) + " (RMS " +
                                    formatMillimetres(s.rms_m) + ") during the static trial");
         subject.staticMarkers = &work->staticTrial;
+        subject.staticSource.path = spec.staticPath;
         subject.calibration = calcCalibration(model, work->staticTrial);
+        output.file.beginSubject(subject, model, output.modelSource);
+        begun = true;
         const ImportSpec importSpec = makeImportSpec(setup, spec);
         for (const TrialSpec& t : spec.trials) {
+            // One trial's markers at a time: the next import reuses nothing of it.
             ImportedTrial imported = importTrial(t.path, importSpec, callbacks.warn);
-            MarkerTrial& markers = work->trials.emplace_back(std::move(imported.trial));
-            TrialResult trial;
+            TrialResult& trial = subject.trials.emplace_back();
             trial.name = t.name;
+            trial.source.path = t.path;
             trial.processing = std::move(imported.processing);
-            trial.markers = &markers;
-            trial.kinematics = calcTrialKinematics(
-                model, subject.calibration, markers, [&](long done, long total) {
+            trial.markers = &imported.trial;
+            std::unique_ptr<TrialStream> stream =
+                output.file.beginTrial(spec.id, trial, output.stream.blockFrames);
+            streamTrialKinematics(
+                model, subject.calibration, imported.trial, output.stream,
+                [&](const KinematicsBlock& block) {
+                    stream->write(block);
+                    trial.summary.add(block);
+                },
+                [&](long done, long total) {
                     if (reportFrames && callbacks.progress)
                         callbacks.progress(spec.id, t.name, done, total);
                 });
-            work->frames += markers.frameCount();
-            subject.trials.push_back(std::move(trial));
+            MarkerTrial& kept = work->trials.emplace_back();  // time and unit, for reports
+            kept.sourceFile = imported.trial.sourceFile;
+            kept.fileUnit = imported.trial.fileUnit;
+            kept.time_s = std::move(imported.trial.time_s);
+            trial.markers = &kept;
+            work->frames += static_cast<long>(kept.time_s.size());
         }
         const std::vector<std::string> digests = checksums.get();
-        subject.staticSource = {spec.staticPath, digests[0]};
+        subject.staticSource.sha256 = digests[0];
         for (size_t t = 0; t < subject.trials.size(); ++t)
-            subject.trials[t].source = {spec.trials[t].path, digests[1 + t]};
+            subject.trials[t].source.sha256 = digests[1 + t];
+        output.file.finishSubject(spec.id, digests[0],
+                                  std::vector<std::string>(digests.begin() + 1, digests.end()));
     } catch (const Error& e) {
         work->error = e.what();
+        if (begun) {
+            try {
+                output.file.discardSubject(spec.id);
+            } catch (const Error&) {
+            }
+        }
     }
     return work;
 }

@@ -6,6 +6,8 @@
 #include <memory>
 #include <string>
 
+#include "jointkin/kinematics_block.h"
+#include "jointkin/result_file.h"
 #include "jointkin/run.h"
 
 namespace jointkin {
@@ -19,10 +21,21 @@ struct SubjectWork {
     long frames = 0;
 };
 
-/// Computes `spec` with its model (Setup::modelFor). A user error is caught
-/// and kept in SubjectWork::error; the result then holds what was done.
-/// `reportFrames`: pass frame progress to callbacks.progress.
+/// Where and how computeSubject() writes.
+struct SubjectOutput {
+    ResultFile& file;
+    InputFile modelSource;  ///< the subject's model file and SHA-256
+    StreamOptions stream;   ///< blocks and threads of each trial
+};
+
+/// Computes `spec` with its model (Setup::modelFor), streaming every trial
+/// into `output.file` block by block as it is computed. A user error (or a
+/// write error) is caught and kept in SubjectWork::error, and what was
+/// written of the subject removed; the caller then records the failure. The
+/// result holds the calibration and each trial's angle summary, not its
+/// frames. `reportFrames`: pass frame progress to callbacks.progress.
 std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpec& spec,
-                                            const RunCallbacks& callbacks, bool reportFrames);
+                                            const RunCallbacks& callbacks, bool reportFrames,
+                                            const SubjectOutput& output);
 
 }  // namespace jointkin
