@@ -164,6 +164,32 @@ std::vector<double> readDoubles(mat_t* mat, matvar_t& var, const std::string& pa
     return values;
 }
 
+// The data of a marker variable (N x 3, column-major) in metres into
+// `positions_m` (3 x N). An uncompressed variable is read in pieces through
+// one small reused buffer, so reading a trial touches no fresh memory beyond
+// the positions themselves; a compressed one is inflated once, whole.
+void readMarkerPositions(mat_t* mat, matvar_t& var, const std::string& path,
+                         const std::string& name, Eigen::Index n, double scale,
+                         Eigen::Matrix3Xd& positions_m, std::vector<double>& piece) {
+    constexpr Eigen::Index kPiece = 1 << 15;  // 256 KB of doubles: stays in the cache
+    if (var.compression != MAT_COMPRESSION_NONE || var.rank != 2) {
+        const std::vector<double> data = readDoubles(mat, var, path, name);
+        for (Eigen::Index c = 0; c < 3; ++c)
+            for (Eigen::Index f = 0; f < n; ++f) positions_m(c, f) = data[c * n + f] * scale;
+        return;
+    }
+    piece.resize(static_cast<size_t>(std::min(kPiece, n)));
+    for (Eigen::Index c = 0; c < 3; ++c)
+        for (Eigen::Index begin = 0; begin < n; begin += kPiece) {
+            const Eigen::Index count = std::min(kPiece, n - begin);
+            if (Mat_VarReadDataLinear(mat, &var, piece.data(), static_cast<int>(c * n + begin), 1,
+                                      static_cast<int>(count)) != 0)
+                throw Error({path, 0, name, -1}, "cannot read the variable's data");
+            for (Eigen::Index f = 0; f < count; ++f)
+                positions_m(c, begin + f) = piece[static_cast<size_t>(f)] * scale;
+        }
+}
+
 bool isIgnoredName(const std::string& name) {
     return name.rfind("__", 0) == 0 || name == "rate";
 }
@@ -277,12 +303,11 @@ MarkerTrial readMatTrial(const std::string& path, const TrialReadOptions& option
 
     // NaN stays NaN. A row of three exact zeros is kept as a real position:
     // MATLAB users mark gaps with NaN, and the origin is a legal position.
+    std::vector<double> piece;
     for (const auto& [name, info] : markers) {
-        const std::vector<double> data = readDoubles(mat.get(), *headers.at(name), path, name);
         Eigen::Matrix3Xd positions_m(3, n);
         adviseHugePages(positions_m.data(), sizeof(double) * 3 * static_cast<size_t>(n));
-        for (Eigen::Index c = 0; c < 3; ++c)
-            for (Eigen::Index f = 0; f < n; ++f) positions_m(c, f) = data[c * n + f] * scale;
+        readMarkerPositions(mat.get(), *headers.at(name), path, name, n, scale, positions_m, piece);
         // A sample with any NaN coordinate is missing in all three.
         for (Eigen::Index f = 0; f < n; ++f)
             if (positions_m.col(f).hasNaN()) positions_m.col(f).setConstant(std::nan(""));

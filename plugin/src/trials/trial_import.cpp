@@ -109,12 +109,16 @@ void applyLabRotation(MarkerTrial& trial, const SimTK::Rotation& R_NewOld) {
     Eigen::Matrix3d R;
     for (int i = 0; i < 3; ++i)
         for (int j = 0; j < 3; ++j) R(i, j) = R_NewOld[i][j];
+    // The identity (z-up, the default) moves no value: only the NaN rule is
+    // applied, so the pass reads the trial without writing it.
+    const bool identity = R == Eigen::Matrix3d::Identity();
     for (Eigen::Matrix3Xd& p : trial.positions)
         for (Eigen::Index f = 0; f < p.cols(); ++f) {
             if (p.col(f).hasNaN()) {
                 p.col(f).setConstant(kNaN);
                 continue;
             }
+            if (identity) continue;
             const Eigen::Vector3d p_Old = p.col(f);
             p.col(f) = R * p_Old;
         }
