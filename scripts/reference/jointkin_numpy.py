@@ -389,13 +389,8 @@ def open_results(path, model_file, command_line, setup_xml=""):
 
 
 def _write_bytes(group, name, data):
-    """A uint8 dataset stored as jointkin stores one: from 4096 values on, in chunks of
-    up to 65536 deflated at level 4 (flags are mostly zero)."""
-    n = len(data)
-    if n < 4096:
-        return group.create_dataset(name, data=data)
-    return group.create_dataset(name, data=data, chunks=(min(n, 1 << 16),),
-                                compression="gzip", compression_opts=4)
+    """A uint8 dataset stored as jointkin's default output stores one: uncompressed."""
+    return group.create_dataset(name, data=data)
 
 
 def _write_joint_flags(group, flags, joint):
