@@ -8,6 +8,7 @@ add_library(jointkin SHARED
   # support/: what every layer needs and that knows no biomechanics
   src/support/error.cpp
   src/support/units.cpp
+  src/support/text.cpp
   src/support/checksum.cpp
   src/support/bulk_math.cpp
   src/support/bulk_math_avx2.cpp

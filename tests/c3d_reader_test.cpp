@@ -282,7 +282,7 @@ C3dFile makeRandomFile(std::mt19937_64& rng, std::size_t points, int frames) {
         Eigen::RowVectorXd r(frames);
         for (int f = 0; f < frames; ++f) {
             if (isMissing(rng)) {
-                p.col(f).setConstant(std::numeric_limits<double>::quiet_NaN());
+                p.col(f).setConstant(test::kNaN);
                 r(f) = -1;
             } else {
                 for (int k = 0; k < 3; ++k) p(k, f) = coordinate(rng);

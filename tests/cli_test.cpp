@@ -23,7 +23,7 @@ namespace fs = std::filesystem;
 namespace jointkin {
 namespace {
 
-const double kNaN = std::numeric_limits<double>::quiet_NaN();
+using jointkin::test::kNaN;
 const double kDegPerRad = 180 / SimTK::Pi;
 const char* const kPython = "/usr/bin/python3";
 /// Marker coordinates go through the .trc with 9 decimals of a millimetre:

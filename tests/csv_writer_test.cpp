@@ -21,7 +21,7 @@ using jointkin::MarkerTrial;
 using jointkin::TrialReadOptions;
 namespace test = jointkin::test;
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+using jointkin::test::kNaN;
 
 // ---- CSV export ------------------------------------------------------------------------
 

@@ -36,7 +36,7 @@ using jointkin::MarkerTrial;
 using jointkin::TrialReadOptions;
 namespace test = jointkin::test;
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+using jointkin::test::kNaN;
 constexpr double kRate_hz = 100;
 
 // The common data: mm values (floats, as doubles) and the trial every reader

@@ -13,7 +13,7 @@
 namespace jointkin {
 namespace {
 
-const double kNaN = std::numeric_limits<double>::quiet_NaN();
+using jointkin::test::kNaN;
 const double kOneDegree = SimTK::Pi / 180;
 
 // The document's static thigh markers, in metres.

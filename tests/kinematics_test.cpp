@@ -16,7 +16,7 @@ namespace jointkin {
 namespace {
 
 using test::tol::kExactAngle_rad;
-const double kNaN = std::numeric_limits<double>::quiet_NaN();
+using jointkin::test::kNaN;
 const double kDeg = SimTK::Pi / 180;
 /// Positions are rebuilt from products of a few rotations of unit size
 /// applied to lengths under 2 m: rounding stays far below a nanometre.

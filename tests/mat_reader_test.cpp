@@ -29,7 +29,7 @@ using jointkin::MarkerTrial;
 using jointkin::readMatTrial;
 using jointkin::TrialReadOptions;
 
-const double kNan = std::numeric_limits<double>::quiet_NaN();
+using jointkin::test::kNaN;
 
 struct MatVariable {
     std::string name;
@@ -98,7 +98,7 @@ std::vector<MatVariable> makeDynamicVariables() {
         265.75, 522.875, 705.25;
     t2 << 328.6312, 452.4911, 675.8262,  //
         329.0, 453.0, 675.0,             //
-        kNan, kNan, kNan,                //
+        kNaN, kNaN, kNaN,                //
         330.1, 454.2, 673.3;
     s1 << 270.4434, 522.7805, 322.9194,  //
         0.0, 0.0, 0.0,                   //

@@ -36,7 +36,7 @@ using Transform = SimTK::Transform;
 using Rotation = SimTK::Rotation;
 using Vec3 = SimTK::Vec3;
 
-const double kNaN = std::numeric_limits<double>::quiet_NaN();
+using jointkin::test::kNaN;
 const double kDeg = SimTK::Pi / 180;
 /// Positions rebuilt from products of a few unit rotations applied to
 /// lengths under 3 m: rounding stays far below a nanometre.
@@ -1485,12 +1485,12 @@ TEST(ModelLanguageRegistry, TheModelReaderBuildsEachNewConstruct) {
     EXPECT_FALSE(model.joints[0].angleSets[0].continuous);
     // Static markers: the pointers and B5 (only in a cross axis) are needed,
     // the landmarks are not markers.
-    const std::vector<std::string> names = model.calcStaticMarkers();
+    const std::vector<std::string> names = model.listStaticMarkers();
     for (const char* m : {"P1", "P2", "B5", "A4"})
         EXPECT_NE(std::find(names.begin(), names.end(), m), names.end()) << m;
     for (const char* l : {"V", "W", "OT"})
         EXPECT_EQ(std::find(names.begin(), names.end(), l), names.end()) << l;
-    EXPECT_EQ(model.calcDynamicMarkers(),
+    EXPECT_EQ(model.listDynamicMarkers(),
               (std::vector<std::string>{"A1", "A2", "A3", "B1", "B2", "B3", "B4"}));
 }
 

@@ -158,10 +158,10 @@ TEST(ModelXml, RecordsTheLineOfEachItem) {
 
 TEST(ModelXml, ListsTheMarkersEachTrialMustHold) {
     const Model model = readModelText(readKneeText(), kInlineFile);
-    EXPECT_EQ(model.calcDynamicMarkers(),
+    EXPECT_EQ(model.listDynamicMarkers(),
               (std::vector<std::string>{"T2", "T1", "T3", "S2", "S1", "S3"}));
     // Landmark names (KJC, AJC) are derived, not markers; PSIS is not used.
-    EXPECT_EQ(model.calcStaticMarkers(),
+    EXPECT_EQ(model.listStaticMarkers(),
               (std::vector<std::string>{"T2", "T1", "T3", "S2", "S1", "S3", "LAT_KNEE", "MED_KNEE",
                                         "LAT_ANKLE", "MED_ANKLE", "ASIS"}));
 }

@@ -31,7 +31,7 @@ namespace fs = std::filesystem;
 namespace jointkin {
 namespace {
 
-const double kNaN = std::numeric_limits<double>::quiet_NaN();
+using jointkin::test::kNaN;
 const double kDegPerRad = 180 / SimTK::Pi;
 /// Written angles are the library's radians times one constant: a few ulps.
 constexpr double kWrittenAngle_deg = test::tol::kRoundoff;

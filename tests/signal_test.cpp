@@ -24,7 +24,7 @@ namespace jointkin {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+using jointkin::test::kNaN;
 constexpr const char* kPython = "/usr/bin/python3";
 
 namespace tol {

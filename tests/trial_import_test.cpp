@@ -22,7 +22,7 @@ using jointkin::Error;
 using jointkin::MarkerTrial;
 namespace test = jointkin::test;
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+using jointkin::test::kNaN;
 
 // ---- lab axes ------------------------------------------------------------------------
 

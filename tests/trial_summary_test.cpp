@@ -19,7 +19,7 @@ using jointkin::LengthUnit;
 using jointkin::MarkerTrial;
 namespace test = jointkin::test;
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+using jointkin::test::kNaN;
 
 // ---- static spread ------------------------------------------------------------
 

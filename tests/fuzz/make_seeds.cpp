@@ -92,7 +92,7 @@ void writeDictionary(const fs::path& path, const std::set<std::string>& tokens) 
 /// The first `frames` frames of a C3D file, written as an Intel float file.
 void writeSmallC3d(const fs::path& from, const fs::path& to, int frames) {
     jointkin::C3dFile file = jointkin::readC3dFile(from.string());
-    frames = std::min(frames, file.frameCount());
+    frames = static_cast<int>(std::min<long>(frames, file.frameCount()));
     file.lastFrame = file.firstFrame + frames - 1;
     for (auto& p : file.points) p = Eigen::Matrix3Xd(p.leftCols(frames));
     for (auto& r : file.residuals) r = Eigen::RowVectorXd(r.leftCols(frames));
@@ -109,7 +109,7 @@ void writeSmallC3d(const fs::path& from, const fs::path& to, int frames) {
 /// not read back with `frames` frames (a layout this simple edit cannot keep).
 bool writeTrimmedC3d(const fs::path& from, const fs::path& to, int frames) {
     const jointkin::C3dFile file = jointkin::readC3dFile(from.string());
-    frames = std::min(frames, file.frameCount());
+    frames = static_cast<int>(std::min<long>(frames, file.frameCount()));
     std::string bytes = readFile(from);
     const bool bigEndian = file.processor == jointkin::C3dProcessor::Mips;
     const auto getWord = [&](std::size_t at) {

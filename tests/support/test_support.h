@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 
 #include <functional>
+#include <limits>
 #include <map>
 #include <random>
 #include <string>
@@ -26,6 +27,9 @@ constexpr double kExactAngle_rad = kExactAngle_deg * 3.14159265358979323846 / 18
 /// Two double computations of the same closed form differ by a few ulps.
 constexpr double kRoundoff = 1e-12;
 }  // namespace tol
+
+/// A missing sample or an undefined angle, as the library writes it.
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 /// SHA-256 of "abc" and of no bytes (FIPS 180-4 examples), for stand-in files
 /// whose digest is known without the code under test.

@@ -84,7 +84,7 @@ struct C3dFile {
     std::vector<C3dEvent> events;
     std::vector<C3dParameter> parameters;  ///< every parameter, in file order
 
-    int frameCount() const { return lastFrame - firstFrame + 1; }
+    long frameCount() const { return long{lastFrame} - firstFrame + 1; }
     int pointCount() const { return static_cast<int>(labels.size()); }
     /// Analog samples per point frame (ANALOG:RATE / POINT:RATE); 0 without analog.
     int analogSamplesPerFrame() const;

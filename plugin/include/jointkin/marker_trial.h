@@ -21,7 +21,7 @@ struct MarkerTrial {
     LengthUnit fileUnit = LengthUnit::Metre;  ///< unit the file was stored in
     std::string unitSource;  ///< how fileUnit was decided: "file header", "--units", ...
 
-    int frameCount() const { return static_cast<int>(time_s.size()); }
+    long frameCount() const { return static_cast<long>(time_s.size()); }
     int markerCount() const { return static_cast<int>(labels.size()); }
     /// Frames per second, Hz: 1 / the median of the time steps, so a few
     /// dropped frames do not move it. NaN with fewer than 2 frames or a

@@ -137,10 +137,13 @@ struct Model {
     /// Index into landmarks, or -1.
     int findLandmark(const std::string& name) const;
     /// Markers every dynamic trial must hold: all technical-frame markers.
-    std::vector<std::string> calcDynamicMarkers() const;
+    std::vector<std::string> listDynamicMarkers() const;
     /// Markers the static trial must hold: the above plus every marker a
     /// landmark or anatomical frame refers to.
-    std::vector<std::string> calcStaticMarkers() const;
+    std::vector<std::string> listStaticMarkers() const;
+    /// Former names, kept only until kinematics.cpp switches to the list* names.
+    std::vector<std::string> calcDynamicMarkers() const { return listDynamicMarkers(); }
+    std::vector<std::string> calcStaticMarkers() const { return listStaticMarkers(); }
 };
 
 }  // namespace jointkin

@@ -4,9 +4,7 @@
 #include <tinyxml2.h>
 
 #include <cassert>
-#include <cerrno>
 #include <cmath>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <list>
@@ -15,9 +13,15 @@
 #include <sstream>
 
 #include "jointkin/units.h"
+#include "support/text.h"
 
 namespace jointkin {
 namespace {
+
+using text::formatNumber;
+using text::parseInteger;
+using text::parseNumber;
+using text::trim;
 
 std::string readFileText(const std::string& path, const ErrorContext& where) {
     std::ifstream in(path, std::ios::binary);
@@ -25,12 +29,6 @@ std::string readFileText(const std::string& path, const ErrorContext& where) {
     std::ostringstream text;
     text << in.rdbuf();
     return text.str();
-}
-
-std::string trim(const std::string& text) {
-    const size_t b = text.find_first_not_of(" \t\r\n");
-    if (b == std::string::npos) return "";
-    return text.substr(b, text.find_last_not_of(" \t\r\n") - b + 1);
 }
 
 bool isItemName(const std::string& name) {
@@ -42,28 +40,8 @@ bool isItemName(const std::string& name) {
     return true;
 }
 
-std::optional<double> parseNumber(const std::string& text) {
-    const char* begin = text.c_str();
-    char* end = nullptr;
-    errno = 0;
-    const double value = std::strtod(begin, &end);
-    while (*end == ' ' || *end == '\t') ++end;
-    if (end == begin || *end != '\0' || errno == ERANGE || !std::isfinite(value))
-        return std::nullopt;
-    return value;
-}
-
-std::optional<long> parseInteger(const std::string& text) {
-    const char* begin = text.c_str();
-    char* end = nullptr;
-    errno = 0;
-    const long value = std::strtol(begin, &end, 10);
-    while (*end == ' ' || *end == '\t') ++end;
-    if (end == begin || *end != '\0' || errno == ERANGE) return std::nullopt;
-    return value;
-}
-
-// "-z" style: whether a slot accepts a type.
+// Whether a child slot takes an element of `type`: a slot names either one
+// type ("Joint") or a whole category in angle brackets ("<TechnicalFrameRule>").
 bool slotAccepts(const ChildInfo& slot, const TypeInfo& type) {
     if (!slot.element.empty() && slot.element.front() == '<')
         return slot.element == "<" + type.category + ">";
@@ -89,11 +67,11 @@ const std::string& Element::getText(const std::string& property) const {
 }
 
 double Element::getNumber(const std::string& property) const {
-    return parseNumber(getText(property)).value_or(0.0);
+    return parseNumber(trim(getText(property))).value_or(0.0);
 }
 
 long Element::getInteger(const std::string& property) const {
-    return parseInteger(getText(property)).value_or(0);
+    return parseInteger(trim(getText(property))).value_or(0);
 }
 
 double Element::getAngle(const std::string& property) const {
@@ -268,7 +246,7 @@ class DocumentReader {
                            ? "is empty: it needs at least one label (space separated)"
                            : "";
             case ValueKind::Number: {
-                const std::optional<double> v = parseNumber(value);
+                const std::optional<double> v = parseNumber(trim(value));
                 if (!v) return quoted + " is not a number";
                 if (*v < p.min || *v > p.max)
                     return quoted + " is outside [" + formatNumber(p.min) + ", " +
@@ -276,7 +254,7 @@ class DocumentReader {
                 return "";
             }
             case ValueKind::Integer: {
-                const std::optional<long> v = parseInteger(value);
+                const std::optional<long> v = parseInteger(trim(value));
                 if (!v) return quoted + " is not a whole number";
                 if (static_cast<double>(*v) < p.min || static_cast<double>(*v) > p.max)
                     return quoted + " is outside [" + formatNumber(p.min) + ", " +
@@ -293,12 +271,6 @@ class DocumentReader {
                 }
         }
         return "";
-    }
-
-    static std::string formatNumber(double v) {
-        std::ostringstream out;
-        out << v;
-        return out.str();
     }
 
     void readBody(const tinyxml2::XMLElement& xml, Element& e) {

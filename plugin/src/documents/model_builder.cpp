@@ -7,11 +7,11 @@
 #include <cmath>
 #include <optional>
 #include <set>
-#include <sstream>
 
 #include "jointkin/document.h"
 #include "jointkin/error.h"
 #include "jointkin/three_marker_frame.h"
+#include "support/text.h"
 
 namespace jointkin {
 namespace {
@@ -110,10 +110,9 @@ class ModelBuilder {
         double sum = 0;
         for (double w : l.weights) sum += w;
         if (std::abs(sum - 1) > 1e-9) {
-            std::ostringstream text;
-            text << "the weights sum to " << sum
-                 << ", not 1 (otherwise the point depends on the lab's origin)";
-            errors_.add(e.at("weights"), text.str());
+            errors_.add(e.at("weights"),
+                        "the weights sum to " + text::formatNumber(sum) +
+                            ", not 1 (otherwise the point depends on the lab's origin)");
         }
     }
 

@@ -10,7 +10,6 @@
 #pragma once
 
 #include <cstddef>
-#include <sstream>
 #include <string>
 
 #include "jointkin/error.h"
@@ -28,14 +27,6 @@ inline constexpr std::size_t kHeaderEventTimesByte = 304;
 inline constexpr std::size_t kHeaderEventFlagsByte = 376;
 inline constexpr std::size_t kHeaderEventLabelsByte = 396;
 inline constexpr int kMaxLabelsPerParameter = 255;  // a dimension is one byte
-
-/// A number in a message: up to 10 significant digits.
-inline std::string formatNumber(double value) {
-    std::ostringstream out;
-    out.precision(10);
-    out << value;
-    return out.str();
-}
 
 [[noreturn]] inline void throwC3dError(const std::string& path, const std::string& item,
                                        const std::string& what) {

@@ -15,28 +15,17 @@
 #include "formats/c3d_format.h"
 #include "jointkin/error.h"
 #include "jointkin/trial_io.h"
+#include "support/numbers.h"
+#include "support/text.h"
 
 namespace jointkin {
 using namespace c3d;
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+using text::formatNumber;
 
-std::string trimText(const std::string& text) {
-    const auto isBlank = [](char c) {
-        return c == ' ' || c == '\0' || c == '\t' || c == '\r' || c == '\n';
-    };
-    std::size_t begin = 0, end = text.size();
-    while (begin < end && isBlank(text[begin])) ++begin;
-    while (end > begin && isBlank(text[end - 1])) --end;
-    return text.substr(begin, end - begin);
-}
-
-std::string makeUpper(std::string text) {
-    std::transform(text.begin(), text.end(), text.begin(),
-                   [](unsigned char c) { return static_cast<char>(std::toupper(c)); });
-    return text;
-}
+// C3D pads labels and descriptions with blanks or NULs.
+std::string trimText(const std::string& text) { return text::trim(text, text::kWhitespaceOrNul); }
 
 std::string formatCount(std::uint64_t value) {
     return std::to_string(value);
@@ -296,9 +285,9 @@ std::vector<C3dParameter> readParameters(const ByteReader& in, const std::string
 
 const C3dParameter* findIn(const std::vector<C3dParameter>& parameters, const std::string& group,
                            const std::string& name) {
-    const std::string g = makeUpper(group), n = makeUpper(name);
+    const std::string g = text::toUpper(group), n = text::toUpper(name);
     for (const C3dParameter& p : parameters)
-        if (makeUpper(p.group) == g && makeUpper(p.name) == n) return &p;
+        if (text::toUpper(p.group) == g && text::toUpper(p.name) == n) return &p;
     return nullptr;
 }
 
@@ -557,7 +546,7 @@ void findAnalogLayout(const C3dHeader& header, const ParameterTable& table, cons
     }
     if (const C3dParameter* format = table.find("ANALOG", "FORMAT"))
         layout.unsignedAnalog = format->type == -1 && !format->strings.empty() &&
-                                makeUpper(format->strings.front()) == "UNSIGNED";
+                                text::toUpper(format->strings.front()) == "UNSIGNED";
 }
 
 /// The file must hold every frame the layout promises.

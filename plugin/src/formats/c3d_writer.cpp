@@ -11,10 +11,13 @@
 #include <vector>
 
 #include "formats/c3d_format.h"
+#include "support/text.h"
 
 namespace jointkin {
 using namespace c3d;
 namespace {
+
+using text::formatNumber;
 
 /// Little-endian (Intel) byte sink.
 class ByteWriter {
@@ -214,7 +217,7 @@ void checkWritable(const std::string& path, const C3dFile& file) {
 void writeC3dFile(const std::string& path, const C3dFile& file) {
     checkWritable(path, file);
     const std::size_t points = file.labels.size();
-    const int frames = file.frameCount();
+    const long frames = file.frameCount();
     const int perFrame = file.analogSamplesPerFrame();
     const auto channels = static_cast<std::size_t>(file.analog.rows());
     const std::size_t analogValues = channels * static_cast<std::size_t>(perFrame);
@@ -241,7 +244,7 @@ void writeC3dFile(const std::string& path, const C3dFile& file) {
         w.addFloat(point, "SCALE", scale);
         w.addFloat(point, "RATE", file.rate_hz);
         w.addInt(point, "DATA_START", dataStart);
-        w.addInt(point, "FRAMES", frames);  // > 32767 wraps, read back as unsigned
+        w.addInt(point, "FRAMES", static_cast<int>(frames));  // <= 0xffff; > 32767 reads back as unsigned
         w.addText(point, "UNITS", file.units);
         w.addStringList(point, "LABELS", labels);
         w.addStringList(point, "DESCRIPTIONS", descriptions);

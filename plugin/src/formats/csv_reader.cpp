@@ -24,16 +24,17 @@
 
 #include "jointkin/error.h"
 #include "jointkin/trial_io.h"
-#include "support/text_fields.h"
+#include "support/text.h"
+#include "support/numbers.h"
 
 namespace jointkin {
 namespace {
 
 using text::equalsIgnoringCase;
-using text::isBlankChar;
+using text::isWhitespace;
 using text::isMissingField;
 using text::parseNumber;
-using text::trimBlanks;
+using text::trim;
 
 // Fields of one line, trimmed and unquoted. Throws Error at `lineNumber` for a
 // quote that is never closed.
@@ -42,7 +43,7 @@ std::vector<std::string> splitCsvFields(const std::string& line, const std::stri
     std::vector<std::string> fields;
     size_t i = 0;
     while (true) {
-        while (i < line.size() && isBlankChar(line[i])) ++i;
+        while (i < line.size() && isWhitespace(line[i])) ++i;
         std::string field;
         if (i < line.size() && line[i] == '"') {
             const size_t opening = i++;
@@ -67,11 +68,11 @@ std::vector<std::string> splitCsvFields(const std::string& line, const std::stri
             // Anything between the closing quote and the comma is kept, so a
             // stray character makes the field fail to parse rather than vanish.
             const size_t comma = line.find(',', i);
-            field += trimBlanks(line.substr(i, comma - i));
+            field += trim(line.substr(i, comma - i));
             i = comma;
         } else {
             const size_t comma = line.find(',', i);
-            field = trimBlanks(line.substr(i, comma - i));
+            field = trim(line.substr(i, comma - i));
             i = comma;
         }
         fields.push_back(field);
@@ -116,7 +117,7 @@ MarkerTrial readCsvTrial(const std::string& path, const TrialReadOptions& option
     const double toMetres = metresPer(trial.fileUnit);
 
     // Header: every problem of the line in one pass.
-    if (!readLine() || trimBlanks(line).empty())
+    if (!readLine() || trim(line).empty())
         throw Error({path, 1, "", -1},
                     "expected a header 'time,<marker>_X,<marker>_Y,<marker>_Z,...' on line 1");
     const std::vector<std::string> names = splitCsvFields(line, path, 1);
@@ -177,14 +178,13 @@ MarkerTrial readCsvTrial(const std::string& path, const TrialReadOptions& option
 
     // Rows. One missing coordinate makes the whole sample NaN; exact zeros are
     // kept as positions.
-    const double nan = std::numeric_limits<double>::quiet_NaN();
     std::vector<std::vector<double>> coordinates_m(labels.size());  // per marker, x y z per frame
     int previousLine = 0;
     std::string previousTime;  // as written, for messages
     std::vector<double> row(columns.size());
     std::vector<bool> isMissing(labels.size());
     while (readLine()) {
-        if (trimBlanks(line).empty()) continue;
+        if (trim(line).empty()) continue;
         const std::vector<std::string> fields = splitCsvFields(line, path, lineNumber);
         if (fields.size() != columns.size()) {
             const bool isLong = fields.size() > columns.size();
@@ -215,7 +215,7 @@ MarkerTrial readCsvTrial(const std::string& path, const TrialReadOptions& option
             }
             if (isMissingField(field)) {
                 isMissing[static_cast<size_t>(column.marker)] = true;
-                row[i] = nan;
+                row[i] = kNaN;
                 continue;
             }
             const std::optional<double> value = parseNumber(field);
@@ -229,7 +229,7 @@ MarkerTrial readCsvTrial(const std::string& path, const TrialReadOptions& option
         for (size_t m = 0; m < labels.size(); ++m)
             for (size_t axis = 0; axis < 3; ++axis)
                 coordinates_m[m].push_back(
-                    isMissing[m] ? nan : row[static_cast<size_t>(axisColumns[m][axis])]);
+                    isMissing[m] ? kNaN : row[static_cast<size_t>(axisColumns[m][axis])]);
     }
     if (in.bad()) throw Error({path, lineNumber, "", -1}, "read error");
     if (trial.time_s.empty()) throw Error({path, 0, "", -1}, "no data rows after the header");

@@ -62,7 +62,7 @@ void writeTrialCsv(const MarkerTrial& trial, const std::string& path) {
     text += "\n";
     std::fputs(text.c_str(), out.get());
     char number[40];
-    for (int f = 0; f < trial.frameCount(); ++f) {
+    for (long f = 0; f < trial.frameCount(); ++f) {
         text.clear();
         std::snprintf(number, sizeof number, "%.17g", trial.time_s[f]);
         text += number;

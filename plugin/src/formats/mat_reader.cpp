@@ -8,7 +8,6 @@
 #include <matio.h>
 
 #include <algorithm>
-#include <cctype>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
@@ -23,6 +22,8 @@
 #include "jointkin/error.h"
 #include "jointkin/trial_io.h"
 #include "formats/mat_v5_check.h"
+#include "support/numbers.h"
+#include "support/text.h"
 
 namespace jointkin {
 namespace {
@@ -139,13 +140,7 @@ std::string readCharText(const matvar_t& var, size_t count) {
         }
         text += code < 128 ? static_cast<char>(code) : '?';
     }
-    // A char matrix may be padded with blanks or NULs.
-    const auto isPad = [](char c) {
-        return c == '\0' || std::isspace(static_cast<unsigned char>(c));
-    };
-    while (!text.empty() && isPad(text.back())) text.pop_back();
-    text.erase(text.begin(), std::find_if_not(text.begin(), text.end(), isPad));
-    return text;
+    return text::trim(text, text::kWhitespaceOrNul);  // a char matrix may be padded with NULs
 }
 
 // The values of a real double matrix, column-major, read through the header
@@ -285,7 +280,7 @@ MarkerTrial readMatTrial(const std::string& path, const TrialReadOptions& option
             for (Eigen::Index f = 0; f < n; ++f) positions_m(c, f) = data[c * n + f] * scale;
         // A sample with any NaN coordinate is missing in all three.
         for (Eigen::Index f = 0; f < n; ++f)
-            if (positions_m.col(f).hasNaN()) positions_m.col(f).setConstant(std::nan(""));
+            if (positions_m.col(f).hasNaN()) positions_m.col(f).setConstant(kNaN);
         trial.addMarker(name, std::move(positions_m));
     }
     return trial;

@@ -22,19 +22,20 @@
 
 #include "jointkin/error.h"
 #include "jointkin/trial_io.h"
-#include "support/text_fields.h"
+#include "support/text.h"
+#include "support/numbers.h"
 
 namespace jointkin {
 namespace {
 
 using text::equalsIgnoringCase;
-using text::isBlankChar;
+using text::isWhitespace;
 using text::isMissingField;
 using text::parseNumber;
-using text::trimBlanks;
+using text::trim;
 
 bool isBlankLine(const std::string& line) {
-    return trimBlanks(line).empty();
+    return trim(line).empty();
 }
 
 // Fields of one line; trailing empty fields (a row ending in tabs) are dropped
@@ -45,16 +46,16 @@ std::vector<std::string> splitFields(const std::string& line) {
         size_t start = 0;
         while (true) {
             const size_t tab = line.find('\t', start);
-            fields.push_back(trimBlanks(line.substr(start, tab - start)));
+            fields.push_back(trim(line.substr(start, tab - start)));
             if (tab == std::string::npos) break;
             start = tab + 1;
         }
     } else {
         size_t i = 0;
         while (i < line.size()) {
-            while (i < line.size() && isBlankChar(line[i])) ++i;
+            while (i < line.size() && isWhitespace(line[i])) ++i;
             const size_t start = i;
-            while (i < line.size() && !isBlankChar(line[i])) ++i;
+            while (i < line.size() && !isWhitespace(line[i])) ++i;
             if (i > start) fields.push_back(line.substr(start, i - start));
         }
     }
@@ -156,7 +157,6 @@ MarkerTrial readTrcTrial(const std::string& path, const TrialReadOptions& option
     // Exact zeros are kept as positions.
     const size_t markerCount = labels.size();
     const size_t fieldCount = 2 + 3 * markerCount;
-    const double nan = std::numeric_limits<double>::quiet_NaN();
     const double scale = metresPer(trial.fileUnit);
     std::vector<double> coordinates_m;  // frame after frame, 3 per marker
     while (source.readLine(line)) {
@@ -181,7 +181,7 @@ MarkerTrial readTrcTrial(const std::string& path, const TrialReadOptions& option
                                 (i < fields.size() ? fields[i] : std::string()) + "'");
         trial.time_s.push_back(*parseNumber(fields[1]));
         for (size_t m = 0; m < markerCount; ++m) {
-            double sample[3] = {nan, nan, nan};
+            double sample[3] = {kNaN, kNaN, kNaN};
             bool isMissing = false;
             for (size_t c = 0; c < 3; ++c) {
                 const size_t i = 2 + 3 * m + c;
@@ -195,7 +195,7 @@ MarkerTrial readTrcTrial(const std::string& path, const TrialReadOptions& option
                                 "expected a number, blank or NaN, got '" + fields[i] + "'");
                 sample[c] = *value * scale;
             }
-            for (size_t c = 0; c < 3; ++c) coordinates_m.push_back(isMissing ? nan : sample[c]);
+            for (size_t c = 0; c < 3; ++c) coordinates_m.push_back(isMissing ? kNaN : sample[c]);
         }
     }
     const long frameCount = static_cast<long>(trial.time_s.size());

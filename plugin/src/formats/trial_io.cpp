@@ -7,6 +7,7 @@
 #include <filesystem>
 
 #include "jointkin/error.h"
+#include "support/text.h"
 
 namespace jointkin {
 
@@ -24,9 +25,7 @@ const std::vector<TrialFormatInfo>& trialFormats() {
 }
 
 const TrialFormatInfo* findTrialFormat(const std::string& path) {
-    std::string extension = std::filesystem::path(path).extension().string();
-    std::transform(extension.begin(), extension.end(), extension.begin(),
-                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    const std::string extension = text::toLower(std::filesystem::path(path).extension().string());
     for (const TrialFormatInfo& format : trialFormats())
         for (const std::string& e : format.extensions)
             if (e == extension) return &format;

@@ -15,11 +15,10 @@
 
 #include "jointkin/error.h"
 #include "jointkin/marker_trial.h"
+#include "support/numbers.h"
 
 namespace jointkin {
 namespace {
-
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 /// Smallest useful scatter of a cluster: 1e-9 m markers, squared.
 constexpr double kMinScatter_m2 = 1e-18;
 

@@ -1,5 +1,6 @@
 // Segment frames from points. Notation: docs/notation.md.
 #include "jointkin/frames.h"
+#include "support/numbers.h"
 
 #include <cmath>
 #include <limits>
@@ -7,11 +8,6 @@
 namespace jointkin {
 namespace {
 constexpr double kMinEdge_m = 1e-9;
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-bool isFinite(const SimTK::Vec3& v) {
-    return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]);
-}
 
 SimTK::Rotation makeRotationFromColumns(const SimTK::Vec3& x, const SimTK::Vec3& y,
                                         const SimTK::Vec3& z) {
@@ -59,7 +55,7 @@ FrameFlag calcThreeMarkerFrameSine(const SimTK::Vec3& p_origin, const SimTK::Vec
     // One test catches NaN markers too: every comparison with NaN is false.
     if (!(lu >= kMinEdge_m && lw >= kMinEdge_m && lc >= lw * sinMinAngle)) {
         X_GcsLcs = makeNaNTransform();
-        return isFinite(p_origin) && isFinite(p_axis) && isFinite(p_plane) ? FrameDegenerate
+        return p_origin.isFinite() && p_axis.isFinite() && p_plane.isFinite() ? FrameDegenerate
                                                                            : FrameMissingMarker;
     }
     const double ic = 1 / lc;

@@ -43,15 +43,15 @@ void addUnique(std::vector<std::string>& names, const std::string& name) {
 }
 }  // namespace
 
-std::vector<std::string> Model::calcDynamicMarkers() const {
+std::vector<std::string> Model::listDynamicMarkers() const {
     std::vector<std::string> names;
     for (const SegmentDef& s : segments)
         for (const std::string& m : s.technical->markerNames()) addUnique(names, m);
     return names;
 }
 
-std::vector<std::string> Model::calcStaticMarkers() const {
-    std::vector<std::string> names = calcDynamicMarkers();
+std::vector<std::string> Model::listStaticMarkers() const {
+    std::vector<std::string> names = listDynamicMarkers();
     auto addPoint = [&](const std::string& point) {
         if (!point.empty() && findLandmark(point) < 0) addUnique(names, point);
     };

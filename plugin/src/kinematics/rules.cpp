@@ -1,5 +1,6 @@
 // The defaults of the rule interfaces (rules.h).
 #include "jointkin/rules.h"
+#include "support/numbers.h"
 
 #include <algorithm>
 #include <cmath>
@@ -11,7 +12,7 @@ void TechnicalFrameRule::calcPosesWithResidual(const double* const* markers, lon
                                                SimTK::Transform* X_GcsLcs, unsigned char* flags,
                                                double* fitResidual_m) const {
     calcPoses(markers, n, X_GcsLcs, flags);
-    std::fill(fitResidual_m, fitResidual_m + n, std::numeric_limits<double>::quiet_NaN());
+    std::fill(fitResidual_m, fitResidual_m + n, kNaN);
 }
 
 std::shared_ptr<const TechnicalFrameRule> TechnicalFrameRule::calibrate(const MarkerTrial&) const {

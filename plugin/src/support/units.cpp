@@ -1,4 +1,5 @@
 #include "jointkin/units.h"
+#include "support/text.h"
 
 #include <SimTKcommon.h>
 
@@ -6,16 +7,8 @@
 #include <cctype>
 
 namespace jointkin {
-namespace {
-std::string toLower(std::string text) {
-    std::transform(text.begin(), text.end(), text.begin(),
-                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-    return text;
-}
-}  // namespace
-
 std::optional<LengthUnit> parseLengthUnit(const std::string& text) {
-    const std::string t = toLower(text);
+    const std::string t = text::toLower(text);
     if (t == "mm" || t == "millimetre" || t == "millimeter" || t == "millimetres" ||
         t == "millimeters")
         return LengthUnit::Millimetre;
@@ -28,7 +21,7 @@ std::optional<LengthUnit> parseLengthUnit(const std::string& text) {
 }
 
 std::optional<AngleUnit> parseAngleUnit(const std::string& text) {
-    const std::string t = toLower(text);
+    const std::string t = text::toLower(text);
     if (t == "deg" || t == "degree" || t == "degrees") return AngleUnit::Degree;
     if (t == "rad" || t == "radian" || t == "radians") return AngleUnit::Radian;
     return std::nullopt;

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "jointkin/error.h"
+#include "support/numbers.h"
 
 namespace jointkin {
 
@@ -15,7 +16,7 @@ int MarkerTrial::findMarker(const std::string& label) const {
 }
 
 double MarkerTrial::findSampleRate() const {
-    if (time_s.size() < 2) return std::numeric_limits<double>::quiet_NaN();
+    if (time_s.size() < 2) return kNaN;
     std::vector<double> steps_s(time_s.size() - 1);
     for (size_t f = 0; f + 1 < time_s.size(); ++f) steps_s[f] = time_s[f + 1] - time_s[f];
     const size_t half = steps_s.size() / 2;
@@ -26,7 +27,7 @@ double MarkerTrial::findSampleRate() const {
             *std::max_element(steps_s.begin(), steps_s.begin() + static_cast<long>(half));
         median_s = (median_s + below) / 2;
     }
-    return median_s > 0 ? 1 / median_s : std::numeric_limits<double>::quiet_NaN();
+    return median_s > 0 ? 1 / median_s : kNaN;
 }
 
 void MarkerTrial::addMarker(const std::string& label, Eigen::Matrix3Xd positions_m) {
@@ -47,8 +48,8 @@ MarkerTrial calcStaticMean(const MarkerTrial& trial) {
     mean.unitSource = trial.unitSource;
     double timeSum = 0;
     for (double t : trial.time_s) timeSum += t;
-    mean.time_s = {trial.frameCount() > 0 ? timeSum / trial.frameCount() : 0.0};
-    const double nan = std::numeric_limits<double>::quiet_NaN();
+    const long frames = trial.frameCount();
+    mean.time_s = {frames > 0 ? timeSum / static_cast<double>(frames) : 0.0};
     for (int m = 0; m < trial.markerCount(); ++m) {
         const Eigen::Matrix3Xd& p = trial.positions[m];
         Eigen::Vector3d sum = Eigen::Vector3d::Zero();
@@ -60,7 +61,7 @@ MarkerTrial calcStaticMean(const MarkerTrial& trial) {
         }
         Eigen::Matrix3Xd one(3, 1);
         one.col(0) = count > 0 ? Eigen::Vector3d(sum / static_cast<double>(count))
-                               : Eigen::Vector3d(nan, nan, nan);
+                               : Eigen::Vector3d(kNaN, kNaN, kNaN);
         mean.addMarker(trial.labels[m], std::move(one));
     }
     return mean;

@@ -10,6 +10,8 @@
 #include <sstream>
 
 #include "jointkin/error.h"
+#include "support/numbers.h"
+#include "support/text.h"
 
 namespace jointkin {
 namespace {
@@ -21,12 +23,7 @@ bool isSampleValid(const Eigen::Matrix3Xd& p, long f) {
     return std::isfinite(p(0, f)) && std::isfinite(p(1, f)) && std::isfinite(p(2, f));
 }
 
-std::string formatNumber(double value) {
-    std::ostringstream out;
-    out.precision(10);
-    out << value;
-    return out.str();
-}
+using text::formatNumber;
 
 /// A maximal run of frames [begin, end) that are all valid or all missing.
 struct FrameRun {
@@ -205,7 +202,6 @@ GapFillReport fillGaps(MarkerTrial& trial, long maxGapFrames) {
         throw Error({trial.sourceFile, 0, "maxGapFrames", -1},
                     "the longest gap to fill must be 0 or more frames, got " +
                         std::to_string(maxGapFrames));
-    const double nan = std::numeric_limits<double>::quiet_NaN();
     GapFillReport report;
     report.maxGapFrames = maxGapFrames;
     for (int m = 0; m < trial.markerCount(); ++m) {
@@ -270,7 +266,7 @@ GapFillReport fillGaps(MarkerTrial& trial, long maxGapFrames) {
         }
         // Samples left missing become NaN in all three coordinates.
         for (long f = 0; f < frames; ++f)
-            if (!isSampleValid(p, f)) p.col(f).setConstant(nan);
+            if (!isSampleValid(p, f)) p.col(f).setConstant(kNaN);
         report.markers.push_back(std::move(counts));
     }
     return report;

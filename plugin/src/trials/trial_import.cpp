@@ -11,30 +11,22 @@
 
 #include "jointkin/error.h"
 #include "jointkin/signal.h"
+#include "support/numbers.h"
+#include "support/text.h"
 
 namespace jointkin {
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-std::string toLower(std::string text) {
-    std::transform(text.begin(), text.end(), text.begin(),
-                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-    return text;
-}
-
-// Axis letter with optional sign, e.g. "-z": the signed unit row of R_NewOld.
+// Axis letter with optional sign, e.g. "-z" (lower case, no white space: as
+// parseLabAxes leaves it): the signed unit row of R_NewOld.
 std::optional<SimTK::Vec3> parseSignedAxis(std::string token) {
-    token.erase(std::remove_if(token.begin(), token.end(),
-                               [](unsigned char c) { return std::isspace(c) != 0; }),
-                token.end());
     double sign = 1;
     if (!token.empty() && (token[0] == '-' || token[0] == '+')) {
         sign = token[0] == '-' ? -1 : 1;
         token.erase(0, 1);
     }
     if (token.size() != 1) return std::nullopt;
-    const char c = static_cast<char>(std::tolower(static_cast<unsigned char>(token[0])));
+    const char c = token[0];
     if (c < 'x' || c > 'z') return std::nullopt;
     SimTK::Vec3 row(0);
     row[c - 'x'] = sign;
@@ -121,10 +113,7 @@ void applyLabRotation(MarkerTrial& trial, const SimTK::Rotation& R_NewOld) {
 }
 
 std::optional<SimTK::Rotation> parseLabAxes(const std::string& spec) {
-    std::string text = toLower(spec);
-    text.erase(std::remove_if(text.begin(), text.end(),
-                              [](unsigned char c) { return std::isspace(c) != 0; }),
-               text.end());
+    std::string text = text::removeWhitespace(text::toLower(spec));
     if (text == "z-up") return SimTK::Rotation();
     if (text == "y-up") text = "x,-z,y";
     std::array<SimTK::Vec3, 3> rows;

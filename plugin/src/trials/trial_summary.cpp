@@ -1,5 +1,6 @@
 // Trial summaries and the spread of a static trial.
 #include "jointkin/trial_summary.h"
+#include "support/numbers.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,8 +8,6 @@
 
 namespace jointkin {
 namespace {
-
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 }  // namespace
 

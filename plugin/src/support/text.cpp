@@ -1,0 +1,77 @@
+#include "support/text.h"
+
+#include <algorithm>
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <sstream>
+#include <system_error>
+
+namespace jointkin::text {
+
+bool isWhitespace(char c) { return kWhitespace.find(c) != std::string_view::npos; }
+
+std::string trim(std::string_view text, std::string_view blanks) {
+    const size_t first = text.find_first_not_of(blanks);
+    if (first == std::string_view::npos) return "";
+    return std::string(text.substr(first, text.find_last_not_of(blanks) - first + 1));
+}
+
+std::string removeWhitespace(std::string text) {
+    text.erase(std::remove_if(text.begin(), text.end(), isWhitespace), text.end());
+    return text;
+}
+
+std::string toLower(std::string text) {
+    std::transform(text.begin(), text.end(), text.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    return text;
+}
+
+std::string toUpper(std::string text) {
+    std::transform(text.begin(), text.end(), text.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::toupper(c)); });
+    return text;
+}
+
+bool equalsIgnoringCase(std::string_view a, std::string_view b) {
+    return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) {
+               return std::tolower(static_cast<unsigned char>(x)) ==
+                      std::tolower(static_cast<unsigned char>(y));
+           });
+}
+
+namespace {
+// from_chars over the whole field; it rejects a leading '+', so skip one.
+template <class T>
+std::optional<T> parseWhole(std::string_view field) {
+    const char* begin = field.data();
+    const char* end = field.data() + field.size();
+    if (begin != end && *begin == '+') ++begin;
+    T value{};
+    const std::from_chars_result result = std::from_chars(begin, end, value);
+    if (result.ec != std::errc() || result.ptr != end) return std::nullopt;
+    return value;
+}
+}  // namespace
+
+std::optional<double> parseNumber(std::string_view field) {
+    const std::optional<double> value = parseWhole<double>(field);
+    if (!value || !std::isfinite(*value)) return std::nullopt;
+    return value;
+}
+
+std::optional<long> parseInteger(std::string_view field) { return parseWhole<long>(field); }
+
+std::string formatNumber(double value) {
+    std::ostringstream out;
+    out.precision(10);
+    out << value;
+    return out.str();
+}
+
+bool isMissingField(std::string_view field) {
+    return field.empty() || equalsIgnoringCase(field, "nan") || equalsIgnoringCase(field, "-nan");
+}
+
+}  // namespace jointkin::text

@@ -1,0 +1,43 @@
+// Text helpers for the readers and the document validator; private to the
+// library. All of them are locale independent and treat text as ASCII.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <string_view>
+
+namespace jointkin::text {
+
+/// White space as std::isspace sees it in the C locale.
+inline constexpr std::string_view kWhitespace = " \t\n\v\f\r";
+/// What pads a text field in a binary format (C3D labels, MAT char
+/// matrices): white space and NUL.
+inline constexpr std::string_view kWhitespaceOrNul{" \t\n\v\f\r\0", 7};
+
+bool isWhitespace(char c);
+
+/// `text` without the leading and trailing characters found in `blanks`.
+std::string trim(std::string_view text, std::string_view blanks = kWhitespace);
+/// `text` with every white-space character taken out, e.g. "x, -z, y" -> "x,-z,y".
+std::string removeWhitespace(std::string text);
+
+std::string toLower(std::string text);
+std::string toUpper(std::string text);
+bool equalsIgnoringCase(std::string_view a, std::string_view b);
+
+/// A finite number filling the whole field, an optional leading '+'
+/// allowed, or nullopt. White space around it is not part of a number: trim
+/// first where a format allows it.
+std::optional<double> parseNumber(std::string_view field);
+/// A whole number filling the whole field, an optional leading '+' allowed,
+/// or nullopt (also when it does not fit a long).
+std::optional<long> parseInteger(std::string_view field);
+
+/// A number in a message: up to 10 significant digits, "0.1" rather than
+/// "0.10000000000000001".
+std::string formatNumber(double value);
+
+/// Blank, "NaN" or "-nan" (any case): a missing sample in a text format.
+bool isMissingField(std::string_view field);
+
+}  // namespace jointkin::text
