@@ -134,10 +134,7 @@ def main(argv=None):
     print("commands (first repeat):")
     for s in (one, two, numpy):
         print("  " + " ".join(s.first_cmd))
-    if not agree:
-        print("the outputs of jointkin and numpy differ (see above)", file=sys.stderr)
-        return 1
-    return 0
+    return bench.exit_status(agree)
 
 
 if __name__ == "__main__":

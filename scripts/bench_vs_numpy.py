@@ -283,6 +283,14 @@ def measure_memory_floor(trial, repeats):
 
 
 # ---------------------------------------------------------------- main
+def exit_status(agree):
+    """0 when jointkin's and numpy's outputs agree, else 1 with a note on stderr."""
+    if agree:
+        return 0
+    print("the outputs of jointkin and numpy differ (see above)", file=sys.stderr)
+    return 1
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--frames", type=int, default=1000000)
@@ -403,10 +411,7 @@ def main(argv=None):
         print(proc.stdout.rstrip())
         if proc.returncode != 0:
             print("(exit status %d)" % proc.returncode)
-    if not agree:
-        print("the outputs of jointkin and numpy differ (see above)", file=sys.stderr)
-        return 1
-    return 0
+    return exit_status(agree)
 
 
 if __name__ == "__main__":
