@@ -244,7 +244,8 @@ void writeC3dFile(const std::string& path, const C3dFile& file) {
         w.addFloat(point, "SCALE", scale);
         w.addFloat(point, "RATE", file.rate_hz);
         w.addInt(point, "DATA_START", dataStart);
-        w.addInt(point, "FRAMES", static_cast<int>(frames));  // <= 0xffff; > 32767 reads back as unsigned
+        // At most 0xffff (checkWritable); above 32767 it reads back as unsigned.
+        w.addInt(point, "FRAMES", static_cast<int>(frames));
         w.addText(point, "UNITS", file.units);
         w.addStringList(point, "LABELS", labels);
         w.addStringList(point, "DESCRIPTIONS", descriptions);

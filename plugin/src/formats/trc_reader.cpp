@@ -10,11 +10,9 @@
 // A line containing a tab is split on tabs (empty cells kept, the standard);
 // otherwise on runs of blanks, so names with spaces need tabs.
 #include <algorithm>
-#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <fstream>
-#include <limits>
 #include <optional>
 #include <string>
 #include <system_error>

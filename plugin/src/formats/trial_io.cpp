@@ -2,8 +2,6 @@
 // the unit rule.
 #include "jointkin/trial_io.h"
 
-#include <algorithm>
-#include <cctype>
 #include <filesystem>
 
 #include "jointkin/error.h"

@@ -11,7 +11,6 @@
 #include <Eigen/SVD>
 #include <cassert>
 #include <cmath>
-#include <limits>
 
 #include "jointkin/error.h"
 #include "jointkin/marker_trial.h"

@@ -1,9 +1,9 @@
 // Segment frames from points. Notation: docs/notation.md.
 #include "jointkin/frames.h"
-#include "support/numbers.h"
 
 #include <cmath>
-#include <limits>
+
+#include "support/numbers.h"
 
 namespace jointkin {
 namespace {

@@ -1,10 +1,10 @@
 // The defaults of the rule interfaces (rules.h).
 #include "jointkin/rules.h"
-#include "support/numbers.h"
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
+
+#include "support/numbers.h"
 
 namespace jointkin {
 

@@ -1,12 +1,12 @@
 #include "jointkin/units.h"
-#include "support/text.h"
 
 #include <SimTKcommon.h>
 
-#include <algorithm>
-#include <cctype>
+
+#include "support/text.h"
 
 namespace jointkin {
+
 std::optional<LengthUnit> parseLengthUnit(const std::string& text) {
     const std::string t = text::toLower(text);
     if (t == "mm" || t == "millimetre" || t == "millimeter" || t == "millimetres" ||

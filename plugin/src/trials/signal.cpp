@@ -6,8 +6,6 @@
 #include <array>
 #include <cassert>
 #include <cmath>
-#include <limits>
-#include <sstream>
 
 #include "jointkin/error.h"
 #include "support/numbers.h"

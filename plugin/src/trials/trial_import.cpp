@@ -1,11 +1,8 @@
 // The import steps of a trial and their one order (trial_import.h).
 #include "jointkin/trial_import.h"
 
-#include <algorithm>
 #include <array>
-#include <cctype>
 #include <initializer_list>
-#include <limits>
 #include <map>
 #include <set>
 

@@ -1,15 +1,12 @@
 // Trial summaries and the spread of a static trial.
 #include "jointkin/trial_summary.h"
-#include "support/numbers.h"
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
+
+#include "support/numbers.h"
 
 namespace jointkin {
-namespace {
-
-}  // namespace
 
 TrialSummary calcTrialSummary(const MarkerTrial& trial) {
     TrialSummary s;
