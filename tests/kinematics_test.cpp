@@ -15,8 +15,8 @@
 namespace jointkin {
 namespace {
 
-using test::tol::kExactAngle_rad;
 using jointkin::test::kNaN;
+using test::tol::kExactAngle_rad;
 const double kDeg = SimTK::Pi / 180;
 /// Positions are rebuilt from products of a few rotations of unit size
 /// applied to lengths under 2 m: rounding stays far below a nanometre.

@@ -167,5 +167,4 @@ Setup readSetupFile(const std::string& path) {
     return setup;
 }
 
-
 }  // namespace jointkin

@@ -23,7 +23,9 @@ namespace {
 using text::formatNumber;
 
 // C3D pads labels and descriptions with blanks or NULs.
-std::string trimText(const std::string& text) { return text::trim(text, text::kWhitespaceOrNul); }
+std::string trimText(const std::string& text) {
+    return text::trim(text, text::kWhitespaceOrNul);
+}
 
 std::string formatCount(std::uint64_t value) {
     return std::to_string(value);

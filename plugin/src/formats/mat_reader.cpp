@@ -18,10 +18,10 @@
 #include <string>
 #include <vector>
 
-#include "support/bulk_math.h"
+#include "formats/mat_v5_check.h"
 #include "jointkin/error.h"
 #include "jointkin/trial_io.h"
-#include "formats/mat_v5_check.h"
+#include "support/bulk_math.h"
 #include "support/numbers.h"
 #include "support/text.h"
 

@@ -20,15 +20,15 @@
 
 #include "jointkin/error.h"
 #include "jointkin/trial_io.h"
-#include "support/text.h"
 #include "support/numbers.h"
+#include "support/text.h"
 
 namespace jointkin {
 namespace {
 
 using text::equalsIgnoringCase;
-using text::isWhitespace;
 using text::isMissingField;
+using text::isWhitespace;
 using text::parseNumber;
 using text::trim;
 

@@ -10,6 +10,9 @@
 namespace jointkin {
 
 const std::vector<TrialFormatInfo>& trialFormats() {
+    // One row a format: extensions, name, declares its unit, where the rate
+    // comes from, reader, writer (or nullptr), details for help texts.
+    // clang-format off
     static const std::vector<TrialFormatInfo> formats = {
         {{".c3d"}, "C3D", true, "POINT:RATE", readC3dTrial, nullptr,
          "Intel, DEC and SGI; integer and float storage"},
@@ -19,6 +22,7 @@ const std::vector<TrialFormatInfo>& trialFormats() {
          "v5 or v7.3: one N x 3 variable per marker, and time"},
         {{".trc"}, "OpenSim TRC", true, "Time column", readTrcTrial, nullptr, ""},
     };
+    // clang-format on
     return formats;
 }
 

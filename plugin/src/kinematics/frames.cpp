@@ -56,7 +56,7 @@ FrameFlag calcThreeMarkerFrameSine(const SimTK::Vec3& p_origin, const SimTK::Vec
     if (!(lu >= kMinEdge_m && lw >= kMinEdge_m && lc >= lw * sinMinAngle)) {
         X_GcsLcs = makeNaNTransform();
         return p_origin.isFinite() && p_axis.isFinite() && p_plane.isFinite() ? FrameDegenerate
-                                                                           : FrameMissingMarker;
+                                                                              : FrameMissingMarker;
     }
     const double ic = 1 / lc;
     const double y0 = c0 * ic, y1 = c1 * ic, y2 = c2 * ic;  // y = unit(c)

@@ -9,7 +9,9 @@
 
 namespace jointkin::text {
 
-bool isWhitespace(char c) { return kWhitespace.find(c) != std::string_view::npos; }
+bool isWhitespace(char c) {
+    return kWhitespace.find(c) != std::string_view::npos;
+}
 
 std::string trim(std::string_view text, std::string_view blanks) {
     const size_t first = text.find_first_not_of(blanks);
@@ -61,7 +63,9 @@ std::optional<double> parseNumber(std::string_view field) {
     return value;
 }
 
-std::optional<long> parseInteger(std::string_view field) { return parseWhole<long>(field); }
+std::optional<long> parseInteger(std::string_view field) {
+    return parseWhole<long>(field);
+}
 
 std::string formatNumber(double value) {
     std::ostringstream out;

@@ -2,7 +2,6 @@
 
 #include <SimTKcommon.h>
 
-
 #include "support/text.h"
 
 namespace jointkin {
