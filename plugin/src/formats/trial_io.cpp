@@ -2,15 +2,17 @@
 // the unit rule.
 #include "jointkin/trial_io.h"
 
-#include <algorithm>
-#include <cctype>
 #include <filesystem>
 
 #include "jointkin/error.h"
+#include "support/text.h"
 
 namespace jointkin {
 
 const std::vector<TrialFormatInfo>& trialFormats() {
+    // One row a format: extensions, name, declares its unit, where the rate
+    // comes from, reader, writer (or nullptr), details for help texts.
+    // clang-format off
     static const std::vector<TrialFormatInfo> formats = {
         {{".c3d"}, "C3D", true, "POINT:RATE", readC3dTrial, nullptr,
          "Intel, DEC and SGI; integer and float storage"},
@@ -20,13 +22,12 @@ const std::vector<TrialFormatInfo>& trialFormats() {
          "v5 or v7.3: one N x 3 variable per marker, and time"},
         {{".trc"}, "OpenSim TRC", true, "Time column", readTrcTrial, nullptr, ""},
     };
+    // clang-format on
     return formats;
 }
 
 const TrialFormatInfo* findTrialFormat(const std::string& path) {
-    std::string extension = std::filesystem::path(path).extension().string();
-    std::transform(extension.begin(), extension.end(), extension.begin(),
-                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    const std::string extension = text::toLower(std::filesystem::path(path).extension().string());
     for (const TrialFormatInfo& format : trialFormats())
         for (const std::string& e : format.extensions)
             if (e == extension) return &format;

@@ -2,16 +2,12 @@
 #include "jointkin/frames.h"
 
 #include <cmath>
-#include <limits>
+
+#include "support/numbers.h"
 
 namespace jointkin {
 namespace {
 constexpr double kMinEdge_m = 1e-9;
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-bool isFinite(const SimTK::Vec3& v) {
-    return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]);
-}
 
 SimTK::Rotation makeRotationFromColumns(const SimTK::Vec3& x, const SimTK::Vec3& y,
                                         const SimTK::Vec3& z) {
@@ -59,8 +55,8 @@ FrameFlag calcThreeMarkerFrameSine(const SimTK::Vec3& p_origin, const SimTK::Vec
     // One test catches NaN markers too: every comparison with NaN is false.
     if (!(lu >= kMinEdge_m && lw >= kMinEdge_m && lc >= lw * sinMinAngle)) {
         X_GcsLcs = makeNaNTransform();
-        return isFinite(p_origin) && isFinite(p_axis) && isFinite(p_plane) ? FrameDegenerate
-                                                                           : FrameMissingMarker;
+        return p_origin.isFinite() && p_axis.isFinite() && p_plane.isFinite() ? FrameDegenerate
+                                                                              : FrameMissingMarker;
     }
     const double ic = 1 / lc;
     const double y0 = c0 * ic, y1 = c1 * ic, y2 = c2 * ic;  // y = unit(c)

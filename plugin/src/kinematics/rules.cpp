@@ -3,7 +3,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
+
+#include "support/numbers.h"
 
 namespace jointkin {
 
@@ -11,7 +12,7 @@ void TechnicalFrameRule::calcPosesWithResidual(const double* const* markers, lon
                                                SimTK::Transform* X_GcsLcs, unsigned char* flags,
                                                double* fitResidual_m) const {
     calcPoses(markers, n, X_GcsLcs, flags);
-    std::fill(fitResidual_m, fitResidual_m + n, std::numeric_limits<double>::quiet_NaN());
+    std::fill(fitResidual_m, fitResidual_m + n, kNaN);
 }
 
 std::shared_ptr<const TechnicalFrameRule> TechnicalFrameRule::calibrate(const MarkerTrial&) const {

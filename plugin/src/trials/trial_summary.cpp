@@ -3,14 +3,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
+
+#include "support/numbers.h"
 
 namespace jointkin {
-namespace {
-
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-}  // namespace
 
 TrialSummary calcTrialSummary(const MarkerTrial& trial) {
     TrialSummary s;
