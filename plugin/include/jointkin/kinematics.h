@@ -131,7 +131,7 @@ void calcTrialKinematics(const Model& model, const Calibration& calibration,
                          const ProgressFn& progress = {}, const StreamOptions& options = {});
 
 /// Throws Error naming the trial file and, per marker, the model item that
-/// needs it, if `trial` lacks a marker of Model::calcDynamicMarkers().
+/// needs it, if `trial` lacks a marker of Model::listDynamicMarkers().
 void checkTrialMarkers(const Model& model, const MarkerTrial& trial);
 
 /// Clinical angles of one rotation, per AngleSetDef: sign * q + offset.

@@ -142,8 +142,6 @@ struct Model {
     /// landmark or anatomical frame refers to.
     std::vector<std::string> listStaticMarkers() const;
     /// Former names, kept only until kinematics.cpp switches to the list* names.
-    std::vector<std::string> calcDynamicMarkers() const { return listDynamicMarkers(); }
-    std::vector<std::string> calcStaticMarkers() const { return listStaticMarkers(); }
 };
 
 }  // namespace jointkin

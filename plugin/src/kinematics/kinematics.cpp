@@ -16,11 +16,10 @@
 #include <sstream>
 
 #include "jointkin/error.h"
+#include "support/numbers.h"
 
 namespace jointkin {
 namespace {
-
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // Where the model uses `marker`, for error messages: "segment 'thigh' (file:line)".
 std::string describeMarkerUse(const Model& model, const std::string& marker) {
@@ -68,10 +67,6 @@ SimTK::Vec3 getMarker(const MarkerTrial& trial, int marker, long frame) {
     return {p[0], p[1], p[2]};
 }
 
-bool isFinite(const SimTK::Vec3& v) {
-    return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]);
-}
-
 const char* describeFrameFlag(unsigned char flag) {
     if (flag & FrameMissingMarker) return "a cluster marker is missing (NaN)";
     if (flag & FrameDegenerate) return "the cluster markers coincide or are collinear";
@@ -109,7 +104,7 @@ class StaticPosture {
             throw Error(ErrorContext{trial_.sourceFile, 0, name, -1},
                         "static trial lacks this marker, needed by " + user);
         const SimTK::Vec3 p = getMarker(trial_, m, 0);
-        if (!isFinite(p))
+        if (!p.isFinite())
             throw Error(ErrorContext{trial_.sourceFile, 0, name, 0},
                         "marker is missing (NaN) in the static trial, needed by " + user);
         return p;
@@ -207,7 +202,7 @@ JointAngles makeJointAngles(const JointDef& joint, long n) {
 }  // namespace
 
 void checkTrialMarkers(const Model& model, const MarkerTrial& trial) {
-    checkModelMarkers(model, trial, model.calcDynamicMarkers(), "dynamic");
+    checkModelMarkers(model, trial, model.listDynamicMarkers(), "dynamic");
 }
 
 SimTK::Vec3 calcClinicalAngles(const SimTK::Rotation& R_ProxDist, const AngleSetDef& set) {
@@ -226,7 +221,7 @@ Calibration calcCalibration(const Model& model, const MarkerTrial& staticInput) 
                     "the static trial has no frames");
     const MarkerTrial staticTrial =
         staticInput.frameCount() == 1 ? staticInput : calcStaticMean(staticInput);
-    checkModelMarkers(model, staticTrial, model.calcStaticMarkers(), "static");
+    checkModelMarkers(model, staticTrial, model.listStaticMarkers(), "static");
 
     Calibration calibration;
     calibration.segments.resize(model.segments.size());
@@ -285,8 +280,8 @@ Calibration calcCalibration(const Model& model, const MarkerTrial& staticInput) 
             if (set.convention->isNearSingularity(q, set.gimbalMargin_rad))
                 angles.flags[0] |= static_cast<unsigned char>(1u << (kJointGimbalBit0 + k));
             for (int c = 0; c < 3; ++c)
-                angles.sets[k](0, c) = set.angles[c].sign * q[set.angles[c].rotation] +
-                                       set.angles[c].offset_rad;
+                angles.sets[k](0, c) =
+                    set.angles[c].sign * q[set.angles[c].rotation] + set.angles[c].offset_rad;
         }
         calibration.staticAngles.push_back(std::move(angles));
     }

@@ -14,10 +14,10 @@
 #include <mutex>
 #include <thread>
 
+#include "support/numbers.h"
+
 namespace jointkin {
 namespace {
-
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // Sizes every array of `block` for `count` frames of `model`, keeping memory.
 void shapeBlock(const Model& model, const Calibration& calibration, long count,

@@ -13,6 +13,7 @@
 #include "results/hdf5_util.h"
 #include "results/partial_file.h"
 #include "results/result_layout.h"
+#include "support/numbers.h"
 
 namespace jointkin {
 namespace {
@@ -32,7 +33,7 @@ void packPoses(const SimTK::Transform* X, size_t n, double* o) {
         const SimTK::Mat33& R = X[f].R().asMat33();
         const SimTK::Vec3& p = X[f].p();
         if (std::isnan(p[0]) || std::isnan(R(0, 0))) {
-            std::fill(o, o + 16, std::numeric_limits<double>::quiet_NaN());
+            std::fill(o, o + 16, kNaN);
             continue;
         }
         for (int r = 0; r < 3; ++r) {

@@ -16,7 +16,7 @@
 
 namespace jointkin {
 
-const std::string& ModelDigests::get(const SubjectSpec& subject) {
+const std::string& ModelDigests::find(const SubjectSpec& subject) {
     const Model* model = &setup_.modelFor(subject);
     auto it = digests_.find(model);
     if (it == digests_.end()) it = digests_.emplace(model, calcSha256(model->sourceText)).first;
@@ -61,7 +61,7 @@ std::map<std::string, std::string> findFinishedSubjects(const Setup& setup,
             for (const ResultFileInfo::Subject& s : info.subjects) {
                 const auto spec = specs.find(s.id);
                 if (s.status != "ok" || spec == specs.end()) continue;
-                if (s.modelSha256 != modelDigests.get(*spec->second)) {
+                if (s.modelSha256 != modelDigests.find(*spec->second)) {
                     if (callbacks.warn)
                         callbacks.warn(file + ": subject '" + s.id +
                                        "' was made with another model and is computed again");

@@ -9,11 +9,12 @@
 
 namespace jointkin {
 
-// SHA-256 of each subject's model text, computed once per model.
+// SHA-256 of each subject's model text, computed once per model (find: cheap after the first).
 class ModelDigests {
   public:
     explicit ModelDigests(const Setup& setup) : setup_(setup) {}
-    const std::string& get(const SubjectSpec& subject);
+    /// The digest of the subject's model, computed the first time it is asked for.
+    const std::string& find(const SubjectSpec& subject);
 
   private:
     const Setup& setup_;

@@ -87,7 +87,7 @@ RunReport runSetup(const Setup& setup, const std::string& commandLine,
     const Model& firstModel = first ? setup.modelFor(*first) : setup.model;
     ResultFile file(setup.outputPath, firstModel,
                     {first ? setup.modelFileFor(*first) : setup.modelFile,
-                     first ? modelDigests.get(*first) : calcSha256(setup.model.sourceText)},
+                     first ? modelDigests.find(*first) : calcSha256(setup.model.sourceText)},
                     options);
     for (const SubjectSpec* spec : subjects)
         if (const auto it = finished.find(spec->id); it != finished.end())
@@ -101,7 +101,7 @@ RunReport runSetup(const Setup& setup, const std::string& commandLine,
     stream.threads = std::max(1, cores / jobs);
     std::vector<InputFile> modelSources;
     for (const SubjectSpec* spec : todo)
-        modelSources.push_back({setup.modelFileFor(*spec), modelDigests.get(*spec)});
+        modelSources.push_back({setup.modelFileFor(*spec), modelDigests.find(*spec)});
     {
         SubjectScheduler scheduler(todo.size(), jobs, [&](size_t k) {
             return computeSubject(setup, *todo[k], callbacks, jobs == 1,
