@@ -20,6 +20,7 @@ find_package(tinyxml2 REQUIRED CONFIG)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
+pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
 
 # One place for the warning set; every target of the project links it.
 add_library(jointkin_warnings INTERFACE)

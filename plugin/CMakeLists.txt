@@ -75,7 +75,7 @@ target_include_directories(jointkin PUBLIC
 target_link_libraries(jointkin
   PUBLIC SimTKcommon Eigen3::Eigen
   PRIVATE tinyxml2::tinyxml2 PkgConfig::MATIO ${HDF5_C_LIBRARIES} mvec ${CMAKE_DL_LIBS} Threads::Threads ZLIB::ZLIB
-          OpenSSL::Crypto jointkin_warnings)
+          OpenSSL::Crypto PkgConfig::XXHASH jointkin_warnings)
 target_include_directories(jointkin SYSTEM PRIVATE ${HDF5_C_INCLUDE_DIRS})
 target_compile_definitions(jointkin PRIVATE ${HDF5_C_DEFINITIONS})
 

@@ -7,7 +7,7 @@ set -euo pipefail
 packages=(
   build-essential cmake pkg-config
   libsimbody-dev libeigen3-dev libhdf5-dev libtinyxml2-dev libmatio-dev zlib1g-dev
-  libssl-dev libcli11-dev
+  libssl-dev libcli11-dev libxxhash-dev
   libgtest-dev libbenchmark-dev
   clang libclang-rt-14-dev
   python3 python3-numpy python3-scipy python3-h5py python3-pandas python3-matplotlib

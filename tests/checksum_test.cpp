@@ -53,6 +53,25 @@ TEST(Sha256, FileDigestMatchesSha256sum) {
     EXPECT_EQ(calcSha256(bytes), kSha256LongBytes);
 }
 
+// `xxhsum -H2` of the million 'a' and of makeLongBytes(), computed outside jointkin.
+const char* const kXxh3MillionA = "a545df8e384a9579b1fd6fae5285c4eb";
+const char* const kXxh3LongBytes = "5ad7fe73b969f047e1b611db3cb57201";
+
+TEST(Xxh3, FileDigestMatchesXxhsum) {
+    const std::string dir = test::makeTestDir();
+    test::writeTextFile(dir + "/abc.txt", "abc");
+    EXPECT_EQ(calcFileDigest(dir + "/abc.txt", Checksum::Xxh3), test::kXxh3Abc);
+    test::writeTextFile(dir + "/empty.txt", "");
+    EXPECT_EQ(calcFileDigest(dir + "/empty.txt", Checksum::Xxh3), test::kXxh3Empty);
+    test::writeTextFile(dir + "/million.txt", std::string(1000000, 'a'));
+    EXPECT_EQ(calcFileDigest(dir + "/million.txt", Checksum::Xxh3), kXxh3MillionA);
+    test::writeTextFile(dir + "/long.bin", makeLongBytes());
+    EXPECT_EQ(calcFileDigest(dir + "/long.bin", Checksum::Xxh3), kXxh3LongBytes);
+    EXPECT_EQ(calcFileDigest(dir + "/long.bin", Checksum::Sha256), kSha256LongBytes);
+    test::expectError([&] { calcFileDigest(dir + "/missing.bin", Checksum::Xxh3); },
+                      {dir + "/missing.bin", "cannot open"});
+}
+
 TEST(Sha256, UnreadableFileIsAnErrorNamingIt) {
     const std::string path = test::makeTestDir() + "/missing.bin";
     test::expectError([&] { calcFileSha256(path); }, {path, "cannot open"});

@@ -175,12 +175,12 @@ class ResultFileTest : public ::testing::Test {
         dynamic_ = std::make_unique<MarkerTrial>(makeDynamicTrial(dynamicPath_));
 
         subject_.id = "s01";
-        subject_.staticSource = {staticPath_, calcFileSha256(staticPath_)};
+        subject_.staticSource = {staticPath_, calcFileDigest(staticPath_, Checksum::Xxh3)};
         subject_.staticMarkers = static_.get();
         subject_.calibration = calcCalibration(model_, *static_);
         TrialResult trial;
         trial.name = "jump";
-        trial.source = {dynamicPath_, calcFileSha256(dynamicPath_)};
+        trial.source = {dynamicPath_, calcFileDigest(dynamicPath_, Checksum::Xxh3)};
         trial.markers = dynamic_.get();
         trial.kinematics = calcTrialKinematics(model_, subject_.calibration, *dynamic_);
         subject_.trials.push_back(std::move(trial));
@@ -298,8 +298,8 @@ TEST_F(ResultFileTest, StreamedInSmallBlocksOnTwoThreadsEqualsTheWholeTrial) {
                                   StreamOptions{blockFrames, 2},
                                   [&](const KinematicsBlock& block) { stream->write(block); });
             stream.reset();
-            out.finishSubject(subject_.id, subject_.staticSource.sha256,
-                              {subject_.trials[0].source.sha256});
+            out.finishSubject(subject_.id, subject_.staticSource.digest,
+                              {subject_.trials[0].source.digest});
             out.commit();
         }
         const H5Id a = openFile(whole), b = openFile(path);
@@ -313,7 +313,8 @@ TEST_F(ResultFileTest, StreamedInSmallBlocksOnTwoThreadsEqualsTheWholeTrial) {
              {kKnee + "/valid", kKnee + "/flags", kTrial + "/segments/thigh/flags"})
             EXPECT_EQ(readBytes(a.get(), set), readBytes(b.get(), set)) << set;
         EXPECT_EQ(readStringAttribute(b.get(), kSubject, "status"), "ok");
-        EXPECT_EQ(readStringAttribute(b.get(), kTrial, "source_sha256"), test::kSha256Abc);
+        EXPECT_EQ(readStringAttribute(b.get(), kTrial, "source_xxh3"), test::kXxh3Abc);
+        EXPECT_EQ(readStringAttribute(b.get(), kSubject, "static_xxh3"), test::kXxh3Empty);
     }
 }
 
@@ -458,6 +459,9 @@ TEST_F(ResultFileTest, WritesLandmarksTimeAndSubjectAttributes) {
 
 TEST_F(ResultFileTest, WritesProvenance) {
     ResultOptions options;
+    options.checksum = Checksum::Sha256;
+    subject_.staticSource.digest = calcFileSha256(staticPath_);
+    subject_.trials[0].source.digest = calcFileSha256(dynamicPath_);
     options.commandLine = "jointkin run --model knee_right.xml";
     const H5Id file = openFile(writeCommitted("out.h5", options));
     ASSERT_TRUE(file.isValid());

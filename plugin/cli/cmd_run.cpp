@@ -11,6 +11,7 @@
 
 #include "args.h"
 #include "commands.h"
+#include "jointkin/checksum.h"
 #include "jointkin/error.h"
 #include "jointkin/model_xml.h"
 #include "jointkin/run.h"
@@ -26,7 +27,8 @@ struct CommandOptions {
     std::vector<std::string> trials;
     std::optional<LengthUnit> unit;
     AngleUnit angleUnit = AngleUnit::Degree;
-    std::optional<bool> writePoses;  ///< --poses / --no-poses; unset: the setup says
+    std::optional<Checksum> checksum;  ///< --checksum; unset: the setup says
+    std::optional<bool> writePoses;    ///< --poses / --no-poses; unset: the setup says
     bool quiet = false;
     RunOptions run;
 };
@@ -128,6 +130,7 @@ Setup makeCommandLineSetup(const CommandOptions& o) {
 int run(const CommandOptions& o, const std::string& commandLine) {
     Setup setup = o.setupFile.empty() ? makeCommandLineSetup(o) : readSetupFile(o.setupFile);
     if (o.writePoses) setup.writePoses = *o.writePoses;
+    if (o.checksum) setup.checksum = *o.checksum;
     Progress progress(!o.quiet);
     RunCallbacks callbacks;
     callbacks.progress = [&](const std::string& subject, const std::string& trial, long done,
@@ -178,6 +181,16 @@ Command addRunCommand(CLI::App& app, const std::string& commandLine) {
     command->add_flag_callback(
         "--poses", [o] { o->writePoses = true; },
         "also write each segment's pose in every frame\n(X_GcsAcs; or <Output poses=\"true\">)");
+    command
+        ->add_option_function<std::string>(
+            "--checksum",
+            [o](const std::string& text) {
+                o->checksum = parseChecksum(text);
+                if (!o->checksum)
+                    throw UsageError("--checksum '" + text + "' is not xxh3 or sha256");
+            },
+            "digest of each input file (default xxh3; sha256 for\ncryptographic provenance)")
+        ->type_name("xxh3|sha256");
     command->add_flag_callback(
         "--no-poses", [o] { o->writePoses = false; }, "leave the poses out (the default)");
     command

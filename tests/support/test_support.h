@@ -37,6 +37,9 @@ constexpr const char* kSha256Abc =
     "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad";
 constexpr const char* kSha256Empty =
     "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855";
+/// XXH3-128 of the same, as `xxhsum -H2` (xxHash's own tool) prints them.
+constexpr const char* kXxh3Abc = "06b05ab6733a618578af5f94892f3950";
+constexpr const char* kXxh3Empty = "99aa06d3014798d86001c324468d497f";
 
 /// A fresh, empty folder for this test only:
 /// $JOINTKIN_TEST_TMP/<suite>.<test>[/<name>]. Created, emptied if it exists.

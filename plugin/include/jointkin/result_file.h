@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "jointkin/checksum.h"
 #include "jointkin/kinematics.h"
 #include "jointkin/kinematics_block.h"
 #include "jointkin/model.h"
@@ -21,7 +22,9 @@ constexpr int kFormatVersionMinor = 2;
 /// A file the run read, for provenance.
 struct InputFile {
     std::string path;
-    std::string sha256;  ///< hex digest of the bytes
+    /// Hex digest of the bytes: SHA-256 for a model (it names the model under
+    /// /provenance/models), ResultOptions::checksum for a trial file.
+    std::string digest;
 };
 
 struct TrialResult {
@@ -53,6 +56,8 @@ struct ResultOptions {
     /// 0 for none. None by default: angles are doubles that deflate shrinks
     /// little (about 10-20 %) at a large cost in run time.
     int gzip = 0;
+    /// The digest of each input file: attributes static_<kind>, source_<kind>.
+    Checksum checksum = Checksum::Xxh3;
     std::string commandLine;  ///< how the run was started
     std::string setupText;    ///< setup document text, if any
 };
@@ -93,11 +98,11 @@ class ResultFile {
     /// markers; `trial.kinematics` is not read) for blocks of `blockFrames`.
     std::unique_ptr<TrialStream> beginTrial(const std::string& subject, const TrialResult& trial,
                                             long blockFrames);
-    /// Writes the SHA-256 of the subject's static and trial files (trials in
-    /// beginTrial() order), marks it done (status = "ok") and flushes the
-    /// file, so a run killed later still holds it for a resume.
-    void finishSubject(const std::string& subject, const std::string& staticSha256,
-                       const std::vector<std::string>& trialSha256);
+    /// Writes the digests (ResultOptions::checksum) of the subject's static
+    /// and trial files (trials in beginTrial() order), marks it done (status =
+    /// "ok") and flushes the file, so a run killed later still holds it.
+    void finishSubject(const std::string& subject, const std::string& staticDigest,
+                       const std::vector<std::string>& trialDigests);
     /// Removes a subject begun but not finished (its trial streams closed).
     void discardSubject(const std::string& subject);
     /// A subject that could not be processed: its group holds only
@@ -119,12 +124,16 @@ class ResultFile {
 struct ResultFileInfo {
     struct Subject {
         std::string id;
-        std::string status;        ///< "ok" or "failed"
-        std::string staticSha256;  ///< of the static trial file ("" if failed)
+        std::string status;  ///< "ok" or "failed"
+        /// Which digest the file holds for the inputs (static_sha256 or
+        /// static_xxh3) and the digests: of the static trial file ("" if
+        /// failed) and of each trial.
+        Checksum checksum = Checksum::Sha256;
+        std::string staticDigest;
         /// Of the subject's model text; files of layout 1.0 carry only the
         /// file's model, which is taken for every subject.
         std::string modelSha256;
-        std::vector<std::pair<std::string, std::string>> trialSha256;  ///< trial name, digest
+        std::vector<std::pair<std::string, std::string>> trialDigests;  ///< trial name, digest
     };
     std::string modelSha256;  ///< /provenance: the model of the file's first subject
     std::string angleUnit;

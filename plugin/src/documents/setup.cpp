@@ -117,6 +117,7 @@ Setup readSetupFile(const std::string& path) {
         setup.angleUnit =
             output->getText("angle_units") == "rad" ? AngleUnit::Radian : AngleUnit::Degree;
         setup.writePoses = output->getText("poses") == "true";
+        setup.checksum = parseChecksum(output->getText("checksums")).value_or(Checksum::Xxh3);
         if (output->getText("compression") == "gzip")
             setup.outputGzip = static_cast<int>(output->getInteger("gzip_level"));
     }

@@ -75,7 +75,11 @@ void registerSetupTypes(Registry& r) {
               .byDefault("none")
               .integer("gzip_level", "deflate level with compression=\"gzip\"")
               .byDefault("4")
-              .range(1, 9));
+              .range(1, 9)
+              .choice("checksums", {"xxh3", "sha256"},
+                      "digest of every input file, for provenance and resuming: xxh3 "
+                      "(XXH3-128, fast) or sha256 (cryptographic)")
+              .byDefault("xxh3"));
     r.add(
         TypeBuilder("Subject", "Setup")
             .doc("One subject: a static trial and one or more dynamic trials.")

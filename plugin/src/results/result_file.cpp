@@ -184,9 +184,9 @@ struct ResultFile::Impl {
     }
 
     void addModel(const Model& model, const InputFile& source) {
-        if (h5::hasLink(models, source.sha256)) return;
+        if (h5::hasLink(models, source.digest)) return;
         h5::Handle set;
-        h5::writeStringDataset(models, source.sha256, model.sourceText, &set);
+        h5::writeStringDataset(models, source.digest, model.sourceText, &set);
         h5::writeAttribute(set.get(), models, "model_file", source.path);
     }
 
@@ -360,7 +360,7 @@ ResultFile::ResultFile(const std::string& path, const Model& model, const InputF
     h5::writeStringDataset(provenance, "model_xml", model.sourceText);
     h5::writeStringDataset(provenance, "setup_xml", options.setupText);
     h5::writeAttribute(provenance.id, provenance, "model_file", modelSource.path);
-    h5::writeAttribute(provenance.id, provenance, "model_sha256", modelSource.sha256);
+    h5::writeAttribute(provenance.id, provenance, "model_sha256", modelSource.digest);
     h5::writeAttribute(provenance.id, provenance, "command_line", options.commandLine);
     impl_->models = h5::makeChild(provenance, "models", impl_->modelsGroup);
     impl_->addModel(model, modelSource);
@@ -389,8 +389,8 @@ void ResultFile::writeSubject(const SubjectResult& subject) {
         streamWholeTrial(model, trial.kinematics, n, kDefaultBlockFrames, *stream);
     }
     std::vector<std::string> digests;
-    for (const TrialResult& trial : subject.trials) digests.push_back(trial.source.sha256);
-    finishSubject(subject.id, subject.staticSource.sha256, digests);
+    for (const TrialResult& trial : subject.trials) digests.push_back(trial.source.digest);
+    finishSubject(subject.id, subject.staticSource.digest, digests);
 }
 
 void ResultFile::beginSubject(const SubjectResult& subject, const Model& model,
@@ -408,7 +408,7 @@ void ResultFile::beginSubject(const SubjectResult& subject, const Model& model,
     const h5::Location& at = open->at;
     h5::writeAttribute(at.id, at, "status", std::string("incomplete"));
     h5::writeAttribute(at.id, at, "side", std::string(toString(subject.side)));
-    h5::writeAttribute(at.id, at, "model_sha256", modelSource.sha256);
+    h5::writeAttribute(at.id, at, "model_sha256", modelSource.digest);
     h5::writeAttribute(at.id, at, "model_file", modelSource.path);
     h5::writeAttribute(at.id, at, "static_file", subject.staticSource.path);
     h5::writeAttribute(at.id, at, "static_unit",
@@ -468,17 +468,18 @@ std::unique_ptr<TrialStream> ResultFile::beginTrial(const std::string& subject,
                                              static_cast<long>(n), blockFrames);
 }
 
-void ResultFile::finishSubject(const std::string& subject, const std::string& staticSha256,
-                               const std::vector<std::string>& trialSha256) {
+void ResultFile::finishSubject(const std::string& subject, const std::string& staticDigest,
+                               const std::vector<std::string>& trialDigests) {
     Impl& m = *impl_;
     std::lock_guard<std::mutex> lock(m.mutex);
     Impl::Open& open = m.findOpen(subject);
-    assert(trialSha256.size() == open.trialNames.size());
-    h5::writeAttribute(open.at.id, open.at, "static_sha256", staticSha256);
+    assert(trialDigests.size() == open.trialNames.size());
+    const std::string kind = toString(m.options.checksum);
+    h5::writeAttribute(open.at.id, open.at, "static_" + kind, staticDigest);
     for (size_t t = 0; t < open.trialNames.size(); ++t) {
         h5::Handle keep;
         const h5::Location trial = h5::openGroup(open.trialsAt, open.trialNames[t], keep);
-        h5::writeAttribute(trial.id, trial, "source_sha256", trialSha256[t]);
+        h5::writeAttribute(trial.id, trial, "source_" + kind, trialDigests[t]);
     }
     h5::flushFile(open.at);  // the data are on disk before the status says so
     h5::deleteAttribute(open.at.id, open.at, "status");

@@ -11,7 +11,7 @@ namespace jointkin {
 namespace {
 
 // A text attribute of the group `at`; "" if it has none.
-std::string readText(const h5::Location& at, const char* name) {
+std::string readText(const h5::Location& at, const std::string& name) {
     return h5::readTextAttribute(at.id, at, name).value_or("");
 }
 
@@ -32,7 +32,10 @@ ResultFileInfo readResultFileInfo(const std::string& path) {
         ResultFileInfo::Subject s;
         s.id = id;
         s.status = readText(at, "status");
-        s.staticSha256 = readText(at, "static_sha256");
+        // Layouts up to 1.1 and checksum="sha256" runs: SHA-256; else XXH3.
+        s.checksum = h5::hasAttribute(at.id, at, "static_xxh3") ? Checksum::Xxh3 : Checksum::Sha256;
+        const std::string kind = toString(s.checksum);
+        s.staticDigest = readText(at, "static_" + kind);
         s.modelSha256 = readText(at, "model_sha256");
         if (s.modelSha256.empty()) s.modelSha256 = info.modelSha256;  // layout 1.0
         if (h5::hasLink(at, "trials")) {
@@ -41,7 +44,7 @@ ResultFileInfo readResultFileInfo(const std::string& path) {
             for (const std::string& t : h5::listLinks(trials)) {
                 h5::Handle keepTrial;
                 const h5::Location trial = h5::openGroup(trials, t, keepTrial);
-                s.trialSha256.emplace_back(t, readText(trial, "source_sha256"));
+                s.trialDigests.emplace_back(t, readText(trial, "source_" + kind));
             }
         }
         info.subjects.push_back(std::move(s));

@@ -29,27 +29,29 @@ std::map<std::string, std::string> findFinishedSubjects(const Setup& setup,
                                                         const RunCallbacks& callbacks) {
     std::map<std::string, const SubjectSpec*> specs;
     for (const SubjectSpec& s : setup.subjects) specs[s.id] = &s;
-    std::map<std::string, std::string> digests;  // path -> SHA-256, computed once
-    auto digestOf = [&](const std::string& path) -> const std::string& {
-        auto it = digests.find(path);
+    // (path, kind) -> digest, computed once: in the kind the earlier file holds.
+    std::map<std::pair<std::string, Checksum>, std::string> digests;
+    auto digestOf = [&](const std::string& path, Checksum kind) -> const std::string& {
+        auto it = digests.find({path, kind});
         if (it == digests.end()) {
             std::string d;
             try {
-                d = calcFileSha256(path);
+                d = calcFileDigest(path, kind);
             } catch (const Error&) {
             }
-            it = digests.emplace(path, d).first;
+            it = digests.emplace(std::make_pair(path, kind), d).first;
         }
         return it->second;
     };
     auto sameInputs = [&](const ResultFileInfo::Subject& done, const SubjectSpec& spec) {
-        if (done.staticSha256.empty() || done.staticSha256 != digestOf(spec.staticPath))
+        if (done.staticDigest.empty() ||
+            done.staticDigest != digestOf(spec.staticPath, done.checksum))
             return false;
-        if (done.trialSha256.size() != spec.trials.size()) return false;
+        if (done.trialDigests.size() != spec.trials.size()) return false;
         for (const TrialSpec& t : spec.trials) {
             bool match = false;
-            for (const auto& [name, sha] : done.trialSha256)
-                match = match || (name == t.name && sha == digestOf(t.path));
+            for (const auto& [name, digest] : done.trialDigests)
+                match = match || (name == t.name && digest == digestOf(t.path, done.checksum));
             if (!match) return false;
         }
         return true;

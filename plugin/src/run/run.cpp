@@ -52,6 +52,7 @@ RunReport runSetup(const Setup& setup, const std::string& commandLine,
     options.angleUnit = setup.angleUnit;
     options.writePoses = setup.writePoses;
     options.gzip = setup.outputGzip;
+    options.checksum = setup.checksum;
     options.commandLine = commandLine;
     options.setupText = setup.sourceText;
     ModelDigests modelDigests(setup);

@@ -27,14 +27,15 @@ std::string formatMillimetres(double metres) {
 }
 
 // Checksums of a subject's files, on the second core while the first reads.
-std::future<std::vector<std::string>> startChecksums(const SubjectSpec& subject) {
+std::future<std::vector<std::string>> startChecksums(const SubjectSpec& subject,
+                                                     Checksum checksum) {
     std::vector<std::string> paths = {subject.staticPath};
     for (const TrialSpec& t : subject.trials) paths.push_back(t.path);
-    return std::async(std::launch::async, [paths] {
+    return std::async(std::launch::async, [paths, checksum] {
         std::vector<std::string> digests;
         for (const std::string& path : paths) {
             try {
-                digests.push_back(calcFileSha256(path));
+                digests.push_back(calcFileDigest(path, checksum));
             } catch (const Error&) {
                 digests.push_back("");  // the reader reports the unreadable file
             }
@@ -71,7 +72,7 @@ std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpe
     subject.side = spec.side;
     bool begun = false;
     try {
-        std::future<std::vector<std::string>> checksums = startChecksums(spec);
+        std::future<std::vector<std::string>> checksums = startChecksums(spec, setup.checksum);
         // The static trial is averaged, not filtered.
         work->staticTrial = readSetupTrial(setup, spec, spec.staticPath);
         const Model& model = setup.modelFor(spec);
@@ -116,9 +117,6 @@ std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpe
             work->frames += static_cast<long>(kept.time_s.size());
         }
         const std::vector<std::string> digests = checksums.get();
-        subject.staticSource.sha256 = digests[0];
-        for (size_t t = 0; t < subject.trials.size(); ++t)
-            subject.trials[t].source.sha256 = digests[1 + t];
         output.file.finishSubject(spec.id, digests[0],
                                   std::vector<std::string>(digests.begin() + 1, digests.end()));
     } catch (const Error& e) {

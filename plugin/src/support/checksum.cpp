@@ -1,9 +1,11 @@
 // SHA-256 (FIPS 180-4) through libcrypto's EVP interface, which picks the
-// processor's SHA extensions when it has them.
+// processor's SHA extensions when it has them, and XXH3-128 through
+// libxxhash.
 #include "jointkin/checksum.h"
 
 #include <openssl/err.h>
 #include <openssl/evp.h>
+#include <xxhash.h>
 
 #include <fstream>
 #include <memory>
@@ -24,6 +26,29 @@ void check(int status, const char* call) {
     throw std::runtime_error(std::string("SHA-256: ") + call + " failed: " + text);
 }
 
+std::string toHex(const unsigned char* bytes, size_t size) {
+    static const char kHex[] = "0123456789abcdef";
+    std::string hex;
+    for (size_t i = 0; i < size; ++i) {
+        hex += kHex[bytes[i] >> 4];
+        hex += kHex[bytes[i] & 15];
+    }
+    return hex;
+}
+
+// Hands the bytes of `path` to `use` in pieces of 1 MiB, through one buffer.
+template <class Use>
+void readFile(const std::string& path, Use use) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw Error(ErrorContext{path, 0, "", -1}, "cannot open the file to checksum it");
+    std::vector<char> buffer(1 << 20);
+    while (in) {
+        in.read(buffer.data(), static_cast<std::streamsize>(buffer.size()));
+        use(buffer.data(), static_cast<size_t>(in.gcount()));
+    }
+    if (in.bad()) throw Error(ErrorContext{path, 0, "", -1}, "cannot read the file to checksum it");
+}
+
 class Sha256 {
   public:
     Sha256() : context_(EVP_MD_CTX_new(), EVP_MD_CTX_free) {
@@ -37,13 +62,7 @@ class Sha256 {
         unsigned char digest[EVP_MAX_MD_SIZE];
         unsigned size = 0;
         check(EVP_DigestFinal_ex(context_.get(), digest, &size), "EVP_DigestFinal_ex");
-        static const char kHex[] = "0123456789abcdef";
-        std::string hex;
-        for (unsigned i = 0; i < size; ++i) {
-            hex += kHex[digest[i] >> 4];
-            hex += kHex[digest[i] & 15];
-        }
-        return hex;
+        return toHex(digest, size);
     }
 
   private:
@@ -59,16 +78,32 @@ std::string calcSha256(const std::string& bytes) {
 }
 
 std::string calcFileSha256(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw Error(ErrorContext{path, 0, "", -1}, "cannot open the file to checksum it");
     Sha256 hash;
-    std::vector<char> buffer(1 << 20);  // one buffer for the whole file
-    while (in) {
-        in.read(buffer.data(), static_cast<std::streamsize>(buffer.size()));
-        hash.update(buffer.data(), static_cast<size_t>(in.gcount()));
-    }
-    if (in.bad()) throw Error(ErrorContext{path, 0, "", -1}, "cannot read the file to checksum it");
+    readFile(path, [&](const char* data, size_t size) { hash.update(data, size); });
     return hash.finish();
+}
+
+const char* toString(Checksum checksum) {
+    return checksum == Checksum::Sha256 ? "sha256" : "xxh3";
+}
+
+std::optional<Checksum> parseChecksum(const std::string& text) {
+    if (text == "xxh3") return Checksum::Xxh3;
+    if (text == "sha256") return Checksum::Sha256;
+    return std::nullopt;
+}
+
+std::string calcFileDigest(const std::string& path, Checksum checksum) {
+    if (checksum == Checksum::Sha256) return calcFileSha256(path);
+    std::unique_ptr<XXH3_state_t, XXH_errorcode (*)(XXH3_state_t*)> state(XXH3_createState(),
+                                                                          XXH3_freeState);
+    if (!state || XXH3_128bits_reset(state.get()) != XXH_OK)
+        throw std::runtime_error("XXH3: cannot create a hash state");
+    readFile(path,
+             [&](const char* data, size_t size) { XXH3_128bits_update(state.get(), data, size); });
+    XXH128_canonical_t canonical;
+    XXH128_canonicalFromHash(&canonical, XXH3_128bits_digest(state.get()));
+    return toHex(canonical.digest, sizeof canonical.digest);
 }
 
 }  // namespace jointkin
