@@ -100,7 +100,9 @@ class ResultFile {
                                             long blockFrames);
     /// Writes the digests (ResultOptions::checksum) of the subject's static
     /// and trial files (trials in beginTrial() order), marks it done (status =
-    /// "ok") and flushes the file, so a run killed later still holds it.
+    /// "ok"). Its data are flushed to disk first, so a file never says "ok"
+    /// of a subject whose data are not on disk; the status itself reaches the
+    /// disk with the next subject or at commit().
     void finishSubject(const std::string& subject, const std::string& staticDigest,
                        const std::vector<std::string>& trialDigests);
     /// Removes a subject begun but not finished (its trial streams closed).

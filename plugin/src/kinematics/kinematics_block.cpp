@@ -176,7 +176,9 @@ void streamTrialKinematics(const Model& model, const Calibration& calibration,
     const int threads = static_cast<int>(std::max(1L, std::min<long>(options.threads, blocks)));
     KinematicsCarry carry;
     if (threads <= 1) {
-        KinematicsBlock block;
+        // Kept per thread from trial to trial: a batch of short trials would
+        // otherwise allocate and initialise a block's memory for each one.
+        static thread_local KinematicsBlock block;
         for (long b = 0; b < blocks; ++b) {
             const long begin = b * size;
             calcKinematicsBlock(model, calibration, trial, begin, std::min(size, n - begin), block);
@@ -195,7 +197,7 @@ void streamTrialKinematics(const Model& model, const Calibration& calibration,
     long finishing = 0;  // the block whose turn it is
     std::exception_ptr failure;
     auto work = [&] {
-        KinematicsBlock block;
+        static thread_local KinematicsBlock block;
         for (;;) {
             const long b = next.fetch_add(1);
             if (b >= blocks) return;

@@ -481,10 +481,13 @@ void ResultFile::finishSubject(const std::string& subject, const std::string& st
         const h5::Location trial = h5::openGroup(open.trialsAt, open.trialNames[t], keep);
         h5::writeAttribute(trial.id, trial, "source_" + kind, trialDigests[t]);
     }
-    h5::flushFile(open.at);  // the data are on disk before the status says so
+    // The data reach the disk before the status can say "ok": the status is
+    // set after this flush and reaches the disk with the next subject's flush
+    // (or at commit). A run killed in between leaves it "incomplete", and a
+    // resume computes that one subject again: never an "ok" without its data.
+    h5::flushFile(open.at);
     h5::deleteAttribute(open.at.id, open.at, "status");
     h5::writeAttribute(open.at.id, open.at, "status", std::string("ok"));
-    h5::flushFile(open.at);
     m.open.erase(subject);
 }
 
