@@ -153,8 +153,10 @@ def main():
         fail("a killed run should leave one temporary file, found %s" % partials)
     with h5py.File(os.path.join(args.work, partials[0]), "r") as f:
         done_before = sum(1 for s in f["subjects"] if f["subjects"][s].attrs["status"] == "ok")
-    if done_before < 5:
-        fail("the killed run's temporary file holds %d finished subjects, expected 5 or more"
+    # Six done, one of them failed (s05), and the last one's "ok" reaches the
+    # disk only with the next subject's flush: at least four.
+    if done_before < 4:
+        fail("the killed run's temporary file holds %d finished subjects, expected 4 or more"
              % done_before)
     if os.path.exists(os.path.join(args.work, "kill.h5")):
         fail("a killed run left an output file")
