@@ -14,8 +14,8 @@
 #      -fsanitize=address,undefined,fuzzer-no-link -fno-sanitize-recover=undefined
 #      through CMAKE_CXX_FLAGS, asserts on (build type "Fuzz": -O1 -g).
 #   2. Builds the targets and fuzz_make_seeds, which writes the seed corpora
-#      and dictionaries from ../shared/data/c3d, examples/ and models/ into
-#      build-fuzz/tests/fuzz/corpora (nothing binary is committed).
+#      and dictionaries from tests/data/c3d, examples/ and models/ into
+#      build-fuzz/tests/fuzz/corpora (no seed is committed).
 #   3. Runs the targets two at a time (one per core) for SECONDS each with
 #      -max_total_time (-timeout=10 s per input, -rss_limit_mb=2048). Each
 #      keeps its corpus in build-fuzz/fuzz-runs/<target>/corpus, which grows
@@ -79,7 +79,7 @@ fi
 
 fuzz_bin=$build/tests/fuzz
 corpora=$fuzz_bin/corpora
-"$fuzz_bin/fuzz_make_seeds" "$root" "$root/../shared/data" "$corpora"
+"$fuzz_bin/fuzz_make_seeds" "$root" "$corpora"
 
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=0}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}

@@ -10,7 +10,6 @@ target_include_directories(jointkin_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_D
 target_link_libraries(jointkin_test_support PUBLIC jointkin GTest::gtest PRIVATE jointkin_warnings)
 target_compile_definitions(jointkin_test_support PUBLIC
   JOINTKIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  JOINTKIN_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
   JOINTKIN_CLI_PATH="$<TARGET_FILE:jointkin_cli>")
 add_dependencies(jointkin_test_support jointkin_cli)
 # Reading result files with the HDF5 C API, independently of jointkin's writer.

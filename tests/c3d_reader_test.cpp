@@ -25,11 +25,12 @@
 namespace jointkin {
 namespace {
 
+using test::dataPath;
 using test::makeTestDir;
-using test::sharedDataPath;
 
 std::vector<std::uint8_t> readBytes(const std::string& path) {
     std::ifstream in(path, std::ios::binary);
+    if (!in) ADD_FAILURE() << "cannot read " << path;
     return std::vector<std::uint8_t>((std::istreambuf_iterator<char>(in)),
                                      std::istreambuf_iterator<char>());
 }
@@ -124,7 +125,7 @@ void checkSampleSet(const std::string& folder, const std::vector<SampleFile>& fi
     std::vector<C3dFile> read;
     for (const SampleFile& s : files) {
         SCOPED_TRACE(s.name);
-        read.push_back(readC3dFile(sharedDataPath(folder + "/" + s.name)));
+        read.push_back(readC3dFile(dataPath(folder + "/" + s.name)));
         const C3dFile& c = read.back();
         EXPECT_EQ(c.processor, s.processor);
         EXPECT_EQ(c.isFloat, s.isFloat);
@@ -196,7 +197,7 @@ TEST(C3dSamples, Sample02SixFormatsAgree) {
 TEST(C3dSamples, HeaderEventsAndParametersAreDecoded) {
     for (const char* name : {"Eb015pi.c3d", "Eb015sr.c3d", "Eb015vr.c3d"}) {
         SCOPED_TRACE(name);
-        const C3dFile c = readC3dFile(sharedDataPath(std::string("c3d/sample01/") + name));
+        const C3dFile c = readC3dFile(dataPath(std::string("c3d/sample01/") + name));
         ASSERT_EQ(c.events.size(), 3u);
         EXPECT_EQ(c.events[0].label, "RIC");
         EXPECT_EQ(c.events[1].label, "RHS");
@@ -220,7 +221,7 @@ TEST(C3dSamples, HeaderEventsAndParametersAreDecoded) {
 }
 
 TEST(C3dSamples, TrialIsInMetresWithFrameTimes) {
-    const std::string path = sharedDataPath("c3d/sample01/Eb015pr.c3d");
+    const std::string path = dataPath("c3d/sample01/Eb015pr.c3d");
     const C3dFile file = readC3dFile(path);
     const MarkerTrial trial = readC3dTrial(path, TrialReadOptions{});
     EXPECT_EQ(trial.sourceFile, path);
@@ -250,7 +251,7 @@ TEST(C3dSamples, TrialIsInMetresWithFrameTimes) {
 }
 
 TEST(C3dSamples, UnitDisagreeingWithSetupNamesBothUnits) {
-    const std::string path = sharedDataPath("c3d/sample01/Eb015pi.c3d");
+    const std::string path = dataPath("c3d/sample01/Eb015pi.c3d");
     TrialReadOptions options;
     options.unit = LengthUnit::Metre;
     options.unitSource = "setup";
@@ -496,11 +497,11 @@ TEST(C3dDamage, SpecificProblemsNameTheirPlace) {
 
 TEST(C3dDamage, TruncatedCopiesThrowErrorNamingTheFile) {
     const std::string dir = makeTestDir();
-    for (const std::string& source : {sharedDataPath("c3d/sample01/Eb015vi.c3d"),
-                                      sharedDataPath("c3d/sample02/sgi_real.c3d")}) {
+    for (const std::string& source :
+         {dataPath("c3d/sample01/Eb015vi.c3d"), dataPath("c3d/sample02/sgi_real.c3d")}) {
         const std::vector<std::uint8_t> bytes = readBytes(source);
+        ASSERT_GT(bytes.size(), 3072u) << "sample file missing or short: " << source;
         const C3dFile full = readC3dFile(source);
-        ASSERT_GT(bytes.size(), 3072u);
         std::vector<std::size_t> cuts;
         for (std::size_t cut = 0; cut < 3072; cut += 97) cuts.push_back(cut);
         // A dozen cuts inside the frames (which start at block 11 or 13), all
@@ -523,13 +524,20 @@ TEST(C3dDamage, TruncatedCopiesThrowErrorNamingTheFile) {
 
 TEST(C3dDamage, CorruptedCopiesNeverCrash) {
     const std::string dir = makeTestDir();
-    const std::vector<std::string> sources = {sharedDataPath("c3d/sample01/Eb015pi.c3d"),
-                                              sharedDataPath("c3d/sample02/Dec_real.c3d"),
-                                              sharedDataPath("c3d/sample02/sgi_int.c3d")};
+    const std::vector<std::string> sources = {dataPath("c3d/sample01/Eb015pi.c3d"),
+                                              dataPath("c3d/sample02/Dec_real.c3d"),
+                                              dataPath("c3d/sample02/sgi_int.c3d")};
+    // The flips below index into the bytes: a missing or short source must
+    // stop the test here, not write outside an empty vector.
+    std::vector<std::vector<std::uint8_t>> originals;
+    for (const std::string& source : sources) {
+        originals.push_back(readBytes(source));
+        ASSERT_GE(originals.back().size(), 7168u) << "sample file missing or short: " << source;
+    }
     std::mt19937_64 rng(424242);
     int accepted = 0, rejected = 0;
     for (int variant = 0; variant < 200; ++variant) {
-        std::vector<std::uint8_t> bytes = readBytes(sources[static_cast<std::size_t>(variant) % 3]);
+        std::vector<std::uint8_t> bytes = originals[static_cast<std::size_t>(variant) % 3];
         // Most flips land in the header and parameters, where they matter.
         const std::size_t span = variant % 4 == 0 ? bytes.size() : 7168;
         std::uniform_int_distribution<std::size_t> where(0, span - 1);

@@ -56,7 +56,7 @@ TEST(Inspect, BundledTrc) {
 }
 
 TEST(Inspect, C3dSample) {
-    const std::string path = test::sharedDataPath("c3d/sample01/Eb015pi.c3d");
+    const std::string path = test::dataPath("c3d/sample01/Eb015pi.c3d");
     const test::CliResult r = test::runCli({"inspect", path});
     ASSERT_EQ(r.exitCode, 0) << r.err;
     EXPECT_TRUE(contains(r.out, "format:   C3D\n")) << r.out;
@@ -83,7 +83,7 @@ TEST(Inspect, C3dSample) {
 TEST(Inspect, CsvOptionWritesATrialThatReadsBackExactly) {
     const std::string dir = test::makeTestDir("out");
     for (const std::string& source : {test::sourcePath("examples/jump_dynamic.trc"),
-                                      test::sharedDataPath("c3d/sample01/Eb015pi.c3d")}) {
+                                      test::dataPath("c3d/sample01/Eb015pi.c3d")}) {
         SCOPED_TRACE(source);
         const std::string out = dir + "/export.csv";
         const test::CliResult r = test::runCli({"inspect", source, "--csv", out});

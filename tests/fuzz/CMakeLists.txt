@@ -31,7 +31,8 @@ foreach(name IN LISTS JOINTKIN_FUZZ_TARGETS)
   target_link_libraries(fuzz_${name} PRIVATE jointkin_fuzz_support jointkin jointkin_warnings)
 endforeach()
 
-# Seeds come from the sample files at run time (no binary is committed).
+# Seeds are made at run time from the sample files (tests/data/c3d, examples/,
+# models/); no seed is committed.
 add_executable(fuzz_make_seeds make_seeds.cpp)
 target_link_libraries(fuzz_make_seeds PRIVATE jointkin PkgConfig::MATIO jointkin_warnings)
 set(fuzz_executables fuzz_make_seeds)
@@ -43,7 +44,7 @@ add_custom_target(jointkin_fuzzers DEPENDS ${fuzz_executables})
 
 set(corpora ${CMAKE_CURRENT_BINARY_DIR}/corpora)
 add_test(NAME fuzz_seed_corpora
-         COMMAND fuzz_make_seeds ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/../shared/data ${corpora})
+         COMMAND fuzz_make_seeds ${PROJECT_SOURCE_DIR} ${corpora})
 set_tests_properties(fuzz_seed_corpora PROPERTIES FIXTURES_SETUP fuzz_corpora LABELS fuzz)
 foreach(name IN LISTS JOINTKIN_FUZZ_TARGETS)
   add_test(NAME fuzz_${name}_smoke

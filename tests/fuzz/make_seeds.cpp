@@ -1,6 +1,7 @@
 // Builds the seed corpora and dictionaries of the fuzz targets at run time,
 // so no binary seed is committed:
-//   make_seeds SOURCE_DIR SHARED_DATA_DIR OUT_DIR
+//   make_seeds SOURCE_DIR OUT_DIR
+// reads the sample files of SOURCE_DIR (tests/data/c3d/, examples/, models/),
 // writes OUT_DIR/seeds/<target>/ (copies of the sample files plus small
 // variants made with the library's and matio's writers), OUT_DIR/<target>.dict
 // (libFuzzer dictionaries), and empty OUT_DIR/smoke/<target>/ folders for the
@@ -273,7 +274,7 @@ std::set<std::string> findXmlTokens(const std::vector<fs::path>& files) {
     return tokens;
 }
 
-void makeSeeds(const fs::path& source, const fs::path& shared, const fs::path& out) {
+void makeSeeds(const fs::path& source, const fs::path& out) {
     for (const std::string& target : kTargets) {
         fs::remove_all(out / "seeds" / target);
         fs::remove_all(out / "smoke" / target);
@@ -288,7 +289,11 @@ void makeSeeds(const fs::path& source, const fs::path& shared, const fs::path& o
     // three-frame copy in its own format and a two-frame Intel float copy
     // written by the library, and the file itself up to 100 KB (larger ones
     // take over 100 ms per run under the sanitizers).
-    for (const fs::path& file : findFiles(shared / "c3d", ".c3d", true)) {
+    const std::vector<fs::path> c3dSamples = findFiles(source / "tests/data/c3d", ".c3d", true);
+    if (c3dSamples.empty())
+        throw std::runtime_error("no C3D sample files under " +
+                                 (source / "tests/data/c3d").string());
+    for (const fs::path& file : c3dSamples) {
         const std::string name =
             file.parent_path().filename().string() + "_" + file.filename().string();
         if (fs::file_size(file) <= 100 * 1024) fs::copy_file(file, c3dSeeds / name);
@@ -395,12 +400,12 @@ void makeSeeds(const fs::path& source, const fs::path& shared, const fs::path& o
 }  // namespace
 
 int main(int argc, char** argv) {
-    if (argc != 4) {
-        std::cerr << "usage: make_seeds SOURCE_DIR SHARED_DATA_DIR OUT_DIR\n";
+    if (argc != 3) {
+        std::cerr << "usage: make_seeds SOURCE_DIR OUT_DIR\n";
         return 2;
     }
     try {
-        makeSeeds(argv[1], argv[2], argv[3]);
+        makeSeeds(argv[1], argv[2]);
     } catch (const std::exception& e) {
         std::cerr << "make_seeds: " << e.what() << "\n";
         return 1;

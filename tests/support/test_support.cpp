@@ -34,8 +34,12 @@ std::string sourcePath(const std::string& relative) {
     return (fs::path(JOINTKIN_SOURCE_DIR) / relative).string();
 }
 
-std::string sharedDataPath(const std::string& relative) {
-    return (fs::path(JOINTKIN_SHARED_DATA_DIR) / relative).string();
+std::string dataPath(const std::string& relative) {
+    const fs::path path = fs::path(JOINTKIN_SOURCE_DIR) / "tests" / "data" / relative;
+    if (!fs::is_regular_file(path))
+        ADD_FAILURE() << "missing test data file " << path.string()
+                      << " (the sample files ship in tests/data/, see its SOURCE.md files)";
+    return path.string();
 }
 
 std::string readTextFile(const std::string& path) {

@@ -41,9 +41,12 @@ constexpr const char* kSha256Empty =
 /// A fresh, empty folder for this test only:
 /// $JOINTKIN_TEST_TMP/<suite>.<test>[/<name>]. Created, emptied if it exists.
 std::string makeTestDir(const std::string& name = "");
-/// Path inside the source tree / ../shared/data.
+/// Path inside the source tree.
 std::string sourcePath(const std::string& relative);
-std::string sharedDataPath(const std::string& relative);
+/// Path of a sample file in tests/data/ (see the SOURCE.md beside it). A
+/// missing file fails the calling test with its name; the path is returned
+/// either way, so the test's own reads then fail cleanly.
+std::string dataPath(const std::string& relative);
 std::string readTextFile(const std::string& path);
 void writeTextFile(const std::string& path, const std::string& text);
 /// `text` with its first occurrence of `from` replaced by `to`; fails the test
