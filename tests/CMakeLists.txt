@@ -102,6 +102,13 @@ if(JOINTKIN_PYTHON)
                    --source ${PROJECT_SOURCE_DIR} --work ${CMAKE_CURRENT_BINARY_DIR}/tmp/layers)
 endif()
 
+# The repository stands alone: no test, doc or script reads beside it.
+if(JOINTKIN_PYTHON)
+  add_test(NAME standalone
+           COMMAND ${JOINTKIN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_check_standalone.py
+                   --source ${PROJECT_SOURCE_DIR} --work ${CMAKE_CURRENT_BINARY_DIR}/tmp/standalone)
+endif()
+
 if(JOINTKIN_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
 endif()
