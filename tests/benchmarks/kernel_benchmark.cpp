@@ -14,6 +14,7 @@
 #endif
 
 #include "jointkin/kinematics.h"
+#include "jointkin/kinematics_block.h"
 #include "jointkin/model_xml.h"
 #include "jointkin/trial_io.h"
 
@@ -88,6 +89,31 @@ void BM_KneeKernelMillionFramesResident(benchmark::State& state) {
                    std::to_string(angleSets) + " angle sets");
 }
 BENCHMARK(BM_KneeKernelMillionFramesResident)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The same 1 M frames as a run computes them: streamed in blocks that a sink
+// takes as they are finished (here it only reads one value of each), so no
+// whole-trial output array is filled. Argument: threads.
+void BM_KneeKernelMillionFramesStreamed(benchmark::State& state) {
+    constexpr long kFrames = 1000000;
+    const Fixture& fx = getFixture();
+    static const jointkin::MarkerTrial trial = fx.makeTrial(kFrames);
+    jointkin::StreamOptions options;
+    options.threads = static_cast<int>(state.range(0));
+    double sum = 0;
+    auto sink = [&](const jointkin::KinematicsBlock& block) { sum += block.joints[0].sets[0][0]; };
+    jointkin::streamTrialKinematics(fx.model, fx.calibration, trial, options, sink);
+    for (auto _ : state) {
+        jointkin::streamTrialKinematics(fx.model, fx.calibration, trial, options, sink);
+        benchmark::DoNotOptimize(sum);
+    }
+    state.counters["frames/s"] = benchmark::Counter(static_cast<double>(kFrames),
+                                                    benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_KneeKernelMillionFramesStreamed)
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 void BM_SequenceAnglesBatch(benchmark::State& state) {
     const long n = state.range(0);

@@ -99,11 +99,12 @@ struct TrialKinematics {
     std::vector<LandmarkTrack> landmarks;  ///< Calibration::carriedLandmarks order
 };
 
-/// Frames per block unless the caller says otherwise: 16 k frames keep one
-/// block's working memory (about 3 MB for the knee model) in the caches, and
-/// blocks of 4-16 k were the fastest measured on the target machine; 64 k and
-/// more got slower.
-constexpr long kDefaultBlockFrames = 1 << 14;
+/// Frames per block unless the caller says otherwise: 4 k frames keep one
+/// block's working memory (about 1.5 MB for the knee model: poses, joint
+/// rotations, angles) in the caches. Measured on the 2-core target with
+/// kernel_benchmark's streamed 1 M-frame case: 6-9 M frames/s at 1-4 k,
+/// 5-6 M frames/s at 8-16 k, whose blocks spill to memory.
+constexpr long kDefaultBlockFrames = 1 << 12;
 
 /// How a trial is cut into blocks and how many threads compute them
 /// (streamTrialKinematics() in kinematics_block.h).
