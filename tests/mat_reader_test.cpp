@@ -313,6 +313,46 @@ TEST(MatReader, V5CompressedV5AndV73GiveIdenticalNumbers) {
     expectSameTrial(readMatTrial(dir + "/v5.mat", {}), readMatTrial(dir + "/v5_zlib.mat", {}));
 }
 
+TEST(MatReader, ALongTrialReadOnTwoThreadsEqualsTheWrittenValues) {
+    // 6 markers x 240 k frames (35 MB) passes the size from which the markers
+    // of an uncompressed v5 file are read on several threads; gaps (NaN) in
+    // some samples, one coordinate only, must become whole-sample NaN.
+    const std::string dir = jointkin::test::makeTestDir();
+    constexpr Eigen::Index kFrames = 240000;
+    std::vector<MatVariable> variables;
+    Eigen::MatrixXd time(kFrames, 1);
+    for (Eigen::Index f = 0; f < kFrames; ++f) time(f, 0) = 0.01 * static_cast<double>(f);
+    variables.push_back({"time", time});
+    for (int m = 0; m < 6; ++m) {
+        Eigen::MatrixXd p(kFrames, 3);
+        for (Eigen::Index f = 0; f < kFrames; ++f)
+            for (int c = 0; c < 3; ++c)
+                p(f, c) = 100.0 * m + 10.0 * c + 1e-3 * static_cast<double>(f % 9973);
+        p(1000 + m, m % 3) = jointkin::test::kNaN;
+        variables.push_back({"M" + std::to_string(m), p});
+    }
+    writeMatFile(dir + "/long.mat", kV5, variables, std::string("mm"));
+    jointkin::TrialReadOptions two;
+    two.threads = 2;
+    const MarkerTrial one = readMatTrial(dir + "/long.mat", {});
+    const MarkerTrial parallel = readMatTrial(dir + "/long.mat", two);
+    expectSameTrial(one, parallel);
+    ASSERT_EQ(parallel.markerCount(), 6);
+    for (int m = 0; m < 6; ++m) {
+        const Eigen::Matrix3Xd& p =
+            parallel.positions[parallel.findMarker("M" + std::to_string(m))];
+        const Eigen::MatrixXd& written = variables[1 + m].value;
+        for (Eigen::Index f : {Eigen::Index(0), Eigen::Index(1000 + m), kFrames - 1})
+            for (int c = 0; c < 3; ++c) {
+                if (f == 1000 + m) {
+                    EXPECT_TRUE(std::isnan(p(c, f))) << "M" << m << " frame " << f;
+                    continue;
+                }
+                EXPECT_EQ(p(c, f), written(f, c) * 0.001) << "M" << m << " frame " << f;
+            }
+    }
+}
+
 TEST(MatReader, NonMatFileIsError) {
     const std::string path = jointkin::test::makeTestDir() + "/text.mat";
     jointkin::test::writeTextFile(path, "this is not a MAT file\n1 2 3\n");

@@ -48,6 +48,7 @@ struct ImportSpec {
     SimTK::Rotation R_LabFile;  ///< rotates the file's lab axes into the model's lab
     MarkerMap markerMap;        ///< one map: mergeMarkerMaps() of several
     ProcessingSpec processing;
+    int readThreads = 1;  ///< TrialReadOptions::threads
 };
 
 /// A trial after import, with what was done to it.

@@ -23,6 +23,9 @@ struct TrialReadOptions {
     /// different one, reading fails: a silent override hides mm/m mix-ups.
     std::optional<LengthUnit> unit;
     std::string unitSource = "setup";  ///< how `unit` was chosen, for messages
+    /// Threads a reader may use for a large file (the .mat reader reads the
+    /// markers of an uncompressed v5 file on as many); the result is the same.
+    int threads = 1;
 };
 
 /// The unit rule every reader follows. `declared` is the file's own unit text

@@ -10,12 +10,14 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <exception>
 #include <filesystem>
 #include <limits>
 #include <map>
 #include <memory>
 #include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "formats/mat_v5_check.h"
@@ -298,16 +300,60 @@ MarkerTrial readMatTrial(const std::string& path, const TrialReadOptions& option
 
     // NaN stays NaN. A row of three exact zeros is kept as a real position:
     // MATLAB users mark gaps with NaN, and the origin is a legal position.
-    std::vector<double> piece;
-    for (const auto& [name, info] : markers) {
-        Eigen::Matrix3Xd positions_m(3, n);
-        adviseHugePages(positions_m.data(), sizeof(double) * 3 * static_cast<size_t>(n));
-        readMarkerPositions(mat.get(), *headers.at(name), path, name, n, scale, positions_m, piece);
-        // A sample with any NaN coordinate is missing in all three.
-        for (Eigen::Index f = 0; f < n; ++f)
-            if (positions_m.col(f).hasNaN()) positions_m.col(f).setConstant(kNaN);
-        trial.addMarker(name, std::move(positions_m));
+    // Every marker into its own array; the positions are the only large fresh
+    // memory. An uncompressed v5 file of a long trial is read on several
+    // threads, each through a handle of its own (matio's reads are not shared).
+    std::vector<std::string> names;
+    for (const auto& [name, info] : markers) names.push_back(name);
+    std::vector<Eigen::Matrix3Xd> positions(names.size());
+    auto readRange = [&](mat_t* from, std::map<std::string, MatVarPtr>& varHeaders, size_t first,
+                         size_t step) {
+        std::vector<double> piece;
+        for (size_t k = first; k < names.size(); k += step) {
+            Eigen::Matrix3Xd& positions_m = positions[k];
+            positions_m.resize(3, n);
+            adviseHugePages(positions_m.data(), sizeof(double) * 3 * static_cast<size_t>(n));
+            readMarkerPositions(from, *varHeaders.at(names[k]), path, names[k], n, scale,
+                                positions_m, piece);
+            // A sample with any NaN coordinate is missing in all three.
+            for (Eigen::Index f = 0; f < n; ++f)
+                if (positions_m.col(f).hasNaN()) positions_m.col(f).setConstant(kNaN);
+        }
+    };
+    bool uncompressed = Mat_GetVersion(mat.get()) == MAT_FT_MAT5;
+    for (const auto& [name, var] : headers)
+        uncompressed = uncompressed && var->compression == MAT_COMPRESSION_NONE;
+    constexpr double kParallelDoubles = 1 << 22;  // below 32 MB a thread costs more than it saves
+    const int threads =
+        uncompressed && 3.0 * static_cast<double>(n * names.size()) >= kParallelDoubles
+            ? std::max(1, std::min<int>(options.threads, static_cast<int>(names.size())))
+            : 1;
+    std::vector<std::thread> helpers;
+    std::vector<std::exception_ptr> failures(threads);
+    for (int t = 1; t < threads; ++t)
+        helpers.emplace_back([&, t] {
+            try {
+                MatFilePtr own(Mat_Open(path.c_str(), MAT_ACC_RDONLY));
+                if (!own) throw Error({path, 0, "", -1}, "cannot open the file again to read it");
+                std::map<std::string, MatVarPtr> ownHeaders;
+                while (MatVarPtr var{Mat_VarReadNextInfo(own.get())})
+                    if (var->name && markers.count(var->name))
+                        ownHeaders[var->name] = std::move(var);
+                readRange(own.get(), ownHeaders, static_cast<size_t>(t),
+                          static_cast<size_t>(threads));
+            } catch (...) {
+                failures[t] = std::current_exception();
+            }
+        });
+    try {
+        readRange(mat.get(), headers, 0, static_cast<size_t>(threads));
+    } catch (...) {
+        failures[0] = std::current_exception();
     }
+    for (std::thread& helper : helpers) helper.join();
+    for (const std::exception_ptr& failure : failures)
+        if (failure) std::rethrow_exception(failure);
+    for (size_t k = 0; k < names.size(); ++k) trial.addMarker(names[k], std::move(positions[k]));
     return trial;
 }
 

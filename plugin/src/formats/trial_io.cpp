@@ -64,6 +64,7 @@ ImportedTrial importTrial(const std::string& path, const ImportSpec& spec,
     TrialReadOptions options;
     options.unit = spec.unit;
     options.unitSource = spec.unitSource;
+    options.threads = spec.readThreads;
     return importTrial(readTrial(path, options), spec, warn);
 }
 

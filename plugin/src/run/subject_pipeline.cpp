@@ -88,7 +88,8 @@ std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpe
         subject.calibration = calcCalibration(model, work->staticTrial);
         output.file.beginSubject(subject, model, output.modelSource);
         begun = true;
-        const ImportSpec importSpec = makeImportSpec(setup, spec);
+        ImportSpec importSpec = makeImportSpec(setup, spec);
+        importSpec.readThreads = output.stream.threads;
         for (const TrialSpec& t : spec.trials) {
             // One trial's markers at a time: the next import reuses nothing of it.
             ImportedTrial imported = importTrial(t.path, importSpec, callbacks.warn);
