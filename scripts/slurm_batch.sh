@@ -4,11 +4,11 @@
 #
 #   scripts/slurm_batch.sh SETUP.xml SHARDS [JOBS_PER_SHARD]
 #
-# Each array task K runs `jointkin run SETUP.xml --shard K/SHARDS` with its own
-# output (the setup's output path with .shardK before .h5, via a copy of the
-# setup); the merge job runs `jointkin merge`. A shard that is killed (time
-# limit, node failure) resumes where it stopped when the array task is
-# requeued, because finished subjects are kept in the shard's .parts folder.
+# Each array task K runs the user's own setup, `jointkin run SETUP.xml --shard
+# K/SHARDS --out <output>.shard-K-of-SHARDS.h5` (no copy of the XML, so its
+# relative paths stay right); the merge job runs `jointkin merge`. A shard that
+# is killed (time limit, node failure) resumes where it stopped when the array
+# task is requeued: finished subjects are kept in its .partial-<pid> file.
 # Set JOINTKIN to the jointkin executable (default: build/plugin/jointkin).
 set -euo pipefail
 setup="$(realpath "$1")"
@@ -22,14 +22,11 @@ case "$out" in /*) ;; *) out="$(dirname "$setup")/$out" ;; esac
 stem="${out%.h5}"
 work="$(dirname "$setup")/.slurm_$(basename "$setup" .xml)"
 mkdir -p "$work"
-for k in $(seq 1 "$shards"); do
-  sed "s#<Output\([^>]*\)path=\"[^\"]*\"#<Output\1path=\"$stem.shard$k.h5\"#" "$setup" > "$work/shard$k.xml"
-done
 array=$(sbatch --parsable --array=1-"$shards" --cpus-per-task="$jobs" --requeue \
   --job-name=jointkin-shard --output="$work/shard_%a.log" \
-  --wrap="\"$jointkin\" run \"$work/shard\${SLURM_ARRAY_TASK_ID}.xml\" --jobs $jobs --shard \${SLURM_ARRAY_TASK_ID}/$shards --quiet; s=\$?; [ \$s -eq 0 ] || [ \$s -eq 3 ]")
+  --wrap="\"$jointkin\" run \"$setup\" --out \"$stem.shard-\${SLURM_ARRAY_TASK_ID}-of-$shards.h5\" --jobs $jobs --shard \${SLURM_ARRAY_TASK_ID}/$shards --quiet; s=\$?; [ \$s -eq 0 ] || [ \$s -eq 3 ]")
 inputs=""
-for k in $(seq 1 "$shards"); do inputs="$inputs \"$stem.shard$k.h5\""; done
+for k in $(seq 1 "$shards"); do inputs="$inputs \"$stem.shard-$k-of-$shards.h5\""; done
 merge=$(sbatch --parsable --dependency=afterok:"$array" --job-name=jointkin-merge \
   --output="$work/merge.log" --wrap="\"$jointkin\" merge -o \"$out\" $inputs")
 echo "submitted shards $array (1-$shards) and merge $merge -> $out"

@@ -410,15 +410,30 @@ TEST(CliRun, BundledExample) {
     EXPECT_EQ(findOutputFiles(dir), std::vector<std::string>{out});  // no partial left
 }
 
-TEST(CliRun, MissingOutputFolderFailsNamingIt) {
+TEST(CliRun, AMissingOutputFolderIsMadeAnUnmakeableOneNamed) {
     const std::string dir = test::makeTestDir();
-    const std::string folder = dir + "/no_such_folder";
-    const test::CliResult r =
+    const std::string folder = dir + "/results/today";
+    test::CliResult r =
         runJointkin(test::sourcePath("examples/static_trial.mat"),
                     test::sourcePath("examples/jump_dynamic.mat"), folder + "/out.h5");
+    EXPECT_EQ(r.exitCode, kExitOk) << r.err;
+    EXPECT_TRUE(fs::is_regular_file(folder + "/out.h5"));
+    // A folder that cannot be made (a file stands where it would go).
+    test::writeTextFile(dir + "/file", "x");
+    r = runJointkin(test::sourcePath("examples/static_trial.mat"),
+                    test::sourcePath("examples/jump_dynamic.mat"), dir + "/file/sub/out.h5");
     EXPECT_EQ(r.exitCode, kExitFailed);
-    EXPECT_TRUE(contains(r.err, folder));
-    EXPECT_FALSE(fs::exists(folder));
+    EXPECT_TRUE(contains(r.err, dir + "/file/sub")) << r.err;
+    EXPECT_TRUE(contains(r.err, "cannot create the output folder")) << r.err;
+}
+
+TEST(CliRun, OutOverridesTheSetupsOutput) {
+    const std::string dir = test::makeTestDir();
+    const std::string out = dir + "/elsewhere.h5";
+    const test::CliResult r = test::runCli(
+        {"run", test::sourcePath("config/example_setup.xml"), "--out", out, "--quiet"});
+    EXPECT_EQ(r.exitCode, kExitOk) << r.err;
+    EXPECT_TRUE(fs::is_regular_file(out));
 }
 
 TEST(CliRun, TrialMissingAMarkerFailsAndWritesNothing) {

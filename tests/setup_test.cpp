@@ -426,10 +426,11 @@ TEST(SetupSides, LeftAndRightSubjectsRunResumeAndMergeWithTheirOwnModels) {
     const std::string shard1 = dir + "/shard1.h5", shard2 = dir + "/shard2.h5";
     std::filesystem::remove(out);
     writeSideBatch(dir, leftSideModel(dir));  // the shipped left model again
-    ASSERT_EQ(test::runCli({"run", path, "--shard", "1/2", "--quiet"}).exitCode, 0);
-    std::filesystem::rename(out, shard1);
-    ASSERT_EQ(test::runCli({"run", path, "--shard", "2/2", "--quiet"}).exitCode, 0);
-    std::filesystem::rename(out, shard2);
+    ASSERT_EQ(test::runCli({"run", path, "--shard", "1/2", "--out", shard1, "--quiet"}).exitCode,
+              0);
+    ASSERT_EQ(test::runCli({"run", path, "--shard", "2/2", "--out", shard2, "--quiet"}).exitCode,
+              0);
+    EXPECT_FALSE(std::filesystem::exists(out));  // a shard never writes the setup's output
     const std::string merged = dir + "/merged.h5";
     run = test::runCli({"merge", "-o", merged, shard1, shard2});
     ASSERT_EQ(run.exitCode, 0) << run.err;

@@ -68,6 +68,15 @@ void parseShard(const std::string& text, RunOptions& options) {
     options.shardCount = *n;
 }
 
+// out.h5 -> out.shard-2-of-3.h5
+std::string makeShardPath(const std::string& output, int index, int count) {
+    std::filesystem::path path(output);
+    const std::string extension = path.extension().string();
+    path.replace_extension();
+    return path.string() + ".shard-" + std::to_string(index) + "-of-" + std::to_string(count) +
+           extension;
+}
+
 // What the parser cannot say alone: which form, and what each form needs.
 void checkForm(const CommandOptions& o, const std::vector<CLI::Option*>& modelForm) {
     if (!o.setupFile.empty()) {
@@ -129,6 +138,10 @@ Setup makeCommandLineSetup(const CommandOptions& o) {
 
 int run(const CommandOptions& o, const std::string& commandLine) {
     Setup setup = o.setupFile.empty() ? makeCommandLineSetup(o) : readSetupFile(o.setupFile);
+    if (!o.setupFile.empty() && !o.out.empty()) setup.outputPath = o.out;
+    // A shard without --out writes a file that says which share it holds.
+    if (!o.setupFile.empty() && o.out.empty() && o.run.shardCount > 1)
+        setup.outputPath = makeShardPath(setup.outputPath, o.run.shardIndex, o.run.shardCount);
     if (o.writePoses) setup.writePoses = *o.writePoses;
     if (o.checksum) setup.checksum = *o.checksum;
     Progress progress(!o.quiet);
@@ -198,6 +211,10 @@ Command addRunCommand(CLI::App& app, const std::string& commandLine) {
             "--shard", [o](const std::string& text) { parseShard(text, o->run); },
             "process share K of N of the subjects (merge the shard\nfiles with jointkin merge)")
         ->type_name("K/N");
+    command
+        ->add_option("--out", o->out,
+                     "the HDF5 file to write (with a setup: instead of its\n<Output path>)")
+        ->type_name("OUT.h5");
     command->add_flag("--redo", o->run.redo,
                       "recompute subjects an earlier or interrupted run\nfinished");
     command->add_flag("-q,--quiet", o->quiet, "no progress and no summary");
@@ -209,7 +226,6 @@ Command addRunCommand(CLI::App& app, const std::string& commandLine) {
         command->add_option("--trial", o->trials, "a dynamic trial (repeatable)")
             ->type_name("DYNAMIC")
             ->allow_extra_args(false),
-        command->add_option("--out", o->out, "the HDF5 file to write")->type_name("OUT.h5"),
         command->add_option("--subject", o->subject, "subject group name (default subject01)")
             ->type_name("ID"),
         addLengthUnitOption(*command, o->unit,

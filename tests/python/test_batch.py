@@ -55,6 +55,7 @@ def write_setup(path, source, data, output):
                 '  <SubjectPattern static="%s/{subject}/static_trial.mat"'
                 ' trials="%s/{subject}/{trial}_dynamic.mat"/>\n'
                 '</JointkinSetup>\n' % (source, output, data, data))
+    return path
 
 
 def run(cli, *args, check_exit=None):
@@ -167,17 +168,24 @@ def main():
     if any(p.startswith("kill.h5.partial-") for p in os.listdir(args.work)):
         fail("the resumed run left the killed run's temporary file behind")
 
-    # 4: three shards in parallel, merged.
-    shards = []
-    processes = []
-    for k in (1, 2, 3):
-        setup = os.path.join(args.work, "shard%d.xml" % k)
-        write_setup(setup, args.source, data, "shard%d.h5" % k)
-        shards.append(os.path.join(args.work, "shard%d.h5" % k))
-        processes.append(subprocess.Popen([args.cli, "run", setup, "--quiet", "--shard", "%d/3" % k],
-                                          stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+    # 4: three shards of one setup in parallel, merged. Without --out each
+    # writes a file named after its share; with --out where it is told.
+    setup = write_setup(os.path.join(args.work, "shards.xml"), args.source, data, "sharded.h5")
+    shards = [os.path.join(args.work, "sharded.shard-%d-of-3.h5" % k) for k in (1, 2)]
+    shards.append(os.path.join(args.work, "out", "third.h5"))  # a folder that does not exist yet
+    processes = [subprocess.Popen([args.cli, "run", setup, "--quiet", "--shard", "%d/3" % k],
+                                  stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+                 for k in (1, 2)]
+    processes.append(subprocess.Popen([args.cli, "run", setup, "--quiet", "--shard", "3/3",
+                                       "--out", shards[2]],
+                                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
     for p in processes:
         p.wait()
+    for path in shards:
+        if not os.path.isfile(path):
+            fail("a shard did not write %s" % path)
+    if os.path.exists(os.path.join(args.work, "sharded.h5")):
+        fail("a shard wrote the setup's own output")
     merged = os.path.join(args.work, "merged.h5")
     result = subprocess.run([args.cli, "merge", "-o", merged] + shards, capture_output=True, text=True)
     if result.returncode != 0:

@@ -17,13 +17,17 @@
 namespace jointkin {
 namespace {
 
-// The output folder must exist before hours of work go into it.
-void checkOutputFolder(const Setup& setup) {
+// The output folder, made if it is missing, before any work goes into it.
+void makeOutputFolder(const Setup& setup) {
     const std::filesystem::path output(setup.outputPath);
     const std::filesystem::path folder = output.has_parent_path() ? output.parent_path() : ".";
-    if (!std::filesystem::is_directory(folder))
+    std::error_code error;
+    if (std::filesystem::is_directory(folder, error)) return;
+    std::filesystem::create_directories(folder, error);
+    if (error || !std::filesystem::is_directory(folder))
         throw Error(ErrorContext{setup.outputPath, 0, "", -1},
-                    "the output folder '" + folder.string() + "' does not exist");
+                    "cannot create the output folder '" + folder.string() +
+                        "': " + (error ? error.message() : "it is not a folder"));
 }
 
 }  // namespace
@@ -59,7 +63,7 @@ RunReport runSetup(const Setup& setup, const std::string& commandLine,
 
     // 1. Where the output goes, and what an earlier run already finished:
     // the output itself, or the temporary file of a run that was killed.
-    checkOutputFolder(setup);
+    makeOutputFolder(setup);
     const std::vector<std::string> stale = findStalePartials(setup.outputPath);
     const std::map<std::string, std::string> finished =
         runOptions.redo ? std::map<std::string, std::string>()
