@@ -34,7 +34,7 @@ struct CommandOptions {
 };
 
 const char* const kUsage =
-    "jointkin run SETUP.xml [options]\n"
+    "jointkin run SETUP.xml [--out OUT.h5] [options]\n"
     "       jointkin run --model MODEL.xml --static STATIC --trial DYNAMIC [--trial DYNAMIC ...]\n"
     "                    [--subject ID] --out OUT.h5 [options]";
 
