@@ -427,6 +427,31 @@ TEST(CliRun, AMissingOutputFolderIsMadeAnUnmakeableOneNamed) {
     EXPECT_TRUE(contains(r.err, "cannot create the output folder")) << r.err;
 }
 
+TEST(CliRun, AnOutputThatIsAnInputIsRefusedAndTheInputKept) {
+    const std::string dir = test::makeTestDir();
+    fs::create_directories(dir + "/sub");
+    const std::string staticPath = dir + "/static.mat", trial = dir + "/jump.mat";
+    fs::copy_file(test::sourcePath("examples/static_trial.mat"), staticPath);
+    fs::copy_file(test::sourcePath("examples/jump_dynamic.mat"), trial);
+    const std::string model = dir + "/knee.xml";
+    fs::copy_file(getModelPath(), model);
+    fs::create_symlink(model, dir + "/link.h5");
+    const std::string before[] = {test::readTextFile(staticPath), test::readTextFile(trial),
+                                  test::readTextFile(model)};
+    // The static trial itself, the trial spelled another way, the model by a symlink.
+    for (const std::string& out : {staticPath, dir + "/sub/../jump.mat", dir + "/link.h5"}) {
+        const test::CliResult r = test::runCli({"run", "--model", model, "--static", staticPath,
+                                                "--trial", trial, "--out", out, "--quiet"});
+        EXPECT_EQ(r.exitCode, kExitFailed) << out;
+        EXPECT_TRUE(contains(r.err, "the output is the same file as the")) << r.err;
+        EXPECT_TRUE(contains(r.err, out)) << r.err;
+    }
+    EXPECT_EQ(test::readTextFile(staticPath), before[0]);
+    EXPECT_EQ(test::readTextFile(trial), before[1]);
+    EXPECT_EQ(test::readTextFile(model), before[2]);
+    EXPECT_TRUE(fs::is_symlink(dir + "/link.h5"));
+}
+
 TEST(CliRun, OutOverridesTheSetupsOutput) {
     const std::string dir = test::makeTestDir();
     const std::string out = dir + "/elsewhere.h5";

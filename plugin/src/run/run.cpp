@@ -2,6 +2,8 @@
 // file) or computed and streamed into the one output file.
 #include "jointkin/run.h"
 
+#include <sys/stat.h>
+
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
@@ -16,6 +18,30 @@
 
 namespace jointkin {
 namespace {
+
+// Refuses an output that is one of the run's inputs: the setup, a model, a
+// static or dynamic trial of any subject, however the path is spelled (the
+// same device and inode: "./a/../b.mat", a symlink, a hard link).
+void checkOutputIsNoInput(const Setup& setup) {
+    struct stat out {};
+    if (::stat(setup.outputPath.c_str(), &out) != 0) return;  // a new file is no input
+    auto check = [&](const std::string& input, const std::string& role) {
+        struct stat in {};
+        if (input.empty() || ::stat(input.c_str(), &in) != 0) return;
+        if (in.st_dev == out.st_dev && in.st_ino == out.st_ino)
+            throw Error(ErrorContext{setup.outputPath, 0, "", -1},
+                        "the output is the same file as the " + role + " '" + input +
+                            "'; nothing was written: choose another --out or <Output path>");
+    };
+    check(setup.sourceFile, "setup");
+    check(setup.modelFile, "model");
+    for (const SubjectSpec& subject : setup.subjects) {
+        check(setup.modelFileFor(subject), "model of subject '" + subject.id + "'");
+        check(subject.staticPath, "static trial of subject '" + subject.id + "'");
+        for (const TrialSpec& trial : subject.trials)
+            check(trial.path, "trial '" + trial.name + "' of subject '" + subject.id + "'");
+    }
+}
 
 // The output folder, made if it is missing, before any work goes into it.
 void makeOutputFolder(const Setup& setup) {
@@ -63,6 +89,7 @@ RunReport runSetup(const Setup& setup, const std::string& commandLine,
 
     // 1. Where the output goes, and what an earlier run already finished:
     // the output itself, or the temporary file of a run that was killed.
+    checkOutputIsNoInput(setup);
     makeOutputFolder(setup);
     const std::vector<std::string> stale = findStalePartials(setup.outputPath);
     const std::map<std::string, std::string> finished =
