@@ -1,7 +1,9 @@
 // jointkin run: the subjects of a setup document, or one subject from the
 // command line.
+#include <signal.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -94,6 +96,24 @@ void checkForm(const CommandOptions& o, const std::vector<CLI::Option*>& modelFo
         throw UsageError("--subject '" + o.subject + "' cannot be an HDF5 group name");
 }
 
+// The signal that asked the run to stop (SIGINT, SIGTERM), 0 until then.
+std::atomic<int> gStop{0};
+
+extern "C" void requestStop(int signal) {
+    gStop.store(signal);
+}
+
+// Ctrl-C and SIGTERM stop the run at the next block instead of killing it;
+// a second signal of the same kind kills it as usual.
+void installStopHandlers() {
+    struct sigaction action {};
+    action.sa_handler = requestStop;
+    action.sa_flags = SA_RESETHAND;
+    sigemptyset(&action.sa_mask);
+    sigaction(SIGINT, &action, nullptr);
+    sigaction(SIGTERM, &action, nullptr);
+}
+
 // Progress on a terminal: one line rewritten in place.
 class Progress {
   public:
@@ -162,7 +182,21 @@ int run(const CommandOptions& o, const std::string& commandLine) {
         std::fprintf(stderr, "  subjects %d/%d done, %.0f frames/s, about %.0f s left\n", done,
                      total, rate, left);
     };
-    return reportRun(runSetup(setup, commandLine, callbacks, o.run), setup.outputPath, o.quiet);
+    RunOptions options = o.run;
+    options.stop = &gStop;
+    installStopHandlers();
+    const RunReport report = runSetup(setup, commandLine, callbacks, options);
+    if (report.interrupted != 0) {
+        int kept = 0;
+        for (const SubjectOutcome& s : report.subjects) kept += s.ok ? 1 : 0;
+        std::fprintf(stderr,
+                     "\njointkin: stopped by %s; %d finished subject(s) kept in %s: run the same "
+                     "command again to take them and compute the rest (or delete the file)\n",
+                     report.interrupted == SIGINT ? "SIGINT (Ctrl-C)" : "SIGTERM", kept,
+                     report.partialPath.c_str());
+        return 128 + report.interrupted;
+    }
+    return reportRun(report, setup.outputPath, o.quiet);
 }
 
 }  // namespace

@@ -22,7 +22,8 @@ using jointkin::cli::kExitUsage;
 const char* const kFooter =
     "Exit status: 0 when every subject is done; 3 when some subjects failed (each\n"
     "is recorded in the file with its error); 1 when nothing was done or the run\n"
-    "could not start; 2 on a usage error.\n"
+    "could not start; 2 on a usage error; 130 or 143 when Ctrl-C or SIGTERM stopped\n"
+    "it (finished subjects are kept for a rerun to take).\n"
     "Documentation: README.md, docs/hdf5-layout.md.\n";
 
 // Reports a usage error on stderr as "jointkin CMD: what (see jointkin CMD

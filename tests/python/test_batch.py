@@ -168,6 +168,36 @@ def main():
     if any(p.startswith("kill.h5.partial-") for p in os.listdir(args.work)):
         fail("the resumed run left the killed run's temporary file behind")
 
+    # 3b: Ctrl-C and SIGTERM stop the run cleanly (exit 130, 143), keep the
+    # finished subjects in the temporary file, and a rerun resumes them.
+    for sig, code in ((signal.SIGINT, 130), (signal.SIGTERM, 143)):
+        name = "stop%d" % code
+        write_setup(os.path.join(args.work, name + ".xml"), args.source, data, name + ".h5")
+        process = subprocess.Popen([args.cli, "run", os.path.join(args.work, name + ".xml"),
+                                    "--jobs", "1"],
+                                   stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        lines = []
+        for line in process.stderr:
+            lines.append(line)
+            if "subjects 3/20 done" in line:
+                process.send_signal(sig)
+                break
+        rest = process.stderr.read()
+        process.wait()
+        if process.returncode != code:
+            fail("%s: exit %s, expected %d:\n%s" % (sig.name, process.returncode, code, rest))
+        if "finished subject(s) kept in" not in rest:
+            fail("%s: the message does not say what was kept:\n%s" % (sig.name, rest))
+        if os.path.exists(os.path.join(args.work, name + ".h5")):
+            fail("%s: a stopped run left a file with the final name" % sig.name)
+        partials = [p for p in os.listdir(args.work) if p.startswith(name + ".h5.partial-")]
+        if len(partials) != 1:
+            fail("%s: expected one temporary file, found %s" % (sig.name, partials))
+        result = run(args.cli, os.path.join(args.work, name + ".xml"), check_exit=3)
+        if "subjects taken from an earlier run" not in result.stdout:
+            fail("%s: the rerun did not resume:\n%s" % (sig.name, result.stdout[-1000:]))
+        expect_same(os.path.join(args.work, name + ".h5"), ref, "stopped by %s and resumed" % sig.name)
+
     # 4: three shards of one setup in parallel, merged. Without --out each
     # writes a file named after its share; with --out where it is told.
     setup = write_setup(os.path.join(args.work, "shards.xml"), args.source, data, "sharded.h5")

@@ -115,6 +115,9 @@ class ResultFile {
     void copySubject(const std::string& file, const std::string& id);
     /// Closes the file and renames it to its final path.
     void commit();
+    /// Closes the file and keeps it under its temporary name, for a run
+    /// stopped midway (its finished subjects resume); returns that name.
+    std::string abandon();
 
     struct Impl;
 

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <algorithm>
+#include <atomic>
 #include <functional>
 #include <string>
 #include <thread>
@@ -25,6 +26,10 @@ struct RunReport {
     std::vector<SubjectOutcome> subjects;
     long frames = 0;  ///< dynamic frames computed
     double seconds = 0;
+    /// The signal that stopped the run (RunOptions::stop), 0 if none. The
+    /// subjects finished until then are kept in `partialPath` for a resume.
+    int interrupted = 0;
+    std::string partialPath;
     int countFailed() const;
 };
 
@@ -39,6 +44,11 @@ struct RunOptions {
     int shardIndex = 1;  ///< with shardCount: process subjects i with i % count == index - 1
     int shardCount = 1;
     bool redo = false;  ///< recompute subjects an earlier (interrupted) run finished
+    /// Set to a signal number (from a signal handler) to stop the run: the
+    /// trials being computed stop at their next block, their subjects are
+    /// dropped, no new subject starts, and the temporary file keeps the
+    /// finished subjects (RunReport::interrupted). nullptr: never stopped.
+    const std::atomic<int>* stop = nullptr;
 };
 
 struct RunCallbacks {

@@ -26,6 +26,13 @@ PartialFile::~PartialFile() {
     std::remove(tempPath_.c_str());
 }
 
+std::string PartialFile::abandon() {
+    h5::flushFile(getRoot());
+    file_.reset();
+    committed_ = true;  // kept, not removed
+    return tempPath_;
+}
+
 void PartialFile::commit() {
     h5::flushFile(getRoot());
     file_.reset();

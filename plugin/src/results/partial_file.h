@@ -24,6 +24,9 @@ class PartialFile {
     /// Flushes and closes the file and renames it to the final path. Every
     /// group or dataset opened in it must be closed first.
     void commit();
+    /// Closes the file and leaves it under its temporary name (an interrupted
+    /// run whose finished subjects a rerun takes); returns that name.
+    std::string abandon();
 
   private:
     std::string path_, tempPath_;

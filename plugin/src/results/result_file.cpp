@@ -380,6 +380,14 @@ void ResultFile::commit() {
     impl_->file.commit();
 }
 
+std::string ResultFile::abandon() {
+    std::lock_guard<std::mutex> lock(impl_->mutex);
+    impl_->open.clear();
+    impl_->modelsGroup.reset();
+    impl_->subjectsGroup.reset();
+    return impl_->file.abandon();
+}
+
 void ResultFile::writeSubject(const SubjectResult& subject) {
     const Model& model = *impl_->firstModel;
     beginSubject(subject, model, impl_->firstModelSource);

@@ -135,15 +135,27 @@ RunReport runSetup(const Setup& setup, const std::string& commandLine,
     for (const SubjectSpec* spec : todo)
         modelSources.push_back({setup.modelFileFor(*spec), modelDigests.find(*spec)});
     {
+        const std::atomic<int>* stop = runOptions.stop;
         SubjectScheduler scheduler(todo.size(), jobs, [&](size_t k) {
+            if (stop && stop->load() != 0) {  // no new subject after a stop
+                auto skipped = std::make_unique<SubjectWork>();
+                skipped->interrupted = true;
+                return skipped;
+            }
             return computeSubject(setup, *todo[k], callbacks, jobs == 1,
-                                  {file, modelSources[k], stream});
+                                  {file, modelSources[k], stream, stop});
         });
         int done = static_cast<int>(subjects.size() - todo.size());
         for (size_t taken = 0; taken < todo.size(); ++taken) {
             auto [k, work] = scheduler.takeNext();
             const SubjectSpec& spec = *todo[k];
             SubjectOutcome& outcome = report.subjects[todoIndex[k]];
+            if (work->interrupted) {
+                outcome.error = "not computed: the run was stopped";
+                work.reset();
+                scheduler.release();
+                continue;
+            }
             if (!work->error.empty()) {
                 try {
                     file.writeFailedSubject(spec.id, work->error);
@@ -166,8 +178,12 @@ RunReport runSetup(const Setup& setup, const std::string& commandLine,
         }
     }
 
-    // 5. A run in which no subject succeeded produced nothing worth a file.
-    if (report.countFailed() < static_cast<int>(report.subjects.size())) {
+    // 5. A stopped run keeps what it finished for a resume; a run in which no
+    // subject succeeded produced nothing worth a file.
+    if (runOptions.stop && runOptions.stop->load() != 0) {
+        report.interrupted = runOptions.stop->load();
+        report.partialPath = file.abandon();
+    } else if (report.countFailed() < static_cast<int>(report.subjects.size())) {
         file.commit();
         for (const std::string& partial : stale) std::filesystem::remove(partial);
     }

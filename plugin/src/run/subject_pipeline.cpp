@@ -16,6 +16,9 @@
 namespace jointkin {
 namespace {
 
+// Thrown out of a trial's stream when the run is stopped.
+struct Interrupted {};
+
 /// Markers of a static trial moving more than this are reported.
 constexpr double kStaticSpreadWarning_m = 0.005;
 
@@ -103,6 +106,7 @@ std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpe
             streamTrialKinematics(
                 model, subject.calibration, imported.trial, output.stream,
                 [&](const KinematicsBlock& block) {
+                    if (output.stop && output.stop->load() != 0) throw Interrupted{};
                     stream->write(block);
                     trial.summary.add(block);
                 },
@@ -120,6 +124,14 @@ std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpe
         const std::vector<std::string> digests = checksums.get();
         output.file.finishSubject(spec.id, digests[0],
                                   std::vector<std::string>(digests.begin() + 1, digests.end()));
+    } catch (const Interrupted&) {
+        work->interrupted = true;
+        if (begun) {
+            try {
+                output.file.discardSubject(spec.id);
+            } catch (const Error&) {
+            }
+        }
     } catch (const Error& e) {
         work->error = e.what();
         if (begun) {

@@ -18,14 +18,16 @@ struct SubjectWork {
     MarkerTrial staticTrial;
     std::deque<MarkerTrial> trials;  // stable addresses
     std::string error;
+    bool interrupted = false;  ///< stopped by RunOptions::stop; nothing of it kept
     long frames = 0;
 };
 
 /// Where and how computeSubject() writes.
 struct SubjectOutput {
     ResultFile& file;
-    InputFile modelSource;  ///< the subject's model file and SHA-256
-    StreamOptions stream;   ///< blocks and threads of each trial
+    InputFile modelSource;                   ///< the subject's model file and SHA-256
+    StreamOptions stream;                    ///< blocks and threads of each trial
+    const std::atomic<int>* stop = nullptr;  ///< RunOptions::stop
 };
 
 /// Computes `spec` with its model (Setup::modelFor), streaming every trial
