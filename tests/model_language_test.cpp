@@ -9,8 +9,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <cstdio>
+#include <cstring>
 #include <functional>
 #include <limits>
 #include <map>
@@ -723,12 +723,10 @@ double calcLargestStep(const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::Row
     return largest;
 }
 
-TEST(Continuity, ASpinPastHalfATurnStaysSmoothAndEqualsTheGeneratingAngles) {
-    const Model model = readInline(kSpinModel);
-    std::mt19937_64 rng(31);
-    // Body-fixed XYZ: q3 turns 1.5 times, q1 and q2 swing. Frames 60-70 have
-    // no b (a gap), after which the angles continue from frame 59.
-    const SpinRun run = runSpin(
+/// Body-fixed XYZ over 200 frames: q3 from -30 to 510 deg (past +180 at
+/// frame 77), q1 and q2 swing; b is missing in frames 60-70.
+SpinRun runWrappingSpinWithGap(const Model& model, std::mt19937_64& rng) {
+    return runSpin(
         model, rng, 200,
         [](double t) { return Vec3(25 * std::sin(5 * t), 30 * std::cos(3 * t), -30 + 540 * t); },
         [](const Vec3& q) { return makeRotation(q, SimTK::XAxis, SimTK::YAxis, SimTK::ZAxis); },
@@ -736,6 +734,14 @@ TEST(Continuity, ASpinPastHalfATurnStaysSmoothAndEqualsTheGeneratingAngles) {
             for (long f = 60; f <= 70; ++f)
                 t.positions[t.findMarker("B2")].col(f).setConstant(kNaN);
         });
+}
+
+TEST(Continuity, ASpinPastHalfATurnStaysSmoothAndEqualsTheGeneratingAngles) {
+    const Model model = readInline(kSpinModel);
+    std::mt19937_64 rng(31);
+    // Body-fixed XYZ: q3 turns 1.5 times, q1 and q2 swing. Frames 60-70 have
+    // no b (a gap), after which the angles continue from frame 59.
+    const SpinRun run = runWrappingSpinWithGap(model, rng);
     const auto& xyz = run.k.joints[0].sets[kXyz];
     const auto& raw = run.k.joints[0].sets[kXyzRaw];
     double worst = 0;
@@ -782,14 +788,7 @@ TEST(Continuity, BlocksAndThreadsGiveTheOneBlockResultBitForBit) {
     // q3 passes +180 deg at frame 77; b is missing in frames 60-70, so with
     // 64-frame blocks the last valid frame before the gap (59) lies in the
     // block before the wrap, and continuity must come across the boundary.
-    const SpinRun run = runSpin(
-        model, rng, 200,
-        [](double t) { return Vec3(25 * std::sin(5 * t), 30 * std::cos(3 * t), -30 + 540 * t); },
-        [](const Vec3& q) { return makeRotation(q, SimTK::XAxis, SimTK::YAxis, SimTK::ZAxis); },
-        [](MarkerTrial& t) {
-            for (long f = 60; f <= 70; ++f)
-                t.positions[t.findMarker("B2")].col(f).setConstant(kNaN);
-        });
+    const SpinRun run = runWrappingSpinWithGap(model, rng);
     TrialKinematics one;
     calcTrialKinematics(model, run.calibration, run.trial, one, {}, StreamOptions{200, 1});
     const auto& xyz = one.joints[0].sets[kXyz];
@@ -802,8 +801,8 @@ TEST(Continuity, BlocksAndThreadsGiveTheOneBlockResultBitForBit) {
     for (const StreamOptions& o : cases) {
         TrialKinematics k;
         calcTrialKinematics(model, run.calibration, run.trial, k, {}, o);
-        const std::string where =
-            std::to_string(o.blockFrames) + "-frame blocks, " + std::to_string(o.threads) + " threads";
+        const std::string where = std::to_string(o.blockFrames) + "-frame blocks, " +
+                                  std::to_string(o.threads) + " threads";
         for (size_t s = 0; s < one.joints[0].sets.size(); ++s)
             EXPECT_TRUE(isSameBits(k.joints[0].sets[s].data(), one.joints[0].sets[s].data(), 600))
                 << where << ", angle set " << s;

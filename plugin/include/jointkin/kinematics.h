@@ -25,6 +25,12 @@ enum JointFlag : unsigned char {
 };
 constexpr int kJointGimbalBit0 = 2;
 
+/// True when a frame with these JointFlag bits has both segments built, so
+/// finite angles (gimbal bits do not count).
+constexpr bool isJointValid(unsigned char flags) {
+    return (flags & (JointProximalInvalid | JointDistalInvalid)) == 0;
+}
+
 /// One segment in the static trial.
 struct SegmentCalibration {
     SimTK::Transform X_GcsLcs;  ///< technical frame in the lab, static posture
@@ -53,9 +59,7 @@ struct JointAngles {
     std::vector<Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>> sets;
     std::vector<unsigned char> flags;  ///< JointFlag bits, one per frame
     /// True when frame f has finite angles (both segments built).
-    bool isValid(long f) const {
-        return (flags[f] & (JointProximalInvalid | JointDistalInvalid)) == 0;
-    }
+    bool isValid(long f) const { return isJointValid(flags[f]); }
 };
 
 struct Calibration {

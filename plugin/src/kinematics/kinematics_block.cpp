@@ -97,7 +97,7 @@ void calcKinematicsBlock(const Model& model, const Calibration& calibration,
                                        block.scratch);
             const auto gimbalBit = static_cast<unsigned char>(1u << (kJointGimbalBit0 + k));
             for (long f = 0; f < count; ++f)
-                if ((joint.flags[f] & (JointProximalInvalid | JointDistalInvalid)) == 0 &&
+                if (isJointValid(joint.flags[f]) &&
                     set.convention->isNearSingularity(q + 3 * f, set.gimbalMargin_rad))
                     joint.flags[f] |= gimbalBit;
         }
@@ -116,7 +116,7 @@ void finishKinematicsBlock(const Model& model, KinematicsBlock& block, Kinematic
             double* q = joint.sets[k].data();
             for (long f = 0; f < block.count; ++f) {
                 double* qf = q + 3 * f;
-                if ((joint.flags[f] & (JointProximalInvalid | JointDistalInvalid)) != 0) {
+                if (!isJointValid(joint.flags[f])) {
                     std::fill(qf, qf + 3, kNaN);
                     continue;
                 }
@@ -146,7 +146,7 @@ void TrialAngleSummary::add(const KinematicsBlock& block) {
         Joint& to = joints[j];
         to.sets.resize(from.sets.size());
         for (long f = 0; f < block.count; ++f)
-            to.validFrames += (from.flags[f] & (JointProximalInvalid | JointDistalInvalid)) ? 0 : 1;
+            to.validFrames += isJointValid(from.flags[f]) ? 1 : 0;
         for (size_t k = 0; k < from.sets.size(); ++k)
             for (int c = 0; c < 3; ++c) {
                 Column& column = to.sets[k][c];

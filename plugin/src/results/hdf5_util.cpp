@@ -122,37 +122,6 @@ void writeDoubles(const Location& at, const std::string& name, const std::vector
     if (dataset) *dataset = std::move(set);
 }
 
-void writeDoublesByRows(const Location& at, const std::string& name,
-                        const std::vector<hsize_t>& dims,
-                        const std::function<void(hsize_t, hsize_t, double*)>& fill,
-                        Handle* dataset) {
-    constexpr hsize_t kBlockRows = 1 << 15;
-    Handle space = makeSpace(dims);
-    Handle set(checkId(H5Dcreate2(at.id, name.c_str(), H5T_IEEE_F64LE, space.get(), H5P_DEFAULT,
-                                  H5P_DEFAULT, H5P_DEFAULT),
-                       at, name, "cannot create dataset"),
-               H5Dclose);
-    hsize_t perRow = 1;
-    for (size_t d = 1; d < dims.size(); ++d) perRow *= dims[d];
-    const hsize_t rows = dims.empty() ? 1 : dims[0];
-    std::vector<double> block(static_cast<size_t>(std::min(rows, kBlockRows) * perRow));
-    for (hsize_t row = 0; row < rows; row += kBlockRows) {
-        const hsize_t count = std::min(kBlockRows, rows - row);
-        fill(row, count, block.data());
-        std::vector<hsize_t> start(dims.size(), 0), edge = dims;
-        start[0] = row;
-        edge[0] = count;
-        check(H5Sselect_hyperslab(space.get(), H5S_SELECT_SET, start.data(), nullptr, edge.data(),
-                                  nullptr),
-              at, name, "cannot select rows");
-        Handle memory = makeSpace(edge);
-        check(H5Dwrite(set.get(), H5T_NATIVE_DOUBLE, memory.get(), space.get(), H5P_DEFAULT,
-                       block.data()),
-              at, name, "cannot write dataset");
-    }
-    if (dataset) *dataset = std::move(set);
-}
-
 RowWriter::RowWriter(const Location& at, const std::string& name, hid_t type,
                      const std::vector<hsize_t>& dims, hsize_t chunkRows, int gzip)
     : at_(at), name_(name), dims_(dims), raw_(gzip == 0) {

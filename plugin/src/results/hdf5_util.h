@@ -6,7 +6,6 @@
 #include <hdf5.h>
 
 #include <cstddef>
-#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -62,13 +61,6 @@ void copyObject(const Location& from, const std::string& fromName, const Locatio
 /// Writes a float64 dataset of shape `dims` (row-major data).
 void writeDoubles(const Location& at, const std::string& name, const std::vector<hsize_t>& dims,
                   const double* data, Handle* dataset = nullptr);
-/// Writes a float64 dataset of shape `dims` block by block: fill(row, rows, out)
-/// writes rows [row, row + rows) (row-major, the product of the other
-/// dimensions per row) into out. Keeps memory at one block for any size.
-void writeDoublesByRows(const Location& at, const std::string& name,
-                        const std::vector<hsize_t>& dims,
-                        const std::function<void(hsize_t, hsize_t, double*)>& fill,
-                        Handle* dataset = nullptr);
 
 /// A dataset written row block by row block: shape {rows, rest...} of float64
 /// or uint8, chunked by `chunkRows` rows (the last chunk may be partial).

@@ -277,20 +277,24 @@ void TrialStreamImpl::write(const KinematicsBlock& block) {
     const auto row = static_cast<hsize_t>(block.begin);
     const auto rows = static_cast<hsize_t>(block.count);
     const size_t n = static_cast<size_t>(block.count);
-    std::lock_guard<std::mutex> lock(file_.mutex);
+    // Packing and scaling run outside the file's lock; only the writes
+    // themselves are serialised with the other subjects' streams.
+    auto put = [&](h5::RowWriter& writer, const void* data) {
+        std::lock_guard<std::mutex> lock(file_.mutex);
+        writer.write(row, rows, data);
+    };
     for (size_t s = 0; s < segments_.size(); ++s) {
         const KinematicsBlock::Segment& from = block.segments[s];
         Segment& to = segments_[s];
-        to.flags.write(row, rows, from.flags.data());
-        if (to.fitted) to.residual.write(row, rows, from.fitResidual_m.data());
+        put(to.flags, from.flags.data());
+        if (to.fitted) put(to.residual, from.fitResidual_m.data());
         if (poses_) {
             doubles_.resize(16 * n);
             packPoses(from.X_GcsAcs.data(), n, doubles_.data());
-            to.poses.write(row, rows, doubles_.data());
+            put(to.poses, doubles_.data());
         }
     }
-    for (size_t l = 0; l < landmarks_.size(); ++l)
-        landmarks_[l].write(row, rows, block.landmarks[l].data());
+    for (size_t l = 0; l < landmarks_.size(); ++l) put(landmarks_[l], block.landmarks[l].data());
     for (size_t j = 0; j < joints_.size(); ++j) {
         const KinematicsBlock::Joint& from = block.joints[j];
         Joint& to = joints_[j];
@@ -298,13 +302,12 @@ void TrialStreamImpl::write(const KinematicsBlock& block) {
         for (size_t k = 0; k < to.sets.size(); ++k) {
             const double* clinical = from.sets[k].data();
             for (size_t i = 0; i < 3 * n; ++i) doubles_[i] = clinical[i] * scale_;
-            to.sets[k].write(row, rows, doubles_.data());
+            put(to.sets[k], doubles_.data());
         }
         bytes_.resize(n);
-        for (size_t f = 0; f < n; ++f)
-            bytes_[f] = (from.flags[f] & (JointProximalInvalid | JointDistalInvalid)) ? 0 : 1;
-        to.valid.write(row, rows, bytes_.data());
-        to.flags.write(row, rows, from.flags.data());
+        for (size_t f = 0; f < n; ++f) bytes_[f] = isJointValid(from.flags[f]) ? 1 : 0;
+        put(to.valid, bytes_.data());
+        put(to.flags, from.flags.data());
     }
     next_ += block.count;
 }
