@@ -66,7 +66,6 @@ class TrialStreamImpl final : public TrialStream {
 
   private:
     ResultFile::Impl& file_;
-    const Model& model_;
     long frames_, blockFrames_;
     long next_ = 0;
     double scale_;
@@ -202,7 +201,6 @@ namespace {
 TrialStreamImpl::TrialStreamImpl(ResultFile::Impl& file, const h5::Location& at, const Model& model,
                                  const Calibration& calibration, long frames, long blockFrames)
     : file_(file),
-      model_(model),
       frames_(frames),
       blockFrames_(blockFrames),
       scale_(1 / radiansPer(file.options.angleUnit)),
