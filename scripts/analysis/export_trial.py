@@ -40,7 +40,6 @@ def trial_table(path, subject, trial):
     df = jointkin_load.load(path, subjects=[subject], trials=[trial])
     if df.empty:
         raise ValueError(f"{path}: subject {subject!r} has no trial {trial!r} with joint angles")
-    meta = df.attrs["angle_sets"]
     columns = {}
     time = None
     # groupby(sort=False) keeps file order of joints and sets
@@ -53,7 +52,7 @@ def trial_table(path, subject, trial):
             elif len(rows) != len(time):
                 raise ValueError(f"{path}: {subject}/{trial}: joint {joint} has {len(rows)} "
                                  f"frames, not {len(time)}")
-            for angle in meta[joint][set_name]["columns"]:
+            for angle in jointkin_load.angle_set_meta(df, joint, set_name, subject)["columns"]:
                 name = f"{joint}_{set_name}_{angle}" if len(sets) > 1 else f"{joint}_{angle}"
                 if name in columns:
                     raise ValueError(f"column name {name!r} would repeat")

@@ -170,8 +170,9 @@ def plot_file(path, out_dir, joints=None, angle_sets=None, trials=None, dpi=110)
     os.makedirs(out_dir, exist_ok=True)
     unit = df.attrs.get("angle_unit", "")
     written = []
-    for joint, set_metas in df.attrs["angle_sets"].items():
-        for set_name, meta in set_metas.items():
+    for joint, set_names in jointkin_load.angle_sets_in(df).items():
+        for set_name in set_names:
+            meta = jointkin_load.angle_set_meta(df, joint, set_name)  # columns, units: one model
             set_unit = meta.get("units", unit)
             for subject in dict.fromkeys(df["subject"]):
                 p = plot_subject(df, subject, joint, set_name, meta, set_unit, out_dir, dpi)

@@ -414,7 +414,7 @@ def check_python_loader(c, jk, merged, exp, work, scripts):
         c.check(same(g[e["columns"]].to_numpy(), e["angles"]), f"{key}: angles")
         others = [x for x in df.attrs["angle_columns"] if x not in e["columns"]]
         c.check(not others or g[others].isna().all().all(), f"{key}: other sets' columns NaN")
-        c.check(df.attrs["angle_sets"][key[2]][key[3]]["columns"] == e["columns"],
+        c.check(df.attrs["angle_sets"][key[0]][key[2]][key[3]]["columns"] == e["columns"],
                 f"{key}: attrs columns")
     c.check(any((~e["valid"].astype(bool)).any() for e in exp["trials"].values()),
             "the test data has invalid frames (NaN markers of s02)")
