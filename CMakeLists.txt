@@ -33,6 +33,39 @@ target_compile_options(jointkin_warnings INTERFACE
 
 add_subdirectory(plugin)
 
+# The Python package (plugin/python/, docs/python.md): on when pybind11 and
+# the interpreter with its headers are found; Debian's /usr/bin/python3 first.
+if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python_EXECUTABLE /usr/bin/python3)
+endif()
+find_package(Python 3 QUIET COMPONENTS Interpreter Development.Module)
+if(Python_FOUND)
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(pybind11 CONFIG QUIET
+               HINTS /usr/lib/python3/dist-packages/pybind11/share/cmake/pybind11)
+endif()
+set(jointkin_python_default OFF)
+if(Python_FOUND AND pybind11_FOUND)
+  set(jointkin_python_default ON)
+endif()
+option(JOINTKIN_BUILD_PYTHON "Build the Python package jointkin (needs pybind11)"
+       ${jointkin_python_default})
+if(JOINTKIN_BUILD_PYTHON)
+  if(NOT pybind11_FOUND)
+    message(FATAL_ERROR "JOINTKIN_BUILD_PYTHON needs pybind11-dev and python3-dev")
+  endif()
+  # The interpreter's site-packages for packages not installed by the system
+  # (sysconfig's platlib; Debian's python3: /usr/local/lib/python3.X/dist-packages,
+  # where Debian wants local installs, not dpkg's /usr/lib/python3/dist-packages).
+  execute_process(COMMAND ${Python_EXECUTABLE} -c
+                          "import sysconfig; print(sysconfig.get_path('platlib'))"
+                  OUTPUT_VARIABLE jointkin_platlib OUTPUT_STRIP_TRAILING_WHITESPACE)
+  set(JOINTKIN_PYTHON_INSTALL_DIR "${jointkin_platlib}" CACHE PATH
+      "Where cmake --install puts the package jointkin")
+  set(JOINTKIN_PYTHON_BUILD_DIR ${PROJECT_BINARY_DIR}/python)
+  add_subdirectory(plugin/python)
+endif()
+
 if(JOINTKIN_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -5,7 +5,8 @@ Every source under plugin/src/<area>/ belongs to its area. A public header
 plugin/include/jointkin/X.h belongs to the area of the X.cpp that implements
 it (or to the area PUBLIC_HEADER_AREA names when no X.cpp exists). An include
 from area A to area B is allowed only when B is A itself or in ALLOWED[A];
-plugin/cli/ may include only public headers. Exit 1, listing each offence.
+The front ends plugin/cli/ and plugin/python/ (the Python binding) may include
+only public headers (and their own files). Exit 1, listing each offence.
 
     /usr/bin/python3 scripts/check_layers.py [REPO]
 """
@@ -25,13 +26,15 @@ ALLOWED = {
 }
 # Public headers that have no .cpp of the same name.
 PUBLIC_HEADER_AREA = {"version.h": "support", "jointkin.h": "run"}
+# Programs over the library's public headers, each in plugin/<name>/.
+FRONT_ENDS = ("cli", "python")
 
 INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"', re.M)
 
 
 def main():
     repo = pathlib.Path(sys.argv[1] if len(sys.argv) > 1 else pathlib.Path(__file__).parent.parent)
-    src, inc, cli = repo / "plugin/src", repo / "plugin/include/jointkin", repo / "plugin/cli"
+    src, inc = repo / "plugin/src", repo / "plugin/include/jointkin"
     problems = []
     area_of = {}  # node name -> area; node names: "src/<area>/f", "jointkin/f", "cli/f"
     for f in src.rglob("*"):
@@ -51,10 +54,11 @@ def main():
             continue
         area_of[f"jointkin/{name}"] = area
     files = {n: (src / n[4:] if n.startswith("src/") else inc / n[9:]) for n in area_of}
-    for f in cli.glob("*"):
-        if f.suffix in (".cpp", ".h"):
-            files[f"cli/{f.name}"] = f
-            area_of[f"cli/{f.name}"] = "cli"
+    for front in FRONT_ENDS:
+        for f in (repo / "plugin" / front).glob("*"):
+            if f.suffix in (".cpp", ".h"):
+                files[f"{front}/{f.name}"] = f
+                area_of[f"{front}/{f.name}"] = front
 
     edges = {}
     for node, path in files.items():
@@ -64,19 +68,21 @@ def main():
         for target in INCLUDE.findall(path.read_text(errors="replace")):
             if target.startswith("jointkin/"):
                 t = target
-            elif node.startswith("cli/"):
-                t = f"cli/{target}"
+            elif area_of[node] in FRONT_ENDS:
+                t = f"{area_of[node]}/{target}"
             else:
                 t = f"src/{target}"
             if t not in area_of:
-                if node.startswith("cli/") and not target.startswith("jointkin/") and t not in files:
+                if area_of[node] in FRONT_ENDS and not target.startswith("jointkin/") \
+                        and t not in files:
                     problems.append(f"plugin/{node}: includes \"{target}\", which is not a public header")
                 continue
             a, b = area_of[node], area_of[t]
-            if a == "cli":
-                if not (t.startswith("jointkin/") or t.startswith("cli/")):
-                    problems.append(f"plugin/{node}: the CLI may include only public headers, not \"{target}\"")
-            elif b == "cli" or (b != a and b not in ALLOWED[a]):
+            if a in FRONT_ENDS:
+                if not (t.startswith("jointkin/") or t.startswith(f"{a}/")):
+                    problems.append(f"plugin/{node}: the {a} front end may include only public "
+                                    f"headers, not \"{target}\"")
+            elif b in FRONT_ENDS or (b != a and b not in ALLOWED[a]):
                 problems.append(f"plugin/{node} ({a}) includes \"{target}\" ({b}): "
                                 f"{a} may use only {sorted(ALLOWED[a]) or 'nothing of ours'}")
             targets.append(t)

@@ -11,6 +11,7 @@ packages=(
   libgtest-dev libbenchmark-dev
   clang libclang-rt-14-dev
   python3 python3-numpy python3-scipy python3-h5py python3-pandas python3-matplotlib
+  python3-dev pybind11-dev python3-pybind11 python3-pytest
   hdf5-tools
   octave
 )

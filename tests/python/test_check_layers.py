@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """scripts/check_layers.py passes on the repository and fails on a tree that
 has an upward include, an include cycle, a source outside the areas, or a CLI
-file that includes a private header.
+or Python binding file that includes a private header.
 
     /usr/bin/python3 tests/python/test_check_layers.py --source REPO --work DIR
 """
@@ -26,6 +26,8 @@ CASES = {
     "outside": ({"plugin/src/loose.cpp": ""}, "not in one of the areas"),
     "cli_private": ({"plugin/cli/main.cpp": '#include "support/bulk_math.h"\n',
                      "plugin/src/support/bulk_math.h": ""}, "not a public header"),
+    "python_private": ({"plugin/python/core.cpp": '#include "support/bulk_math.h"\n',
+                        "plugin/src/support/bulk_math.h": ""}, "not a public header"),
 }
 
 if __name__ == "__main__":
