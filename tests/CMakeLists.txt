@@ -109,6 +109,20 @@ if(JOINTKIN_PYTHON)
                    --source ${PROJECT_SOURCE_DIR} --work ${CMAKE_CURRENT_BINARY_DIR}/tmp/standalone)
 endif()
 
+# The Python package (plugin/python/): its API against the command line's
+# files, its errors, its loader (pytest); and the example script's PNG.
+if(JOINTKIN_BUILD_PYTHON)
+  add_test(NAME python_package
+           COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider
+                   --basetemp=${CMAKE_CURRENT_BINARY_DIR}/tmp/python_package
+                   ${CMAKE_CURRENT_SOURCE_DIR}/python/package)
+  add_test(NAME python_example
+           COMMAND ${Python_EXECUTABLE} ${PROJECT_SOURCE_DIR}/examples/knee_angles.py
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/tmp/python_example/knee_flexion.png)
+  set_tests_properties(python_package python_example PROPERTIES ENVIRONMENT
+    "PYTHONPATH=${JOINTKIN_PYTHON_BUILD_DIR};JOINTKIN_SOURCE=${PROJECT_SOURCE_DIR};JOINTKIN_CLI=$<TARGET_FILE:jointkin_cli>")
+endif()
+
 if(JOINTKIN_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
 endif()
