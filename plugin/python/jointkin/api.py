@@ -169,7 +169,20 @@ class AngleSet:
         return f"<jointkin.AngleSet {self.name!r} {self.values.shape} {self.columns} {self.unit}>"
 
 
-class JointAngles(Mapping):
+class _ByName(Mapping):
+    """A read-only mapping over the dict self._items."""
+
+    def __getitem__(self, name):
+        return self._items[name]
+
+    def __iter__(self):
+        return iter(self._items)
+
+    def __len__(self):
+        return len(self._items)
+
+
+class JointAngles(_ByName):
     """A joint's angles through a trial: a mapping angle set name ->
     AngleSet, plus name, side, valid (N,) bool (both segments built) and
     flags (N,) uint8 (JointFlag bits, docs/hdf5-layout.md)."""
@@ -179,40 +192,22 @@ class JointAngles(Mapping):
         self.side = d["side"]
         self.valid = d["valid"]
         self.flags = d["flags"]
-        self.sets = {s["name"]: AngleSet(s["name"], s["columns"], s["values"], unit)
-                     for s in d["sets"]}
-
-    def __getitem__(self, name):
-        return self.sets[name]
-
-    def __iter__(self):
-        return iter(self.sets)
-
-    def __len__(self):
-        return len(self.sets)
+        self.sets = self._items = {
+            s["name"]: AngleSet(s["name"], s["columns"], s["values"], unit) for s in d["sets"]}
 
     def __repr__(self):
         return (f"<jointkin.JointAngles {self.name!r} ({self.side}): {list(self.sets)}, "
                 f"{int(self.valid.sum())}/{len(self.valid)} valid>")
 
 
-class Angles(Mapping):
+class Angles(_ByName):
     """Every joint's angles through one trial: a mapping joint name ->
     JointAngles, plus time (the trial's, seconds) and unit."""
 
     def __init__(self, joints, time, unit):
-        self.joints = {j["name"]: JointAngles(j, unit) for j in joints}
+        self.joints = self._items = {j["name"]: JointAngles(j, unit) for j in joints}
         self.time = time
         self.unit = unit
-
-    def __getitem__(self, name):
-        return self.joints[name]
-
-    def __iter__(self):
-        return iter(self.joints)
-
-    def __len__(self):
-        return len(self.joints)
 
 
 class Calibration:
