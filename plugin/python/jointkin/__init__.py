@@ -14,11 +14,13 @@ failed_subjects) is pure Python and works without the compiled module.
 """
 from .errors import (CalibrationError, Error, FormatError, InterruptedRunWarning, ModelError,
                      RunError, RunWarning, SetupError, TrialError)
-from .results import (angle_set_meta, failed_subjects, list_subjects, load, load_calibration,
-                      load_static)
 
+# The loader imports h5py and pandas (most of a second): only when first used.
+_LOADER = ("load", "load_static", "load_calibration", "failed_subjects", "list_subjects",
+           "angle_set_meta")
 _COMPILED = ("read_trial", "Trial", "Model", "Calibration", "Angles", "JointAngles", "AngleSet",
              "run", "RunReport", "RunProgress", "__version__")
+_missing = None
 try:
     from ._core import __version__
     from .api import (AngleSet, Angles, Calibration, JointAngles, Model, RunProgress, RunReport,
@@ -26,9 +28,17 @@ try:
 except ImportError as _error:  # a source tree without the build: the loader still works
     _missing = _error
 
-    def __getattr__(name):
-        if name in _COMPILED:
-            raise ImportError(f"jointkin.{name} needs the compiled module jointkin._core, which "
-                              f"did not import ({_missing}); build with "
-                              f"-DJOINTKIN_BUILD_PYTHON=ON") from _missing
-        raise AttributeError(f"module 'jointkin' has no attribute {name!r}")
+
+def __getattr__(name):
+    if name in _LOADER:
+        from . import results
+        return getattr(results, name)
+    if name in _COMPILED and _missing is not None:
+        raise ImportError(f"jointkin.{name} needs the compiled module jointkin._core, which "
+                          f"did not import ({_missing}); build with "
+                          f"-DJOINTKIN_BUILD_PYTHON=ON") from _missing
+    raise AttributeError(f"module 'jointkin' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_LOADER))
