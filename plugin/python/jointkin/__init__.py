@@ -12,8 +12,8 @@
 docs/python.md says more. The loader (load, load_static, load_calibration,
 failed_subjects) is pure Python and works without the compiled module.
 """
-from .errors import (CalibrationError, Error, FormatError, InterruptedRunWarning, ModelError,
-                     RunError, RunWarning, SetupError, TrialError)
+from .errors import (CalibrationError, Error, FormatError, ModelError, RunError, RunWarning,
+                     SetupError, TrialError)
 
 # The loader imports h5py and pandas (most of a second): only when first used.
 _LOADER = ("load", "load_static", "load_calibration", "failed_subjects", "list_subjects",

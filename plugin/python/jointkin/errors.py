@@ -59,7 +59,3 @@ class FormatError(Error, ValueError):
 
 class RunWarning(UserWarning):
     """Something a run reports that does not stop it."""
-
-
-class InterruptedRunWarning(UserWarning):
-    """A result file written by a run that was stopped before its end."""
