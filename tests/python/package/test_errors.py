@@ -101,3 +101,19 @@ def test_bad_arguments_are_value_errors(source):
         jointkin.read_trial(source / "examples/jump_dynamic.mat", units="furlong")
     with pytest.raises(ValueError):
         jointkin.Trial.from_arrays({"A": np.zeros((4, 2))}, rate=100)
+
+
+def test_run_warnings_are_python_warnings(source, tmp_path):
+    """A static marker 10 mm off its mean (the run warns above 5 mm) gives a RunWarning."""
+    static = scipy.io.loadmat(source / "examples/static_trial.mat")
+    two = {k: np.vstack([v, v]) for k, v in static.items()
+           if not k.startswith("__") and k not in ("time", "units")}
+    two["T1"][1, 0] += 20.0  # mm: each frame 10 mm from the mean
+    scipy.io.savemat(tmp_path / "static2.mat", two | {"units": "mm", "time": [[0.0], [0.01]]})
+    setup = tmp_path / "setup.xml"
+    text = (source / "config/example_setup.xml").read_text().replace('"../', f'"{source}/')
+    setup.write_text(text.replace(f"{source}/examples/static_trial.mat",
+                                  str(tmp_path / "static2.mat")))
+    with pytest.warns(jointkin.RunWarning, match="'T1' moves up to 10 mm"):
+        report = jointkin.run(setup, out=tmp_path / "out.h5", progress=False)
+    assert not report.failed
