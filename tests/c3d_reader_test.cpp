@@ -3,6 +3,7 @@
 // round trips through writeC3dFile, and damaged files.
 #include "jointkin/c3d_reader.h"
 #include "jointkin/c3d_writer.h"
+#include "jointkin/marker_trial.h"
 #include "jointkin/trial_io.h"
 
 #include <gtest/gtest.h>
@@ -551,6 +552,25 @@ TEST(C3dDamage, CorruptedCopiesNeverCrash) {
     }
     std::cout << "corrupted copies: " << accepted << " read, " << rejected << " rejected\n";
     EXPECT_GT(rejected, 0);
+}
+
+TEST(C3dTrial, NumericParametersReachTheTrialAndItsStaticMean) {
+    // Values of the Vicon static trial's PROCESSING group, read from its bytes
+    // (DEC floats) independently of this reader.
+    const MarkerTrial trial = readC3dTrial(dataPath("vicon/FunctionalStatic.c3d"), {});
+    const std::vector<double>* leg = trial.findParameter("PROCESSING:RLegLength");
+    ASSERT_NE(leg, nullptr);
+    EXPECT_EQ(*leg, std::vector<double>{880.0});
+    const MarkerTrial mean = calcStaticMean(trial);
+    const std::vector<double>* diameter = mean.findParameter("processing:marker diameter");
+    ASSERT_NE(diameter, nullptr);
+    EXPECT_EQ(*diameter, std::vector<double>{14.0});
+    const std::vector<double>* asis = mean.findParameter("PROCESSING:InterAsisDistance");
+    ASSERT_NE(asis, nullptr);
+    EXPECT_NEAR(asis->at(0), 254.13670349121094, 1e-9);
+    EXPECT_EQ(mean.findParameter("PROCESSING:RTibialTorsion"), nullptr);
+    // Character parameters are not numbers and stay out.
+    EXPECT_EQ(mean.findParameter("POINT:LABELS"), nullptr);
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,11 @@ struct MarkerTrial {
     std::vector<double> time_s;               ///< one per frame, seconds
     LengthUnit fileUnit = LengthUnit::Metre;  ///< unit the file was stored in
     std::string unitSource;  ///< how fileUnit was decided: "file header", "--units", ...
+    /// Numeric parameters the file holds, by "GROUP:NAME" as stored (a C3D
+    /// file's parameter section, e.g. "PROCESSING:RLegLength"), in the file's
+    /// own units and untouched by any import step. Empty for formats without
+    /// parameters.
+    std::map<std::string, std::vector<double>> parameters;
 
     long frameCount() const { return static_cast<long>(time_s.size()); }
     int markerCount() const { return static_cast<int>(labels.size()); }
@@ -30,6 +36,9 @@ struct MarkerTrial {
     double findSampleRate() const;
     /// Index of `label` in labels, or -1.
     int findMarker(const std::string& label) const;
+    /// Values of parameter "GROUP:NAME" (compared ignoring case, as C3D
+    /// names are), or nullptr when the trial has none of that name.
+    const std::vector<double>* findParameter(const std::string& name) const;
     /// Appends a marker (positions in metres) after checking the name is new
     /// and the frame count matches. Throws Error naming sourceFile otherwise.
     void addMarker(const std::string& label, Eigen::Matrix3Xd positions_m);

@@ -738,6 +738,9 @@ MarkerTrial readC3dTrial(const std::string& path, const TrialReadOptions& option
         trial.labels.push_back(label);
         trial.positions.push_back(file.points[k] * toMetres);
     }
+    for (const C3dParameter& p : file.parameters)
+        if (!p.group.empty() && !p.numbers.empty())
+            trial.parameters.emplace(p.group + ":" + p.name, p.numbers);
 
     trial.time_s.resize(static_cast<std::size_t>(file.frameCount()));
     for (std::size_t f = 0; f < trial.time_s.size(); ++f)

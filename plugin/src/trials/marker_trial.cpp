@@ -5,6 +5,7 @@
 
 #include "jointkin/error.h"
 #include "support/numbers.h"
+#include "support/text.h"
 
 namespace jointkin {
 
@@ -12,6 +13,12 @@ int MarkerTrial::findMarker(const std::string& label) const {
     for (int m = 0; m < markerCount(); ++m)
         if (labels[m] == label) return m;
     return -1;
+}
+
+const std::vector<double>* MarkerTrial::findParameter(const std::string& name) const {
+    for (const auto& [key, values] : parameters)
+        if (text::equalsIgnoringCase(key, name)) return &values;
+    return nullptr;
 }
 
 double MarkerTrial::findSampleRate() const {
@@ -45,6 +52,7 @@ MarkerTrial calcStaticMean(const MarkerTrial& trial) {
     mean.sourceFile = trial.sourceFile;
     mean.fileUnit = trial.fileUnit;
     mean.unitSource = trial.unitSource;
+    mean.parameters = trial.parameters;
     double timeSum = 0;
     for (double t : trial.time_s) timeSum += t;
     const long frames = trial.frameCount();
