@@ -32,6 +32,7 @@ add_library(jointkin SHARED
   src/kinematics/rules.cpp
   src/kinematics/three_marker_frame.cpp
   src/kinematics/cluster_fit_frame.cpp
+  src/kinematics/cgm.cpp
   src/kinematics/sequence_convention.cpp
   src/kinematics/model.cpp
   src/kinematics/kinematics.cpp

@@ -41,6 +41,7 @@ set(JOINTKIN_UNIT_TESTS
   registry_test
   setup_test
   extension_test
+  cgm_test
 )
 include(GoogleTest)
 foreach(test_name IN LISTS JOINTKIN_UNIT_TESTS)
