@@ -33,6 +33,7 @@ add_library(jointkin SHARED
   src/kinematics/three_marker_frame.cpp
   src/kinematics/cluster_fit_frame.cpp
   src/kinematics/cgm.cpp
+  src/kinematics/cgm_frame.cpp
   src/kinematics/sequence_convention.cpp
   src/kinematics/model.cpp
   src/kinematics/kinematics.cpp
@@ -44,6 +45,7 @@ add_library(jointkin SHARED
   src/documents/document.cpp
   src/documents/extension.cpp
   src/documents/model_types.cpp
+  src/documents/cgm_types.cpp
   src/documents/model_builder.cpp
   src/documents/model_xml.cpp
   src/documents/setup_types.cpp

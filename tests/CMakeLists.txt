@@ -42,6 +42,7 @@ set(JOINTKIN_UNIT_TESTS
   setup_test
   extension_test
   cgm_test
+  cgm_frame_test
 )
 include(GoogleTest)
 foreach(test_name IN LISTS JOINTKIN_UNIT_TESTS)

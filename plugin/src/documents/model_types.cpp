@@ -230,6 +230,8 @@ void registerModelTypes(Registry& r) {
               .range(-360, 360)
               .text("positive", "what a positive value means")
               .optional());
+
+    registerCgmTypes(r);  // the Conventional Gait Model's frame rules (cgm_types.cpp)
 }
 
 }  // namespace jointkin
