@@ -43,6 +43,7 @@ set(JOINTKIN_UNIT_TESTS
   extension_test
   cgm_test
   cgm_frame_test
+  cgm_trial_test
 )
 include(GoogleTest)
 foreach(test_name IN LISTS JOINTKIN_UNIT_TESTS)
