@@ -31,7 +31,7 @@ void addPelvisProperties(TypeBuilder& t) {
     t.label("asis_left", "left ASIS marker").byDefault("LASI");
     t.label("psis_right", "right PSIS marker (unused with sacrum)").byDefault("RPSI");
     t.label("psis_left", "left PSIS marker (unused with sacrum)").byDefault("LPSI");
-    t.label("sacrum", "sacral marker used instead of the PSIS midpoint (optional)").optional();
+    t.label("sacrum", "sacral marker used instead of the PSIS midpoint").optional();
     t.text("leg_length_right", std::string("right leg length, mm") + kParameterDoc)
         .byDefault("PROCESSING:RLegLength");
     t.text("leg_length_left", std::string("left leg length, mm") + kParameterDoc)
