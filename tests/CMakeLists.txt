@@ -74,6 +74,14 @@ if(JOINTKIN_PYTHON)
                    --work ${CMAKE_CURRENT_BINARY_DIR}/tmp/python_h5py_reference)
 endif()
 
+# The Plug-in Gait comparison script on Vicon's static trial.
+if(JOINTKIN_PYTHON)
+  add_test(NAME python_compare_plugin_gait
+           COMMAND ${JOINTKIN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_compare_plugin_gait.py
+                   --cli $<TARGET_FILE:jointkin_cli> --source ${PROJECT_SOURCE_DIR}
+                   --work ${CMAKE_CURRENT_BINARY_DIR}/tmp/python_compare_plugin_gait)
+endif()
+
 # The analysis scripts (loaders, plot) against the HDF5 datasets.
 if(JOINTKIN_PYTHON)
   add_test(NAME python_loaders
