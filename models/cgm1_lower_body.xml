@@ -38,9 +38,11 @@
     centre; Y through ANK, orthogonalised.
   - tibia_torsioned (ankle): the same turned about Z by the tibial torsion.
   - foot: origin at the ankle centre; Z from TOE to the ankle centre, Y the
-    torsioned tibia's, then the static offset: in the static trial the
-    rotation to the heel-toe foot (Z from TOE to HEE, levelled when the foot
-    is flat), fixed for every trial.
+    torsioned tibia's, then turned by the static offsets (Plug-in Gait's
+    StaticPlantFlex and StaticRotOff): the YXZ angles q1, q2 of the heel-toe
+    foot (Z from TOE to HEE, levelled when the foot is flat) in that foot on
+    the static trial, fixed for every trial; the third angle is dropped as
+    Plug-in Gait drops it (offsets="static_full" keeps it).
 
   Angles: the distal frame in the proximal one, body-fixed Cardan angles
   (Plug-in Gait): hip and knee Y-X-Z, R = Ry(q1) Rx(q2) Rz(q3); the ankle

@@ -24,6 +24,7 @@ struct SyntheticLeg {
     MarkerTrial trial;
     SimTK::Transform X_GcsPelvis;
     SimTK::Rotation R_GcsFemur, R_GcsTibia, R_GcsFoot;
+    SimTK::Rotation R_GcsHeelFoot;  ///< the heel-toe foot: R_GcsFoot Ry(-12 deg) Rx(3 deg)
     SimTK::Vec3 hip, knee, ankle;
 };
 
@@ -51,10 +52,12 @@ SyntheticLeg makeRightLeg() {
     leg.ankle = leg.knee - leg.R_GcsTibia * SimTK::Vec3(0, 0, 0.38);
     // The uncorrected foot: 10 deg about the tibia's Y from the 90 deg offset.
     leg.R_GcsFoot = leg.R_GcsTibia * SimTK::Rotation(-100 * kDeg, SimTK::YAxis);
+    leg.R_GcsHeelFoot = leg.R_GcsFoot * SimTK::Rotation(-12 * kDeg, SimTK::YAxis) *
+                        SimTK::Rotation(3 * kDeg, SimTK::XAxis);
     const double knee_offset = 0.1 / 2 + 0.007, ankle_offset = 0.07 / 2 + 0.007;
     const SimTK::Vec3 kne = leg.knee + leg.R_GcsFemur * SimTK::Vec3(0, -knee_offset, 0);
     const SimTK::Vec3 ank = leg.ankle + leg.R_GcsTibia * SimTK::Vec3(0, -ankle_offset, 0);
-    const std::vector<std::pair<std::string, SimTK::Vec3>> points = {
+    std::vector<std::pair<std::string, SimTK::Vec3>> points = {
         {"RASI", leg.X_GcsPelvis * SimTK::Vec3(0, -0.125, 0)},
         {"LASI", leg.X_GcsPelvis * SimTK::Vec3(0, 0.125, 0)},
         {"RPSI", leg.X_GcsPelvis * SimTK::Vec3(-0.16, -0.04, 0)},
@@ -65,6 +68,8 @@ SyntheticLeg makeRightLeg() {
         {"RANK", ank},
         {"RTOE", leg.ankle - leg.R_GcsFoot * SimTK::Vec3(0, 0, 0.14)},
     };
+    const SimTK::Vec3 toe = points.back().second;
+    points.push_back({"RHEE", toe + leg.R_GcsHeelFoot * SimTK::Vec3(0, 0, 0.2)});
     std::vector<std::string> labels;
     std::vector<Eigen::Matrix3Xd> positions;
     for (const auto& [name, p] : points) {
@@ -136,6 +141,24 @@ TEST(CgmFrameRules, RebuildAConstructedLeg) {
     def.originProximal = false;
     X = calcPose(CgmFrameRule(def), leg.trial);
     EXPECT_TRUE(rotationsNear(X.R(), leg.X_GcsPelvis.R(), 1e-12));
+}
+
+TEST(CgmFrameRules, FootOffsetsFromTheStaticHeel) {
+    const SyntheticLeg leg = makeRightLeg();
+    CgmFrameDef def = makeRightDef(CgmSegment::Foot);
+    for (CgmFootOffsets offsets :
+         {CgmFootOffsets::Static, CgmFootOffsets::StaticFull, CgmFootOffsets::Heel}) {
+        def.footOffsets = offsets;
+        const SimTK::Transform X = calcPose(CgmFrameRule(def), leg.trial);
+        EXPECT_TRUE(rotationsNear(X.R(), leg.R_GcsHeelFoot, 1e-12));
+        EXPECT_LT((X.p() - leg.ankle).norm(), 1e-12);
+    }
+    def.footOffsets = CgmFootOffsets::Static;
+    const auto calibrated =
+        std::dynamic_pointer_cast<const CgmFrameRule>(CgmFrameRule(def).calibrate(leg.trial));
+    ASSERT_TRUE(calibrated);
+    EXPECT_NEAR(calibrated->getStaticPlantarflexion(), 12 * kDeg, 1e-12);
+    EXPECT_NEAR(calibrated->getStaticRotationOffset(), 3 * kDeg, 1e-12);
 }
 
 TEST(CgmFrameRules, TorsionTurnsTheTibiaExternally) {

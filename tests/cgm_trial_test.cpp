@@ -9,8 +9,10 @@
 #include <cmath>
 #include <map>
 #include <string>
+#include <tuple>
 
 #include "jointkin/c3d_reader.h"
+#include "jointkin/cgm_frame.h"
 #include "jointkin/kinematics.h"
 #include "jointkin/model_xml.h"
 #include "jointkin/trial_io.h"
@@ -109,38 +111,73 @@ TEST(CgmTrial, HipAndKneeAnglesMatchVicons) {
     }
 }
 
-TEST(CgmTrial, AnkleAnglesWithTheHeelFootMatchVicons) {
-    // Plug-in Gait's static processing builds the foot from the heel in every
-    // frame; offsets="heel" does the same. Measured at most 1e-6 deg.
+// The model's text with every foot's offsets="static" replaced.
+std::string makeFootVariant(const std::string& offsets) {
     std::string text = test::readTextFile(test::sourcePath("models/cgm1_lower_body.xml"));
     for (const char* side : {"right", "left"})
         text = test::replaceFirst(
             text, std::string("<CgmFootFrame side=\"") + side + "\" offsets=\"static\"/>",
-            std::string("<CgmFootFrame side=\"") + side + "\" offsets=\"heel\"/>");
-    const CgmRun& run = getRun(text);
-    for (const auto& [joint, vicon] : std::map<std::string, std::string>{
-             {"ankle_r", "RAnkleAngles"}, {"ankle_l", "LAnkleAngles"}}) {
+            std::string("<CgmFootFrame side=\"") + side + "\" offsets=\"" + offsets + "\"/>");
+    return text;
+}
+
+void expectAnkleWithin(const CgmRun& run, const Eigen::Vector3d& right,
+                       const Eigen::Vector3d& left) {
+    for (const auto& [joint, vicon, limit] : {std::make_tuple("ankle_r", "RAnkleAngles", right),
+                                              std::make_tuple("ankle_l", "LAnkleAngles", left)}) {
         SCOPED_TRACE(joint);
         const Eigen::Vector3d worst = calcMaxAngleDifference(run, joint, vicon);
-        for (int c = 0; c < 3; ++c) EXPECT_LT(worst[c], 1e-4) << "column " << c;
+        for (int c = 0; c < 3; ++c) EXPECT_LT(worst[c], limit[c]) << "column " << c;
     }
 }
 
-TEST(CgmTrial, AnkleAnglesWithTheStaticOffsetStayNearVicons) {
-    // The dynamic foot: the offset fixed on the mean static posture, applied
-    // to every frame. The heel marker moves against the toe and ankle centre
-    // from frame to frame (up to 0.5 deg here), which the fixed offset cannot
-    // follow. Measured maxima (deg): right 0.146, 0.094, 0.081; left 0.140,
-    // 0.049, 0.499.
+TEST(CgmTrial, AnkleAnglesWithTheHeelFootMatchVicons) {
+    // Plug-in Gait's static processing builds the foot from the heel in every
+    // frame; offsets="heel" does the same. Measured at most 1e-6 deg.
+    const Eigen::Vector3d limit(1e-4, 1e-4, 1e-4);
+    expectAnkleWithin(getRun(makeFootVariant("heel")), limit, limit);
+}
+
+TEST(CgmTrial, StaticFootOffsetsMatchVicons) {
+    // Vicon's StaticPlantFlex and StaticRotOff are the mean over the static
+    // frames of the per-frame offsets; jointkin takes them from the mean
+    // posture. Measured differences (deg): 3.2e-5 and 2.0e-5 (right), 5.4e-5
+    // and 1.6e-6 (left).
     const CgmRun& run = getRun();
-    const std::map<std::string, std::pair<std::string, Eigen::Vector3d>> limits = {
-        {"ankle_r", {"RAnkleAngles", Eigen::Vector3d(0.15, 0.1, 0.09)}},
-        {"ankle_l", {"LAnkleAngles", Eigen::Vector3d(0.15, 0.05, 0.5)}}};
-    for (const auto& [joint, limit] : limits) {
-        SCOPED_TRACE(joint);
-        const Eigen::Vector3d worst = calcMaxAngleDifference(run, joint, limit.first);
-        for (int c = 0; c < 3; ++c) EXPECT_LT(worst[c], limit.second[c]) << "column " << c;
+    for (const auto& [segment, side] :
+         {std::make_pair("foot_r", "R"), std::make_pair("foot_l", "L")}) {
+        SCOPED_TRACE(segment);
+        const auto* rule = dynamic_cast<const CgmFrameRule*>(
+            run.calibration.segments[run.model.findSegment(segment)].technical.get());
+        ASSERT_NE(rule, nullptr);
+        EXPECT_NEAR(rule->getStaticPlantarflexion() * kDeg,
+                    run.stored.findParameter("PROCESSING", std::string(side) + "StaticPlantFlex")
+                        ->numbers.at(0),
+                    1e-4);
+        EXPECT_NEAR(rule->getStaticRotationOffset() * kDeg,
+                    run.stored.findParameter("PROCESSING", std::string(side) + "StaticRotOff")
+                        ->numbers.at(0),
+                    1e-4);
     }
+}
+
+TEST(CgmTrial, AnkleAnglesWithTheStaticOffsetsStayNearVicons) {
+    // Plug-in Gait's dynamic foot (the model's): two offsets fixed on the mean
+    // posture and the third angle dropped, against Vicon's heel-toe foot of
+    // the static processing. The dropped angle shows as inversion; the heel
+    // marker's motion against the toe and ankle centre, which fixed offsets
+    // cannot follow, as the rest. Measured maxima (deg): right 0.221, 1.257,
+    // 0.080; left 0.421, 2.281, 0.507.
+    expectAnkleWithin(getRun(), Eigen::Vector3d(0.23, 1.26, 0.09),
+                      Eigen::Vector3d(0.43, 2.29, 0.51));
+}
+
+TEST(CgmTrial, AnkleAnglesWithTheFullStaticOffsetStayNearVicons) {
+    // offsets="static_full": the whole offset rotation kept, so only the heel
+    // marker's motion over the trial remains. Measured maxima (deg): right
+    // 0.146, 0.094, 0.081; left 0.140, 0.049, 0.499.
+    expectAnkleWithin(getRun(makeFootVariant("static_full")), Eigen::Vector3d(0.15, 0.1, 0.09),
+                      Eigen::Vector3d(0.15, 0.05, 0.5));
 }
 
 }  // namespace

@@ -2,7 +2,7 @@
 """jointkin's Conventional Gait Model against the Plug-in Gait outputs a C3D holds.
 
     compare_plugin_gait.py TRIAL.c3d [--static STATIC.c3d] [--model MODEL.xml]
-                           [--foot static|heel] [--cli JOINTKIN] [--work DIR]
+                           [--foot static|static_full|heel] [--cli JOINTKIN] [--work DIR]
 
 Runs `jointkin run` with the model (default models/cgm1_lower_body.xml) on
 the trial (calibrated on --static, default the trial itself), reads the
@@ -11,9 +11,10 @@ inspect --csv`, so no C3D reader of its own), and prints per joint and angle
 the RMS and max difference (deg) over the frames both have, then per joint
 centre the RMS and max distance (mm).
 
---foot heel builds the foot from the heel marker in every frame (as Plug-in
-Gait's static processing does) instead of the offset fixed on the static
-trial. Joints and points are paired by name: hip_r/RHipAngles ...,
+--foot sets the feet's offsets= (docs/cgm.md): static (the model's, Plug-in
+Gait's dynamic foot), static_full (the whole static offset rotation) or heel
+(the foot from the heel marker in every frame, as Plug-in Gait's static
+processing builds it). Joints and points are paired by name: hip_r/RHipAngles ...,
 RHJC/RFEP, RKJC/RFEO, RAJC/RTIO, PELO/PELO (docs/cgm.md). Exit status 0 when
 the comparison ran, 1 on a missing output or failed run.
 """
@@ -109,8 +110,8 @@ def main(argv=None):
     parser.add_argument("trial", help="a C3D with Plug-in Gait outputs")
     parser.add_argument("--static", help="the static trial (default: the trial itself)")
     parser.add_argument("--model", default=os.path.join(ROOT, "models", "cgm1_lower_body.xml"))
-    parser.add_argument("--foot", choices=["static", "heel"], default="static",
-                        help="foot offsets: fixed on the static trial, or the heel every frame")
+    parser.add_argument("--foot", choices=["static", "static_full", "heel"], default="static",
+                        help="the feet's offsets= in the model")
     parser.add_argument("--cli", default=os.path.join(ROOT, "build", "plugin", "jointkin"),
                         help="the jointkin executable")
     parser.add_argument("--work", help="folder for the intermediate files (default: a temporary one)")
@@ -119,10 +120,11 @@ def main(argv=None):
         work = args.work or scratch
         os.makedirs(work, exist_ok=True)
         model = args.model
-        if args.foot == "heel":
+        if args.foot != "static":
             with open(model) as f:
-                text = re.sub(r'(<CgmFootFrame[^>]*offsets=")static(")', r"\1heel\2", f.read())
-            model = os.path.join(work, "cgm_heel_foot.xml")
+                text = re.sub(r'(<CgmFootFrame[^>]*offsets=")static(")', rf"\g<1>{args.foot}\2",
+                              f.read())
+            model = os.path.join(work, f"cgm_{args.foot}_foot.xml")
             with open(model, "w") as f:
                 f.write(text)
         try:

@@ -6,7 +6,9 @@
 The script must report every hip, knee and ankle column and every joint
 centre of tests/data/vicon/FunctionalStatic.c3d, and its figures must be the
 ones tests/cgm_trial_test.cpp asserts through the library: hip and knee below
-1e-4 deg, joint centres below 2e-4 mm; with --foot heel the ankle too.
+1e-4 deg, joint centres below 2e-4 mm; the ankle below 2.3 deg (Plug-in
+Gait's dynamic foot on a static trial), 0.5 deg with --foot static_full and
+1e-4 deg with --foot heel.
 """
 import argparse
 import os
@@ -40,7 +42,8 @@ def main():
         if not condition:
             failures.append(what)
 
-    for extra, ankle_limit in (([], 0.5), (["--foot", "heel"], 1e-4)):
+    for extra, ankle_limit in (([], 2.3), (["--foot", "static_full"], 0.5),
+                               (["--foot", "heel"], 1e-4)):
         rows = run(args, extra)
         for joint in ("hip_r", "hip_l", "knee_r", "knee_l", "ankle_r", "ankle_l"):
             columns = [k for k in rows if k[0] == joint]

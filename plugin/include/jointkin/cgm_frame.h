@@ -20,11 +20,15 @@ enum class CgmSegment { Pelvis, Femur, Tibia, Foot };
 
 /// How the foot frame is oriented (Plug-in Gait's static offsets).
 enum class CgmFootOffsets {
-    /// The static trial fixes the rotation from the uncorrected foot (toe to
-    /// ankle centre) to the heel-toe foot; every frame applies it: Plug-in
-    /// Gait's dynamic foot, with both offsets (plantarflexion, rotation) and
-    /// the residual third rotation kept.
+    /// Plug-in Gait's dynamic foot: the static trial fixes two offsets, the
+    /// YXZ Cardan angles q1 (plantarflexion, about Y) and q2 (rotation, about
+    /// X) of the heel-toe foot in the uncorrected foot (toe to ankle centre);
+    /// every frame turns the uncorrected foot by Ry(q1) Rx(q2). The third
+    /// angle is dropped, as Plug-in Gait drops it.
     Static,
+    /// The same with the whole rotation kept (all three angles), so the foot
+    /// of the static posture is exactly the heel-toe foot.
+    StaticFull,
     /// The heel-toe foot in every frame (Plug-in Gait's static processing); the
     /// heel marker is needed in every trial.
     Heel,
@@ -96,9 +100,14 @@ class CgmFrameRule final : public TechnicalFrameRule {
     const CgmFrameDef& getDef() const { return def_; }
     /// The parameters in use; valid after calibrate().
     const CgmSubject& getSubject() const { return subject_; }
-    /// The foot's static offset R_UncorrectedFoot (CgmFootOffsets::Static):
-    /// the heel-toe foot in the uncorrected one, fixed by calibrate().
+    /// The foot's static offset R_UncorrectedFoot (Static, StaticFull), fixed
+    /// by calibrate(): Ry(q1) Rx(q2), or the whole rotation.
     const SimTK::Rotation& getFootOffset() const { return R_UncFoot_; }
+    /// The offsets as Plug-in Gait reports them (StaticPlantFlex,
+    /// StaticRotOff), radians: -q1 and q2 (right) or -q2 (left); valid after
+    /// calibrate() with Static or StaticFull.
+    double getStaticPlantarflexion() const { return staticPlantarflexion_rad_; }
+    double getStaticRotationOffset() const { return staticRotationOffset_rad_; }
 
   private:
     struct Chain;
@@ -110,6 +119,7 @@ class CgmFrameRule final : public TechnicalFrameRule {
     bool calibrated_ = false;
     CgmSubject subject_;
     SimTK::Rotation R_UncFoot_;
+    double staticPlantarflexion_rad_ = 0, staticRotationOffset_rad_ = 0;
 };
 
 }  // namespace jointkin

@@ -123,9 +123,10 @@ std::shared_ptr<const TechnicalFrameRule> makeFoot(const Element& e) {
     d.toe = withSide(e.getText("toe"), d.right);
     d.heel = withSide(e.getText("heel"), d.right);
     const std::string& offsets = e.getText("offsets");
-    d.footOffsets = offsets == "static" ? CgmFootOffsets::Static
-                    : offsets == "heel" ? CgmFootOffsets::Heel
-                                        : CgmFootOffsets::None;
+    d.footOffsets = offsets == "static"        ? CgmFootOffsets::Static
+                    : offsets == "static_full" ? CgmFootOffsets::StaticFull
+                    : offsets == "heel"        ? CgmFootOffsets::Heel
+                                               : CgmFootOffsets::None;
     d.flatFoot.source = withSide(e.getText("flat_foot"), d.right);
     d.verticalAxis = e.getText("vertical")[0] - 'x';
     return std::make_shared<CgmFrameRule>(d);
@@ -182,8 +183,8 @@ void registerCgmTypes(Registry& r) {
     foot.doc(
         "The Conventional Gait Model's foot at the ankle centre: Z from the toe marker to the "
         "ankle centre, Y the torsioned tibia's Y orthogonalised, X = Y x Z (upward), then "
-        "turned by the static offset: the rotation that takes it to the heel-toe foot (Z "
-        "from toe to heel, flattened when flat_foot) in the static trial.");
+        "turned by the static offsets towards the heel-toe foot of the static trial (Z "
+        "from toe to heel, levelled when flat_foot).");
     addPelvisProperties(foot);
     addThighProperties(foot);
     addShankProperties(foot);
@@ -191,10 +192,12 @@ void registerCgmTypes(Registry& r) {
         .byDefault("{S}TOE")
         .label("heel", "heel marker (static trial; every trial with offsets=\"heel\")")
         .byDefault("{S}HEE")
-        .choice("offsets", {"static", "heel", "none"},
-                "static: the offset fixed on the static trial (Plug-in Gait's dynamic foot); "
-                "heel: the heel-toe foot in every frame (Plug-in Gait's static processing); "
-                "none: the uncorrected foot")
+        .choice("offsets", {"static", "static_full", "heel", "none"},
+                "static: Plug-in Gait's dynamic foot, turned by the static plantarflexion "
+                "and rotation offsets (YXZ angles of the heel-toe foot in the uncorrected one "
+                "on the static trial, the third dropped); static_full: the whole rotation "
+                "kept; heel: the heel-toe foot in every frame (Plug-in Gait's static "
+                "processing); none: the uncorrected foot")
         .byDefault("static")
         .text("flat_foot",
               std::string("1: the sole is level in the static trial (heel at the toe's "

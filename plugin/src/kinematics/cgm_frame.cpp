@@ -2,6 +2,7 @@
 // building blocks of cgm.h. Metres, radians, Gcs. Notation: docs/notation.md.
 #include "jointkin/cgm_frame.h"
 
+#include <algorithm>
 #include <cmath>
 #include <optional>
 #include <stdexcept>
@@ -167,7 +168,9 @@ void CgmFrameRule::calcPoses(const double* const* markers, long n, SimTK::Transf
                     X_GcsLcs[f] = makeNaNTransform();
                     continue;
                 }
-                if (def_.footOffsets == CgmFootOffsets::Static) R_GcsFoot = R_GcsFoot * R_UncFoot_;
+                if (def_.footOffsets == CgmFootOffsets::Static ||
+                    def_.footOffsets == CgmFootOffsets::StaticFull)
+                    R_GcsFoot = R_GcsFoot * R_UncFoot_;
                 X_GcsLcs[f] = SimTK::Transform(R_GcsFoot, c.p_ankle);
                 break;
             }
@@ -246,11 +249,14 @@ std::shared_ptr<const TechnicalFrameRule> CgmFrameRule::calibrate(
     }
     if (toe_ >= 0) s.flatFoot = findParameterValue(def_.flatFoot, staticTrial).value_or(0) != 0;
     rule->calibrated_ = true;
-    if (def_.segment != CgmSegment::Foot || def_.footOffsets != CgmFootOffsets::Static) return rule;
+    if (def_.segment != CgmSegment::Foot || (def_.footOffsets != CgmFootOffsets::Static &&
+                                             def_.footOffsets != CgmFootOffsets::StaticFull))
+        return rule;
 
     // The static offset: the heel-toe foot in the uncorrected one, both built
-    // on the static posture (Plug-in Gait's static plantarflexion and rotation
-    // offsets, plus the residual third rotation).
+    // on the static posture, as YXZ Cardan angles R = Ry(q1) Rx(q2) Rz(q3):
+    // q1 = atan2(r13, r33), q2 = asin(-r23) (Plug-in Gait's static
+    // plantarflexion and rotation offsets); Static drops q3.
     std::vector<std::vector<double>> points;
     for (const std::string& name : markers_) {
         const SimTK::Vec3 p = findStaticMarker(staticTrial, name, typeName());
@@ -272,7 +278,15 @@ std::shared_ptr<const TechnicalFrameRule> CgmFrameRule::calibrate(
         !calcCgmFootRotation(d_toeToHeel, c.R_GcsTibia.y(), R_GcsFoot))
         throw Error(ErrorContext{staticTrial.sourceFile, 0, item, 0},
                     "the toe, heel and ankle centre do not make a foot in the static posture");
-    rule->R_UncFoot_ = ~R_GcsUnc * R_GcsFoot;
+    const SimTK::Rotation R_UncFoot = ~R_GcsUnc * R_GcsFoot;
+    const SimTK::Mat33& r = R_UncFoot.asMat33();
+    const double q1 = std::atan2(r(0, 2), r(2, 2));
+    const double q2 = std::asin(std::clamp(-r(1, 2), -1.0, 1.0));
+    rule->R_UncFoot_ = def_.footOffsets == CgmFootOffsets::StaticFull
+                           ? R_UncFoot
+                           : SimTK::Rotation(q1, SimTK::YAxis) * SimTK::Rotation(q2, SimTK::XAxis);
+    rule->staticPlantarflexion_rad_ = -q1;
+    rule->staticRotationOffset_rad_ = def_.right ? q2 : -q2;
     return rule;
 }
 
