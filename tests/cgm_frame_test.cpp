@@ -161,6 +161,35 @@ TEST(CgmFrameRules, FootOffsetsFromTheStaticHeel) {
     EXPECT_NEAR(calibrated->getStaticRotationOffset(), 3 * kDeg, 1e-12);
 }
 
+TEST(CgmFrameRules, ParametersFromTheTrialTheModelOrTheMethod) {
+    SyntheticLeg leg = makeRightLeg();
+    leg.trial.parameters.erase("PROCESSING:InterAsisDistance");
+    const auto calibrated = std::dynamic_pointer_cast<const CgmFrameRule>(
+        CgmFrameRule(makeRightDef(CgmSegment::Tibia)).calibrate(leg.trial));
+    ASSERT_TRUE(calibrated);
+    const CgmSubject& s = calibrated->getSubject();
+    EXPECT_EQ(s.legLengthRight_m, 0.9);         // PROCESSING:RLegLength, mm
+    EXPECT_EQ(s.asisTrochanterRight_m, 0.065);  // "65" in the model
+    EXPECT_NEAR(s.asisTrochanterLeft_m, 0.1288 * 0.9 - 0.04856, 1e-15);  // Davis et al.
+    EXPECT_NEAR(s.interAsis_m, 0.25, 1e-15);  // the ASIS markers' distance
+    EXPECT_EQ(s.tibialTorsion_rad, 0.0);      // absent: none
+    EXPECT_EQ(s.markerDiameter_m, 0.014);
+}
+
+TEST(CgmFrameRules, SacrumReplacesThePsisMidpoint) {
+    SyntheticLeg leg = makeRightLeg();
+    const Eigen::Vector3d sacrum = (leg.trial.positions[leg.trial.findMarker("RPSI")] +
+                                    leg.trial.positions[leg.trial.findMarker("LPSI")]) /
+                                   2;
+    leg.trial.addMarker("SACR", sacrum);
+    CgmFrameDef def = makeRightDef(CgmSegment::Femur);
+    def.sacrum = "SACR";
+    const CgmFrameRule rule(def);
+    EXPECT_EQ(rule.markerNames(),
+              (std::vector<std::string>{"RASI", "LASI", "SACR", "RTHI", "RKNE"}));
+    EXPECT_TRUE(rotationsNear(calcPose(rule, leg.trial).R(), leg.R_GcsFemur, 1e-12));
+}
+
 TEST(CgmFrameRules, TorsionTurnsTheTibiaExternally) {
     SyntheticLeg leg = makeRightLeg();
     leg.trial.parameters["PROCESSING:RTibialTorsion"] = {20};
