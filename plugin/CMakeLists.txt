@@ -32,6 +32,8 @@ add_library(jointkin SHARED
   src/kinematics/rules.cpp
   src/kinematics/three_marker_frame.cpp
   src/kinematics/cluster_fit_frame.cpp
+  src/kinematics/cgm.cpp
+  src/kinematics/cgm_frame.cpp
   src/kinematics/sequence_convention.cpp
   src/kinematics/model.cpp
   src/kinematics/kinematics.cpp
@@ -43,6 +45,7 @@ add_library(jointkin SHARED
   src/documents/document.cpp
   src/documents/extension.cpp
   src/documents/model_types.cpp
+  src/documents/cgm_types.cpp
   src/documents/model_builder.cpp
   src/documents/model_xml.cpp
   src/documents/setup_types.cpp

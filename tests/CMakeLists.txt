@@ -41,6 +41,9 @@ set(JOINTKIN_UNIT_TESTS
   registry_test
   setup_test
   extension_test
+  cgm_test
+  cgm_frame_test
+  cgm_trial_test
 )
 include(GoogleTest)
 foreach(test_name IN LISTS JOINTKIN_UNIT_TESTS)
@@ -69,6 +72,14 @@ if(JOINTKIN_PYTHON)
            COMMAND ${JOINTKIN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/check_against_numpy.py
                    --cli $<TARGET_FILE:jointkin_cli> --source ${PROJECT_SOURCE_DIR}
                    --work ${CMAKE_CURRENT_BINARY_DIR}/tmp/python_h5py_reference)
+endif()
+
+# The Plug-in Gait comparison script on Vicon's static trial.
+if(JOINTKIN_PYTHON)
+  add_test(NAME python_compare_plugin_gait
+           COMMAND ${JOINTKIN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_compare_plugin_gait.py
+                   --cli $<TARGET_FILE:jointkin_cli> --source ${PROJECT_SOURCE_DIR}
+                   --work ${CMAKE_CURRENT_BINARY_DIR}/tmp/python_compare_plugin_gait)
 endif()
 
 # The analysis scripts (loaders, plot) against the HDF5 datasets.
