@@ -261,6 +261,53 @@ TEST(C3dSamples, UnitDisagreeingWithSetupNamesBothUnits) {
     EXPECT_EQ(readC3dTrial(path, options).markerCount(), 26);
 }
 
+// ---- a Vicon file with Plug-in Gait outputs ---------------------------------
+
+// The 12 labels of POINT:ANGLES in FunctionalStatic.c3d, and the units of
+// POINT:ANGLE_UNITS and ANALOG:UNITS, as a byte-level reading of its
+// parameter section lists them (tests/data/vicon/SOURCE.md).
+const std::vector<std::string> kViconAngles = {
+    "LHipAngles",    "LKneeAngles",   "LAnkleAngles",        "LAbsAnkleAngle",
+    "RHipAngles",    "RKneeAngles",   "RAnkleAngles",        "RAbsAnkleAngle",
+    "LPelvisAngles", "RPelvisAngles", "LFootProgressAngles", "RFootProgressAngles"};
+
+TEST(C3dVicon, ModelOutputsAreTypedWithTheirUnitsAndAreNotMarkers) {
+    const std::string path = dataPath("vicon/FunctionalStatic.c3d");
+    const C3dFile file = readC3dFile(path);
+    ASSERT_EQ(file.pointTypes.size(), file.labels.size());
+    long angles = 0;
+    for (std::size_t m = 0; m < file.labels.size(); ++m) {
+        const bool isAngle = std::find(kViconAngles.begin(), kViconAngles.end(), file.labels[m]) !=
+                             kViconAngles.end();
+        EXPECT_EQ(file.pointTypes[m], isAngle ? "ANGLES" : "") << file.labels[m];
+        EXPECT_EQ(file.pointUnits[m], isAngle ? "deg" : "mm") << file.labels[m];
+        angles += isAngle ? 1 : 0;
+    }
+    EXPECT_EQ(angles, 12);
+    ASSERT_EQ(file.analogUnits.size(), 36u);
+    EXPECT_EQ(file.analogUnits[0], "N");    // PF1Fx
+    EXPECT_EQ(file.analogUnits[3], "Nmm");  // PF1Mx
+    EXPECT_EQ(file.analogUnits[18], "V");   // EMG1
+
+    // The trial holds the markers only; the angles are named as what they are.
+    const MarkerTrial trial = readTrial(path, TrialReadOptions{});
+    EXPECT_EQ(trial.markerCount(), file.pointCount() - 12);
+    EXPECT_GE(trial.findMarker("LKNE"), 0);
+    EXPECT_EQ(trial.findMarker("LKneeAngles"), -1);
+    ASSERT_EQ(trial.nonMarkerPoints.size(), 12u);
+    EXPECT_EQ(trial.nonMarkerPoints[1].label, "LKneeAngles");
+    EXPECT_EQ(trial.nonMarkerPoints[1].type, "POINT:ANGLES");
+
+    const std::vector<C3dChannelGroup> groups = listC3dNonMarkerChannels(file);
+    ASSERT_EQ(groups.size(), 2u);
+    EXPECT_EQ(groups[0].name, "ANGLES");
+    EXPECT_EQ(groups[0].labels, kViconAngles);
+    EXPECT_EQ(groups[0].units, std::vector<std::string>(12, "deg"));
+    EXPECT_EQ(groups[1].name, "ANALOG");
+    EXPECT_EQ(groups[1].labels.size(), 36u);
+    EXPECT_EQ(groups[1].labels[35], "RightFootSwitch");
+}
+
 // ---- files written by the suite ------------------------------------------
 
 /// Random trial: float-representable coordinates, about 10 % missing,

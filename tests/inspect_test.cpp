@@ -80,6 +80,25 @@ TEST(Inspect, C3dSample) {
     EXPECT_GT(missingTotal, 0);  // the sample has gaps, so the count is exercised
 }
 
+TEST(Inspect, AViconFileListsItsAnglesAndAnalogChannelsApartFromTheMarkers) {
+    const std::string path = test::dataPath("vicon/FunctionalStatic.c3d");
+    const test::CliResult r = test::runCli({"inspect", path});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    const MarkerTrial trial = jointkin::readTrial(path, TrialReadOptions{});
+    EXPECT_TRUE(contains(r.out, "markers:  " + std::to_string(trial.markerCount()) + "\n"))
+        << r.out;
+    const std::map<std::string, long> markers = parseMarkerTable(r.out);
+    EXPECT_EQ(markers.size(), static_cast<size_t>(trial.markerCount()));
+    EXPECT_EQ(markers.count("LKneeAngles"), 0u);
+    EXPECT_EQ(markers.count("LKNE"), 1u);
+    EXPECT_TRUE(contains(r.out, "\nangles: 12 points at 120 Hz (POINT:ANGLES), not markers"))
+        << r.out;
+    EXPECT_TRUE(contains(r.out, "  LKneeAngles          deg     ")) << r.out;
+    EXPECT_TRUE(contains(r.out, "\nanalog: 36 channels at ")) << r.out;
+    EXPECT_TRUE(contains(r.out, "  PF1Mx            Nmm\n")) << r.out;
+    EXPECT_TRUE(contains(r.out, "  EMG1             V\n")) << r.out;
+}
+
 TEST(Inspect, CsvOptionWritesATrialThatReadsBackExactly) {
     const std::string dir = test::makeTestDir("out");
     for (const std::string& source : {test::sourcePath("examples/jump_dynamic.trc"),

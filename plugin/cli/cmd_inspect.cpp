@@ -1,5 +1,6 @@
 // jointkin inspect: what a trial file holds, and an export to wide CSV.
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -8,6 +9,7 @@
 
 #include "args.h"
 #include "commands.h"
+#include "jointkin/c3d_reader.h"
 #include "jointkin/trial_io.h"
 #include "jointkin/trial_summary.h"
 
@@ -51,6 +53,37 @@ void printTrialSummary(const TrialSummary& s, const TrialFormatInfo& format, boo
     }
 }
 
+// A C3D file's points that are not markers (angles, forces ...) and its
+// analog channels, each kind in a table of its own after the markers.
+void printC3dChannels(const std::string& path) {
+    for (const C3dChannelGroup& g : listC3dNonMarkerChannels(readC3dFile(path))) {
+        const bool isAnalog = g.name == "ANALOG";
+        std::string kind = g.name;  // "ANGLES" -> "angles"
+        std::transform(kind.begin(), kind.end(), kind.begin(),
+                       [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+        std::printf(
+            "\n%s: %zu %s at %.6g Hz (%s%s), not markers: jointkin run does not read "
+            "them\n",
+            kind.c_str(), g.labels.size(), isAnalog ? "channels" : "points", g.rate_hz,
+            isAnalog ? "" : "POINT:", g.name.c_str());
+        int width = 7;  // "channel"
+        for (const std::string& label : g.labels)
+            width = std::max(width, static_cast<int>(label.size()));
+        if (isAnalog)
+            std::printf("  %-*s  unit\n", width, "channel");
+        else
+            std::printf("  %-*s  %-6s  %8s\n", width, "point", "unit", "missing");
+        for (size_t k = 0; k < g.labels.size(); ++k) {
+            const char* unit = g.units[k].empty() ? "(none)" : g.units[k].c_str();
+            if (isAnalog)
+                std::printf("  %-*s  %s\n", width, g.labels[k].c_str(), unit);
+            else
+                std::printf("  %-*s  %-6s  %8ld\n", width, g.labels[k].c_str(), unit,
+                            g.missingSamples[k]);
+        }
+    }
+}
+
 int inspect(const InspectOptions& o) {
     TrialReadOptions readOptions;
     readOptions.unit = o.unit;
@@ -65,6 +98,7 @@ int inspect(const InspectOptions& o) {
     }
     const MarkerTrial trial = readTrial(o.file, readOptions);
     printTrialSummary(calcTrialSummary(trial), *format, isUnitAssumed);
+    if (format->read == &readC3dTrial) printC3dChannels(o.file);
     if (!o.csvOut.empty()) {
         writeTrialCsv(trial, o.csvOut);
         std::printf("wrote %s (wide CSV, mm)\n", o.csvOut.c_str());
@@ -80,7 +114,9 @@ Command addInspectCommand(CLI::App& app) {
         "jointkin inspect FILE [--units mm|cm|m] [--csv OUT.csv]",
         std::string("Prints what a trial file holds: format, frame count, rate (from the time\n"
                     "column), time range, unit and where it came from, and per marker the number\n"
-                    "of missing samples.\n\n") +
+                    "of missing samples. Of a C3D file also the points that are not markers\n"
+                    "(POINT:ANGLES, FORCES, MOMENTS, POWERS ...) and the analog channels, with\n"
+                    "their units; jointkin run reads only the markers.\n\n") +
             describeTrialFormatsForHelp() + "\n");
     const auto o = std::make_shared<InspectOptions>();
     command->add_option("FILE", o->file, "the trial file")->required();

@@ -115,6 +115,7 @@ std::map<std::string, long> parseMarkerTable(const std::string& inspectOutput) {
             inTable = true;
             continue;
         }
+        if (inTable && line.empty()) break;  // a C3D file's other points and channels follow
         if (inTable && line.rfind("  ", 0) == 0 && (words >> missing)) table[label] = missing;
     }
     return table;

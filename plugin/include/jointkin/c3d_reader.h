@@ -71,12 +71,22 @@ struct C3dFile {
     /// The first non-empty entry of labelSubjects: the subject of the trial.
     std::string subject;
     std::vector<std::string> descriptions;  ///< POINT:DESCRIPTIONS, "" where absent
+    /// What each point holds: "" for a marker (a position in `units`), else
+    /// the POINT parameter listing its label: "ANGLES", "FORCES", "MOMENTS",
+    /// "POWERS", "SCALARS", "REACTIONS" or a group POINT:TYPE_GROUPS names.
+    /// Vicon and other systems store their model outputs as such points.
+    std::vector<std::string> pointTypes;
+    /// Unit of each point: `units` for a marker, else its type's unit
+    /// parameter (POINT:ANGLE_UNITS for ANGLES, or the one TYPE_GROUPS
+    /// names); "" when the file has none.
+    std::vector<std::string> pointUnits;
     /// points[m].col(f) = marker m at frame f, in `units`; NaN when missing.
     std::vector<Eigen::Matrix3Xd> points;
     /// residuals[m](f) in `units`; -1 where the sample is missing.
     std::vector<Eigen::RowVectorXd> residuals;
     double analogRate_hz = 0;  ///< ANALOG:RATE; 0 when there is no analog data
     std::vector<std::string> analogLabels;
+    std::vector<std::string> analogUnits;  ///< ANALOG:UNITS per channel, "" where absent
     /// Raw stored analog values (no ANALOG:SCALE/OFFSET applied):
     /// analog(channel, f * samplesPerFrame + s).
     Eigen::MatrixXd analog;
@@ -91,6 +101,21 @@ struct C3dFile {
     /// First parameter GROUP:NAME (case-insensitive), or nullptr.
     const C3dParameter* findParameter(const std::string& group, const std::string& name) const;
 };
+
+/// Channels of a C3D file that are not markers, for a person (jointkin
+/// inspect): the points of one type (C3dFile::pointTypes), or the analog
+/// channels (name "ANALOG").
+struct C3dChannelGroup {
+    std::string name;  ///< "ANGLES", "FORCES", ..., "ANALOG"
+    double rate_hz = 0;
+    std::vector<std::string> labels;
+    std::vector<std::string> units;    ///< per channel, "" when the file gives none
+    std::vector<long> missingSamples;  ///< per channel: missing point frames (0 for analog)
+};
+
+/// The non-marker points grouped by type in the order the types first occur,
+/// then the analog channels (when there are any).
+std::vector<C3dChannelGroup> listC3dNonMarkerChannels(const C3dFile& file);
 
 /// Reads a whole C3D file. Throws Error naming the file and the part that is
 /// wrong for unreadable, truncated or inconsistent files.

@@ -9,6 +9,14 @@
 
 namespace jointkin {
 
+/// A point of the file that is not a marker: a model output such as a C3D
+/// POINT:ANGLES entry. Kept out of MarkerTrial::labels so that no model
+/// reads it as a position; its name is kept so that an error can say why.
+struct NonMarkerPoint {
+    std::string label;
+    std::string type;  ///< what it holds, as the file lists it: "ANGLES", "FORCES", ...
+};
+
 /// One trial of marker trajectories in the lab frame (Gcs), in metres.
 /// A missing sample is NaN in all three coordinates, never zero.
 struct MarkerTrial {
@@ -20,6 +28,7 @@ struct MarkerTrial {
     std::vector<double> time_s;               ///< one per frame, seconds
     LengthUnit fileUnit = LengthUnit::Metre;  ///< unit the file was stored in
     std::string unitSource;  ///< how fileUnit was decided: "file header", "--units", ...
+    std::vector<NonMarkerPoint> nonMarkerPoints;  ///< left out of labels (C3D model outputs)
 
     long frameCount() const { return static_cast<long>(time_s.size()); }
     int markerCount() const { return static_cast<int>(labels.size()); }

@@ -580,7 +580,53 @@ C3dLayout findLayout(const C3dHeader& header, const ParameterTable& table,
     checkDataSize(layout, in, path, file);
     file.analogLabels = table.findStrings("ANALOG", "LABELS").value_or(std::vector<std::string>{});
     file.analogLabels.resize(layout.analogChannels);
+    file.analogUnits = table.findStrings("ANALOG", "UNITS").value_or(std::vector<std::string>{});
+    file.analogUnits.resize(layout.analogChannels);
     return layout;
+}
+
+// The label without a "Subject:" prefix, as POINT:LABELS is read.
+std::string removeSubjectPrefix(const std::string& label) {
+    const std::size_t colon = label.find(':');
+    return colon == std::string::npos ? label : trimText(label.substr(colon + 1));
+}
+
+/// pointTypes and pointUnits: a point whose label a type parameter (POINT:ANGLES
+/// ...) lists is of that type; each type's unit is POINT:<unit name>_UNITS,
+/// the unit name from POINT:TYPE_GROUPS or the type without its plural "S".
+void findPointTypes(const ParameterTable& table, C3dFile& file) {
+    std::vector<std::pair<std::string, std::string>> types = {
+        // (type, unit name)
+        {"ANGLES", "ANGLE"}, {"FORCES", "FORCE"},   {"MOMENTS", "MOMENT"},
+        {"POWERS", "POWER"}, {"SCALARS", "SCALAR"}, {"REACTIONS", "REACTION"}};
+    if (const C3dParameter* groups = table.find("POINT", "TYPE_GROUPS"))
+        for (std::size_t k = 0; groups->type == -1 && k + 1 < groups->strings.size(); k += 2) {
+            const std::string type = text::toUpper(groups->strings[k]);
+            const std::string unit = text::toUpper(groups->strings[k + 1]);
+            const auto known = std::find_if(types.begin(), types.end(),
+                                            [&](const auto& t) { return t.first == type; });
+            if (known != types.end())
+                known->second = unit;
+            else if (!type.empty())
+                types.emplace_back(type, unit);
+        }
+    file.pointTypes.assign(file.labels.size(), "");
+    file.pointUnits.assign(file.labels.size(), file.units);
+    for (const auto& [type, unitName] : types) {
+        const C3dParameter* listed = table.find("POINT", type);
+        if (!listed || listed->type != -1) continue;
+        std::string unit;
+        if (const C3dParameter* u = table.find("POINT", unitName + "_UNITS"))
+            if (u->type == -1 && !u->strings.empty()) unit = u->strings.front();
+        for (const std::string& entry : listed->strings) {
+            const std::string label = removeSubjectPrefix(entry);
+            for (std::size_t m = 0; m < file.labels.size(); ++m)
+                if (!label.empty() && file.labels[m] == label && file.pointTypes[m].empty()) {
+                    file.pointTypes[m] = type;
+                    file.pointUnits[m] = unit;
+                }
+        }
+    }
 }
 
 void readFrames(const ByteReader& in, const C3dLayout& layout, C3dFile& file) {
@@ -705,8 +751,36 @@ C3dFile readC3dFile(const std::string& path) {
     const C3dLayout layout = findLayout(header, table, parameterBlock + blockCount, in, path, file);
     file.events = header.events;
     readEventGroup(table, path, file);
+    findPointTypes(table, file);
     readFrames(in, layout, file);
     return file;
+}
+
+std::vector<C3dChannelGroup> listC3dNonMarkerChannels(const C3dFile& file) {
+    std::vector<C3dChannelGroup> groups;
+    for (std::size_t m = 0; m < file.pointTypes.size(); ++m) {
+        if (file.pointTypes[m].empty()) continue;
+        auto group = std::find_if(groups.begin(), groups.end(), [&](const C3dChannelGroup& g) {
+            return g.name == file.pointTypes[m];
+        });
+        if (group == groups.end()) {
+            group = groups.insert(groups.end(), C3dChannelGroup{});
+            group->name = file.pointTypes[m];
+            group->rate_hz = file.rate_hz;
+        }
+        group->labels.push_back(file.labels[m]);
+        group->units.push_back(file.pointUnits[m]);
+        group->missingSamples.push_back(static_cast<long>((file.residuals[m].array() < 0).count()));
+    }
+    if (!file.analogLabels.empty()) {
+        C3dChannelGroup& analog = groups.emplace_back();
+        analog.name = "ANALOG";
+        analog.rate_hz = file.analogRate_hz;
+        analog.labels = file.analogLabels;
+        analog.units = file.analogUnits;
+        analog.missingSamples.assign(analog.labels.size(), 0);
+    }
+    return groups;
 }
 
 MarkerTrial readC3dTrial(const std::string& path, const TrialReadOptions& options) {
@@ -726,6 +800,10 @@ MarkerTrial readC3dTrial(const std::string& path, const TrialReadOptions& option
     std::map<std::string, int> seen;
     for (int m = 0; m < file.pointCount(); ++m) {
         const auto k = static_cast<std::size_t>(m);
+        if (!file.pointTypes[k].empty()) {  // an angle, force ...: never read as a marker
+            trial.nonMarkerPoints.push_back({file.labels[k], "POINT:" + file.pointTypes[k]});
+            continue;
+        }
         std::string label = file.labels[k];
         if (severalSubjects && !file.labelSubjects[k].empty())
             label = file.labelSubjects[k] + ":" + label;

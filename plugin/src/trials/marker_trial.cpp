@@ -45,6 +45,7 @@ MarkerTrial calcStaticMean(const MarkerTrial& trial) {
     mean.sourceFile = trial.sourceFile;
     mean.fileUnit = trial.fileUnit;
     mean.unitSource = trial.unitSource;
+    mean.nonMarkerPoints = trial.nonMarkerPoints;
     double timeSum = 0;
     for (double t : trial.time_s) timeSum += t;
     const long frames = trial.frameCount();
