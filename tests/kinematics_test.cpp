@@ -362,5 +362,99 @@ TEST(Kinematics, MultiFrameStaticTrialIsTheNaNAwareMean) {
             test::rotationsNear(a.segments[s].X_LcsAcs.R(), b.segments[s].X_LcsAcs.R(), 1e-12));
 }
 
+// What the calibration says when a model's marker is absent or missing: the
+// nearest labels (not all of them), and for a multi-frame static trial that it
+// was averaged (not "frame 0" of a file with many frames).
+std::string calcCalibrationError(const Model& model, const MarkerTrial& trial) {
+    try {
+        calcCalibration(model, trial);
+    } catch (const Error& e) {
+        return e.what();
+    }
+    ADD_FAILURE() << "expected an Error";
+    return "";
+}
+
+MarkerTrial renameMarker(MarkerTrial trial, const std::string& from, const std::string& to) {
+    trial.labels[trial.findMarker(from)] = to;
+    return trial;
+}
+
+MarkerTrial removeMarker(MarkerTrial trial, const std::string& name) {
+    const int m = trial.findMarker(name);
+    trial.labels.erase(trial.labels.begin() + m);
+    trial.positions.erase(trial.positions.begin() + m);
+    return trial;
+}
+
+TEST(KinematicsMessages, AMisspelledMarkerSuggestsTheNearestLabelsNotTheWholeList) {
+    const Model model = loadKneeModel();
+    std::mt19937_64 rng(5);
+    SyntheticLeg leg(rng);
+    MarkerTrial trial = renameMarker(leg.makeStaticTrial(), "LAT_KNEE", "lat_kne");
+    for (int k = 0; k < 40; ++k)  // a full-body file's many other labels
+        trial.addMarker("EXTRA" + std::to_string(k), trial.positions[0]);
+    const std::string what = calcCalibrationError(model, trial);
+    EXPECT_NE(what.find("marker 'LAT_KNEE' used by"), std::string::npos) << what;
+    // 1 edit ignoring case; LAT_ANKLE is 3 away, more than the 2 allowed.
+    EXPECT_NE(what.find("nearest labels in the trial: lat_kne\n"), std::string::npos) << what;
+    EXPECT_EQ(what.find("EXTRA7"), std::string::npos) << what;
+    EXPECT_NE(what.find("the trial has 51 marker labels"), std::string::npos) << what;
+
+    const std::string far =
+        calcCalibrationError(model, renameMarker(leg.makeStaticTrial(), "ASIS", "PELVIS_FRONT"));
+    EXPECT_NE(far.find("'ASIS' used by"), std::string::npos) << far;
+    EXPECT_NE(far.find("no label of the trial is near it"), std::string::npos) << far;
+}
+
+TEST(KinematicsMessages, AModelOutputPointIsNamedAsSuchNotAsAMissingMarker) {
+    const Model model = loadKneeModel();
+    std::mt19937_64 rng(6);
+    SyntheticLeg leg(rng);
+    // As the C3D reader leaves an angle out of the markers.
+    MarkerTrial trial = removeMarker(leg.makeStaticTrial(), "LAT_KNEE");
+    trial.nonMarkerPoints.push_back({"LAT_KNEE", "POINT:ANGLES"});
+    const std::string what = calcCalibrationError(model, trial);
+    EXPECT_NE(what.find("'LAT_KNEE' used by"), std::string::npos) << what;
+    EXPECT_NE(what.find("the file holds it as a POINT:ANGLES point, not a marker"),
+              std::string::npos)
+        << what;
+}
+
+TEST(KinematicsMessages, AMarkerMissingInAnAveragedStaticTrialSaysItWasAveraged) {
+    const Model model = loadKneeModel();
+    std::mt19937_64 rng(7);
+    SyntheticLeg leg(rng);
+    const MarkerTrial one = leg.makeStaticTrial();
+    MarkerTrial many = one;
+    many.time_s = {0, 0.01, 0.02, 0.03};
+    for (Eigen::Matrix3Xd& p : many.positions) p = p.replicate(1, 4).eval();
+    many.positions[many.findMarker("LAT_KNEE")].setConstant(kNaN);
+    const std::string averaged = calcCalibrationError(model, many);
+    EXPECT_EQ(averaged.rfind("static.synthetic: LAT_KNEE: marker is missing (NaN) in all 4 frames "
+                             "of the static trial, which are averaged into its one posture",
+                             0),
+              0u)
+        << averaged;
+    EXPECT_EQ(averaged.find("(frame"), std::string::npos) << averaged;
+
+    MarkerTrial single = one;  // one frame: that frame is the place to look
+    single.positions[single.findMarker("LAT_KNEE")].setConstant(kNaN);
+    const std::string once = calcCalibrationError(model, single);
+    EXPECT_NE(once.find("is missing (NaN) in the static trial"), std::string::npos) << once;
+    EXPECT_NE(once.find("(frame 0)"), std::string::npos) << once;
+
+    MarkerTrial cluster = many;  // a technical frame that cannot be built
+    cluster.positions[cluster.findMarker("LAT_KNEE")] =
+        one.positions[one.findMarker("LAT_KNEE")].replicate(1, 4).eval();
+    cluster.positions[cluster.findMarker("T1")].setConstant(kNaN);
+    const std::string frame = calcCalibrationError(model, cluster);
+    EXPECT_NE(frame.find("segment 'thigh': cannot build the technical frame in the static trial "
+                         "(the mean of its 4 frames)"),
+              std::string::npos)
+        << frame;
+    EXPECT_EQ(frame.find("(frame"), std::string::npos) << frame;
+}
+
 }  // namespace
 }  // namespace jointkin

@@ -17,6 +17,7 @@
 
 #include "jointkin/error.h"
 #include "support/numbers.h"
+#include "support/text.h"
 
 namespace jointkin {
 namespace {
@@ -44,22 +45,35 @@ std::string describeMarkerUse(const Model& model, const std::string& marker) {
     return "the model";
 }
 
+// What to tell a user whose trial lacks `name`: the labels it may have
+// meant, or that the file holds it as something other than a marker.
+std::string describeAbsentMarker(const MarkerTrial& trial, const std::string& name) {
+    for (const NonMarkerPoint& p : trial.nonMarkerPoints)
+        if (p.label == name)
+            return "; the file holds it as a " + p.type + " point, not a marker position";
+    const std::vector<std::string> near = text::findNearestNames(name, trial.labels);
+    if (near.empty()) return "; no label of the trial is near it";
+    std::string text = "; nearest labels in the trial:";
+    for (const std::string& n : near) text += " " + n;
+    return text;
+}
+
 void checkModelMarkers(const Model& model, const MarkerTrial& trial,
                        const std::vector<std::string>& names, const char* role) {
     std::ostringstream missing;
     int count = 0;
     for (const std::string& name : names) {
         if (trial.findMarker(name) >= 0) continue;
-        missing << "\n  marker '" << name << "' used by " << describeMarkerUse(model, name);
+        missing << "\n  marker '" << name << "' used by " << describeMarkerUse(model, name)
+                << describeAbsentMarker(trial, name);
         ++count;
     }
     if (count == 0) return;
-    std::string available;
-    for (const std::string& l : trial.labels) available += (available.empty() ? "" : " ") + l;
     throw Error(ErrorContext{trial.sourceFile, 0, "", -1},
                 std::string(role) + " trial lacks " + std::to_string(count) +
-                    " marker(s) that the model needs:" + missing.str() +
-                    "\n  the trial has: " + (available.empty() ? "(no markers)" : available));
+                    " marker(s) that the model needs:" + missing.str() + "\n  the trial has " +
+                    std::to_string(trial.markerCount()) +
+                    " marker labels (jointkin inspect lists them)");
 }
 
 SimTK::Vec3 getMarker(const MarkerTrial& trial, int marker, long frame) {
@@ -77,14 +91,38 @@ std::string describeLocation(const SourceLocation& where) {
     return where.file + ":" + std::to_string(where.line);
 }
 
+// Where in the static trial a value was looked for: its one frame, or the
+// mean of all of them (calcStaticMean), which is missing only where every
+// frame is.
+struct StaticSource {
+    long frames = 1;  ///< frames of the file; more than 1: they were averaged
+
+    ErrorContext at(const std::string& file, const std::string& item) const {
+        return ErrorContext{file, 0, item, frames > 1 ? -1 : 0};
+    }
+    std::string describe() const {
+        if (frames <= 1) return "the static trial";
+        return "the static trial (the mean of its " + std::to_string(frames) + " frames)";
+    }
+    std::string describeMissing() const {
+        if (frames <= 1) return "is missing (NaN) in the static trial";
+        return "is missing (NaN) in all " + std::to_string(frames) +
+               " frames of the static trial, which are averaged into its one posture";
+    }
+};
+
 // The static posture: markers, the landmarks derived from them (in model
 // order) and the segments' frames. Anatomical frames are built on demand,
 // once, because an OffsetPoint may need one before the later landmarks exist.
 class StaticPosture {
   public:
-    StaticPosture(const Model& model, const MarkerTrial& trial,
+    StaticPosture(const Model& model, const MarkerTrial& trial, StaticSource source,
                   const std::vector<SegmentCalibration>& segments)
-        : model_(model), trial_(trial), segments_(segments), anatomical_(segments.size()) {}
+        : model_(model),
+          trial_(trial),
+          source_(source),
+          segments_(segments),
+          anatomical_(segments.size()) {}
 
     void evaluateLandmarks() {
         for (const LandmarkDef& l : model_.landmarks) landmarks_.push_back(calcLandmark(l));
@@ -105,8 +143,8 @@ class StaticPosture {
                         "static trial lacks this marker, needed by " + user);
         const SimTK::Vec3 p = getMarker(trial_, m, 0);
         if (!p.isFinite())
-            throw Error(ErrorContext{trial_.sourceFile, 0, name, 0},
-                        "marker is missing (NaN) in the static trial, needed by " + user);
+            throw Error(source_.at(trial_.sourceFile, name),
+                        "marker " + source_.describeMissing() + ", needed by " + user);
         return p;
     }
 
@@ -186,6 +224,7 @@ class StaticPosture {
 
     const Model& model_;
     const MarkerTrial& trial_;
+    StaticSource source_;
     const std::vector<SegmentCalibration>& segments_;
     std::vector<SimTK::Vec3> landmarks_;
     std::vector<std::optional<SimTK::Transform>> anatomical_;
@@ -221,6 +260,7 @@ Calibration calcCalibration(const Model& model, const MarkerTrial& staticInput) 
                     "the static trial has no frames");
     const MarkerTrial staticTrial =
         staticInput.frameCount() == 1 ? staticInput : calcStaticMean(staticInput);
+    const StaticSource source{staticInput.frameCount()};
     checkModelMarkers(model, staticTrial, model.listStaticMarkers(), "static");
 
     Calibration calibration;
@@ -244,13 +284,13 @@ Calibration calcCalibration(const Model& model, const MarkerTrial& staticInput) 
         if (flag != FrameOk) {
             std::string markers;
             for (const std::string& m : segment.technical->markerNames()) markers += " " + m;
-            throw Error(ErrorContext{staticTrial.sourceFile, 0, item, 0},
-                        std::string("cannot build the technical frame in the static trial: ") +
+            throw Error(source.at(staticTrial.sourceFile, item),
+                        "cannot build the technical frame in " + source.describe() + ": " +
                             describeFrameFlag(flag) + " (markers" + markers + ")");
         }
     }
 
-    StaticPosture posture(model, staticTrial, calibration.segments);
+    StaticPosture posture(model, staticTrial, source, calibration.segments);
     posture.evaluateLandmarks();
     for (const SimTK::Vec3& p : posture.getLandmarks())
         calibration.landmarkValues_m.insert(calibration.landmarkValues_m.end(), {p[0], p[1], p[2]});

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <sstream>
 #include <system_error>
+#include <utility>
 
 namespace jointkin::text {
 
@@ -41,6 +42,42 @@ bool equalsIgnoringCase(std::string_view a, std::string_view b) {
                return std::tolower(static_cast<unsigned char>(x)) ==
                       std::tolower(static_cast<unsigned char>(y));
            });
+}
+
+size_t calcEditDistance(std::string_view a, std::string_view b) {
+    // One row of the Wagner-Fischer table at a time: row[j] = distance of
+    // the current prefix of a to b[0, j).
+    std::vector<size_t> row(b.size() + 1);
+    for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
+    for (size_t i = 1; i <= a.size(); ++i) {
+        size_t diagonal = row[0];
+        row[0] = i;
+        for (size_t j = 1; j <= b.size(); ++j) {
+            const size_t above = row[j];
+            const bool same = std::tolower(static_cast<unsigned char>(a[i - 1])) ==
+                              std::tolower(static_cast<unsigned char>(b[j - 1]));
+            row[j] = std::min({above + 1, row[j - 1] + 1, diagonal + (same ? 0 : 1)});
+            diagonal = above;
+        }
+    }
+    return row[b.size()];
+}
+
+std::vector<std::string> findNearestNames(std::string_view name,
+                                          const std::vector<std::string>& candidates,
+                                          size_t count) {
+    const size_t limit = std::max<size_t>(2, name.size() / 3);
+    std::vector<std::pair<size_t, size_t>> near;  // (distance, candidate index)
+    for (size_t k = 0; k < candidates.size(); ++k) {
+        const size_t d = calcEditDistance(name, candidates[k]);
+        if (d <= limit) near.emplace_back(d, k);
+    }
+    std::stable_sort(near.begin(), near.end(),
+                     [](const auto& x, const auto& y) { return x.first < y.first; });
+    std::vector<std::string> names;
+    for (size_t k = 0; k < near.size() && k < count; ++k)
+        names.push_back(candidates[near[k].second]);
+    return names;
 }
 
 namespace {

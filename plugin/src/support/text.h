@@ -5,6 +5,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace jointkin::text {
 
@@ -24,6 +25,17 @@ std::string removeWhitespace(std::string text);
 std::string toLower(std::string text);
 std::string toUpper(std::string text);
 bool equalsIgnoringCase(std::string_view a, std::string_view b);
+
+/// Edit distance (Levenshtein: insertions, deletions and substitutions, one
+/// each) between `a` and `b`, ignoring case.
+size_t calcEditDistance(std::string_view a, std::string_view b);
+/// For "did you mean": the at most `count` entries of `candidates` nearest
+/// to `name` by calcEditDistance(), nearest first (ties in candidate order),
+/// leaving out those more than max(2, name.size() / 3) edits away, so a
+/// name like none of them gets no suggestion.
+std::vector<std::string> findNearestNames(std::string_view name,
+                                          const std::vector<std::string>& candidates,
+                                          size_t count = 3);
 
 /// A finite number filling the whole field, an optional leading '+'
 /// allowed, or nullopt. White space around it is not part of a number: trim
