@@ -489,6 +489,54 @@ TEST(CliRun, ModelNamingAnAbsentMarkerFailsAndWritesNothing) {
     EXPECT_EQ(findOutputFiles(dir), std::vector<std::string>{});
 }
 
+// A three-frame static trial in which the model's T1 and an extra HEAD
+// marker, which the model never reads, move by 8 and 20 mm in frame 2.
+std::string writeMovingStaticTrc(const std::string& dir) {
+    std::vector<std::string> names;
+    TrcRows rows(3);
+    for (int f = 0; f < 3; ++f) {
+        for (const NamedPoint& p : kStaticMarkers_mm) {
+            const double shift = f == 2 && std::string(p.name) == "T1" ? 8 : 0;
+            rows[f].insert(rows[f].end(), {p.x_mm + shift, p.y_mm, p.z_mm});
+        }
+        rows[f].insert(rows[f].end(), {0.0, 0.0, 1700.0 + (f == 2 ? 20 : 0)});
+    }
+    for (const NamedPoint& p : kStaticMarkers_mm) names.push_back(p.name);
+    names.push_back("HEAD");
+    return writeTrc(dir + "/static_moving.trc", names, "mm", rows);
+}
+
+TEST(CliOutput, TheStaticSpreadWarningNamesOnlyMarkersTheModelUses) {
+    const std::string dir = test::makeTestDir();
+    const std::string trial =
+        writeTrc(dir + "/dynamic.trc", kClusterMarkers, "mm", makeDynamicRows(kClusterMarkers));
+    const test::CliResult r = runJointkin(writeMovingStaticTrc(dir), trial, dir + "/out.h5");
+    ASSERT_EQ(r.exitCode, kExitOk) << r.err;
+    // Frame 2 is 8 mm off, the mean 8/3 mm: 16/3 = 5.33 mm from it.
+    EXPECT_TRUE(
+        contains(r.err, "warning: " + dir + "/static_moving.trc: marker 'T1' moves up to 5.33 mm"));
+    EXPECT_FALSE(contains(r.err, "HEAD"));
+}
+
+TEST(CliOutput, QuietKeepsStderrToErrors) {
+    const std::string dir = test::makeTestDir();
+    const std::string staticPath = writeMovingStaticTrc(dir);
+    const std::string trial =
+        writeTrc(dir + "/dynamic.trc", kClusterMarkers, "mm", makeDynamicRows(kClusterMarkers));
+    const test::CliResult quiet = runJointkin(staticPath, trial, dir + "/out.h5", {"--quiet"});
+    EXPECT_EQ(quiet.exitCode, kExitOk) << quiet.err;
+    EXPECT_EQ(quiet.err, "");  // the warning about T1 is not printed
+    EXPECT_EQ(quiet.out, "");
+    EXPECT_TRUE(fs::is_regular_file(dir + "/out.h5"));
+
+    const std::vector<std::string> noS3 = {"T1", "T2", "T3", "S1", "S2"};
+    const std::string bad = writeTrc(dir + "/no_s3.trc", noS3, "mm", makeDynamicRows(noS3));
+    const test::CliResult failed = runJointkin(staticPath, bad, dir + "/bad.h5", {"--quiet"});
+    EXPECT_EQ(failed.exitCode, kExitFailed);
+    EXPECT_TRUE(contains(failed.err, "'S3'"));  // errors still reach stderr
+    EXPECT_FALSE(contains(failed.err, "warning"));
+}
+
 TEST(CliRun, BlankSamplesInvalidateExactlyTheirFrames) {
     // T1 blank in Frame# 3 and 4 (0-based frames 2 and 3).
     const std::string dir = test::makeTestDir();

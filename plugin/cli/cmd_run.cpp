@@ -168,9 +168,11 @@ int run(const CommandOptions& o, const std::string& commandLine) {
     RunCallbacks callbacks;
     callbacks.progress = [&](const std::string& subject, const std::string& trial, long done,
                              long total) { progress.show(subject + "/" + trial, done, total); };
-    callbacks.warn = [](const std::string& message) {
-        std::fprintf(stderr, "jointkin: warning: %s\n", message.c_str());
-    };
+    // --quiet keeps stderr to errors: no progress, summaries or warnings.
+    if (!o.quiet)
+        callbacks.warn = [](const std::string& message) {
+            std::fprintf(stderr, "jointkin: warning: %s\n", message.c_str());
+        };
     callbacks.subjectDone = [&](const Model& model, const SubjectResult& subject) {
         if (!o.quiet) printSummary(model, subject, setup.angleUnit);
     };
@@ -251,7 +253,8 @@ Command addRunCommand(CLI::App& app, const std::string& commandLine) {
         ->type_name("OUT.h5");
     command->add_flag("--redo", o->run.redo,
                       "recompute subjects an earlier or interrupted run\nfinished");
-    command->add_flag("-q,--quiet", o->quiet, "no progress and no summary");
+    command->add_flag("-q,--quiet", o->quiet,
+                      "errors only: no progress, summary or warnings\n(output levels: README)");
 
     command->option_defaults()->group("options of the --model form");
     std::vector<CLI::Option*> modelForm = {

@@ -1,6 +1,7 @@
 // One subject's work, from its trial files to its SubjectResult.
 #include "run/subject_pipeline.h"
 
+#include <algorithm>
 #include <future>
 #include <sstream>
 #include <vector>
@@ -80,9 +81,12 @@ std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpe
         work->staticTrial = readSetupTrial(setup, spec, spec.staticPath);
         const Model& model = setup.modelFor(spec);
         checkLengthPlausibility(model, work->staticTrial);
+        // Only markers the model reads: a full-body file has many it never uses.
+        const std::vector<std::string> used = model.listStaticMarkers();
         if (callbacks.warn && work->staticTrial.frameCount() > 1)
             for (const MarkerSpread& s : calcStaticSpread(work->staticTrial))
-                if (s.max_m > kStaticSpreadWarning_m)
+                if (s.max_m > kStaticSpreadWarning_m &&
+                    std::find(used.begin(), used.end(), s.label) != used.end())
                     callbacks.warn(spec.staticPath + ": marker '" + s.label + "' moves up to " +
                                    formatMillimetres(s.max_m) + " (RMS " +
                                    formatMillimetres(s.rms_m) + ") during the static trial");
