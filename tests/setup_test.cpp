@@ -281,6 +281,65 @@ bool hasObject(const std::string& file, const std::string& path) {
     return test::hasLink(test::openFile(file).get(), path);
 }
 
+// Trial names: a file found by a <SubjectPattern> and the same file listed in
+// a <Subject> are named alike (the pattern's {trial} field); a file no
+// pattern finds keeps its stem; two trials of one subject may not share a name.
+std::string writeNamingSetup(const std::string& dir, const std::string& listedTrials) {
+    for (const char* subject : {"s01", "s02"}) {
+        std::filesystem::create_directories(dir + "/data/" + subject);
+        for (const char* file : {"static_trial.mat", "jump_dynamic.mat", "hop_dynamic.mat"})
+            test::writeTextFile(dir + "/data/" + subject + "/" + file, "");
+    }
+    const std::string root = std::filesystem::relative(test::sourcePath(""), dir).string();
+    test::writeTextFile(dir + "/setup.xml",
+                        "<JointkinSetup>\n  <JointkinModel file=\"" + root +
+                            "/models/knee_right.xml\"/>\n  <Output path=\"out.h5\"/>\n"
+                            "  <SubjectPattern static=\"data/{subject}/static_trial.mat\"\n"
+                            "                  trials=\"data/{subject}/{trial}_dynamic.mat\"/>\n"
+                            "  <Subject id=\"s02\">\n"
+                            "    <Static path=\"data/s02/static_trial.mat\"/>\n" +
+                            listedTrials + "  </Subject>\n</JointkinSetup>\n");
+    return dir + "/setup.xml";
+}
+
+std::vector<std::string> listTrialNames(const SubjectSpec& subject) {
+    std::vector<std::string> names;
+    for (const TrialSpec& t : subject.trials) names.push_back(t.name);
+    return names;
+}
+
+TEST(SetupTrialNames, AListedFileThatAPatternFindsIsNamedAsThePatternNamesIt) {
+    const std::string dir = test::makeTestDir();
+    const std::string path = writeNamingSetup(dir,
+                                              "    <Trial path=\"data/s02/jump_dynamic.mat\"/>\n"
+                                              "    <Trial path=\"data/s02/jump_extra.mat\"/>\n"
+                                              "    <Trial path=\"data/s02/hop_dynamic.mat\" "
+                                              "name=\"hop_fast\"/>\n");
+    test::writeTextFile(dir + "/data/s02/jump_extra.mat", "");
+    const jointkin::Setup setup = readSetupFile(path);
+    ASSERT_EQ(setup.subjects.size(), 2u);
+    const SubjectSpec& listed = setup.subjects[0];  // listed subjects come first
+    const SubjectSpec& found = setup.subjects[1];
+    ASSERT_EQ(listed.id, "s02");
+    ASSERT_EQ(found.id, "s01");
+    EXPECT_EQ(listTrialNames(found), (std::vector<std::string>{"hop", "jump"}));
+    // jump_dynamic.mat: the pattern's {trial}; jump_extra.mat: no pattern
+    // finds it, so its stem; name= wins over both.
+    EXPECT_EQ(listTrialNames(listed), (std::vector<std::string>{"jump", "jump_extra", "hop_fast"}));
+}
+
+TEST(SetupTrialNames, TwoTrialsOfASubjectWithOneNameAreAnErrorNamingBothFiles) {
+    const std::string dir = test::makeTestDir();
+    std::filesystem::create_directories(dir + "/other");
+    test::writeTextFile(dir + "/other/jump.mat", "");
+    const std::string path = writeNamingSetup(dir,
+                                              "    <Trial path=\"data/s02/jump_dynamic.mat\"/>\n"
+                                              "    <Trial path=\"other/jump.mat\"/>\n");
+    test::expectError([&] { readSetupFile(path); },
+                      {path + ":9:", "subject 's02' has two trials named 'jump'",
+                       "jump_dynamic.mat and this one", "give one a name="});
+}
+
 TEST(SetupSides, ASubjectsSideChoosesTheSideModel) {
     const std::string dir = test::makeTestDir();
     const jointkin::Setup setup = readSetupFile(writeSideBatch(dir, leftSideModel(dir)));

@@ -47,7 +47,8 @@ std::string makeDescription() {
                "subject's segments are calibrated on its static trial (several frames are\n"
                "averaged, ignoring missing samples), the joint angles of every frame of each\n"
                "dynamic trial computed, and all written to one HDF5 file (layout:\n"
-               "docs/hdf5-layout.md). Trials are named by their file stem.\n\n") +
+               "docs/hdf5-layout.md). A trial is named by its file stem or, in a setup,\n"
+               "its name=, else the {trial} of a <SubjectPattern> that finds the file.\n\n") +
            describeTrialFormatsForHelp() + "\n";
 }
 

@@ -136,6 +136,20 @@ Setup readSetupFile(const std::string& path) {
             errors.add(e.where(), e.detail());
         }
     }
+    // A listed trial without name= that a pattern also finds gets the
+    // pattern's name, so one file has one name however it is listed.
+    const auto nameListedTrial = [&](const std::string& id, const std::string& trialPath) {
+        for (const Element* p : root.findChildren("SubjectPattern")) {
+            try {
+                if (std::optional<std::string> name =
+                        findPatternTrialName(p->getPath("trials"), id, trialPath, p->at("trials")))
+                    return *name;
+            } catch (const Error&) {
+                // the pattern's own error is already collected above
+            }
+        }
+        return std::filesystem::path(trialPath).stem().string();
+    };
     for (const Element* s : root.findChildren("Subject")) {
         SubjectSpec subject;
         subject.id = s->getText("id");
@@ -143,16 +157,18 @@ Setup readSetupFile(const std::string& path) {
         if (!ids.insert(subject.id).second)
             errors.add(s->at("id"), "subject '" + subject.id + "' is listed twice");
         if (const Element* st = s->findChild("Static")) subject.staticPath = st->getPath("path");
-        std::set<std::string> names;
+        std::map<std::string, std::string> names;  // trial name -> its path
         for (const Element* t : s->findChildren("Trial")) {
             TrialSpec trial;
             trial.path = t->getPath("path");
-            trial.name = t->isGiven("name") ? t->getText("name")
-                                            : std::filesystem::path(trial.path).stem().string();
+            trial.name =
+                t->isGiven("name") ? t->getText("name") : nameListedTrial(subject.id, trial.path);
             trial.where = {t->getFile(), t->getLine()};
-            if (!names.insert(trial.name).second)
+            const auto [first, isNew] = names.emplace(trial.name, trial.path);
+            if (!isNew)
                 errors.add(t->at("path"), "subject '" + subject.id + "' has two trials named '" +
-                                              trial.name + "' (give one a name=)");
+                                              trial.name + "' (" + first->second +
+                                              " and this one; give one a name=)");
             subject.trials.push_back(trial);
         }
         subject.markerMap = buildMarkerMap(s->findChild("MarkerMap"), errors);

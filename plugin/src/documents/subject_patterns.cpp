@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <regex>
 
 #include "jointkin/document.h"
@@ -75,7 +76,40 @@ std::vector<std::pair<std::string, std::map<std::string, std::string>>> listPatt
     return files;
 }
 
+// The trial pattern of subject `id`: its {subject} fields filled in.
+std::string makeSubjectTrialPattern(std::string trialPattern, const std::string& id) {
+    for (size_t pos; (pos = trialPattern.find("{subject}")) != std::string::npos;)
+        trialPattern.replace(pos, 9, id);
+    return trialPattern;
+}
+
+// The name of a trial file found by a trial pattern: its {trial} field, or
+// the file stem when the pattern has none.
+std::string makeTrialName(const std::string& path,
+                          const std::map<std::string, std::string>& values) {
+    const auto name = values.find("trial");
+    return name != values.end() ? name->second : std::filesystem::path(path).stem().string();
+}
+
 }  // namespace
+
+std::optional<std::string> findPatternTrialName(const std::string& trialPattern,
+                                                const std::string& subjectId,
+                                                const std::string& path,
+                                                const ErrorContext& where) {
+    const PathPattern pattern =
+        makePathPattern(makeSubjectTrialPattern(trialPattern, subjectId), where);
+    const std::string relative =
+        std::filesystem::relative(std::filesystem::path(path), pattern.base).generic_string();
+    std::smatch m;
+    if (relative.empty() || !std::regex_match(relative, m, pattern.regex)) return std::nullopt;
+    std::map<std::string, std::string> values;
+    for (size_t k = 0; k < pattern.fields.size(); ++k) {
+        const auto [it, fresh] = values.emplace(pattern.fields[k], m[k + 1].str());
+        if (!fresh && it->second != m[k + 1].str()) return std::nullopt;
+    }
+    return makeTrialName(path, values);
+}
 
 std::vector<SubjectSpec> discoverPatternSubjects(const std::string& staticPattern,
                                                  const std::string& trialPattern,
@@ -87,18 +121,11 @@ std::vector<SubjectSpec> discoverPatternSubjects(const std::string& staticPatter
         s.id = values.at("subject");
         s.staticPath = file;
         s.where = {at.getFile(), at.getLine()};
-        std::string trials = trialPattern;
-        for (size_t pos; (pos = trials.find("{subject}")) != std::string::npos;)
-            trials.replace(pos, 9, s.id);
+        const std::string trials = makeSubjectTrialPattern(trialPattern, s.id);
         for (const auto& [trialFile, trialValues] :
              listPatternMatches(makePathPattern(trials, at.at("trials")))) {
             if (trialFile == file) continue;  // the static trial may match the trial pattern too
-            const auto name = trialValues.find("trial");
-            s.trials.push_back({trialFile,
-                                name != trialValues.end()
-                                    ? name->second
-                                    : std::filesystem::path(trialFile).stem().string(),
-                                s.where});
+            s.trials.push_back({trialFile, makeTrialName(trialFile, trialValues), s.where});
         }
         if (s.trials.empty())
             throw Error(at.at("trials"), "subject '" + s.id + "' (" + file +
