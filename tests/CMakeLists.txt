@@ -79,6 +79,15 @@ if(JOINTKIN_PYTHON)
                    --work ${CMAKE_CURRENT_BINARY_DIR}/tmp/python_loaders)
 endif()
 
+# plot_angles.py: left and right in gait-lab colours, the normative band, and
+# one name per trial in the example batch.
+if(JOINTKIN_PYTHON)
+  add_test(NAME python_plot_angles
+           COMMAND ${JOINTKIN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_plot_angles.py
+                   --cli $<TARGET_FILE:jointkin_cli> --source ${PROJECT_SOURCE_DIR}
+                   --work ${CMAKE_CURRENT_BINARY_DIR}/tmp/python_plot_angles)
+endif()
+
 # Cluster-fit residuals and carried landmarks reach the file.
 if(JOINTKIN_PYTHON)
   add_test(NAME python_fit_outputs

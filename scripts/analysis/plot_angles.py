@@ -2,9 +2,13 @@
 """Plot the joint angles of a jointkin results file.
 
     plot_angles.py RESULTS.h5 --out DIR [--joint knee] [--angle-set grood_suntay]
-                   [--trial T] [--dpi 110]
+                   [--trial T] [--dpi 110] [--left-colour red] [--right-colour green]
+                   [--normative BAND.csv]
 
-Writes into DIR (created if needed), for every selected joint and angle set:
+Colours are those of gait labs: a left joint red, a right one green (as
+--left-colour/--right-colour set; any matplotlib colour), a joint of side
+"none" blue. Writes into DIR (created if needed), for every selected joint
+and angle set:
 
 - <subject>_<joint>_<set>.png, one per subject: each angle in its own panel
   against time (s), one line per trial. Invalid frames (valid = 0 or NaN
@@ -17,7 +21,26 @@ Writes into DIR (created if needed), for every selected joint and angle set:
   frame is NaN for that subject. The mean (solid) and the sample SD (n - 1,
   band) are drawn where every subject contributes; where some subjects have
   invalid frames the mean of the others is drawn dotted and without a band,
-  so a jump caused by a missing subject is not mistaken for motion.
+  so a jump caused by a missing subject is not mistaken for motion. Subjects
+  of different sides (a batch of left and right legs) get a mean and band
+  each, in their side's colour.
+- <subject>_<joint>_<set>_left_right.png, one per subject that has the joint
+  on both sides: left and right on one figure, each trial time-normalised as
+  above (one line style per trial). The two sides are the joints whose names
+  are equal once a word "left" or "right" is removed ("left_knee" and
+  "right_knee" are the "knee"), with side attributes left and right and the
+  same angle columns.
+- mean_<joint>_<set>_<trial>_left_right.png, for such a pair of joints: the
+  mean +- SD of each side across the subjects, on one figure.
+
+--normative BAND.csv adds a normative band (grey, mean +- SD) behind the
+curves of every figure drawn over 0-100 %. The file is a CSV with a header
+and the columns joint, angle, percent, mean, sd (and optionally angle_set):
+one row per point of the band, in the units of the results file. "joint" is
+a joint name or one without its side word ("knee" serves left_knee and
+right_knee), "angle" an angle column (flexion); a row with an angle_set
+applies to that set only. Points between rows are linearly interpolated;
+outside the rows there is no band.
 
 Names, units and the meaning of a positive value come from the file's
 attributes. Without --joint/--angle-set/--trial every one is plotted. Subjects
@@ -37,15 +60,70 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import jointkin_load  # noqa: E402
 
 PERCENT = np.linspace(0.0, 100.0, 101)
+DEFAULT_COLOURS = {"left": "red", "right": "green", "none": "tab:blue"}
+NORMATIVE_COLUMNS = ["joint", "angle", "percent", "mean", "sd"]
+TRIAL_STYLES = ["-", "--", ":", "-."]
+SIDE_WORD = re.compile(r"(^|[_\- ])(left|right)(?=$|[_\- ])", re.IGNORECASE)
 
 
 def safe(name):
     return re.sub(r"[^A-Za-z0-9._-]", "_", str(name))
+
+
+def joint_base(joint):
+    """The joint's name without a side word: 'right_knee' -> 'knee'; 'knee' stays."""
+    base = SIDE_WORD.sub(lambda m: m.group(1), str(joint)).strip("_- ")
+    return base or str(joint)
+
+
+def side_colour(side, colours):
+    return colours.get(str(side).lower(), DEFAULT_COLOURS["none"])
+
+
+def read_normative(path):
+    """The band file of --normative as a DataFrame sorted by percent; ValueError if malformed."""
+    band = pd.read_csv(path)
+    missing = [c for c in NORMATIVE_COLUMNS if c not in band.columns]
+    if missing:
+        raise ValueError(f"{path}: normative band file lacks the column(s) "
+                         f"{', '.join(missing)} (it needs {', '.join(NORMATIVE_COLUMNS)})")
+    for c in ("percent", "mean", "sd"):
+        values = pd.to_numeric(band[c], errors="coerce")
+        if values.isna().any():
+            row = int(values.isna().to_numpy().argmax()) + 2  # the header is line 1
+            raise ValueError(f"{path}:{row}: column {c} is not a number: {band[c].iloc[row - 2]!r}")
+        band[c] = values
+    band["joint"] = band["joint"].astype(str)
+    band["angle"] = band["angle"].astype(str)
+    return band.sort_values("percent", kind="stable")
+
+
+def normative_band(band, joint, set_name, column):
+    """(lower, upper) on PERCENT for one angle, or None without rows for it."""
+    if band is None:
+        return None
+    rows = band[band["joint"].isin([joint, joint_base(joint)]) & (band["angle"] == column)]
+    if "angle_set" in band.columns:
+        rows = rows[rows["angle_set"].isna() | (rows["angle_set"].astype(str) == set_name)]
+    if rows.empty:
+        return None
+    pct = rows["percent"].to_numpy(float)
+    mean = np.interp(PERCENT, pct, rows["mean"].to_numpy(float), left=np.nan, right=np.nan)
+    sd = np.interp(PERCENT, pct, rows["sd"].to_numpy(float), left=np.nan, right=np.nan)
+    return mean - sd, mean + sd
+
+
+def draw_normative(ax, band, joint, set_name, column):
+    limits = normative_band(band, joint, set_name, column)
+    if limits is not None:
+        ax.fill_between(PERCENT, limits[0], limits[1], color="0.8", lw=0, zorder=0,
+                        label="normative \u00b1 1 SD")
 
 
 def time_normalise(time, values):
@@ -79,6 +157,13 @@ def set_description(meta):
     return f"{seq} {rot}".strip()
 
 
+def save_figure(fig, path, dpi):
+    fig.tight_layout()
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
+    return path
+
+
 def plot_subject(df, subject, joint, set_name, meta, unit, out_dir, dpi):
     rows = df[(df["subject"] == subject) & (df["joint"] == joint) & (df["angle_set"] == set_name)]
     if rows.empty:
@@ -101,76 +186,151 @@ def plot_subject(df, subject, joint, set_name, meta, unit, out_dir, dpi):
         ax.grid(True, alpha=0.3)
     axes[0].legend(fontsize=8, loc="best")
     axes[-1].set_xlabel("time (s)")
-    fig.tight_layout()
     path = os.path.join(out_dir, f"{safe(subject)}_{safe(joint)}_{safe(set_name)}.png")
-    fig.savefig(path, dpi=dpi)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path, dpi)
 
 
-def plot_mean(df, joint, set_name, trial, meta, unit, out_dir, dpi):
-    rows = df[(df["joint"] == joint) & (df["angle_set"] == set_name) & (df["trial"] == trial)]
-    if rows.empty:
-        return None
-    columns = meta["columns"]
-    positive = meta.get("positive") or [""] * len(columns)
-    curves = []  # (subject, (101, k))
-    for subject, srows in rows.groupby("subject", sort=False):
+def normalised_curves(rows, columns):
+    """[(subject, side, (101, k))] of rows of one joint, angle set and trial."""
+    curves = []
+    for (subject, side), srows in rows.groupby(["subject", "side"], sort=False):
         srows = srows.sort_values("frame")
         values = srows[columns].to_numpy(dtype=float)
         values[~srows["valid"].to_numpy()] = np.nan
-        curves.append((subject, time_normalise(srows["time"].to_numpy(), values)))
-    stack = np.stack([c for _, c in curves])             # (subjects, 101, k)
-    count = np.sum(np.isfinite(stack), axis=0)           # (101, k)
+        curves.append((subject, side, time_normalise(srows["time"].to_numpy(), values)))
+    return curves
+
+
+def draw_mean(ax, curves, j, colour, label):
+    """Mean +- SD of curves[:, :, j] across subjects (the rules: the module docstring)."""
+    stack = np.stack(curves)                              # (subjects, 101, k)
+    count = np.sum(np.isfinite(stack[:, :, j]), axis=0)   # (101,)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)   # all-NaN points stay NaN
-        mean = np.nanmean(stack, axis=0)
-        sd = np.where(count >= 2, np.nanstd(stack, axis=0, ddof=1), np.nan)
-    n = len(curves)
-    full = count == n                                    # every subject contributes
+        mean = np.nanmean(stack[:, :, j], axis=0)
+        sd = np.where(count >= 2, np.nanstd(stack[:, :, j], axis=0, ddof=1), np.nan)
+    full = count == len(curves)                          # every subject contributes
     part = (count > 0) & ~full
     part_draw = part.copy()                              # reach the neighbouring solid points
     part_draw[1:] |= part[:-1]
     part_draw[:-1] |= part[1:]
-    side = rows["side"].iloc[0]
+    for c in curves:
+        ax.plot(PERCENT, c[:, j], color=colour, lw=0.7, alpha=0.35)
+    band = np.where(full, sd, np.nan)
+    ax.fill_between(PERCENT, mean - band, mean + band, color=colour, alpha=0.2, lw=0,
+                    label=f"{label} \u00b1 1 SD")
+    ax.plot(PERCENT, np.where(full, mean, np.nan), color=colour, lw=2.0, label=f"{label} mean")
+    if part.any():
+        ax.plot(PERCENT, np.where(part_draw, mean, np.nan), color=colour, lw=1.2, ls=":",
+                label=f"{label}: mean of fewer subjects (invalid frames)")
+
+
+def make_side_means_figure(rows, joint, set_name, trial, meta, unit, colours, band):
+    """The figure of rows (one or two joints, one set, one trial): mean +- SD per side."""
+    if rows.empty:
+        return None
+    columns = meta["columns"]
+    positive = meta.get("positive") or [""] * len(columns)
+    by_side = {}
+    for subject, side, c in normalised_curves(rows, columns):
+        by_side.setdefault(side, []).append(c)
+    counts = ", ".join(f"{len(c)} {side}" for side, c in by_side.items())
+    n = sum(len(c) for c in by_side.values())
     fig, axes = panel_axes(
         len(columns),
-        f"{joint} ({side}), {set_name} ({set_description(meta)}), trial {trial}: "
-        + (f"mean \u00b1 SD across {n} subjects\n" if n > 1 else
+        f"{joint} ({'/'.join(by_side)}), {set_name} ({set_description(meta)}), trial {trial}: "
+        + (f"mean \u00b1 SD across subjects ({counts})\n" if n > 1 else
            "1 subject only (no mean or SD across subjects)\n")
         + "each trial time-normalised to 0\u2013100 % by linear interpolation "
         "(trials differ in length)")
     for j, (ax, col, pos) in enumerate(zip(axes, columns, positive)):
-        for subject, c in curves:
-            ax.plot(PERCENT, c[:, j], color="0.6", lw=0.7, alpha=0.8)
-        band = np.where(full[:, j], sd[:, j], np.nan)
-        ax.fill_between(PERCENT, mean[:, j] - band, mean[:, j] + band, color="C0",
-                        alpha=0.25, lw=0, label="\u00b1 1 SD")
-        ax.plot(PERCENT, np.where(full[:, j], mean[:, j], np.nan), color="C0", lw=2.0,
-                label="mean")
-        if part[:, j].any():
-            ax.plot(PERCENT, np.where(part_draw[:, j], mean[:, j], np.nan), color="C0", lw=1.2,
-                    ls=":", label="mean of fewer subjects (invalid frames)")
+        draw_normative(ax, band, joint, set_name, col)
+        for side, curves in by_side.items():
+            draw_mean(ax, curves, j, side_colour(side, colours), side)
         ax.set_ylabel(angle_label(col, unit, pos), fontsize=9)
         ax.grid(True, alpha=0.3)
         ax.set_xlim(0, 100)
-    axes[0].plot([], [], color="0.6", lw=0.7, label="each subject")
+    axes[0].plot([], [], color="0.6", lw=0.7, label="each subject (thin)")
     axes[0].legend(fontsize=8, loc="best")
     axes[-1].set_xlabel("trial (% of its duration)")
-    fig.tight_layout()
-    path = os.path.join(out_dir, f"mean_{safe(joint)}_{safe(set_name)}_{safe(trial)}.png")
-    fig.savefig(path, dpi=dpi)
-    plt.close(fig)
-    return path
+    return fig
 
 
-def plot_file(path, out_dir, joints=None, angle_sets=None, trials=None, dpi=110):
-    """Write every PNG; returns the list of paths written."""
+def plot_side_means(rows, joint, set_name, trial, meta, unit, out_dir, dpi, colours, band,
+                    name):
+    fig = make_side_means_figure(rows, joint, set_name, trial, meta, unit, colours, band)
+    return save_figure(fig, os.path.join(out_dir, name), dpi) if fig else None
+
+
+def plot_mean(df, joint, set_name, trial, meta, unit, out_dir, dpi, colours=DEFAULT_COLOURS,
+              band=None):
+    rows = df[(df["joint"] == joint) & (df["angle_set"] == set_name) & (df["trial"] == trial)]
+    return plot_side_means(rows, joint, set_name, trial, meta, unit, out_dir, dpi, colours, band,
+                           f"mean_{safe(joint)}_{safe(set_name)}_{safe(trial)}.png")
+
+
+def find_side_pairs(df):
+    """{base: (left joint, right joint)} of joints that are one joint's two sides."""
+    sides = {}
+    for joint in dict.fromkeys(df["joint"]):
+        for side in dict.fromkeys(df.loc[df["joint"] == joint, "side"]):
+            if side in ("left", "right"):
+                sides.setdefault(joint_base(joint), {}).setdefault(side, set()).add(joint)
+    pairs = {}
+    for base, found in sides.items():
+        if len(found.get("left", ())) == 1 and len(found.get("right", ())) == 1:
+            left, right = next(iter(found["left"])), next(iter(found["right"]))
+            if left != right:
+                pairs[base] = (left, right)
+    return pairs
+
+
+def make_left_right_figure(df, subject, base, pair, set_name, meta, unit, colours, band):
+    """Left and right joint of one subject on one figure, each trial over 0-100 %."""
+    rows = df[(df["subject"] == subject) & df["joint"].isin(pair) & (df["angle_set"] == set_name)]
+    if set(rows["joint"]) != set(pair):
+        return None
+    columns = meta["columns"]
+    positive = meta.get("positive") or [""] * len(columns)
+    fig, axes = panel_axes(len(columns), f"{subject}: {base}, left and right, {set_name} "
+                                         f"({set_description(meta)}); each trial 0\u2013100 %")
+    for j, (ax, col, pos) in enumerate(zip(axes, columns, positive)):
+        draw_normative(ax, band, base, set_name, col)
+        for k, trial in enumerate(dict.fromkeys(rows["trial"])):
+            for joint in pair:
+                trows = rows[(rows["trial"] == trial) & (rows["joint"] == joint)]
+                for _, side, c in normalised_curves(trows, columns):
+                    ax.plot(PERCENT, c[:, j], color=side_colour(side, colours), lw=1.4,
+                            ls=TRIAL_STYLES[k % len(TRIAL_STYLES)], label=f"{side} {trial}")
+        ax.set_ylabel(angle_label(col, unit, pos), fontsize=9)
+        ax.grid(True, alpha=0.3)
+        ax.set_xlim(0, 100)
+    axes[0].legend(fontsize=8, loc="best")
+    axes[-1].set_xlabel("trial (% of its duration)")
+    return fig
+
+
+def plot_left_right(df, subject, base, pair, set_name, meta, unit, out_dir, dpi, colours, band):
+    fig = make_left_right_figure(df, subject, base, pair, set_name, meta, unit, colours, band)
+    name = f"{safe(subject)}_{safe(base)}_{safe(set_name)}_left_right.png"
+    return save_figure(fig, os.path.join(out_dir, name), dpi) if fig else None
+
+
+def plot_file(path, out_dir, joints=None, angle_sets=None, trials=None, dpi=110,
+              colours=None, normative=None):
+    """Write every PNG; returns the list of paths written.
+
+    colours: {"left": ..., "right": ...} over the gait-lab defaults;
+    normative: the path of a band file (see the module docstring) or None.
+    """
+    colours = {**DEFAULT_COLOURS, **(colours or {})}
+    band = read_normative(normative) if normative else None
     df = jointkin_load.load(path, trials=trials, joints=joints, angle_sets=angle_sets)
     os.makedirs(out_dir, exist_ok=True)
     unit = df.attrs.get("angle_unit", "")
     written = []
-    for joint, set_metas in df.attrs["angle_sets"].items():
+    metas = df.attrs["angle_sets"]
+    for joint, set_metas in metas.items():
         for set_name, meta in set_metas.items():
             set_unit = meta.get("units", unit)
             for subject in dict.fromkeys(df["subject"]):
@@ -179,7 +339,26 @@ def plot_file(path, out_dir, joints=None, angle_sets=None, trials=None, dpi=110)
                     written.append(p)
             jrows = df[(df["joint"] == joint) & (df["angle_set"] == set_name)]
             for trial in dict.fromkeys(jrows["trial"]):
-                p = plot_mean(df, joint, set_name, trial, meta, set_unit, out_dir, dpi)
+                p = plot_mean(df, joint, set_name, trial, meta, set_unit, out_dir, dpi, colours,
+                              band)
+                if p:
+                    written.append(p)
+    for base, (left, right) in find_side_pairs(df).items():
+        for set_name, meta in metas[left].items():
+            if metas[right].get(set_name, {}).get("columns") != meta["columns"]:
+                continue  # not the same angles: nothing to overlay
+            set_unit = meta.get("units", unit)
+            for subject in dict.fromkeys(df["subject"]):
+                p = plot_left_right(df, subject, base, (left, right), set_name, meta, set_unit,
+                                    out_dir, dpi, colours, band)
+                if p:
+                    written.append(p)
+            rows = df[df["joint"].isin((left, right)) & (df["angle_set"] == set_name)]
+            for trial in dict.fromkeys(rows["trial"]):
+                p = plot_side_means(rows[rows["trial"] == trial], base, set_name, trial, meta,
+                                    set_unit, out_dir, dpi, colours, band,
+                                    f"mean_{safe(base)}_{safe(set_name)}_{safe(trial)}"
+                                    "_left_right.png")
                 if p:
                     written.append(p)
     return written
@@ -193,9 +372,21 @@ def main(argv=None):
     p.add_argument("--angle-set", action="append", help="only this angle set (repeatable)")
     p.add_argument("--trial", action="append", help="only this trial (repeatable)")
     p.add_argument("--dpi", type=int, default=110)
+    p.add_argument("--left-colour", default=DEFAULT_COLOURS["left"],
+                   help="colour of left joints (default red)")
+    p.add_argument("--right-colour", default=DEFAULT_COLOURS["right"],
+                   help="colour of right joints (default green)")
+    p.add_argument("--normative", metavar="BAND.csv",
+                   help="normative band to draw behind the 0-100 %% figures "
+                        "(columns joint, angle, percent, mean, sd[, angle_set])")
     args = p.parse_args(argv)
     try:
-        written = plot_file(args.file, args.out, args.joint, args.angle_set, args.trial, args.dpi)
+        for colour in (args.left_colour, args.right_colour):
+            if not matplotlib.colors.is_color_like(colour):
+                raise ValueError(f"{colour!r} is not a matplotlib colour")
+        written = plot_file(args.file, args.out, args.joint, args.angle_set, args.trial, args.dpi,
+                            {"left": args.left_colour, "right": args.right_colour},
+                            args.normative)
     except (jointkin_load.FormatError, KeyError, ValueError, OSError) as e:
         print(f"plot_angles: {e.args[0] if isinstance(e, KeyError) else e}", file=sys.stderr)
         return 1
