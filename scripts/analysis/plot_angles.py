@@ -329,9 +329,10 @@ def plot_file(path, out_dir, joints=None, angle_sets=None, trials=None, dpi=110,
     os.makedirs(out_dir, exist_ok=True)
     unit = df.attrs.get("angle_unit", "")
     written = []
-    metas = df.attrs["angle_sets"]
-    for joint, set_metas in metas.items():
-        for set_name, meta in set_metas.items():
+    sets = jointkin_load.angle_sets_in(df)
+    for joint, set_names in sets.items():
+        for set_name in set_names:
+            meta = jointkin_load.angle_set_meta(df, joint, set_name)  # columns, units: one model
             set_unit = meta.get("units", unit)
             for subject in dict.fromkeys(df["subject"]):
                 p = plot_subject(df, subject, joint, set_name, meta, set_unit, out_dir, dpi)
@@ -344,8 +345,10 @@ def plot_file(path, out_dir, joints=None, angle_sets=None, trials=None, dpi=110,
                 if p:
                     written.append(p)
     for base, (left, right) in find_side_pairs(df).items():
-        for set_name, meta in metas[left].items():
-            if metas[right].get(set_name, {}).get("columns") != meta["columns"]:
+        for set_name in sets[left]:
+            meta = jointkin_load.angle_set_meta(df, left, set_name)
+            if set_name not in sets[right] or \
+                    jointkin_load.angle_set_meta(df, right, set_name)["columns"] != meta["columns"]:
                 continue  # not the same angles: nothing to overlay
             set_unit = meta.get("units", unit)
             for subject in dict.fromkeys(df["subject"]):
