@@ -47,8 +47,8 @@ std::string makeDescription() {
                "subject's segments are calibrated on its static trial (several frames are\n"
                "averaged, ignoring missing samples), the joint angles of every frame of each\n"
                "dynamic trial computed, and all written to one HDF5 file (layout:\n"
-               "docs/hdf5-layout.md). A trial is named by its file stem or, in a setup,\n"
-               "its name=, else the {trial} of a <SubjectPattern> that finds the file.\n\n") +
+               "docs/hdf5-layout.md). A trial is named by its name=, else by the {trial}\n"
+               "of a <SubjectPattern> that finds its file, else by its file stem.\n\n") +
            describeTrialFormatsForHelp() + "\n";
 }
 
