@@ -489,6 +489,22 @@ TEST(CliRun, ModelNamingAnAbsentMarkerFailsAndWritesNothing) {
     EXPECT_EQ(findOutputFiles(dir), std::vector<std::string>{});
 }
 
+TEST(CliRun, AModelNamingAC3dAngleIsToldItIsAnAngleNotAMarker) {
+    const std::string dir = test::makeTestDir();
+    const std::string model = dir + "/knee_angles.xml";
+    test::writeTextFile(model, test::replaceFirst(test::readTextFile(getModelPath()), "to=\"ASIS\"",
+                                                  "to=\"LKneeAngles\""));
+    const std::string vicon = test::dataPath("vicon/FunctionalStatic.c3d");
+    const test::CliResult r = test::runCli(
+        {"run", "--model", model, "--static", vicon, "--trial", vicon, "--out", dir + "/out.h5"});
+    EXPECT_EQ(r.exitCode, kExitFailed);
+    EXPECT_TRUE(
+        contains(r.err, "marker 'LKneeAngles' used by anatomical frame of segment 'thigh'"));
+    EXPECT_TRUE(
+        contains(r.err, "the file holds it as a POINT:ANGLES point, not a marker position"));
+    EXPECT_EQ(findOutputFiles(dir), std::vector<std::string>{});
+}
+
 // A three-frame static trial in which the model's T1 and an extra HEAD
 // marker, which the model never reads, move by 8 and 20 mm in frame 2.
 std::string writeMovingStaticTrc(const std::string& dir) {

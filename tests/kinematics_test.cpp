@@ -405,6 +405,18 @@ TEST(KinematicsMessages, AMisspelledMarkerSuggestsTheNearestLabelsNotTheWholeLis
         calcCalibrationError(model, renameMarker(leg.makeStaticTrial(), "ASIS", "PELVIS_FRONT"));
     EXPECT_NE(far.find("'ASIS' used by"), std::string::npos) << far;
     EXPECT_NE(far.find("no label of the trial is near it"), std::string::npos) << far;
+
+    // A short name: one edit only (C7 is 2 from T1, a different name, not a typo).
+    const Eigen::Matrix3Xd origin = Eigen::Matrix3Xd::Zero(3, 1);
+    const std::string shortName = calcCalibrationError(
+        model, test::makeMarkerTrial({"C7", "T10", "XT1"}, {origin, origin, origin}));
+    EXPECT_NE(shortName.find("technical frame of segment 'thigh'"), std::string::npos);
+    const size_t t1 = shortName.find("marker 'T1' used by");
+    ASSERT_NE(t1, std::string::npos) << shortName;
+    EXPECT_EQ(shortName.substr(shortName.find(';', t1),
+                               shortName.find('\n', t1) - shortName.find(';', t1)),
+              "; nearest labels in the trial: T10 XT1")
+        << shortName;
 }
 
 TEST(KinematicsMessages, AModelOutputPointIsNamedAsSuchNotAsAMissingMarker) {

@@ -66,7 +66,7 @@ size_t calcEditDistance(std::string_view a, std::string_view b) {
 std::vector<std::string> findNearestNames(std::string_view name,
                                           const std::vector<std::string>& candidates,
                                           size_t count) {
-    const size_t limit = std::max<size_t>(2, name.size() / 3);
+    const size_t limit = name.size() <= 3 ? 1 : std::max<size_t>(2, name.size() / 3);
     std::vector<std::pair<size_t, size_t>> near;  // (distance, candidate index)
     for (size_t k = 0; k < candidates.size(); ++k) {
         const size_t d = calcEditDistance(name, candidates[k]);

@@ -31,8 +31,9 @@ bool equalsIgnoringCase(std::string_view a, std::string_view b);
 size_t calcEditDistance(std::string_view a, std::string_view b);
 /// For "did you mean": the at most `count` entries of `candidates` nearest
 /// to `name` by calcEditDistance(), nearest first (ties in candidate order),
-/// leaving out those more than max(2, name.size() / 3) edits away, so a
-/// name like none of them gets no suggestion.
+/// leaving out those more than max(2, name.size() / 3) edits away (1 for a
+/// name of up to 3 characters, where 2 edits make another name), so a name
+/// like none of them gets no suggestion.
 std::vector<std::string> findNearestNames(std::string_view name,
                                           const std::vector<std::string>& candidates,
                                           size_t count = 3);
