@@ -47,7 +47,8 @@ std::string makeDescription() {
                "subject's segments are calibrated on its static trial (several frames are\n"
                "averaged, ignoring missing samples), the joint angles of every frame of each\n"
                "dynamic trial computed, and all written to one HDF5 file (layout:\n"
-               "docs/hdf5-layout.md). Trials are named by their file stem.\n\n") +
+               "docs/hdf5-layout.md). A trial is named by its name=, else by the {trial}\n"
+               "of a <SubjectPattern> that finds its file, else by its file stem.\n\n") +
            describeTrialFormatsForHelp() + "\n";
 }
 
@@ -168,9 +169,11 @@ int run(const CommandOptions& o, const std::string& commandLine) {
     RunCallbacks callbacks;
     callbacks.progress = [&](const std::string& subject, const std::string& trial, long done,
                              long total) { progress.show(subject + "/" + trial, done, total); };
-    callbacks.warn = [](const std::string& message) {
-        std::fprintf(stderr, "jointkin: warning: %s\n", message.c_str());
-    };
+    // --quiet keeps stderr to errors: no progress, summaries or warnings.
+    if (!o.quiet)
+        callbacks.warn = [](const std::string& message) {
+            std::fprintf(stderr, "jointkin: warning: %s\n", message.c_str());
+        };
     callbacks.subjectDone = [&](const Model& model, const SubjectResult& subject) {
         if (!o.quiet) printSummary(model, subject, setup.angleUnit);
     };
@@ -251,7 +254,8 @@ Command addRunCommand(CLI::App& app, const std::string& commandLine) {
         ->type_name("OUT.h5");
     command->add_flag("--redo", o->run.redo,
                       "recompute subjects an earlier or interrupted run\nfinished");
-    command->add_flag("-q,--quiet", o->quiet, "no progress and no summary");
+    command->add_flag("-q,--quiet", o->quiet,
+                      "errors only: no progress, summary or warnings\n(output levels: README)");
 
     command->option_defaults()->group("options of the --model form");
     std::vector<CLI::Option*> modelForm = {

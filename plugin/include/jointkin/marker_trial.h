@@ -10,6 +10,14 @@
 
 namespace jointkin {
 
+/// A point of the file that is not a marker: a model output such as a C3D
+/// POINT:ANGLES entry. Kept out of MarkerTrial::labels so that no model
+/// reads it as a position; its name is kept so that an error can say why.
+struct NonMarkerPoint {
+    std::string label;
+    std::string type;  ///< what it holds, as the file lists it: "ANGLES", "FORCES", ...
+};
+
 /// One trial of marker trajectories in the lab frame (Gcs), in metres.
 /// A missing sample is NaN in all three coordinates, never zero.
 struct MarkerTrial {
@@ -26,6 +34,7 @@ struct MarkerTrial {
     /// own units and untouched by any import step. Empty for formats without
     /// parameters.
     std::map<std::string, std::vector<double>> parameters;
+    std::vector<NonMarkerPoint> nonMarkerPoints;  ///< left out of labels (C3D model outputs)
 
     long frameCount() const { return static_cast<long>(time_s.size()); }
     int markerCount() const { return static_cast<int>(labels.size()); }

@@ -53,6 +53,7 @@ MarkerTrial calcStaticMean(const MarkerTrial& trial) {
     mean.fileUnit = trial.fileUnit;
     mean.unitSource = trial.unitSource;
     mean.parameters = trial.parameters;
+    mean.nonMarkerPoints = trial.nonMarkerPoints;
     double timeSum = 0;
     for (double t : trial.time_s) timeSum += t;
     const long frames = trial.frameCount();
