@@ -263,7 +263,14 @@ TEST(Formats, InspectReportsTheSameLabelsAndFrames) {
         const test::CliResult r = test::runCli({"inspect", path});
         ASSERT_EQ(r.exitCode, 0) << r.err;
         EXPECT_NE(r.out.find("frames:   247\n"), std::string::npos) << r.out;
-        EXPECT_NE(r.out.find("rate:     100 Hz\n"), std::string::npos) << r.out;
+        // The rate's source: the header where the format has one, else the time steps.
+        const std::map<std::string, std::string> sources = {{"c3d", "POINT:RATE"},
+                                                            {"trc", "DataRate"},
+                                                            {"csv", "time column"},
+                                                            {"mat", "time column"}};
+        EXPECT_NE(r.out.find("rate:     100 Hz (from " + sources.at(format) + ")\n"),
+                  std::string::npos)
+            << r.out;
         EXPECT_NE(r.out.find("markers:  6\n"), std::string::npos) << r.out;
         EXPECT_NE(r.out.find("unit:     mm ("), std::string::npos) << r.out;
         EXPECT_EQ(parseMarkerTable(r.out), expected) << r.out;

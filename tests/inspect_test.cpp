@@ -4,6 +4,7 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <sstream>
 #include <string>
@@ -45,7 +46,7 @@ TEST(Inspect, BundledTrc) {
     EXPECT_EQ(r.err, "");
     for (const std::string& part :
          {"file:     " + path + "\n", std::string("format:   OpenSim TRC\n"),
-          std::string("frames:   247\n"), std::string("rate:     100 Hz\n"),
+          std::string("frames:   247\n"), std::string("rate:     100 Hz (from DataRate)\n"),
           std::string("time:     0.000 s to 2.460 s\n"),
           std::string("unit:     mm (declared by the file)\n"), std::string("markers:  6\n")})
         EXPECT_TRUE(contains(r.out, part)) << "lacks '" << part << "' in\n" << r.out;
@@ -61,7 +62,7 @@ TEST(Inspect, C3dSample) {
     ASSERT_EQ(r.exitCode, 0) << r.err;
     EXPECT_TRUE(contains(r.out, "format:   C3D\n")) << r.out;
     EXPECT_TRUE(contains(r.out, "frames:   450\n")) << r.out;
-    EXPECT_TRUE(contains(r.out, "rate:     50 Hz\n")) << r.out;
+    EXPECT_TRUE(contains(r.out, "rate:     50 Hz (from POINT:RATE)\n")) << r.out;
     EXPECT_TRUE(contains(r.out, "markers:  26\n")) << r.out;
     EXPECT_TRUE(contains(r.out, "unit:     mm (declared by the file)\n")) << r.out;
     // The table holds every label with the missing count of the trial.
@@ -111,7 +112,7 @@ TEST(Inspect, UnitsOptionIsReportedAndAConflictFails) {
     const test::CliResult r = test::runCli({"inspect", csv, "--units", "cm"});
     ASSERT_EQ(r.exitCode, 0) << r.err;
     EXPECT_TRUE(contains(r.out, "unit:     cm (from --units)\n")) << r.out;
-    EXPECT_TRUE(contains(r.out, "rate:     2 Hz\n")) << r.out;
+    EXPECT_TRUE(contains(r.out, "rate:     2 Hz (from time column)\n")) << r.out;
     EXPECT_EQ(parseMarkerTable(r.out), (std::map<std::string, long>{{"A", 1}})) << r.out;
     EXPECT_TRUE(contains(r.out, " 50.0%\n")) << r.out;
 
@@ -120,6 +121,25 @@ TEST(Inspect, UnitsOptionIsReportedAndAConflictFails) {
     EXPECT_EQ(conflict.exitCode, 1);
     EXPECT_TRUE(contains(conflict.err, "jointkin: error: " + trc)) << conflict.err;
     EXPECT_TRUE(contains(conflict.err, "'mm'")) << conflict.err;
+}
+
+// The case: 60 Hz with the time printed to 3 decimals. The median
+// step, 0.017 s, would say 58.82 Hz; the header's DataRate says 60.
+TEST(Inspect, TheDeclaredRateOfATrcIsShownWithItsSource) {
+    const std::string path = test::makeTestDir("out") + "/sixty.trc";
+    std::string text =
+        "PathFileType\t4\t(X/Y/Z)\tsixty.trc\n"
+        "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\n60\t60\t31\t1\tmm\n"
+        "Frame#\tTime\tA\t\t\n\t\tX1\tY1\tZ1\n\n";
+    for (int f = 0; f < 31; ++f) {
+        char row[64];
+        std::snprintf(row, sizeof row, "%d\t%.3f\t1\t2\t3\n", f + 1, f / 60.0);
+        text += row;
+    }
+    test::writeTextFile(path, text);
+    const test::CliResult r = test::runCli({"inspect", path});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_TRUE(contains(r.out, "rate:     60 Hz (from DataRate)\n")) << r.out;
 }
 
 TEST(Inspect, OneFrameStaticTrialHasNoRate) {

@@ -210,7 +210,7 @@ TEST_P(MatReaderVersion, AgreeingOptionAndFileUnitIsFine) {
     EXPECT_EQ(readMatTrial(path, options).unitSource, "file");
 }
 
-TEST_P(MatReaderVersion, IgnoresDoubleUnderscoreAndRateVariables) {
+TEST_P(MatReaderVersion, DoubleUnderscoreAndRateVariablesAreNotMarkers) {
     const std::string path = jointkin::test::makeTestDir() + "/extra.mat";
     std::vector<MatVariable> variables = makeDynamicVariables();
     variables.push_back({"rate", Eigen::MatrixXd::Constant(1, 1, 100.0)});
@@ -295,6 +295,51 @@ TEST_P(MatReaderVersion, NonMarkerVariablesAreErrorsNamingEachOne) {
     variables.push_back({"Force", Eigen::MatrixXd::Zero(4, 4)});
     writeMatFile(path, GetParam(), variables, std::string("mm"), {{"subject", MAT_C_CHAR}});
     expectError([&] { readMatTrial(path, {}); }, {path, "Force", "4x4 double", "subject", "char"});
+}
+
+// The four frames of makeDynamicVariables() (time steps 0.01 s) with `rate`
+// as a variable, written to <test dir>/<name>.
+std::string writeWithRate(const std::string& name, const MatFormat& format,
+                          const Eigen::MatrixXd& rate) {
+    const std::string path = jointkin::test::makeTestDir() + "/" + name;
+    std::vector<MatVariable> variables = makeDynamicVariables();
+    variables.push_back({"rate", rate});
+    writeMatFile(path, format, variables, std::string("mm"));
+    return path;
+}
+
+TEST_P(MatReaderVersion, RateVariableGivesTheRate) {
+    const std::string path =
+        writeWithRate("rate.mat", GetParam(), Eigen::MatrixXd::Constant(1, 1, 100.0));
+    const MarkerTrial trial = readMatTrial(path, {});
+    EXPECT_EQ(trial.findSampleRate(), 100.0);
+    EXPECT_EQ(trial.rateSource, "rate variable");
+    // Without it, the time steps give the rate.
+    writeMatFile(path, GetParam(), makeDynamicVariables(), std::string("mm"));
+    EXPECT_EQ(readMatTrial(path, {}).rateSource, "time column");
+}
+
+TEST_P(MatReaderVersion, RateVariableThatTheTimeContradictsIsAnErrorNamingBoth) {
+    const std::string path =
+        writeWithRate("rate50.mat", GetParam(), Eigen::MatrixXd::Constant(1, 1, 50.0));
+    expectError([&] { readMatTrial(path, {}); },
+                {path, "rate: ", "declares 50 Hz", "steps by 0.01 s", "100 Hz"});
+}
+
+TEST_P(MatReaderVersion, RateVariableMustBeADoubleScalar) {
+    const std::string path =
+        writeWithRate("rate2.mat", GetParam(), Eigen::MatrixXd::Constant(1, 2, 100.0));
+    expectError([&] { readMatTrial(path, {}); }, {path, "rate", "double scalar", "1x2 double"});
+}
+
+TEST_P(MatReaderVersion, SwappedFramesAreAnErrorNamingFileAndFrame) {
+    const std::string path = jointkin::test::makeTestDir() + "/swapped.mat";
+    std::vector<MatVariable> variables = makeDynamicVariables();
+    for (MatVariable& v : variables)
+        if (v.name == "time") v.value << 0.0, 0.02, 0.01, 0.03;
+    writeMatFile(path, GetParam(), variables, std::string("mm"));
+    expectError([&] { readMatTrial(path, {}); },
+                {path, "time: time 0.01 s does not increase (frame 1 has 0.02 s)", "(frame 2)"});
 }
 
 INSTANTIATE_TEST_SUITE_P(Versions, MatReaderVersion, ::testing::Values(kV5, kV5Zlib, kV73),

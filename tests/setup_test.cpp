@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 
 #include "jointkin/checksum.h"
@@ -205,6 +206,50 @@ TEST(SetupRun, GapFillingAndFilteringAreRecordedOnTheTrial) {
     EXPECT_EQ(attribute("lowpass_cutoff_hz"), 6);
     EXPECT_EQ(attribute("lowpass_order"), 2);
     EXPECT_NEAR(attribute("lowpass_rate_hz"), 100, 1e-6);  // from the CSV time stamps
+}
+
+// The bundled jump resampled to 60 Hz as a TRC with the time printed to 3
+// decimals (the case): steps of 0.016 and 0.017 s, median 58.82 Hz.
+// The header's DataRate, 60, is the trial's rate, filters it and is recorded.
+TEST(SetupRun, TheDeclaredRateOfATrcFiltersTheTrialAndIsRecorded) {
+    const std::string dir = test::makeTestDir();
+    const MarkerTrial jump = readTrial(test::sourcePath("examples/jump_dynamic.mat"), {});
+    std::string text =
+        "PathFileType\t4\t(X/Y/Z)\tjump60.trc\n"
+        "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\n60\t60\t" +
+        std::to_string(jump.frameCount()) + "\t" + std::to_string(jump.markerCount()) +
+        "\tmm\nFrame#\tTime";
+    std::string axes = "\t";
+    for (int m = 0; m < jump.markerCount(); ++m) {
+        text += "\t" + jump.labels[m] + "\t\t";
+        const std::string n = std::to_string(m + 1);
+        axes += "\tX" + n + "\tY" + n + "\tZ" + n;
+    }
+    text += "\n" + axes + "\n\n";
+    for (long f = 0; f < jump.frameCount(); ++f) {
+        char field[64];
+        std::snprintf(field, sizeof field, "%ld\t%.3f", f + 1, static_cast<double>(f) / 60);
+        text += field;
+        for (int m = 0; m < jump.markerCount(); ++m)
+            for (int c = 0; c < 3; ++c) {
+                std::snprintf(field, sizeof field, "\t%.6f", jump.positions[m](c, f) * 1000);
+                text += field;
+            }
+        text += "\n";
+    }
+    test::writeTextFile(dir + "/jump60.trc", text);
+    std::filesystem::copy_file(test::sourcePath("examples/static_trial.mat"), dir + "/static.mat");
+    const std::string path =
+        writeSetup(dir, "  <Input><LowPass cutoff_hz=\"6\" order=\"2\"/></Input>\n",
+                   makeSubject("s01", ".", "static.mat", "jump60.trc"));
+    const test::CliResult run = test::runCli({"run", path, "--quiet"});
+    ASSERT_EQ(run.exitCode, 0) << run.err;
+    const test::H5Id out = test::openFile(dir + "/result.h5");
+    const std::string trial = "/subjects/s01/trials/jump60";
+    EXPECT_EQ(test::readDoublesAttribute(out.get(), trial, "rate_hz"), std::vector<double>{60});
+    EXPECT_EQ(test::readStringAttribute(out.get(), trial, "rate_source"), "DataRate");
+    EXPECT_EQ(test::readDoublesAttribute(out.get(), trial, "lowpass_rate_hz"),
+              std::vector<double>{60});
 }
 
 TEST(SetupRun, MarkerMapRenamesFileLabels) {

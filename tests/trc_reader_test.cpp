@@ -3,6 +3,7 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -197,6 +198,96 @@ TEST(TrcReader, NotATrcFileIsError) {
 TEST(TrcReader, MissingFileIsError) {
     const std::string path = jointkin::test::makeTestDir() + "/absent.trc";
     expectError([&] { readTrcTrial(path, {}); }, {path, "cannot open"});
+}
+
+// ---- the rate and the order of time ----------------------------------------------
+
+// A one-marker TRC whose header says DataRate `dataRate` and whose Time column
+// holds `times` as written.
+std::string writeTimedTrc(const std::string& dataRate, const std::vector<std::string>& times,
+                          const std::string& name = "timed.trc") {
+    std::string text =
+        "PathFileType\t4\t(X/Y/Z)\ttimed.trc\n"
+        "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\n" +
+        dataRate + "\t" + dataRate + "\t" + std::to_string(times.size()) +
+        "\t1\tmm\nFrame#\tTime\tA\t\t\n\t\tX1\tY1\tZ1\n\n";
+    for (size_t f = 0; f < times.size(); ++f)
+        text += std::to_string(f + 1) + "\t" + times[f] + "\t1\t2\t3\n";
+    return writeTrc(text, name);
+}
+
+// Times f / rate_hz printed with `decimals` decimals, as a capture system exports them.
+std::vector<std::string> printTimes(double rate_hz, int frames, int decimals) {
+    std::vector<std::string> times;
+    for (int f = 0; f < frames; ++f) {
+        char text[32];
+        std::snprintf(text, sizeof text, "%.*f", decimals, f / rate_hz);
+        times.emplace_back(text);
+    }
+    return times;
+}
+
+TEST(TrcRate, ThreeDecimalTimesAtSixtyHertzGiveTheDeclaredSixty) {
+    // Steps of 0.016 and 0.017 s: their median, 0.017, is 58.82 Hz; DataRate says 60.
+    const std::vector<std::string> times = printTimes(60, 61, 3);
+    ASSERT_EQ(times[1], "0.017");
+    ASSERT_EQ(times[3], "0.050");
+    const MarkerTrial trial = readTrcTrial(writeTimedTrc("60", times), {});
+    EXPECT_EQ(trial.findSampleRate(), 60.0);
+    EXPECT_EQ(trial.rateSource, "DataRate");
+    EXPECT_EQ(trial.time_s[1], 0.017);  // the times themselves are kept as written
+}
+
+// Two frames, `step` seconds apart, under header lines 2 and 3 `names` and `values`.
+MarkerTrial readTwoFrames(const std::string& names, const std::string& values,
+                          const std::string& step) {
+    return readTrcTrial(
+        writeTrc("PathFileType\t4\t(X/Y/Z)\tt.trc\n" + names + "\n" + values +
+                 "\nFrame#\tTime\tA\n\t\tX1\tY1\tZ1\n1\t0\t1\t2\t3\n2\t" + step + "\t1\t2\t3\n"),
+        {});
+}
+
+TEST(TrcRate, CameraRateStandsInForAMissingDataRate) {
+    const MarkerTrial trial = readTwoFrames("CameraRate\tUnits", "50\tmm", "0.02");
+    EXPECT_EQ(trial.findSampleRate(), 50.0);
+    EXPECT_EQ(trial.rateSource, "CameraRate");
+}
+
+TEST(TrcRate, WithoutARateInTheHeaderTheTimeColumnGivesIt) {
+    const MarkerTrial trial = readTwoFrames("Units", "mm", "0.25");
+    EXPECT_EQ(trial.findSampleRate(), 4.0);
+    EXPECT_EQ(trial.rateSource, "time column");
+}
+
+TEST(TrcRate, ARateTheTimeColumnContradictsIsAnErrorNamingBoth) {
+    // 50 Hz times under a header that says 100 Hz: two units of the last decimal a step.
+    const std::string path = writeTimedTrc("100", printTimes(50, 20, 2));
+    expectError([&] { readTrcTrial(path, {}); },
+                {path + ":3", "DataRate", "declares 100 Hz", "steps by 0.02 s", "50 Hz"});
+    // 60 Hz at 3 decimals steps 0.016 or 0.017 s, 59.94 Hz alike: within rounding.
+    EXPECT_NO_THROW(readTrcTrial(writeTimedTrc("59.94", printTimes(60, 61, 3)), {}));
+    // 6 decimals resolve 60 Hz from 50 Hz and from 59 Hz.
+    const std::string fine = writeTimedTrc("59", printTimes(60, 61, 6));
+    expectError([&] { readTrcTrial(fine, {}); },
+                {fine, "declares 59 Hz", "steps by 0.016667 s", "resolution (1e-06 s)"});
+}
+
+TEST(TrcRate, ANonNumericOrNonPositiveRateIsAnError) {
+    const std::string text = writeTimedTrc("fast", printTimes(100, 3, 2));
+    expectError([&] { readTrcTrial(text, {}); }, {text + ":3", "DataRate", "'fast'"});
+    const std::string zero = writeTimedTrc("0", printTimes(100, 3, 2));
+    expectError([&] { readTrcTrial(zero, {}); }, {zero + ":3", "DataRate", "positive"});
+}
+
+TEST(TrcRate, SwappedFramesAreAnErrorNamingFileLineAndFrame) {
+    // Lines 1-5 header, 6 blank; frame 2 (0-based) on line 9 goes back in time.
+    const std::string path = writeTimedTrc("100", {"0.00", "0.02", "0.01", "0.03"});
+    expectError([&] { readTrcTrial(path, {}); },
+                {path + ":9", "column 2 (Time)", "time 0.01 s does not increase",
+                 "(line 8 has 0.02 s)", "(frame 2)"});
+    const std::string repeated = writeTimedTrc("100", {"0.00", "0.01", "0.01"});
+    expectError([&] { readTrcTrial(repeated, {}); },
+                {repeated + ":9", "time 0.01 s does not increase", "(frame 2)"});
 }
 
 TEST(TrialIo, DispatchesOnExtensionInAnyCase) {

@@ -30,8 +30,10 @@ void printTrialSummary(const TrialSummary& s, const TrialFormatInfo& format, boo
     std::printf("frames:   %ld\n", s.frameCount);
     if (std::isnan(s.rate_hz))
         std::printf("rate:     n/a (fewer than 2 frames)\n");
-    else
+    else if (s.rateSource.empty())
         std::printf("rate:     %.6g Hz\n", s.rate_hz);
+    else
+        std::printf("rate:     %.6g Hz (from %s)\n", s.rate_hz, s.rateSource.c_str());
     if (s.frameCount > 0) std::printf("time:     %.3f s to %.3f s\n", s.firstTime_s, s.lastTime_s);
     std::printf("unit:     %s (%s)\n", toString(s.fileUnit),
                 isUnitAssumed ? "assumed; the file declares none"
@@ -78,9 +80,10 @@ Command addInspectCommand(CLI::App& app) {
     CLI::App* command = addCommand(
         app, "inspect", "what a trial file holds: labels, frames, rate, units, gaps",
         "jointkin inspect FILE [--units mm|cm|m] [--csv OUT.csv]",
-        std::string("Prints what a trial file holds: format, frame count, rate (from the time\n"
-                    "column), time range, unit and where it came from, and per marker the number\n"
-                    "of missing samples.\n\n") +
+        std::string("Prints what a trial file holds: format, frame count, rate and where it\n"
+                    "came from (the file's declaration, checked against the time column, or the\n"
+                    "time column), time range, unit and where it came from, and per marker the\n"
+                    "number of missing samples.\n\n") +
             describeTrialFormatsForHelp() + "\n");
     const auto o = std::make_shared<InspectOptions>();
     command->add_option("FILE", o->file, "the trial file")->required();

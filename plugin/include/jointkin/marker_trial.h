@@ -2,6 +2,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -20,14 +21,21 @@ struct MarkerTrial {
     std::vector<double> time_s;               ///< one per frame, seconds
     LengthUnit fileUnit = LengthUnit::Metre;  ///< unit the file was stored in
     std::string unitSource;  ///< how fileUnit was decided: "file header", "--units", ...
+    /// Frames per second as the reader decided it (resolveTrialRate, trial_io.h):
+    /// the file's declared rate, checked against time_s, or the time column's.
+    /// NaN when the reader did not set it.
+    double rate_hz = std::numeric_limits<double>::quiet_NaN();
+    std::string rateSource;  ///< where rate_hz came from: "DataRate", "time column", ...
 
     long frameCount() const { return static_cast<long>(time_s.size()); }
     int markerCount() const { return static_cast<int>(labels.size()); }
-    /// Frames per second, Hz: 1 / the median of the time steps, so a few
-    /// dropped frames do not move it. NaN with fewer than 2 frames or a
-    /// median step that is not positive. Cost: one copy of the steps and a
-    /// partial sort.
+    /// Frames per second, Hz: rate_hz when the reader set it, otherwise
+    /// findTimeStepRate().
     double findSampleRate() const;
+    /// 1 / the median of the time steps, Hz, so a few dropped frames do not
+    /// move it. NaN with fewer than 2 frames or a median step that is not
+    /// positive. Cost: one copy of the steps and a partial sort.
+    double findTimeStepRate() const;
     /// Index of `label` in labels, or -1.
     int findMarker(const std::string& label) const;
     /// Appends a marker (positions in metres) after checking the name is new

@@ -17,7 +17,7 @@ namespace jointkin {
 
 /// Version of the layout in docs/hdf5-layout.md, written as root attributes.
 constexpr int kFormatVersionMajor = 1;
-constexpr int kFormatVersionMinor = 2;
+constexpr int kFormatVersionMinor = 3;
 
 /// A file the run read, for provenance.
 struct InputFile {

@@ -36,6 +36,33 @@ struct TrialReadOptions {
 void resolveTrialUnit(const std::optional<std::string>& declared, const TrialReadOptions& options,
                       const ErrorContext& where, MarkerTrial& trial);
 
+/// A sample rate a file declares, for resolveTrialRate.
+struct DeclaredRate {
+    double rate_hz = 0;
+    std::string source;  ///< its name in the file: "DataRate", "POINT:RATE", "rate variable"
+    ErrorContext where;  ///< where the file declares it, for messages
+};
+
+/// The rate rule every reader follows, once time_s is read. Time must
+/// increase strictly (an Error naming the file and the frame, the text of
+/// makeTimeOrderError). A declared rate must be finite and positive and agree
+/// with the time column: |median step - 1 / rate| must be less than
+/// `timeResolution_s`, one unit of the last printed decimal of the times (a
+/// printed step is the true one rounded down or up to whole units; 0 for
+/// binary times), or at most 1 ppm of the step where that is more (binary
+/// rounding); otherwise an Error at declared->where naming both rates. Sets
+/// trial.rate_hz and trial.rateSource: the declared rate, else 1 / the
+/// median step ("time column"), else NaN (a single frame and no declaration).
+void resolveTrialRate(const std::optional<DeclaredRate>& declared, double timeResolution_s,
+                      MarkerTrial& trial);
+
+/// The error every reader gives for a time that does not increase strictly:
+/// "time <time> s does not increase (<previousPlace> has <previous> s)".
+/// `time` and `previous` as the file prints them; `previousPlace` is "line 7"
+/// for a text format, "frame 6" otherwise.
+Error makeTimeOrderError(const ErrorContext& where, const std::string& time,
+                         const std::string& previousPlace, const std::string& previous);
+
 /// MATLAB .mat, v5 or v7.3 (matio). One variable per marker, 1x3 (static) or
 /// Nx3 (dynamic), plus `time` (N x 1 or 1 x N, seconds; may be absent for a
 /// single frame) and an optional char variable `units` ("mm", "cm", "m").

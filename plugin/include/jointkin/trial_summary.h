@@ -17,9 +17,11 @@ struct TrialSummary {
     std::string sourceFile;
     std::vector<std::string> labels;
     long frameCount = 0;
-    /// MarkerTrial::findSampleRate(): 1 / median of the time steps, Hz.
-    /// NaN with fewer than 2 frames.
+    /// MarkerTrial::findSampleRate(), Hz: the rate the file declares, else
+    /// 1 / median of the time steps; NaN with fewer than 2 frames and no
+    /// declared rate.
     double rate_hz = 0;
+    std::string rateSource;  ///< MarkerTrial::rateSource: "DataRate", "time column", ...
     double firstTime_s = 0, lastTime_s = 0;  ///< NaN without frames
     LengthUnit fileUnit = LengthUnit::Metre;
     std::string unitSource;

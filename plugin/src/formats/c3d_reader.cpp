@@ -743,6 +743,9 @@ MarkerTrial readC3dTrial(const std::string& path, const TrialReadOptions& option
     for (std::size_t f = 0; f < trial.time_s.size(); ++f)
         trial.time_s[f] =
             (static_cast<double>(file.firstFrame - 1) + static_cast<double>(f)) / file.rate_hz;
+    // The times come from the rate, so they agree with it by construction.
+    resolveTrialRate(DeclaredRate{file.rate_hz, "POINT:RATE", {path, 0, "POINT:RATE", -1}}, 0,
+                     trial);
     return trial;
 }
 

@@ -205,9 +205,10 @@ MarkerTrial readCsvTrial(const std::string& path, const TrialReadOptions& option
                     throw Error({path, lineNumber, describeColumn(columns, i), -1},
                                 "expected the time in seconds, got '" + field + "'");
                 if (!trial.time_s.empty() && !(*t > trial.time_s.back()))
-                    throw Error({path, lineNumber, describeColumn(columns, i), -1},
-                                "time " + field + " s does not increase (line " +
-                                    std::to_string(previousLine) + " has " + previousTime + " s)");
+                    throw makeTimeOrderError({path, lineNumber, describeColumn(columns, i),
+                                              static_cast<long>(trial.time_s.size())},
+                                             field, "line " + std::to_string(previousLine),
+                                             previousTime);
                 row[i] = *t;
                 previousTime = field;
                 continue;
@@ -232,6 +233,7 @@ MarkerTrial readCsvTrial(const std::string& path, const TrialReadOptions& option
     }
     if (in.bad()) throw Error({path, lineNumber, "", -1}, "read error");
     if (trial.time_s.empty()) throw Error({path, 0, "", -1}, "no data rows after the header");
+    resolveTrialRate(std::nullopt, 0, trial);  // no declared rate: the time column's
 
     const Eigen::Index frameCount = static_cast<Eigen::Index>(trial.time_s.size());
     for (size_t m = 0; m < labels.size(); ++m)

@@ -3,8 +3,8 @@
 // Layout, as in the homework of the source document: one real double variable
 // per marker, 1x3 (static trial) or Nx3 (dynamic trial, MATLAB column-major so
 // the data are the x column, then y, then z), a `time` vector (Nx1 or 1xN,
-// seconds; may be absent only for a single frame) and an optional char
-// variable `units` ("mm", "cm", "m").
+// seconds; may be absent only for a single frame), an optional char variable
+// `units` ("mm", "cm", "m") and an optional double scalar `rate` (Hz).
 #include <matio.h>
 
 #include <algorithm>
@@ -188,7 +188,7 @@ void readMarkerPositions(mat_t* mat, matvar_t& var, const std::string& path,
 }
 
 bool isIgnoredName(const std::string& name) {
-    return name.rfind("__", 0) == 0 || name == "rate";
+    return name.rfind("__", 0) == 0;
 }
 
 }  // namespace
@@ -207,11 +207,20 @@ MarkerTrial readMatTrial(const std::string& path, const TrialReadOptions& option
     // by name, so the order does not depend on how the file was written.
     std::map<std::string, VarInfo> markers;
     std::map<std::string, MatVarPtr> headers;
-    std::optional<VarInfo> timeInfo, unitsInfo;
+    std::optional<VarInfo> timeInfo, unitsInfo, rateInfo;
     ErrorCollector problems;
     while (MatVarPtr var{Mat_VarReadNextInfo(mat.get())}) {
         const std::string name = var->name ? var->name : "";
         const VarInfo info = getInfo(*var);
+        if (name == "rate") {
+            if (!isRealDoubleMatrix(info) || countElements(info) != 1)
+                problems.add({path, 0, name, -1},
+                             "must be a double scalar (frames per second, Hz), got " +
+                                 describeVariable(info));
+            rateInfo = info;
+            headers[name] = std::move(var);
+            continue;
+        }
         if (name.empty() || isIgnoredName(name)) continue;
         if (name == "time") {
             const bool isVector =
@@ -297,6 +306,12 @@ MarkerTrial readMatTrial(const std::string& path, const TrialReadOptions& option
     } else {
         trial.time_s = {0.0};
     }
+    std::optional<DeclaredRate> declaredRate;
+    if (rateInfo)
+        declaredRate = DeclaredRate{readDoubles(mat.get(), *headers.at("rate"), path, "rate")[0],
+                                    "rate variable",
+                                    {path, 0, "rate", -1}};
+    resolveTrialRate(declaredRate, 0, trial);
 
     // NaN stays NaN. A row of three exact zeros is kept as a real position:
     // MATLAB users mark gaps with NaN, and the origin is a legal position.

@@ -7,6 +7,8 @@
 //   4  Frame#  Time  M1 <empty> <empty>  M2 ...
 //   5  X1 Y1 Z1 X2 ...
 //   then, after an optional blank line, rows "frame time x y z x y z ...".
+// The rate is DataRate (CameraRate without it), checked against the Time
+// column by resolveTrialRate; time must increase strictly.
 // A line containing a tab is split on tabs (empty cells kept, the standard);
 // otherwise on runs of blanks, so names with spaces need tabs.
 #include <algorithm>
@@ -103,6 +105,30 @@ std::optional<long> parseHeaderCount(const std::string& path,
     return static_cast<long>(*value);
 }
 
+// The rate of header column DataRate, or CameraRate when DataRate is absent
+// or blank; nullopt when neither has a value.
+std::optional<DeclaredRate> findDeclaredRate(const std::string& path,
+                                             const std::vector<std::string>& names,
+                                             const std::vector<std::string>& values) {
+    for (const char* name : {"DataRate", "CameraRate"}) {
+        const std::optional<std::string> text = findHeaderValue(names, values, name);
+        if (!text || text->empty()) continue;
+        const std::optional<double> rate_hz = parseNumber(*text);
+        if (!rate_hz)
+            throw Error({path, 3, name, -1}, "expected a frame rate in Hz, got '" + *text + "'");
+        return DeclaredRate{*rate_hz, name, {path, 3, name, -1}};
+    }
+    return std::nullopt;
+}
+
+// The lower median, so that of two rows "0" and "0.017" the finer counts.
+double findMedian(std::vector<double> values) {
+    if (values.empty()) return 0;
+    const auto middle = values.begin() + static_cast<long>((values.size() - 1) / 2);
+    std::nth_element(values.begin(), middle, values.end());
+    return *middle;
+}
+
 }  // namespace
 
 MarkerTrial readTrcTrial(const std::string& path, const TrialReadOptions& options) {
@@ -131,6 +157,8 @@ MarkerTrial readTrcTrial(const std::string& path, const TrialReadOptions& option
     trial.sourceFile = path;
     const std::optional<std::string> unitText = findHeaderValue(headerNames, headerValues, "Units");
     resolveTrialUnit(unitText, options, {path, unitText ? 3 : 2, "Units", -1}, trial);
+    const std::optional<DeclaredRate> declaredRate =
+        findDeclaredRate(path, headerNames, headerValues);
     const std::optional<long> declaredFrames = parseHeaderCount(
         path, findHeaderValue(headerNames, headerValues, "NumFrames"), "NumFrames");
     const std::optional<long> declaredMarkers = parseHeaderCount(
@@ -156,7 +184,10 @@ MarkerTrial readTrcTrial(const std::string& path, const TrialReadOptions& option
     const size_t markerCount = labels.size();
     const size_t fieldCount = 2 + 3 * markerCount;
     const double scale = metresPer(trial.fileUnit);
-    std::vector<double> coordinates_m;  // frame after frame, 3 per marker
+    std::vector<double> coordinates_m;     // frame after frame, 3 per marker
+    std::vector<double> timeResolution_s;  // per row, from the printed decimals
+    int previousLine = 0;
+    std::string previousTime;
     while (source.readLine(line)) {
         if (isBlankLine(line)) continue;
         const int lineNumber = source.getLineNumber();
@@ -177,7 +208,15 @@ MarkerTrial readTrcTrial(const std::string& path, const TrialReadOptions& option
                 throw Error({path, lineNumber, columnName(i), -1},
                             "expected a number, got '" +
                                 (i < fields.size() ? fields[i] : std::string()) + "'");
-        trial.time_s.push_back(*parseNumber(fields[1]));
+        const double time_s = *parseNumber(fields[1]);
+        if (!trial.time_s.empty() && !(time_s > trial.time_s.back()))
+            throw makeTimeOrderError(
+                {path, lineNumber, columnName(1), static_cast<long>(trial.time_s.size())},
+                fields[1], "line " + std::to_string(previousLine), previousTime);
+        trial.time_s.push_back(time_s);
+        timeResolution_s.push_back(text::findPrintedResolution(fields[1]));
+        previousLine = lineNumber;
+        previousTime = fields[1];
         for (size_t m = 0; m < markerCount; ++m) {
             double sample[3] = {kNaN, kNaN, kNaN};
             bool isMissing = false;
@@ -202,6 +241,10 @@ MarkerTrial readTrcTrial(const std::string& path, const TrialReadOptions& option
         throw Error({path, 3, "NumFrames", -1},
                     "the header declares " + std::to_string(*declaredFrames) +
                         " frames, the file has " + std::to_string(frameCount) + " data rows");
+
+    // Rows may print the time with different decimals ("0" for the first):
+    // the median row's resolution stands for the column.
+    resolveTrialRate(declaredRate, findMedian(std::move(timeResolution_s)), trial);
 
     for (size_t m = 0; m < markerCount; ++m) {
         Eigen::Matrix3Xd positions_m(3, frameCount);

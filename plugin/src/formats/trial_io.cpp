@@ -2,6 +2,8 @@
 // the unit rule.
 #include "jointkin/trial_io.h"
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 
 #include "jointkin/error.h"
@@ -18,9 +20,10 @@ const std::vector<TrialFormatInfo>& trialFormats() {
          "Intel, DEC and SGI; integer and float storage"},
         {{".csv"}, "CSV (wide)", false, "time column", readCsvTrial, writeTrialCsv,
          "time,<m>_X,<m>_Y,<m>_Z; no units of its own"},
-        {{".mat"}, "MATLAB .mat", true, "time variable", readMatTrial, nullptr,
+        {{".mat"}, "MATLAB .mat", true, "rate variable, else time variable", readMatTrial, nullptr,
          "v5 or v7.3: one N x 3 variable per marker, and time"},
-        {{".trc"}, "OpenSim TRC", true, "Time column", readTrcTrial, nullptr, ""},
+        {{".trc"}, "OpenSim TRC", true, "DataRate (else CameraRate, else Time column)",
+         readTrcTrial, nullptr, ""},
     };
     // clang-format on
     return formats;
@@ -88,6 +91,47 @@ void resolveTrialUnit(const std::optional<std::string>& declared, const TrialRea
                     "(--units mm|cm|m)");
     trial.fileUnit = *options.unit;
     trial.unitSource = options.unitSource;
+}
+
+Error makeTimeOrderError(const ErrorContext& where, const std::string& time,
+                         const std::string& previousPlace, const std::string& previous) {
+    return Error(where, "time " + time + " s does not increase (" + previousPlace + " has " +
+                            previous + " s)");
+}
+
+void resolveTrialRate(const std::optional<DeclaredRate>& declared, double timeResolution_s,
+                      MarkerTrial& trial) {
+    const std::vector<double>& t = trial.time_s;
+    for (size_t f = 1; f < t.size(); ++f)
+        if (!(t[f] > t[f - 1]))
+            throw makeTimeOrderError({trial.sourceFile, 0, "time", static_cast<long>(f)},
+                                     text::formatNumber(t[f]), "frame " + std::to_string(f - 1),
+                                     text::formatNumber(t[f - 1]));
+    const double column_hz = trial.findTimeStepRate();
+    trial.rate_hz = column_hz;
+    trial.rateSource = std::isnan(column_hz) ? "" : "time column";
+    if (!declared) return;
+    const double rate_hz = declared->rate_hz;
+    if (!(std::isfinite(rate_hz) && rate_hz > 0))
+        throw Error(declared->where,
+                    "is " + text::formatNumber(rate_hz) + ", expected a positive frame rate in Hz");
+    if (!std::isnan(column_hz)) {
+        const double step_s = 1 / column_hz, declaredStep_s = 1 / rate_hz;
+        // Printed steps are whole units of the resolution: floor or ceil of
+        // the true step, so strictly less than one unit from it. 1 ppm of the
+        // step covers binary rounding where the resolution is finer.
+        const double tolerance_s = std::max(timeResolution_s * (1 - 1e-6), 1e-6 * declaredStep_s);
+        if (!(std::abs(step_s - declaredStep_s) <= tolerance_s))
+            throw Error(declared->where, "the file declares " + text::formatNumber(rate_hz) +
+                                             " Hz but its time column steps by " +
+                                             text::formatNumber(step_s) + " s (median), " +
+                                             text::formatNumber(column_hz) +
+                                             " Hz; they must agree to less than the time's "
+                                             "resolution (" +
+                                             text::formatNumber(timeResolution_s) + " s)");
+    }
+    trial.rate_hz = rate_hz;
+    trial.rateSource = declared->source;
 }
 
 }  // namespace jointkin

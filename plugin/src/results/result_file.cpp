@@ -469,6 +469,8 @@ std::unique_ptr<TrialStream> ResultFile::beginTrial(const std::string& subject,
     open.trialNames.push_back(trial.name);
     h5::writeAttribute(at.id, at, "source_unit", std::string(toString(markers.fileUnit)));
     h5::writeAttribute(at.id, at, "frame_count", static_cast<long>(n));
+    h5::writeAttribute(at.id, at, "rate_hz", markers.findSampleRate());
+    h5::writeAttribute(at.id, at, "rate_source", markers.rateSource);
     for (const auto& [name, value] : trial.processing) h5::writeAttribute(at.id, at, name, value);
     h5::Handle timeSet;
     h5::writeDoubles(at, "time", {n}, markers.time_s.data(), &timeSet);

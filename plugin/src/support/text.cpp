@@ -67,6 +67,18 @@ std::optional<long> parseInteger(std::string_view field) {
     return parseWhole<long>(field);
 }
 
+double findPrintedResolution(std::string_view number) {
+    const size_t exponentAt = number.find_first_of("eE");
+    const std::string_view mantissa = number.substr(0, exponentAt);
+    const size_t point = mantissa.find('.');
+    const long decimals =
+        point == std::string_view::npos ? 0 : static_cast<long>(mantissa.size() - point - 1);
+    const long exponent = exponentAt == std::string_view::npos
+                              ? 0
+                              : parseInteger(number.substr(exponentAt + 1)).value_or(0);
+    return std::pow(10.0, static_cast<double>(exponent - decimals));
+}
+
 std::string formatNumber(double value) {
     std::ostringstream out;
     out.precision(10);

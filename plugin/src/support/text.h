@@ -33,6 +33,11 @@ std::optional<double> parseNumber(std::string_view field);
 /// or nullopt (also when it does not fit a long).
 std::optional<long> parseInteger(std::string_view field);
 
+/// One unit of the last digit of a printed number (a rounded value is off by
+/// at most half of it): "0.017" -> 0.001, "1.5e-2" -> 0.001, "12" -> 1. For a
+/// field parseNumber() accepts.
+double findPrintedResolution(std::string_view number);
+
 /// A number in a message: up to 10 significant digits, "0.1" rather than
 /// "0.10000000000000001".
 std::string formatNumber(double value);

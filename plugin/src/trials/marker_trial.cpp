@@ -15,6 +15,10 @@ int MarkerTrial::findMarker(const std::string& label) const {
 }
 
 double MarkerTrial::findSampleRate() const {
+    return std::isfinite(rate_hz) ? rate_hz : findTimeStepRate();
+}
+
+double MarkerTrial::findTimeStepRate() const {
     if (time_s.size() < 2) return kNaN;
     std::vector<double> steps_s(time_s.size() - 1);
     for (size_t f = 0; f + 1 < time_s.size(); ++f) steps_s[f] = time_s[f + 1] - time_s[f];
@@ -45,6 +49,8 @@ MarkerTrial calcStaticMean(const MarkerTrial& trial) {
     mean.sourceFile = trial.sourceFile;
     mean.fileUnit = trial.fileUnit;
     mean.unitSource = trial.unitSource;
+    mean.rate_hz = trial.rate_hz;
+    mean.rateSource = trial.rateSource;
     double timeSum = 0;
     for (double t : trial.time_s) timeSum += t;
     const long frames = trial.frameCount();

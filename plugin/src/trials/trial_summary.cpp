@@ -18,6 +18,7 @@ TrialSummary calcTrialSummary(const MarkerTrial& trial) {
     s.firstTime_s = trial.time_s.empty() ? kNaN : trial.time_s.front();
     s.lastTime_s = trial.time_s.empty() ? kNaN : trial.time_s.back();
     s.rate_hz = trial.findSampleRate();
+    s.rateSource = trial.rateSource;
     for (const Eigen::Matrix3Xd& p : trial.positions) {
         long missing = 0;
         for (Eigen::Index f = 0; f < p.cols(); ++f) missing += p.col(f).hasNaN() ? 1 : 0;
