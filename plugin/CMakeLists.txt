@@ -21,6 +21,8 @@ add_library(jointkin SHARED
   src/formats/trial_io.cpp
   src/formats/mat_reader.cpp
   src/formats/mat_v5_check.cpp
+  src/formats/mat_v73_reader.cpp
+  src/formats/mat_variables.cpp
   src/formats/trc_reader.cpp
   src/formats/c3d_reader.cpp
   src/formats/c3d_writer.cpp

@@ -58,6 +58,15 @@ foreach(variant IN ITEMS ok wrong_version throws)
 endforeach()
 # The tests that write .mat files use matio directly as an independent writer.
 target_link_libraries(mat_reader_test PRIVATE PkgConfig::MATIO)
+# The fuzzer's v7.3 input that made HDF5 leak (tests/data/fuzz/SOURCE.md), read
+# under valgrind when it is installed: any definite leak fails.
+find_program(JOINTKIN_VALGRIND valgrind)
+if(JOINTKIN_VALGRIND)
+  add_test(NAME mat_reader_v73_leak
+           COMMAND ${JOINTKIN_VALGRIND} --leak-check=full --errors-for-leak-kinds=definite
+                   --error-exitcode=1 $<TARGET_FILE:mat_reader_test>
+                   --gtest_filter=MatReaderV73.DamagedRootHeaderIsAnErrorWithoutALeak)
+endif()
 foreach(reader IN ITEMS result_file_test setup_test)  # they read results with the HDF5 API
   target_link_libraries(${reader} PRIVATE jointkin_test_h5)
 endforeach()

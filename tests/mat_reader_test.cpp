@@ -441,6 +441,43 @@ TEST(MatReaderDamage, CorruptElementSizeIsAnErrorNotAnAllocation) {
                 {path, "data element at byte", "corrupt"});
 }
 
+// --- v7.3 files as Python and MATLAB write them -----------------------------
+// tests/data/mat_v73/SOURCE.md: the same trial, MATLAB_class NULLPAD (h5py,
+// hdf5storage) in one, NULLTERM (MATLAB) in the other.
+
+TEST(MatReaderV73, PythonWrittenFileReadsLikeTheMatlabWrittenOne) {
+    const std::string python = jointkin::test::dataPath("mat_v73/python_nullpad.mat");
+    const MarkerTrial fromPython = readMatTrial(python, {});
+    const MarkerTrial fromMatlab =
+        readMatTrial(jointkin::test::dataPath("mat_v73/matlab_nullterm.mat"), {});
+    expectSameTrial(fromPython, fromMatlab);
+    // The values make_v73_files.py wrote.
+    ASSERT_EQ(fromPython.labels, (std::vector<std::string>{"T1", "T2"}));
+    EXPECT_EQ(fromPython.fileUnit, LengthUnit::Millimetre);
+    EXPECT_EQ(fromPython.unitSource, "file");
+    EXPECT_EQ(fromPython.time_s, (std::vector<double>{0.0, 0.01, 0.02, 0.03}));
+    EXPECT_EQ(fromPython.findSampleRate(), 100.0);
+    EXPECT_EQ(fromPython.rateSource, "rate variable");
+    const double t1_mm[4][3] = {{263.5, 520.75, 708.125},
+                                {264.5, 521.25, 707.125},
+                                {265.0625, 522.0, 706.5},
+                                {265.75, 522.875, 705.25}};
+    for (int f = 0; f < 4; ++f)
+        for (int c = 0; c < 3; ++c)
+            EXPECT_EQ(fromPython.positions[0](c, f), t1_mm[f][c] * 1e-3) << f << "," << c;
+    EXPECT_EQ(fromPython.positions[1](0, 1), 329.0 * 1e-3);
+    EXPECT_TRUE(fromPython.positions[1].col(2).array().isNaN().all());
+}
+
+// Found by the fuzzer: HDF5 1.10 leaked 848 bytes opening this file (its root
+// group's object header claims 808 MB). Now an Error before HDF5 opens it;
+// the ctest mat_reader_v73_leak runs this test under valgrind when it can.
+TEST(MatReaderV73, DamagedRootHeaderIsAnErrorWithoutALeak) {
+    const std::string path = jointkin::test::dataPath("fuzz/mat_v73_hdf5_leak.mat");
+    expectError([&] { readMatTrial(path, {}); },
+                {path, "damaged v7.3 MAT file", "root group's object header", "past the end"});
+}
+
 // --- Hand-built v5 files --------------------------------------------------
 // matio cannot write a malformed file, so the damage tests below build their
 // bytes by hand after the MathWorks "MAT-File Format" (chapter 1): a 128-byte

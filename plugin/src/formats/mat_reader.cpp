@@ -1,4 +1,5 @@
-// MATLAB .mat marker trials (v5 and v7.3) through matio's C API.
+// MATLAB .mat marker trials: v5 through matio's C API, v7.3 through HDF5
+// (mat_v73_reader.cpp).
 //
 // Layout, as in the homework of the source document: one real double variable
 // per marker, 1x3 (static trial) or Nx3 (dynamic trial, MATLAB column-major so
@@ -21,6 +22,8 @@
 #include <vector>
 
 #include "formats/mat_v5_check.h"
+#include "formats/mat_v73_reader.h"
+#include "formats/mat_variables.h"
 #include "jointkin/error.h"
 #include "jointkin/trial_io.h"
 #include "support/bulk_math.h"
@@ -194,8 +197,9 @@ bool isIgnoredName(const std::string& name) {
 }  // namespace
 
 MarkerTrial readMatTrial(const std::string& path, const TrialReadOptions& options) {
-    // A v5 file is checked element by element before matio trusts its sizes.
-    checkMatFileLayout(path);
+    // v7.3 goes through HDF5 directly (mat_v73_reader.cpp); a v5 file is
+    // checked element by element before matio trusts its sizes.
+    if (checkMatFileLayout(path) == MatFileFormat::V73) return readMatV73Trial(path, options);
     MatFilePtr mat(Mat_Open(path.c_str(), MAT_ACC_RDONLY));
     if (!mat)
         throw Error({path, 0, "", -1},
@@ -266,27 +270,10 @@ MarkerTrial readMatTrial(const std::string& path, const TrialReadOptions& option
         if (unitsInfo) checkSize("units", *unitsInfo);
     }
     problems.throwIfAny();
-    if (markers.empty())
-        throw Error({path, 0, "", -1}, "no marker variables (double N x 3 matrices) in the file");
-
-    // Every marker and the time vector must agree on N (the first marker by
-    // name is the reference).
-    const std::string& firstName = markers.begin()->first;
-    const size_t frameCount = markers.begin()->second.dims[0];
-    for (const auto& [name, info] : markers)
-        if (info.dims[0] != frameCount)
-            problems.add({path, 0, name, -1}, "has " + std::to_string(info.dims[0]) +
-                                                  " frames, marker '" + firstName + "' has " +
-                                                  std::to_string(frameCount));
-    if (timeInfo && countElements(*timeInfo) != frameCount)
-        problems.add({path, 0, "time", -1}, "has " + std::to_string(countElements(*timeInfo)) +
-                                                " samples, the markers have " +
-                                                std::to_string(frameCount) + " frames");
-    if (!timeInfo && frameCount != 1)
-        problems.add({path, 0, "time", -1},
-                     "missing; it may be left out only for a single-frame trial, this one has " +
-                         std::to_string(frameCount) + " frames");
-    problems.throwIfAny();
+    std::map<std::string, size_t> markerFrames;
+    for (const auto& [name, info] : markers) markerFrames[name] = info.dims[0];
+    const size_t frameCount = checkMatFrameCounts(
+        path, markerFrames, timeInfo ? std::optional(countElements(*timeInfo)) : std::nullopt);
 
     // Unit rule: the file's own `units` wins; an option that disagrees with it
     // is an error rather than a silent override.
