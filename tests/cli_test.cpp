@@ -563,6 +563,25 @@ TEST(CliRun, UnknownUnitInTrcHeaderFails) {
     EXPECT_EQ(findOutputFiles(dir), std::vector<std::string>{});
 }
 
+// The case: a dynamic trial in mm whose header says m. Its static
+// trial is right, so only the comparison of the clusters can catch it.
+TEST(CliRun, ADynamicTrialInMillimetresLabelledMetresFailsNamingTheTrial) {
+    const std::string dir = test::makeTestDir();
+    const std::string trial =
+        writeTrc(dir + "/mm_as_m.trc", kClusterMarkers, "m", makeDynamicRows(kClusterMarkers));
+    const test::CliResult r = runJointkin(writeStaticTrc(dir), trial, dir + "/out.h5");
+    EXPECT_EQ(r.exitCode, kExitFailed);
+    EXPECT_TRUE(contains(r.err, trial + ": segment 'thigh': T2 to T1 is 99.4 m"));
+    EXPECT_TRUE(contains(r.err, "0.0994 m in the static trial"));  // the document's T1-T2
+    EXPECT_TRUE(contains(r.err, "looks like mm read as m (the trial's unit was declared by"));
+    EXPECT_TRUE(contains(r.err, "segment 'shank'"));
+    EXPECT_EQ(findOutputFiles(dir), std::vector<std::string>{});
+    // The same rows in cm under "cm" are right.
+    const std::string cm =
+        writeTrc(dir + "/cm.trc", kClusterMarkers, "cm", makeDynamicRows(kClusterMarkers, 0.1));
+    EXPECT_EQ(runJointkin(writeStaticTrc(dir), cm, dir + "/cm.h5").exitCode, 0);
+}
+
 TEST(CliRun, UnitsOptionConflictingWithTheFileFails) {
     // The static trial is in metres and the dynamic one in mm; each file says
     // so, and --units m contradicts the dynamic one.

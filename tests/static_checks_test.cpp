@@ -8,6 +8,7 @@
 #include <limits>
 #include <string>
 
+#include "jointkin/error.h"
 #include "jointkin/model_xml.h"
 #include "support/test_support.h"
 
@@ -23,6 +24,16 @@ using jointkin::test::kNaN;
 
 // ---- length plausibility --------------------------------------------------------
 
+/// `trial` with every coordinate times `factor`, read as `unit` (from `unitSource`).
+MarkerTrial makeScaled(const MarkerTrial& trial, double factor, LengthUnit unit,
+                       const std::string& unitSource) {
+    MarkerTrial scaled = trial;
+    for (Eigen::Matrix3Xd& p : scaled.positions) p *= factor;
+    scaled.fileUnit = unit;
+    scaled.unitSource = unitSource;
+    return scaled;
+}
+
 class LengthPlausibility : public ::testing::Test {
   protected:
     void SetUp() override {
@@ -31,11 +42,7 @@ class LengthPlausibility : public ::testing::Test {
     }
     /// The static trial with every coordinate times `factor`, read as `unit`.
     MarkerTrial makeScaled(double factor, LengthUnit unit) const {
-        MarkerTrial scaled = static_;
-        for (Eigen::Matrix3Xd& p : scaled.positions) p *= factor;
-        scaled.fileUnit = unit;
-        scaled.unitSource = "--units";
-        return scaled;
+        return ::makeScaled(static_, factor, unit, "--units");
     }
     /// The KJC-ASIS distance of `trial`, computed here from the markers, as
     /// the message prints it.
@@ -104,6 +111,90 @@ TEST_F(LengthPlausibility, CoincidentMarkersFitNoUnit) {
     wrong.positions[wrong.findMarker("S1")] = wrong.positions[wrong.findMarker("S3")];
     expectError([&] { jointkin::checkLengthPlausibility(model_, wrong); },
                 {"segment 'shank'", "0 m between S1 and S3", "no unit (mm, cm, m)"});
+}
+
+// ---- dynamic trials against the static one ---------------------------------------
+
+class ClusterDistances : public ::testing::Test {
+  protected:
+    void SetUp() override {
+        model_ = jointkin::readModelFile(test::sourcePath("models/knee_right.xml"));
+        static_ = test::readExampleTrial("examples/static_trial.mat");
+        dynamic_ = test::readExampleTrial("examples/jump_dynamic.mat");
+    }
+    /// The dynamic trial with every coordinate times `factor`, read as `unit`.
+    MarkerTrial makeScaled(double factor, LengthUnit unit) const {
+        return ::makeScaled(dynamic_, factor, unit, "file");
+    }
+    /// The dynamic trial with marker `moved` shifted by `shift_m` along the
+    /// direction from `from` to it, in every frame.
+    MarkerTrial makeStretched(const char* moved, const char* from, double shift_m) const {
+        MarkerTrial stretched = dynamic_;
+        Eigen::Matrix3Xd& p = stretched.positions[stretched.findMarker(moved)];
+        const Eigen::Matrix3Xd& q = stretched.positions[stretched.findMarker(from)];
+        for (Eigen::Index f = 0; f < p.cols(); ++f)
+            p.col(f) += shift_m * (p.col(f) - q.col(f)).normalized();
+        return stretched;
+    }
+    jointkin::Model model_;
+    MarkerTrial static_, dynamic_;
+};
+
+TEST_F(ClusterDistances, TheBundledJumpMatchesItsStaticTrial) {
+    ASSERT_EQ(dynamic_.frameCount(), 247);
+    EXPECT_NO_THROW(jointkin::checkClusterDistances(model_, static_, dynamic_));
+}
+
+TEST_F(ClusterDistances, MillimetresReadAsMetresNameTrialMarkersDistancesAndUnit) {
+    // T2-T1 of the document's static trial: 99.38 mm, by hand from its table.
+    const MarkerTrial wrong = makeScaled(1000, LengthUnit::Metre);
+    expectError(
+        [&] { jointkin::checkClusterDistances(model_, static_, wrong); },
+        {dynamic_.sourceFile + ": 2 problems", "segment 'thigh': T2 to T1 is 99.4 m",
+         "(median of 64 sampled frames)", "0.0994 m in the static trial " + static_.sourceFile,
+         "looks like mm read as m (the trial's unit was declared "
+         "by the file)",
+         "2 more distances of this segment differ too", "segment 'shank'"});
+}
+
+TEST_F(ClusterDistances, MetresReadAsMillimetresAndCentimetresAreNamedToo) {
+    expectError(
+        [&] {
+            jointkin::checkClusterDistances(model_, static_,
+                                            makeScaled(1e-3, LengthUnit::Millimetre));
+        },
+        {"T2 to T1 is 9.94e-05 m", "looks like m read as mm"});
+    expectError(
+        [&] {
+            jointkin::checkClusterDistances(model_, static_,
+                                            makeScaled(0.1, LengthUnit::Millimetre));
+        },
+        {"T2 to T1 is 0.00994 m", "looks like cm read as mm"});
+}
+
+TEST_F(ClusterDistances, AClusterOfAnotherShapeIsNotCalledAUnitError) {
+    // T1 30 mm further from T2: a thigh cluster of another subject.
+    expectError(
+        [&] { jointkin::checkClusterDistances(model_, static_, makeStretched("T1", "T2", 0.030)); },
+        {"segment 'thigh': T2 to T1 is 0.129 m", "0.0994 m in the static trial", "not a unit error",
+         "another subject"});
+}
+
+TEST_F(ClusterDistances, SoftTissueStretchWithinToleranceIsAccepted) {
+    // Tolerance of T2-T1: 5 mm + 10% of 99.4 mm = 14.9 mm.
+    EXPECT_NO_THROW(
+        jointkin::checkClusterDistances(model_, static_, makeStretched("T1", "T2", 0.014)));
+    EXPECT_THROW(jointkin::checkClusterDistances(model_, static_, makeStretched("T1", "T2", 0.016)),
+                 jointkin::Error);
+}
+
+TEST_F(ClusterDistances, BriefArtefactsAndMissingMarkersDoNotStopATrial) {
+    MarkerTrial trial = dynamic_;
+    // 20 frames with T1 50 mm off: the median over the samples ignores them.
+    trial.positions[trial.findMarker("T1")].block(0, 100, 3, 20).array() += 0.05;
+    // S3 never seen: calibration and the kernel flag it, this check skips it.
+    trial.positions[trial.findMarker("S3")].setConstant(kNaN);
+    EXPECT_NO_THROW(jointkin::checkClusterDistances(model_, static_, trial));
 }
 
 }  // namespace

@@ -27,4 +27,32 @@ constexpr double kMaxPrimaryAxis_m = 1.5;
 /// "412 m between KJC and ASIS: the file was read as m (...); is it in mm?".
 void checkLengthPlausibility(const Model& model, const MarkerTrial& staticTrial);
 
+/// How far a cluster distance of a dynamic trial may be from the static
+/// trial's: kClusterDistanceTolerance_m plus kClusterDistanceTolerance_rel of
+/// it. A rigid cluster plate keeps its distances within a millimetre; skin
+/// under a cluster stretches a few mm, a few per cent (soft-tissue artefact),
+/// and the median over the sampled frames takes out brief excursions. A unit
+/// error is a factor of 10 to 1000, another subject's clusters differ by tens
+/// of per cent.
+constexpr double kClusterDistanceTolerance_m = 0.005;
+constexpr double kClusterDistanceTolerance_rel = 0.10;
+/// Frames of a dynamic trial sampled (evenly spaced) by checkClusterDistances.
+constexpr long kClusterDistanceSamples = 64;
+
+/// Catches a dynamic trial in the wrong unit, or of another subject, before
+/// it turns into wrong angles. For each segment with a technical frame and
+/// each pair of its cluster markers: the median of their distance over
+/// kClusterDistanceSamples evenly spaced frames of `trial` (frames where
+/// either is NaN skipped) must lie within the tolerance above of their
+/// distance in `staticTrial` (reduced by calcStaticMean() when it has
+/// several frames). Pairs missing in either trial are skipped. Throws one
+/// Error naming the dynamic file and, per offending segment, the two
+/// markers, both distances, the static file and the likely cause: a unit
+/// ("looks like mm read as m") when a factor of 10, 100 or 1000 brings the
+/// distance back within tolerance, else a different cluster (another
+/// subject, or relabelled markers). Cost: a few hundred distances, whatever
+/// the trial's length.
+void checkClusterDistances(const Model& model, const MarkerTrial& staticTrial,
+                           const MarkerTrial& trial);
+
 }  // namespace jointkin

@@ -1,7 +1,9 @@
-// Checks of a static trial against the model before calibration: lengths
-// that only a unit mix-up explains.
+// Checks of a static trial against the model before calibration, and of
+// each dynamic trial against the static one: lengths that only a unit mix-up
+// (or another subject) explains.
 #include "jointkin/static_checks.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -96,6 +98,25 @@ std::string describeUnitSource(const std::string& source) {
     return "given by " + source;
 }
 
+// Median of the distance between markers a and b over `frames` of `trial`,
+// NaN when no sampled frame has both.
+double findMedianDistance(const MarkerTrial& trial, int a, int b, const std::vector<long>& frames) {
+    std::vector<double> distances_m;
+    for (long f : frames) {
+        const double d = (trial.positions[a].col(f) - trial.positions[b].col(f)).norm();
+        if (std::isfinite(d)) distances_m.push_back(d);
+    }
+    if (distances_m.empty()) return std::nan("");
+    const auto middle = distances_m.begin() + static_cast<long>(distances_m.size() / 2);
+    std::nth_element(distances_m.begin(), middle, distances_m.end());
+    return *middle;
+}
+
+bool isWithinClusterTolerance(double distance_m, double static_m) {
+    return std::abs(distance_m - static_m) <=
+           kClusterDistanceTolerance_m + kClusterDistanceTolerance_rel * static_m;
+}
+
 }  // namespace
 
 void checkLengthPlausibility(const Model& model, const MarkerTrial& staticTrial) {
@@ -145,4 +166,60 @@ void checkLengthPlausibility(const Model& model, const MarkerTrial& staticTrial)
     }
     problems.throwIfAny();
 }
+
+void checkClusterDistances(const Model& model, const MarkerTrial& staticTrial,
+                           const MarkerTrial& trial) {
+    if (staticTrial.frameCount() == 0 || trial.frameCount() == 0) return;
+    const MarkerTrial posture =
+        staticTrial.frameCount() == 1 ? staticTrial : calcStaticMean(staticTrial);
+    std::vector<long> frames;
+    const long n = trial.frameCount(), samples = std::min(n, kClusterDistanceSamples);
+    for (long k = 0; k < samples; ++k)
+        frames.push_back(samples == 1 ? 0 : k * (n - 1) / (samples - 1));
+    ErrorCollector problems;
+    for (const SegmentDef& segment : model.segments) {
+        if (!segment.technical) continue;
+        const std::vector<std::string>& cluster = segment.technical->markerNames();
+        int offending = 0;
+        std::string what;
+        for (size_t i = 0; i < cluster.size(); ++i)
+            for (size_t j = i + 1; j < cluster.size(); ++j) {
+                const int si = posture.findMarker(cluster[i]), sj = posture.findMarker(cluster[j]);
+                const int di = trial.findMarker(cluster[i]), dj = trial.findMarker(cluster[j]);
+                if (si < 0 || sj < 0 || di < 0 || dj < 0) continue;
+                const double static_m =
+                    (posture.positions[si].col(0) - posture.positions[sj].col(0)).norm();
+                const double distance_m = findMedianDistance(trial, di, dj, frames);
+                if (!std::isfinite(static_m) || !std::isfinite(distance_m) ||
+                    isWithinClusterTolerance(distance_m, static_m))
+                    continue;
+                if (offending++ > 0) continue;
+                std::optional<LengthUnit> likely;
+                for (LengthUnit u :
+                     {LengthUnit::Millimetre, LengthUnit::Centimetre, LengthUnit::Metre})
+                    if (u != trial.fileUnit &&
+                        isWithinClusterTolerance(
+                            distance_m * metresPer(u) / metresPer(trial.fileUnit), static_m))
+                        likely = u;
+                what = cluster[i] + " to " + cluster[j] + " is " + formatLength(distance_m) +
+                       " m (median of " + std::to_string(frames.size()) + " sampled frames), " +
+                       formatLength(static_m) + " m in the static trial " + posture.sourceFile +
+                       ": ";
+                what += likely ? std::string("looks like ") + toString(*likely) + " read as " +
+                                     toString(trial.fileUnit) + " (the trial's unit was " +
+                                     describeUnitSource(trial.unitSource) + ")"
+                               : std::string(
+                                     "not a unit error (no factor of 10, 100 or 1000 "
+                                     "explains it): a trial of another subject, or "
+                                     "relabelled markers?");
+            }
+        if (offending == 0) continue;
+        if (offending > 1)
+            what += " (" + std::to_string(offending - 1) + " more distance" +
+                    (offending > 2 ? "s" : "") + " of this segment differ too)";
+        problems.add({trial.sourceFile, 0, "segment '" + segment.name + "'", -1}, what);
+    }
+    problems.throwIfAny();
+}
+
 }  // namespace jointkin

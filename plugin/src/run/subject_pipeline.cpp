@@ -96,6 +96,7 @@ std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpe
         for (const TrialSpec& t : spec.trials) {
             // One trial's markers at a time: the next import reuses nothing of it.
             ImportedTrial imported = importTrial(t.path, importSpec, callbacks.warn);
+            checkClusterDistances(model, work->staticTrial, imported.trial);
             TrialResult& trial = subject.trials.emplace_back();
             trial.name = t.name;
             trial.source.path = t.path;
