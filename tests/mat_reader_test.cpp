@@ -210,7 +210,7 @@ TEST_P(MatReaderVersion, AgreeingOptionAndFileUnitIsFine) {
     EXPECT_EQ(readMatTrial(path, options).unitSource, "file");
 }
 
-TEST_P(MatReaderVersion, IgnoresDoubleUnderscoreAndRateVariables) {
+TEST_P(MatReaderVersion, DoubleUnderscoreAndRateVariablesAreNotMarkers) {
     const std::string path = jointkin::test::makeTestDir() + "/extra.mat";
     std::vector<MatVariable> variables = makeDynamicVariables();
     variables.push_back({"rate", Eigen::MatrixXd::Constant(1, 1, 100.0)});
@@ -295,6 +295,51 @@ TEST_P(MatReaderVersion, NonMarkerVariablesAreErrorsNamingEachOne) {
     variables.push_back({"Force", Eigen::MatrixXd::Zero(4, 4)});
     writeMatFile(path, GetParam(), variables, std::string("mm"), {{"subject", MAT_C_CHAR}});
     expectError([&] { readMatTrial(path, {}); }, {path, "Force", "4x4 double", "subject", "char"});
+}
+
+// The four frames of makeDynamicVariables() (time steps 0.01 s) with `rate`
+// as a variable, written to <test dir>/<name>.
+std::string writeWithRate(const std::string& name, const MatFormat& format,
+                          const Eigen::MatrixXd& rate) {
+    const std::string path = jointkin::test::makeTestDir() + "/" + name;
+    std::vector<MatVariable> variables = makeDynamicVariables();
+    variables.push_back({"rate", rate});
+    writeMatFile(path, format, variables, std::string("mm"));
+    return path;
+}
+
+TEST_P(MatReaderVersion, RateVariableGivesTheRate) {
+    const std::string path =
+        writeWithRate("rate.mat", GetParam(), Eigen::MatrixXd::Constant(1, 1, 100.0));
+    const MarkerTrial trial = readMatTrial(path, {});
+    EXPECT_EQ(trial.findSampleRate(), 100.0);
+    EXPECT_EQ(trial.rateSource, "rate variable");
+    // Without it, the time steps give the rate.
+    writeMatFile(path, GetParam(), makeDynamicVariables(), std::string("mm"));
+    EXPECT_EQ(readMatTrial(path, {}).rateSource, "time column");
+}
+
+TEST_P(MatReaderVersion, RateVariableThatTheTimeContradictsIsAnErrorNamingBoth) {
+    const std::string path =
+        writeWithRate("rate50.mat", GetParam(), Eigen::MatrixXd::Constant(1, 1, 50.0));
+    expectError([&] { readMatTrial(path, {}); },
+                {path, "rate: ", "declares 50 Hz", "steps by 0.01 s", "100 Hz"});
+}
+
+TEST_P(MatReaderVersion, RateVariableMustBeADoubleScalar) {
+    const std::string path =
+        writeWithRate("rate2.mat", GetParam(), Eigen::MatrixXd::Constant(1, 2, 100.0));
+    expectError([&] { readMatTrial(path, {}); }, {path, "rate", "double scalar", "1x2 double"});
+}
+
+TEST_P(MatReaderVersion, SwappedFramesAreAnErrorNamingFileAndFrame) {
+    const std::string path = jointkin::test::makeTestDir() + "/swapped.mat";
+    std::vector<MatVariable> variables = makeDynamicVariables();
+    for (MatVariable& v : variables)
+        if (v.name == "time") v.value << 0.0, 0.02, 0.01, 0.03;
+    writeMatFile(path, GetParam(), variables, std::string("mm"));
+    expectError([&] { readMatTrial(path, {}); },
+                {path, "time: time 0.01 s does not increase (frame 1 has 0.02 s)", "(frame 2)"});
 }
 
 INSTANTIATE_TEST_SUITE_P(Versions, MatReaderVersion, ::testing::Values(kV5, kV5Zlib, kV73),
@@ -394,6 +439,43 @@ TEST(MatReaderDamage, CorruptElementSizeIsAnErrorNotAnAllocation) {
     const std::string path = jointkin::test::sourcePath("tests/data/fuzz_mat_oom.mat");
     expectError([&] { jointkin::readMatTrial(path, {}); },
                 {path, "data element at byte", "corrupt"});
+}
+
+// --- v7.3 files as Python and MATLAB write them -----------------------------
+// tests/data/mat_v73/SOURCE.md: the same trial, MATLAB_class NULLPAD (h5py,
+// hdf5storage) in one, NULLTERM (MATLAB) in the other.
+
+TEST(MatReaderV73, PythonWrittenFileReadsLikeTheMatlabWrittenOne) {
+    const std::string python = jointkin::test::dataPath("mat_v73/python_nullpad.mat");
+    const MarkerTrial fromPython = readMatTrial(python, {});
+    const MarkerTrial fromMatlab =
+        readMatTrial(jointkin::test::dataPath("mat_v73/matlab_nullterm.mat"), {});
+    expectSameTrial(fromPython, fromMatlab);
+    // The values make_v73_files.py wrote.
+    ASSERT_EQ(fromPython.labels, (std::vector<std::string>{"T1", "T2"}));
+    EXPECT_EQ(fromPython.fileUnit, LengthUnit::Millimetre);
+    EXPECT_EQ(fromPython.unitSource, "file");
+    EXPECT_EQ(fromPython.time_s, (std::vector<double>{0.0, 0.01, 0.02, 0.03}));
+    EXPECT_EQ(fromPython.findSampleRate(), 100.0);
+    EXPECT_EQ(fromPython.rateSource, "rate variable");
+    const double t1_mm[4][3] = {{263.5, 520.75, 708.125},
+                                {264.5, 521.25, 707.125},
+                                {265.0625, 522.0, 706.5},
+                                {265.75, 522.875, 705.25}};
+    for (int f = 0; f < 4; ++f)
+        for (int c = 0; c < 3; ++c)
+            EXPECT_EQ(fromPython.positions[0](c, f), t1_mm[f][c] * 1e-3) << f << "," << c;
+    EXPECT_EQ(fromPython.positions[1](0, 1), 329.0 * 1e-3);
+    EXPECT_TRUE(fromPython.positions[1].col(2).array().isNaN().all());
+}
+
+// Found by the fuzzer: HDF5 1.10 leaked 848 bytes opening this file (its root
+// group's object header claims 808 MB). Now an Error before HDF5 opens it;
+// the ctest mat_reader_v73_leak runs this test under valgrind when it can.
+TEST(MatReaderV73, DamagedRootHeaderIsAnErrorWithoutALeak) {
+    const std::string path = jointkin::test::dataPath("fuzz/mat_v73_hdf5_leak.mat");
+    expectError([&] { readMatTrial(path, {}); },
+                {path, "damaged v7.3 MAT file", "root group's object header", "past the end"});
 }
 
 // --- Hand-built v5 files --------------------------------------------------

@@ -1,10 +1,11 @@
-// MATLAB .mat marker trials (v5 and v7.3) through matio's C API.
+// MATLAB .mat marker trials: v5 through matio's C API, v7.3 through HDF5
+// (mat_v73_reader.cpp).
 //
 // Layout, as in the homework of the source document: one real double variable
 // per marker, 1x3 (static trial) or Nx3 (dynamic trial, MATLAB column-major so
 // the data are the x column, then y, then z), a `time` vector (Nx1 or 1xN,
-// seconds; may be absent only for a single frame) and an optional char
-// variable `units` ("mm", "cm", "m").
+// seconds; may be absent only for a single frame), an optional char variable
+// `units` ("mm", "cm", "m") and an optional double scalar `rate` (Hz).
 #include <matio.h>
 
 #include <algorithm>
@@ -21,6 +22,8 @@
 #include <vector>
 
 #include "formats/mat_v5_check.h"
+#include "formats/mat_v73_reader.h"
+#include "formats/mat_variables.h"
 #include "jointkin/error.h"
 #include "jointkin/trial_io.h"
 #include "support/bulk_math.h"
@@ -188,14 +191,15 @@ void readMarkerPositions(mat_t* mat, matvar_t& var, const std::string& path,
 }
 
 bool isIgnoredName(const std::string& name) {
-    return name.rfind("__", 0) == 0 || name == "rate";
+    return name.rfind("__", 0) == 0;
 }
 
 }  // namespace
 
 MarkerTrial readMatTrial(const std::string& path, const TrialReadOptions& options) {
-    // A v5 file is checked element by element before matio trusts its sizes.
-    checkMatFileLayout(path);
+    // v7.3 goes through HDF5 directly (mat_v73_reader.cpp); a v5 file is
+    // checked element by element before matio trusts its sizes.
+    if (checkMatFileLayout(path) == MatFileFormat::V73) return readMatV73Trial(path, options);
     MatFilePtr mat(Mat_Open(path.c_str(), MAT_ACC_RDONLY));
     if (!mat)
         throw Error({path, 0, "", -1},
@@ -207,11 +211,20 @@ MarkerTrial readMatTrial(const std::string& path, const TrialReadOptions& option
     // by name, so the order does not depend on how the file was written.
     std::map<std::string, VarInfo> markers;
     std::map<std::string, MatVarPtr> headers;
-    std::optional<VarInfo> timeInfo, unitsInfo;
+    std::optional<VarInfo> timeInfo, unitsInfo, rateInfo;
     ErrorCollector problems;
     while (MatVarPtr var{Mat_VarReadNextInfo(mat.get())}) {
         const std::string name = var->name ? var->name : "";
         const VarInfo info = getInfo(*var);
+        if (name == "rate") {
+            if (!isRealDoubleMatrix(info) || countElements(info) != 1)
+                problems.add({path, 0, name, -1},
+                             "must be a double scalar (frames per second, Hz), got " +
+                                 describeVariable(info));
+            rateInfo = info;
+            headers[name] = std::move(var);
+            continue;
+        }
         if (name.empty() || isIgnoredName(name)) continue;
         if (name == "time") {
             const bool isVector =
@@ -257,27 +270,10 @@ MarkerTrial readMatTrial(const std::string& path, const TrialReadOptions& option
         if (unitsInfo) checkSize("units", *unitsInfo);
     }
     problems.throwIfAny();
-    if (markers.empty())
-        throw Error({path, 0, "", -1}, "no marker variables (double N x 3 matrices) in the file");
-
-    // Every marker and the time vector must agree on N (the first marker by
-    // name is the reference).
-    const std::string& firstName = markers.begin()->first;
-    const size_t frameCount = markers.begin()->second.dims[0];
-    for (const auto& [name, info] : markers)
-        if (info.dims[0] != frameCount)
-            problems.add({path, 0, name, -1}, "has " + std::to_string(info.dims[0]) +
-                                                  " frames, marker '" + firstName + "' has " +
-                                                  std::to_string(frameCount));
-    if (timeInfo && countElements(*timeInfo) != frameCount)
-        problems.add({path, 0, "time", -1}, "has " + std::to_string(countElements(*timeInfo)) +
-                                                " samples, the markers have " +
-                                                std::to_string(frameCount) + " frames");
-    if (!timeInfo && frameCount != 1)
-        problems.add({path, 0, "time", -1},
-                     "missing; it may be left out only for a single-frame trial, this one has " +
-                         std::to_string(frameCount) + " frames");
-    problems.throwIfAny();
+    std::map<std::string, size_t> markerFrames;
+    for (const auto& [name, info] : markers) markerFrames[name] = info.dims[0];
+    const size_t frameCount = checkMatFrameCounts(
+        path, markerFrames, timeInfo ? std::optional(countElements(*timeInfo)) : std::nullopt);
 
     // Unit rule: the file's own `units` wins; an option that disagrees with it
     // is an error rather than a silent override.
@@ -297,6 +293,12 @@ MarkerTrial readMatTrial(const std::string& path, const TrialReadOptions& option
     } else {
         trial.time_s = {0.0};
     }
+    std::optional<DeclaredRate> declaredRate;
+    if (rateInfo)
+        declaredRate = DeclaredRate{readDoubles(mat.get(), *headers.at("rate"), path, "rate")[0],
+                                    "rate variable",
+                                    {path, 0, "rate", -1}};
+    resolveTrialRate(declaredRate, 0, trial);
 
     // NaN stays NaN. A row of three exact zeros is kept as a real position:
     // MATLAB users mark gaps with NaN, and the origin is a legal position.

@@ -22,6 +22,10 @@ const std::vector<double>* MarkerTrial::findParameter(const std::string& name) c
 }
 
 double MarkerTrial::findSampleRate() const {
+    return std::isfinite(rate_hz) ? rate_hz : findTimeStepRate();
+}
+
+double MarkerTrial::findTimeStepRate() const {
     if (time_s.size() < 2) return kNaN;
     std::vector<double> steps_s(time_s.size() - 1);
     for (size_t f = 0; f + 1 < time_s.size(); ++f) steps_s[f] = time_s[f + 1] - time_s[f];
@@ -54,6 +58,8 @@ MarkerTrial calcStaticMean(const MarkerTrial& trial) {
     mean.unitSource = trial.unitSource;
     mean.parameters = trial.parameters;
     mean.nonMarkerPoints = trial.nonMarkerPoints;
+    mean.rate_hz = trial.rate_hz;
+    mean.rateSource = trial.rateSource;
     double timeSum = 0;
     for (double t : trial.time_s) timeSum += t;
     const long frames = trial.frameCount();
