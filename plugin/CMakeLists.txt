@@ -10,6 +10,7 @@ add_library(jointkin SHARED
   src/support/units.cpp
   src/support/text.cpp
   src/support/checksum.cpp
+  src/support/input_file.cpp
   src/support/bulk_math.cpp
   src/support/bulk_math_avx2.cpp
   # trials/: MarkerTrial and what is done to one (mean, gaps, filter, summary, import steps)

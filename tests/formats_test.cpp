@@ -303,6 +303,25 @@ TEST(TrialFormat, TheTableListsEveryFormatOnce) {
                        "supported extensions are .c3d, .csv, .mat and .trc (any case)"});
 }
 
+// A FIFO would block the read forever: every reader refuses it by its type
+// (docs/inputs.md), and a file over the trial limit by its size.
+TEST(TrialFormat, EveryReaderRefusesAFifoAtOnceAndAFileOverTheLimit) {
+    const std::string dir = test::makeTestDir();
+    for (const jointkin::TrialFormatInfo& format : jointkin::trialFormats()) {
+        const std::string fifo = dir + "/pipe" + format.extensions[0];
+        test::expectErrorWithoutBlocking(
+            fifo, [&] { format.read(fifo, {}); },
+            {fifo, "a FIFO (named pipe); only regular files are read as a trial"});
+    }
+    const std::string big = dir + "/big.trc";
+    test::writeTextFile(big, std::string((1 << 20) + 1, '\n'));
+    ::setenv("JOINTKIN_MAX_TRIAL_MB", "1", 1);
+    test::expectError([&] { jointkin::readTrial(big, {}); },
+                      {big, "2 MiB, more than the 1 MiB a trial may have",
+                       "set JOINTKIN_MAX_TRIAL_MB to a larger number"});
+    ::unsetenv("JOINTKIN_MAX_TRIAL_MB");
+}
+
 TEST(TrialFormat, AWriterReadsBackThroughItsRow) {
     const MarkerTrial trial = test::readExampleTrial("examples/jump_dynamic.mat");
     for (const jointkin::TrialFormatInfo& format : jointkin::trialFormats()) {

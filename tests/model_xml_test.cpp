@@ -176,6 +176,27 @@ TEST(ModelXml, MissingFileIsAnErrorNamingIt) {
     }
 }
 
+// Only regular files are included: a FIFO would block the read forever,
+// /dev/zero fill the memory (docs/inputs.md). The error names the including
+// document's line and the file.
+TEST(ModelXml, AnIncludeThatIsNoRegularFileIsRefusedAtOnce) {
+    const std::string dir = test::makeTestDir();
+    const std::string fifo = dir + "/segment.xml";
+    const std::string text = test::readTextFile(test::sourcePath("models/knee_right.xml"));
+    const size_t begin = text.find("<Segment "), end = text.find("</Segment>");
+    ASSERT_NE(end, std::string::npos);
+    const std::string model = dir + "/model.xml";
+    test::writeTextFile(
+        model, text.substr(0, begin) + "<Segment file=\"segment.xml\"/>" + text.substr(end + 10));
+    test::expectErrorWithoutBlocking(fifo, [&] { readModelFile(model); },
+                                     {model, "'" + fifo + "' is a FIFO (named pipe)",
+                                      "only regular files are read as an XML document"});
+    if (HasFailure()) return;  // the code before this check would read /dev/zero until it fails
+    test::writeTextFile(
+        model, text.substr(0, begin) + "<Segment file=\"/dev/zero\"/>" + text.substr(end + 10));
+    test::expectError([&] { readModelFile(model); }, {model, "'/dev/zero' is a character device"});
+}
+
 // ---------------------------------------------------------------------------
 // One test per document error.
 

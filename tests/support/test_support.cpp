@@ -3,13 +3,17 @@
 #include "jointkin/error.h"
 #include "jointkin/trial_io.h"
 
+#include <fcntl.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <future>
 #include <sstream>
 
 namespace fs = std::filesystem;
@@ -132,6 +136,17 @@ void expectError(const std::function<void()>& call, const std::vector<std::strin
     } catch (const std::exception& e) {
         ADD_FAILURE() << "expected jointkin::Error, got " << e.what();
     }
+}
+
+void expectErrorWithoutBlocking(const std::string& fifo, const std::function<void()>& call,
+                                const std::vector<std::string>& parts) {
+    ASSERT_EQ(::mkfifo(fifo.c_str(), 0644), 0) << fifo;
+    std::future<void> done = std::async(std::launch::async, [&] { expectError(call, parts); });
+    if (done.wait_for(std::chrono::seconds(10)) == std::future_status::ready) return;
+    ADD_FAILURE() << "reading the FIFO " << fifo << " blocked";
+    const int writer = ::open(fifo.c_str(), O_WRONLY);  // the reader sees an empty file
+    if (writer >= 0) ::close(writer);
+    done.wait();
 }
 
 CliResult runCli(const std::vector<std::string>& args) {

@@ -88,6 +88,11 @@ void expectSameTrial(const MarkerTrial& a, const MarkerTrial& b);
 /// Runs `call` and expects it to throw jointkin::Error whose message contains
 /// every string of `parts`; any other outcome fails the test.
 void expectError(const std::function<void()>& call, const std::vector<std::string>& parts);
+/// expectError for a `call` that reads the FIFO `fifo` (made here): it must
+/// throw within 10 s. If it blocks instead, the test fails and the call is
+/// released by opening the FIFO for writing (so the test ends).
+void expectErrorWithoutBlocking(const std::string& fifo, const std::function<void()>& call,
+                                const std::vector<std::string>& parts);
 
 /// Runs the jointkin command-line tool with `args` (no shell), capturing output.
 struct CliResult {

@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "jointkin/units.h"
+#include "support/input_file.h"
 #include "support/text.h"
 
 namespace jointkin {
@@ -24,6 +25,7 @@ using text::parseNumber;
 using text::trim;
 
 std::string readFileText(const std::string& path, const ErrorContext& where) {
+    checkInputFile(path, InputKind::Document, where);
     std::ifstream in(path, std::ios::binary);
     if (!in) throw Error(where, "cannot open '" + path + "'");
     std::ostringstream text;

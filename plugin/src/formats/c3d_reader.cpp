@@ -13,6 +13,7 @@
 #include "formats/c3d_format.h"
 #include "jointkin/error.h"
 #include "jointkin/trial_io.h"
+#include "support/input_file.h"
 #include "support/numbers.h"
 #include "support/text.h"
 
@@ -350,6 +351,7 @@ class ParameterTable {
 };
 
 std::vector<std::uint8_t> readWholeFile(const std::string& path) {
+    checkInputFile(path, InputKind::Trial);
     std::ifstream file(path, std::ios::binary);
     if (!file) throwC3dError(path, "", "cannot open the file for reading");
     std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(file)),

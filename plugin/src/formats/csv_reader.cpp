@@ -23,6 +23,7 @@
 
 #include "jointkin/error.h"
 #include "jointkin/trial_io.h"
+#include "support/input_file.h"
 #include "support/numbers.h"
 #include "support/text.h"
 
@@ -98,6 +99,7 @@ std::string describeColumn(const std::vector<CsvColumn>& columns, size_t i) {
 }  // namespace
 
 MarkerTrial readCsvTrial(const std::string& path, const TrialReadOptions& options) {
+    checkInputFile(path, InputKind::Trial);
     std::ifstream in(path, std::ios::binary);
     if (!in) throw Error({path, 0, "", -1}, "cannot open the file");
     int lineNumber = 0;

@@ -31,6 +31,7 @@
 #include <vector>
 
 #include "jointkin/error.h"
+#include "support/input_file.h"
 
 namespace jointkin {
 namespace {
@@ -712,6 +713,7 @@ class LayoutChecker {
 }  // namespace
 
 MatFileFormat checkMatFileLayout(const std::string& path) {
+    checkInputFile(path, InputKind::Trial);
     std::ifstream in(path, std::ios::binary);
     if (!in) throw Error({path, 0, "", -1}, "cannot open the file (missing or unreadable)");
     in.seekg(0, std::ios::end);

@@ -20,6 +20,7 @@
 
 #include "jointkin/error.h"
 #include "jointkin/trial_io.h"
+#include "support/input_file.h"
 #include "support/numbers.h"
 #include "support/text.h"
 
@@ -106,6 +107,7 @@ std::optional<long> parseHeaderCount(const std::string& path,
 }  // namespace
 
 MarkerTrial readTrcTrial(const std::string& path, const TrialReadOptions& options) {
+    checkInputFile(path, InputKind::Trial);
     LineSource source(path);
     if (!source.isOpen()) throw Error({path, 0, "", -1}, "cannot open the file");
     std::string line;

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "jointkin/error.h"
+#include "support/input_file.h"
 
 namespace jointkin {
 namespace {
@@ -39,6 +40,7 @@ std::string toHex(const unsigned char* bytes, size_t size) {
 // Hands the bytes of `path` to `use` in pieces of 1 MiB, through one buffer.
 template <class Use>
 void readFile(const std::string& path, Use use) {
+    checkInputFile(path, InputKind::Trial);
     std::ifstream in(path, std::ios::binary);
     if (!in) throw Error(ErrorContext{path, 0, "", -1}, "cannot open the file to checksum it");
     std::vector<char> buffer(1 << 20);
