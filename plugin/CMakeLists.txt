@@ -11,6 +11,7 @@ add_library(jointkin SHARED
   src/support/text.cpp
   src/support/checksum.cpp
   src/support/input_file.cpp
+  src/support/output_lock.cpp
   src/support/bulk_math.cpp
   src/support/bulk_math_avx2.cpp
   # trials/: MarkerTrial and what is done to one (mean, gaps, filter, summary, import steps)
@@ -58,6 +59,7 @@ add_library(jointkin SHARED
   src/results/result_merge.cpp
   # run/: scheduling subjects, resuming, one subject's pipeline
   src/run/run.cpp
+  src/run/output_guard.cpp
   src/run/resume.cpp
   src/run/subject_pipeline.cpp
   src/run/subject_scheduler.cpp

@@ -221,7 +221,7 @@ TEST_F(ResultFileTest, WritesTheRootAttributes) {
     ASSERT_TRUE(file.isValid());
     EXPECT_EQ(readStringAttribute(file.get(), "/", "format"), "jointkin-results");
     EXPECT_EQ(readIntsAttribute(file.get(), "/", "format_version_major"), std::vector<int>{1});
-    EXPECT_EQ(readIntsAttribute(file.get(), "/", "format_version_minor"), std::vector<int>{2});
+    EXPECT_EQ(readIntsAttribute(file.get(), "/", "format_version_minor"), std::vector<int>{3});
     EXPECT_EQ(readStringAttribute(file.get(), "/", "program"), "jointkin");
     EXPECT_EQ(readStringAttribute(file.get(), "/", "program_version"), kVersion);
     EXPECT_EQ(readStringAttribute(file.get(), "/", "angle_unit"), "deg");

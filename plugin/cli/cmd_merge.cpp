@@ -18,9 +18,16 @@ struct MergeOptions {
 
 int merge(const MergeOptions& o, const std::string& commandLine) {
     std::vector<SubjectSource> subjects;
-    for (const std::string& file : o.inputs)
-        for (const ResultFileInfo::Subject& s : readResultFileInfo(file).subjects)
-            subjects.push_back({s.id, file});
+    for (const std::string& file : o.inputs) {
+        const ResultFileInfo info = readResultFileInfo(file);
+        if (!info.interrupted.empty())
+            std::fprintf(stderr,
+                         "jointkin: warning: %s is the file of a run stopped by %s: it lacks the "
+                         "subjects that run did not finish, and so does the merged file (rerun "
+                         "that run to complete it)\n",
+                         file.c_str(), info.interrupted.c_str());
+        for (const ResultFileInfo::Subject& s : info.subjects) subjects.push_back({s.id, file});
+    }
     mergeResultFiles(subjects, o.out, commandLine);
     std::printf("merged %zu subjects from %zu files into %s\n", subjects.size(), o.inputs.size(),
                 o.out.c_str());

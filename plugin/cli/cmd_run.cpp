@@ -189,11 +189,18 @@ int run(const CommandOptions& o, const std::string& commandLine) {
     if (report.interrupted != 0) {
         int kept = 0;
         for (const SubjectOutcome& s : report.subjects) kept += s.ok ? 1 : 0;
-        std::fprintf(stderr,
-                     "\njointkin: stopped by %s; %d finished subject(s) kept in %s: run the same "
-                     "command again to take them and compute the rest (or delete the file)\n",
-                     report.interrupted == SIGINT ? "SIGINT (Ctrl-C)" : "SIGTERM", kept,
-                     report.partialPath.c_str());
+        const char* by = report.interrupted == SIGINT ? "SIGINT (Ctrl-C)" : "SIGTERM";
+        if (report.written)
+            std::fprintf(stderr,
+                         "\njointkin: stopped by %s; %s holds the %d finished subject(s) of %zu "
+                         "and is marked as an interrupted run: run the same command again to "
+                         "compute the rest\n",
+                         by, setup.outputPath.c_str(), kept, report.subjects.size());
+        else
+            std::fprintf(stderr,
+                         "\njointkin: stopped by %s before a subject was finished; "
+                         "nothing was written\n",
+                         by);
         return 128 + report.interrupted;
     }
     return reportRun(report, setup.outputPath, o.quiet);
@@ -251,6 +258,8 @@ Command addRunCommand(CLI::App& app, const std::string& commandLine) {
         ->type_name("OUT.h5");
     command->add_flag("--redo", o->run.redo,
                       "recompute subjects an earlier or interrupted run\nfinished");
+    command->add_flag("--wait-lock", o->run.waitForLock,
+                      "when another run writes the same output, wait for it\n(default: refuse)");
     command->add_flag("-q,--quiet", o->quiet, "no progress and no summary");
 
     command->option_defaults()->group("options of the --model form");

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <map>
+#include <string>
 
 #include "commands.h"
 
@@ -65,10 +67,18 @@ int reportRun(const RunReport& report, const std::string& outputPath, bool quiet
             std::fprintf(stderr, "jointkin: subject %s failed: %s\n", s.id.c_str(),
                          s.error.c_str());
     int resumed = 0;
-    for (const SubjectOutcome& s : report.subjects) resumed += s.resumed ? 1 : 0;
-    if (resumed > 0 && !quiet)
-        std::printf("%d subjects taken from an earlier run (--redo computes them again)\n",
-                    resumed);
+    std::map<std::string, int> reasons;  // why earlier subjects were computed again
+    for (const SubjectOutcome& s : report.subjects) {
+        resumed += s.resumed ? 1 : 0;
+        if (!s.notResumedBecause.empty()) ++reasons[s.notResumedBecause];
+    }
+    if ((resumed > 0 || !reasons.empty()) && !quiet) {
+        std::string line = std::to_string(resumed) + " subjects taken from an earlier run";
+        if (resumed > 0) line += " (--redo computes them again)";
+        for (const auto& [reason, count] : reasons)
+            line += "; " + std::to_string(count) + " recomputed: " + reason;
+        std::printf("%s\n", line.c_str());
+    }
     if (failed == static_cast<int>(report.subjects.size())) {
         std::fprintf(stderr, "jointkin: error: no subject succeeded; nothing was written\n");
         return kExitFailed;

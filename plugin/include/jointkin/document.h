@@ -72,7 +72,12 @@ Element readDocumentFile(const std::string& file, const std::string& rootType,
 Element readDocumentText(const std::string& text, const std::string& file,
                          const std::string& rootType, ErrorCollector& errors,
                          const Registry& registry = Registry::get());
-/// Reads a file's text; Error naming the file if it cannot be read.
+/// Reads a file's text; Error naming the file if it cannot be read (or if
+/// it is not a regular file, or larger than the limit of docs/inputs.md).
 std::string readDocumentSource(const std::string& file);
+
+/// The files the tree under `root` was read from through includes (file=),
+/// each once, in document order, without root.getFile() itself.
+std::vector<std::string> listIncludedFiles(const Element& root);
 
 }  // namespace jointkin

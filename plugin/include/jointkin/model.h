@@ -128,6 +128,8 @@ struct Model {
     std::string description;
     std::string sourceFile;  ///< path the model was read from
     std::string sourceText;  ///< the XML text, kept for provenance
+    /// Files its text includes (file=), which resuming a run digests too.
+    std::vector<std::string> includedFiles;
     std::vector<LandmarkDef> landmarks;
     std::vector<SegmentDef> segments;
     std::vector<JointDef> joints;

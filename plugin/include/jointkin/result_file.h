@@ -17,7 +17,7 @@ namespace jointkin {
 
 /// Version of the layout in docs/hdf5-layout.md, written as root attributes.
 constexpr int kFormatVersionMajor = 1;
-constexpr int kFormatVersionMinor = 2;
+constexpr int kFormatVersionMinor = 3;
 
 /// A file the run read, for provenance.
 struct InputFile {
@@ -47,6 +47,9 @@ struct SubjectResult {
     const MarkerTrial* staticMarkers = nullptr;
     Calibration calibration;
     std::vector<TrialResult> trials;
+    /// What decides its numbers besides the model and the input files, one
+    /// "name=value" line each (attribute resume_key; see run/resume.h).
+    std::string resumeKey;
 };
 
 struct ResultOptions {
@@ -113,11 +116,12 @@ class ResultFile {
     /// Copies subject `id` and its model text from an earlier result file
     /// (a resumed subject).
     void copySubject(const std::string& file, const std::string& id);
+    /// Marks the file as the result of a run stopped by `signalName` (root
+    /// attribute interrupted): it holds the subjects finished until then, and
+    /// a rerun computes the others.
+    void markInterrupted(const std::string& signalName);
     /// Closes the file and renames it to its final path.
     void commit();
-    /// Closes the file and keeps it under its temporary name, for a run
-    /// stopped midway (its finished subjects resume); returns that name.
-    std::string abandon();
 
     struct Impl;
 
@@ -139,11 +143,19 @@ struct ResultFileInfo {
         /// file's model, which is taken for every subject.
         std::string modelSha256;
         std::vector<std::pair<std::string, std::string>> trialDigests;  ///< trial name, digest
+        std::string resumeKey;  ///< attribute resume_key; "" in files of layout < 1.3
     };
     std::string modelSha256;  ///< /provenance: the model of the file's first subject
     std::string angleUnit;
+    /// Root attribute interrupted: the signal that stopped the run that wrote
+    /// the file ("SIGINT", "SIGTERM"), "" for a run that finished.
+    std::string interrupted;
     std::vector<Subject> subjects;
 };
+
+/// The temporary name a result file is written under until it is complete:
+/// `output.partial-<pid>` of this process.
+std::string makeTemporaryPath(const std::string& output);
 
 /// Reads the root and subject list of a jointkin result file; Error naming the
 /// file if it is not one (or of another major version).

@@ -20,6 +20,9 @@ struct SubjectOutcome {
     bool ok = false;
     bool resumed = false;  ///< taken from an earlier run, not recomputed
     std::string error;     ///< the Error's message when !ok
+    /// Why an earlier run's finished subject was computed again ("angle
+    /// units changed", "input files changed"); "" if there was none.
+    std::string notResumedBecause;
 };
 
 struct RunReport {
@@ -27,9 +30,10 @@ struct RunReport {
     long frames = 0;  ///< dynamic frames computed
     double seconds = 0;
     /// The signal that stopped the run (RunOptions::stop), 0 if none. The
-    /// subjects finished until then are kept in `partialPath` for a resume.
+    /// subjects finished until then are in the output, marked interrupted
+    /// (a rerun resumes from it), if there were any.
     int interrupted = 0;
-    std::string partialPath;
+    bool written = false;  ///< the output file was written
     int countFailed() const;
 };
 
@@ -44,10 +48,14 @@ struct RunOptions {
     int shardIndex = 1;  ///< with shardCount: process subjects i with i % count == index - 1
     int shardCount = 1;
     bool redo = false;  ///< recompute subjects an earlier (interrupted) run finished
+    /// When another process writes the same output (its lock file): wait for
+    /// it, telling callbacks.warn, instead of refusing.
+    bool waitForLock = false;
     /// Set to a signal number (from a signal handler) to stop the run: the
     /// trials being computed stop at their next block, their subjects are
-    /// dropped, no new subject starts, and the temporary file keeps the
-    /// finished subjects (RunReport::interrupted). nullptr: never stopped.
+    /// dropped, no new subject starts, and the finished subjects are written
+    /// to the output marked interrupted (RunReport::interrupted), or nothing
+    /// when none finished. nullptr: never stopped.
     const std::atomic<int>* stop = nullptr;
 };
 
@@ -65,18 +73,22 @@ struct RunCallbacks {
 };
 
 /// Runs `setup` into setup.outputPath. Throws Error for problems that stop the
-/// whole run (output folder missing); subject problems are reported in the
-/// RunReport and in the file. When every subject failed, no file is written.
+/// whole run: an output that cannot be written (checked before any work:
+/// docs/output-safety.md), another run holding its lock, a write error
+/// (nothing written, an earlier output kept); subject problems are reported
+/// in the RunReport and in the file. When every subject failed, no file is
+/// written.
 ///
 /// Every subject is streamed, block by block as it is computed, into one
 /// temporary file `<output>.partial-<pid>`, renamed to the output at the end:
 /// each byte is written once. A subject is marked done (and the file flushed)
 /// only after all its data, so a killed run leaves a temporary file whose
 /// finished subjects a rerun takes (copying them into its own file) instead
-/// of recomputing them, when the model and every input file (SHA-256) are
-/// unchanged, unless options.redo; so does an existing output. Memory is
-/// bounded by the subjects in flight (jobs): one trial's markers and one
-/// block per thread each. docs/architecture.md says more.
+/// of recomputing them, when the model, every input file (by digest) and the
+/// resume key (options and version, run/resume.h) are unchanged, unless
+/// options.redo; so does an existing output. Memory is bounded by the
+/// subjects in flight (jobs): one trial's markers and one block per thread
+/// each. docs/architecture.md says more.
 RunReport runSetup(const Setup& setup, const std::string& commandLine,
                    const RunCallbacks& callbacks, const RunOptions& options = {});
 

@@ -49,6 +49,9 @@ struct SubjectSpec {
 struct Setup {
     std::string sourceFile;  ///< the setup file ("" for a command-line run)
     std::string sourceText;
+    /// Every file its text includes (file=), models included: none of them
+    /// may be the output.
+    std::vector<std::string> includedFiles;
     Model model;
     std::string modelFile;                ///< where the model text came from
     std::optional<LengthUnit> inputUnit;  ///< for files that declare none

@@ -3,6 +3,7 @@
 
 #include <tinyxml2.h>
 
+#include <algorithm>
 #include <cassert>
 #include <cmath>
 #include <filesystem>
@@ -344,6 +345,21 @@ Element readDocumentText(const std::string& text, const std::string& file,
 
 std::string readDocumentSource(const std::string& file) {
     return readFileText(file, {file, 0, "", -1});
+}
+
+std::vector<std::string> listIncludedFiles(const Element& root) {
+    std::vector<std::string> files;
+    std::vector<const Element*> todo = {&root};
+    while (!todo.empty()) {
+        const Element* e = todo.back();
+        todo.pop_back();
+        if (e->getFile() != root.getFile() &&
+            std::find(files.begin(), files.end(), e->getFile()) == files.end())
+            files.push_back(e->getFile());
+        const std::vector<Element>& children = e->getChildren();
+        for (auto it = children.rbegin(); it != children.rend(); ++it) todo.push_back(&*it);
+    }
+    return files;
 }
 
 Element readDocumentFile(const std::string& file, const std::string& rootType,

@@ -13,6 +13,7 @@ void buildModel(const Element& root, const std::string& text, Model& model,
                 ErrorCollector& errors) {
     model.sourceFile = root.getFile();
     model.sourceText = text;
+    model.includedFiles = listIncludedFiles(root);
     if (root.getType() != "JointkinModel") return;  // no usable root: reported already
     buildModelItems(root, model, errors);
 }

@@ -71,6 +71,7 @@ Setup readSetupFile(const std::string& path) {
         errors.throwIfAny();
         return setup;
     }
+    setup.includedFiles = listIncludedFiles(root);
     if (const Element* model = root.findChild("JointkinModel")) {
         std::shared_ptr<SetupModel> m = readModelElement(*model, setup, errors);
         setup.model = std::move(m->model);

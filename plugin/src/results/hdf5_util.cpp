@@ -7,6 +7,12 @@
 namespace jointkin::h5 {
 namespace {
 
+// HDF5 closes every open id at exit; a file whose close failed (a full disk)
+// makes that crash in 1.10. Every id of ours is closed by its Handle, so the
+// exit handler has nothing to do: it is not installed. (Effective only
+// before the first HDF5 call, which is why it runs as the library loads.)
+[[maybe_unused]] const bool kNoExitHandler = H5dont_atexit() >= 0;
+
 herr_t collectMessage(unsigned n, const H5E_error2_t* e, void* data) {
     auto* text = static_cast<std::string*>(data);
     if (n > 0) *text += "; ";
@@ -67,6 +73,12 @@ Handle& Handle::operator=(Handle&& other) noexcept {
     return *this;
 }
 
+hid_t Handle::release() {
+    const hid_t id = id_;
+    id_ = -1;
+    return id;
+}
+
 void Handle::reset() {
     if (id_ >= 0 && closer_) closer_(id_);
     id_ = -1;
@@ -89,6 +101,11 @@ Handle createFile(const std::string& path, const std::string& file) {
 
 void flushFile(const Location& at) {
     if (H5Fflush(at.id, H5F_SCOPE_GLOBAL) < 0) throwError(at.file, "/", "cannot flush the file");
+}
+
+void closeFileQuietly(Handle& file) {
+    const hid_t id = file.release();
+    if (id >= 0 && H5Fclose(id) < 0) H5Eclear2(H5E_DEFAULT);
 }
 
 Handle createGroup(const Location& parent, const std::string& name) {
@@ -152,6 +169,10 @@ RowWriter::RowWriter(const Location& at, const std::string& name, hid_t type,
 
 void RowWriter::write(hsize_t row, hsize_t rows, const void* data) {
     if (rows == 0) return;
+    // HDF5's error printing is per thread (a thread-safe build): blocks are
+    // written from the run's threads, whose errors come back as Error too.
+    thread_local const bool quiet = H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr) >= 0;
+    (void)quiet;
     if (raw_) {
         std::vector<hsize_t> offset(dims_.size(), 0);
         offset[0] = row;

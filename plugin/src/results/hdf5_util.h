@@ -25,6 +25,8 @@ class Handle {
     Handle& operator=(const Handle&) = delete;
     hid_t get() const { return id_; }
     void reset();
+    /// Gives up ownership: the id is no longer closed by this handle.
+    hid_t release();
 
   private:
     hid_t id_ = -1;
@@ -47,6 +49,9 @@ struct Location {
 Handle createFile(const std::string& path, const std::string& file);
 /// Flushes the whole file `at` (any location in it) to disk.
 void flushFile(const Location& at);
+/// Closes a file that is being discarded, without an error: if HDF5 cannot
+/// close it (its last flush failed), the id is given up, never closed twice.
+void closeFileQuietly(Handle& file);
 
 Handle createGroup(const Location& parent, const std::string& name);
 /// Group at `parent/name`, creating intermediate groups as needed.

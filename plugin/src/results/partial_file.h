@@ -11,7 +11,7 @@ namespace jointkin {
 
 class PartialFile {
   public:
-    /// Creates `path.partial-<pid>`. Throws Error naming `path` if its folder
+    /// Creates makeTemporaryPath(path). Throws Error naming `path` if its folder
     /// does not exist or the file cannot be created.
     explicit PartialFile(const std::string& path);
     /// Without commit(): closes and removes the temporary file.
@@ -24,9 +24,8 @@ class PartialFile {
     /// Flushes and closes the file and renames it to the final path. Every
     /// group or dataset opened in it must be closed first.
     void commit();
-    /// Closes the file and leaves it under its temporary name (an interrupted
-    /// run whose finished subjects a rerun takes); returns that name.
-    std::string abandon();
+    /// `path.partial-<pid>` of this process: the temporary name.
+    static std::string makeTemporaryPath(const std::string& path);
 
   private:
     std::string path_, tempPath_;

@@ -381,12 +381,14 @@ void ResultFile::commit() {
     impl_->file.commit();
 }
 
-std::string ResultFile::abandon() {
+void ResultFile::markInterrupted(const std::string& signalName) {
     std::lock_guard<std::mutex> lock(impl_->mutex);
-    impl_->open.clear();
-    impl_->modelsGroup.reset();
-    impl_->subjectsGroup.reset();
-    return impl_->file.abandon();
+    const h5::Location root = impl_->file.getRoot();
+    h5::writeAttribute(root.id, root, "interrupted", signalName);
+}
+
+std::string makeTemporaryPath(const std::string& output) {
+    return PartialFile::makeTemporaryPath(output);
 }
 
 void ResultFile::writeSubject(const SubjectResult& subject) {
@@ -424,6 +426,7 @@ void ResultFile::beginSubject(const SubjectResult& subject, const Model& model,
                        std::string(toString(subject.staticMarkers->fileUnit)));
     h5::writeAttribute(at.id, at, "static_frames",
                        static_cast<long>(subject.staticMarkers->frameCount()));
+    if (!subject.resumeKey.empty()) h5::writeAttribute(at.id, at, "resume_key", subject.resumeKey);
 
     h5::Handle keepCalibration;
     const h5::Location calibration = h5::makeChild(at, "calibration", keepCalibration);

@@ -22,6 +22,7 @@ ResultFileInfo readResultFileInfo(const std::string& path) {
     const h5::Location root{file.get(), path, "/"};
     ResultFileInfo info;
     info.angleUnit = readText(root, "angle_unit");
+    info.interrupted = readText(root, "interrupted");
     h5::Handle keepProvenance, keepSubjects;
     const h5::Location provenance = h5::openGroup(root, "provenance", keepProvenance);
     info.modelSha256 = readText(provenance, "model_sha256");
@@ -37,6 +38,7 @@ ResultFileInfo readResultFileInfo(const std::string& path) {
         const std::string kind = toString(s.checksum);
         s.staticDigest = readText(at, "static_" + kind);
         s.modelSha256 = readText(at, "model_sha256");
+        s.resumeKey = readText(at, "resume_key");
         if (s.modelSha256.empty()) s.modelSha256 = info.modelSha256;  // layout 1.0
         if (h5::hasLink(at, "trials")) {
             h5::Handle keepTrials;

@@ -9,6 +9,7 @@
 #include "results/hdf5_util.h"
 #include "results/partial_file.h"
 #include "results/result_layout.h"
+#include "support/output_lock.h"
 
 namespace jointkin {
 namespace {
@@ -52,6 +53,7 @@ void mergeResultFiles(const std::vector<SubjectSource>& subjects, const std::str
                       const std::string& commandLine) {
     if (subjects.empty()) throw Error(ErrorContext{output, 0, "", -1}, "nothing to merge");
     std::map<std::string, ResultFileInfo> infos = readSourceInfos(subjects);
+    const OutputLock lock(output);
     PartialFile out(output);
     const h5::Location root = out.getRoot();
     writeRootAttributes(root, infos[subjects.front().file].angleUnit);
@@ -59,6 +61,12 @@ void mergeResultFiles(const std::vector<SubjectSource>& subjects, const std::str
     for (const auto& [file, info] : infos) sources.push_back(file);
     h5::writeAttribute(root.id, root, "merged_from", sources);
     h5::writeAttribute(root.id, root, "merge_command_line", commandLine);
+    // A merge of an interrupted run's file is as incomplete as that file.
+    for (const auto& [file, info] : infos)
+        if (!info.interrupted.empty()) {
+            h5::writeAttribute(root.id, root, "interrupted", info.interrupted);
+            break;
+        }
     {
         const h5::Handle file = openResultFile(subjects.front().file);
         h5::copyObject({file.get(), subjects.front().file, "/"}, "/provenance", root,

@@ -25,14 +25,37 @@ class ModelDigests {
 // running (killed, or stopped by a crash): what a resume can take from.
 std::vector<std::string> findStalePartials(const std::string& output);
 
-// Subjects already finished by an earlier run with the same model and the
-// same input files (by SHA-256): id -> file holding them. Looks in
+// Everything besides the model text and the input files that decides a
+// subject's numbers or what the file holds of it, one "name=value" line
+// each, names as a user knows them ("angle units=deg"): the program
+// version, the digests of the model's includes, the input unit, lab axes,
+// marker map, side, gap fill, low-pass, angle units, poses, compression and
+// checksums. Written as the subject's resume_key; a subject is resumed only
+// when it is equal.
+std::string makeResumeKey(const Setup& setup, const SubjectSpec& subject);
+
+// Why an earlier subject is not taken: "angle units, poses changed" (the
+// names of the lines of two resume keys that differ), or "made by an older
+// jointkin" for a subject without a key. "" when they are equal.
+std::string compareResumeKeys(const std::string& earlier, const std::string& now);
+
+// Subjects of an earlier run to take instead of computing them.
+struct FinishedSubjects {
+    std::map<std::string, std::string> files;  ///< id -> the file holding it
+    /// id -> why a subject an earlier run finished is computed again: "model
+    /// changed", "input files changed", or compareResumeKeys().
+    std::map<std::string, std::string> notTaken;
+};
+
+// Subjects already finished by an earlier run with the same model, the same
+// input files (by their digests) and the same resume key. Looks in
 // setup.outputPath and in `partials` (findStalePartials: subjects there are
 // taken only where their status says "ok", which is written after their data
-// are on disk); a file it cannot read is warned about and ignored.
-std::map<std::string, std::string> findFinishedSubjects(const Setup& setup,
-                                                        const std::vector<std::string>& partials,
-                                                        ModelDigests& modelDigests,
-                                                        const RunCallbacks& callbacks);
+// are on disk); a file it cannot read is warned about and ignored. `keys`:
+// makeResumeKey() of each subject of the setup, by id.
+FinishedSubjects findFinishedSubjects(const Setup& setup, const std::vector<std::string>& partials,
+                                      ModelDigests& modelDigests,
+                                      const std::map<std::string, std::string>& keys,
+                                      const RunCallbacks& callbacks);
 
 }  // namespace jointkin

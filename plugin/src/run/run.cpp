@@ -2,7 +2,7 @@
 // file) or computed and streamed into the one output file.
 #include "jointkin/run.h"
 
-#include <sys/stat.h>
+#include <signal.h>
 
 #include <algorithm>
 #include <chrono>
@@ -12,48 +12,17 @@
 
 #include "jointkin/checksum.h"
 #include "jointkin/error.h"
+#include "run/output_guard.h"
 #include "run/resume.h"
 #include "run/subject_pipeline.h"
 #include "run/subject_scheduler.h"
+#include "support/output_lock.h"
 
 namespace jointkin {
 namespace {
 
-// Refuses an output that is one of the run's inputs: the setup, a model, a
-// static or dynamic trial of any subject, however the path is spelled (the
-// same device and inode: "./a/../b.mat", a symlink, a hard link).
-void checkOutputIsNoInput(const Setup& setup) {
-    struct stat out {};
-    if (::stat(setup.outputPath.c_str(), &out) != 0) return;  // a new file is no input
-    auto check = [&](const std::string& input, const std::string& role) {
-        struct stat in {};
-        if (input.empty() || ::stat(input.c_str(), &in) != 0) return;
-        if (in.st_dev == out.st_dev && in.st_ino == out.st_ino)
-            throw Error(ErrorContext{setup.outputPath, 0, "", -1},
-                        "the output is the same file as the " + role + " '" + input +
-                            "'; nothing was written: choose another --out or <Output path>");
-    };
-    check(setup.sourceFile, "setup");
-    check(setup.modelFile, "model");
-    for (const SubjectSpec& subject : setup.subjects) {
-        check(setup.modelFileFor(subject), "model of subject '" + subject.id + "'");
-        check(subject.staticPath, "static trial of subject '" + subject.id + "'");
-        for (const TrialSpec& trial : subject.trials)
-            check(trial.path, "trial '" + trial.name + "' of subject '" + subject.id + "'");
-    }
-}
-
-// The output folder, made if it is missing, before any work goes into it.
-void makeOutputFolder(const Setup& setup) {
-    const std::filesystem::path output(setup.outputPath);
-    const std::filesystem::path folder = output.has_parent_path() ? output.parent_path() : ".";
-    std::error_code error;
-    if (std::filesystem::is_directory(folder, error)) return;
-    std::filesystem::create_directories(folder, error);
-    if (error || !std::filesystem::is_directory(folder))
-        throw Error(ErrorContext{setup.outputPath, 0, "", -1},
-                    "cannot create the output folder '" + folder.string() +
-                        "': " + (error ? error.message() : "it is not a folder"));
+const char* nameSignal(int signal) {
+    return signal == SIGINT ? "SIGINT" : signal == SIGTERM ? "SIGTERM" : "a signal";
 }
 
 }  // namespace
@@ -72,8 +41,10 @@ std::vector<const SubjectSpec*> selectShard(const Setup& setup, int index, int c
     return selected;
 }
 
-RunReport runSetup(const Setup& setup, const std::string& commandLine,
-                   const RunCallbacks& callbacks, const RunOptions& runOptions) {
+namespace {
+
+RunReport runSetupChecked(const Setup& setup, const std::string& commandLine,
+                          const RunCallbacks& callbacks, const RunOptions& runOptions) {
     const auto start = std::chrono::steady_clock::now();
     auto elapsed = [&] {
         return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -87,14 +58,20 @@ RunReport runSetup(const Setup& setup, const std::string& commandLine,
     options.setupText = setup.sourceText;
     ModelDigests modelDigests(setup);
 
-    // 1. Where the output goes, and what an earlier run already finished:
-    // the output itself, or the temporary file of a run that was killed.
-    checkOutputIsNoInput(setup);
-    makeOutputFolder(setup);
+    // 1. Where the output goes, checked before any work, and held against
+    // other runs; then what an earlier run already finished: the output
+    // itself, or the temporary file of a run that was killed.
+    checkOutputPlace(setup, makeTemporaryPath(setup.outputPath),
+                     OutputLock::makeLockPath(setup.outputPath));
+    const OutputLock lock(setup.outputPath, runOptions.waitForLock ? callbacks.warn : nullptr);
     const std::vector<std::string> stale = findStalePartials(setup.outputPath);
-    const std::map<std::string, std::string> finished =
-        runOptions.redo ? std::map<std::string, std::string>()
-                        : findFinishedSubjects(setup, stale, modelDigests, callbacks);
+    std::map<std::string, std::string> keys;
+    for (const SubjectSpec& subject : setup.subjects)
+        keys[subject.id] = makeResumeKey(setup, subject);
+    const FinishedSubjects earlier =
+        runOptions.redo ? FinishedSubjects()
+                        : findFinishedSubjects(setup, stale, modelDigests, keys, callbacks);
+    const std::map<std::string, std::string>& finished = earlier.files;
 
     // 2. This shard's subjects: resumed ones are done, the others to compute.
     const std::vector<const SubjectSpec*> subjects =
@@ -108,6 +85,9 @@ RunReport runSetup(const Setup& setup, const std::string& commandLine,
         if (finished.count(subjects[i]->id)) {
             report.subjects[i].ok = report.subjects[i].resumed = true;
         } else {
+            if (const auto it = earlier.notTaken.find(subjects[i]->id);
+                it != earlier.notTaken.end())
+                report.subjects[i].notResumedBecause = it->second;
             todo.push_back(subjects[i]);
             todoIndex.push_back(i);
         }
@@ -134,23 +114,34 @@ RunReport runSetup(const Setup& setup, const std::string& commandLine,
     std::vector<InputFile> modelSources;
     for (const SubjectSpec* spec : todo)
         modelSources.push_back({setup.modelFileFor(*spec), modelDigests.find(*spec)});
+    // A write error of the output stops every subject: the disk is full or
+    // gone, and the run ends with it (the previous output untouched).
+    std::atomic<bool> outputFailed{false};
+    std::string outputError;
+    const auto shouldStop = [&] {
+        return (runOptions.stop && runOptions.stop->load() != 0) || outputFailed.load();
+    };
     {
-        const std::atomic<int>* stop = runOptions.stop;
         SubjectScheduler scheduler(todo.size(), jobs, [&](size_t k) {
-            if (stop && stop->load() != 0) {  // no new subject after a stop
+            if (shouldStop()) {  // no new subject after a stop
                 auto skipped = std::make_unique<SubjectWork>();
                 skipped->interrupted = true;
                 return skipped;
             }
-            return computeSubject(setup, *todo[k], callbacks, jobs == 1,
-                                  {file, modelSources[k], stream, stop});
+            const SubjectOutput output{file, modelSources[k], stream, shouldStop,
+                                       keys.at(todo[k]->id)};
+            std::unique_ptr<SubjectWork> work =
+                computeSubject(setup, *todo[k], callbacks, jobs == 1, output);
+            if (work->outputFailed) outputFailed.store(true);
+            return work;
         });
         int done = static_cast<int>(subjects.size() - todo.size());
         for (size_t taken = 0; taken < todo.size(); ++taken) {
             auto [k, work] = scheduler.takeNext();
             const SubjectSpec& spec = *todo[k];
             SubjectOutcome& outcome = report.subjects[todoIndex[k]];
-            if (work->interrupted) {
+            if (work->outputFailed && outputError.empty()) outputError = work->error;
+            if (work->interrupted || work->outputFailed) {
                 outcome.error = "not computed: the run was stopped";
                 work.reset();
                 scheduler.release();
@@ -178,17 +169,53 @@ RunReport runSetup(const Setup& setup, const std::string& commandLine,
         }
     }
 
-    // 5. A stopped run keeps what it finished for a resume; a run in which no
-    // subject succeeded produced nothing worth a file.
+    // 5. A failed write leaves nothing: the temporary file goes with `file`.
+    // A stopped run publishes what it finished, marked as interrupted, for a
+    // rerun to resume from; with nothing finished it writes nothing. A run in
+    // which no subject succeeded produced nothing worth a file.
+    if (!outputError.empty()) {
+        const bool full = outputError.find("No space left on device") != std::string::npos;
+        throw Error(ErrorContext{setup.outputPath, 0, "", -1},
+                    std::string("could not write the result file") +
+                        (full ? ": the disk is full; free some space or choose an output "
+                                "elsewhere"
+                              : "") +
+                        ". Nothing was written (an earlier file there is kept). What failed: " +
+                        outputError);
+    }
+    const int succeeded = static_cast<int>(report.subjects.size()) - report.countFailed();
     if (runOptions.stop && runOptions.stop->load() != 0) {
         report.interrupted = runOptions.stop->load();
-        report.partialPath = file.abandon();
-    } else if (report.countFailed() < static_cast<int>(report.subjects.size())) {
+        if (succeeded > 0) {
+            file.markInterrupted(nameSignal(report.interrupted));
+            file.commit();
+            report.written = true;
+        }
+    } else if (succeeded > 0) {
         file.commit();
-        for (const std::string& partial : stale) std::filesystem::remove(partial);
+        report.written = true;
     }
+    if (report.written)
+        for (const std::string& partial : stale) {
+            std::error_code
+                error;  // a stale file left behind harms nothing: the next run looks again
+            std::filesystem::remove(partial, error);
+        }
     report.seconds = elapsed();
     return report;
+}
+
+}  // namespace
+
+RunReport runSetup(const Setup& setup, const std::string& commandLine,
+                   const RunCallbacks& callbacks, const RunOptions& runOptions) {
+    try {
+        return runSetupChecked(setup, commandLine, callbacks, runOptions);
+    } catch (const std::filesystem::filesystem_error& e) {  // none expected: every call is checked
+        throw Error(ErrorContext{setup.outputPath, 0, "", -1},
+                    std::string("file system error: ") + e.code().message() + " (" + e.what() +
+                        "); nothing was written: check the output folder");
+    }
 }
 
 }  // namespace jointkin

@@ -73,6 +73,7 @@ std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpe
     SubjectResult& subject = work->result;
     subject.id = spec.id;
     subject.side = spec.side;
+    subject.resumeKey = output.resumeKey;
     bool begun = false;
     try {
         std::future<std::vector<std::string>> checksums = startChecksums(spec, setup.checksum);
@@ -106,7 +107,7 @@ std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpe
             streamTrialKinematics(
                 model, subject.calibration, imported.trial, output.stream,
                 [&](const KinematicsBlock& block) {
-                    if (output.stop && output.stop->load() != 0) throw Interrupted{};
+                    if (output.shouldStop && output.shouldStop()) throw Interrupted{};
                     stream->write(block);
                     trial.summary.add(block);
                 },
@@ -134,6 +135,7 @@ std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpe
         }
     } catch (const Error& e) {
         work->error = e.what();
+        work->outputFailed = e.where().file == setup.outputPath;
         if (begun) {
             try {
                 output.file.discardSubject(spec.id);

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <deque>
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -18,16 +19,18 @@ struct SubjectWork {
     MarkerTrial staticTrial;
     std::deque<MarkerTrial> trials;  // stable addresses
     std::string error;
-    bool interrupted = false;  ///< stopped by RunOptions::stop; nothing of it kept
+    bool interrupted = false;   ///< stopped by RunOptions::stop; nothing of it kept
+    bool outputFailed = false;  ///< `error` is the output file's: the run cannot go on
     long frames = 0;
 };
 
 /// Where and how computeSubject() writes.
 struct SubjectOutput {
     ResultFile& file;
-    InputFile modelSource;                   ///< the subject's model file and SHA-256
-    StreamOptions stream;                    ///< blocks and threads of each trial
-    const std::atomic<int>* stop = nullptr;  ///< RunOptions::stop
+    InputFile modelSource;             ///< the subject's model file and SHA-256
+    StreamOptions stream;              ///< blocks and threads of each trial
+    std::function<bool()> shouldStop;  ///< checked before each block: drop the subject
+    std::string resumeKey;             ///< SubjectResult::resumeKey
 };
 
 /// Computes `spec` with its model (Setup::modelFor), streaming every trial
