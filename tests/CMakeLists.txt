@@ -95,6 +95,14 @@ if(JOINTKIN_PYTHON)
                    --work ${CMAKE_CURRENT_BINARY_DIR}/tmp/python_batch)
 endif()
 
+# Inputs kept, refused outputs, the lock, a full disk (tmpfs as root), resume keys.
+if(JOINTKIN_PYTHON)
+  add_test(NAME python_output_safety
+           COMMAND ${JOINTKIN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_output_safety.py
+                   --cli $<TARGET_FILE:jointkin_cli> --source ${PROJECT_SOURCE_DIR}
+                   --work ${CMAKE_CURRENT_BINARY_DIR}/tmp/python_output_safety)
+endif()
+
 # The floor plan: no include cycles and no upward ties between areas.
 if(JOINTKIN_PYTHON)
   add_test(NAME layers

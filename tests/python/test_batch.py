@@ -165,11 +165,13 @@ def main():
     if "subjects taken from an earlier run" not in result.stdout:
         fail("the second run did not resume:\n" + result.stdout[-1000:])
     expect_same(os.path.join(args.work, "kill.h5"), ref, "killed after %d subjects and resumed" % done_before)
-    if any(p.startswith("kill.h5.partial-") for p in os.listdir(args.work)):
-        fail("the resumed run left the killed run's temporary file behind")
+    if any(p.startswith("kill.h5.") for p in os.listdir(args.work)):
+        fail("the resumed run left the killed run's temporary or lock file behind: %s"
+             % [p for p in os.listdir(args.work) if p.startswith("kill.h5.")])
 
-    # 3b: Ctrl-C and SIGTERM stop the run cleanly (exit 130, 143), keep the
-    # finished subjects in the temporary file, and a rerun resumes them.
+    # 3b: Ctrl-C and SIGTERM stop the run cleanly (exit 130, 143): the
+    # finished subjects are published to the output, marked as interrupted,
+    # no temporary file is left, and a rerun resumes from the output.
     for sig, code in ((signal.SIGINT, 130), (signal.SIGTERM, 143)):
         name = "stop%d" % code
         write_setup(os.path.join(args.work, name + ".xml"), args.source, data, name + ".h5")
@@ -186,16 +188,24 @@ def main():
         process.wait()
         if process.returncode != code:
             fail("%s: exit %s, expected %d:\n%s" % (sig.name, process.returncode, code, rest))
-        if "finished subject(s) kept in" not in rest:
+        if "marked as an interrupted run" not in rest:
             fail("%s: the message does not say what was kept:\n%s" % (sig.name, rest))
-        if os.path.exists(os.path.join(args.work, name + ".h5")):
-            fail("%s: a stopped run left a file with the final name" % sig.name)
-        partials = [p for p in os.listdir(args.work) if p.startswith(name + ".h5.partial-")]
-        if len(partials) != 1:
-            fail("%s: expected one temporary file, found %s" % (sig.name, partials))
+        left = [p for p in os.listdir(args.work) if p.startswith(name + ".h5.")]
+        if left:
+            fail("%s: a stopped run left %s behind" % (sig.name, left))
+        with h5py.File(os.path.join(args.work, name + ".h5"), "r") as f:
+            if f.attrs.get("interrupted") != sig.name:
+                fail("%s: the output is not marked interrupted: %s" % (sig.name, dict(f.attrs)))
+            kept = sum(1 for s in f["subjects"] if f["subjects"][s].attrs["status"] == "ok")
+        if kept < 2:
+            fail("%s: the stopped run's output holds %d finished subjects, expected 2 or more"
+                 % (sig.name, kept))
         result = run(args.cli, os.path.join(args.work, name + ".xml"), check_exit=3)
-        if "subjects taken from an earlier run" not in result.stdout:
-            fail("%s: the rerun did not resume:\n%s" % (sig.name, result.stdout[-1000:]))
+        if "%d subjects taken from an earlier run" % kept not in result.stdout:
+            fail("%s: the rerun did not resume the %d:\n%s" % (sig.name, kept, result.stdout[-1000:]))
+        with h5py.File(os.path.join(args.work, name + ".h5"), "r") as f:
+            if "interrupted" in f.attrs:
+                fail("%s: the completed rerun is still marked interrupted" % sig.name)
         expect_same(os.path.join(args.work, name + ".h5"), ref, "stopped by %s and resumed" % sig.name)
 
     # 4: three shards of one setup in parallel, merged. Without --out each

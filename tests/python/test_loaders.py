@@ -392,7 +392,7 @@ def expected(path):
 def check_python_loader(c, jk, merged, exp, work, scripts):
     df = jk.load(merged)
     c.check(df.attrs.get("angle_unit") == exp["angle_unit"], "df.attrs angle_unit")
-    c.check(df.attrs.get("format_version") == "1.2", "df.attrs format_version")
+    c.check(df.attrs.get("format_version") == "1.3", "df.attrs format_version")
     c.check(list(df.columns[:7]) == jk.ID_COLUMNS and list(df.columns[-2:]) == ["valid", "flags"],
             f"tidy columns: {list(df.columns)}")
     c.check(len(df) == sum(len(e["time"]) for e in exp["trials"].values()),
@@ -665,7 +665,7 @@ def check_octave(c, merged, exp, work, scripts):
 def compare_dump(c, out, exp, what):
     nums, strs = parse_dump(out)
     want_n, want_s = {}, {}
-    want_s["info|format_version"] = ["1.2"]
+    want_s["info|format_version"] = ["1.3"]
     want_s["info|angle_unit"] = [exp["angle_unit"]]
     want_s["info|subjects"] = exp["subjects"]
     want_s["info|failed_subjects"] = [FAILED_SUBJECT]
