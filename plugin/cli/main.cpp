@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <exception>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -106,6 +107,9 @@ int main(int argc, char** argv) {
             if (command.app == chosen.front()) return command.run();
     } catch (const jointkin::Error& e) {
         std::fprintf(stderr, "jointkin: error: %s\n", e.what());
+    } catch (const std::filesystem::filesystem_error& e) {  // the library turns these into Error
+        std::fprintf(stderr, "jointkin: error: %s: %s; check that it exists and may be read\n",
+                     e.path1().c_str(), e.code().message().c_str());
     } catch (const std::exception& e) {
         std::fprintf(stderr, "jointkin: internal error: %s\n", e.what());
     }

@@ -56,11 +56,14 @@ PathPattern makePathPattern(const std::string& pattern, const ErrorContext& wher
 std::vector<std::pair<std::string, std::map<std::string, std::string>>> listPatternMatches(
     const PathPattern& pattern) {
     std::vector<std::pair<std::string, std::map<std::string, std::string>>> files;
-    if (!std::filesystem::is_directory(pattern.base)) return files;
-    for (const auto& entry : std::filesystem::recursive_directory_iterator(pattern.base)) {
-        if (!entry.is_regular_file()) continue;
-        const std::string relative =
-            std::filesystem::relative(entry.path(), pattern.base).generic_string();
+    std::error_code error;
+    if (!std::filesystem::is_directory(pattern.base, error)) return files;
+    std::filesystem::recursive_directory_iterator walk(pattern.base, error), end;
+    for (; !error && walk != end; walk.increment(error)) {
+        const std::filesystem::directory_entry& entry = *walk;
+        std::error_code ignored;  // an entry that cannot be looked at is no trial
+        if (!entry.is_regular_file(ignored)) continue;
+        const std::string relative = entry.path().lexically_relative(pattern.base).generic_string();
         std::smatch m;
         if (!std::regex_match(relative, m, pattern.regex)) continue;
         std::map<std::string, std::string> values;
@@ -71,6 +74,10 @@ std::vector<std::pair<std::string, std::map<std::string, std::string>>> listPatt
         }
         if (consistent) files.emplace_back(entry.path().string(), values);
     }
+    if (error)
+        throw Error(ErrorContext{pattern.base, 0, "", -1},
+                    "cannot list the files below this folder: " + error.message() +
+                        "; check its permissions");
     std::sort(files.begin(), files.end());
     return files;
 }

@@ -2,12 +2,9 @@
 // options are unchanged.
 #include "run/resume.h"
 
-#include <signal.h>
 #include <unistd.h>
 
 #include <algorithm>
-#include <cerrno>
-
 #include <filesystem>
 #include <sstream>
 
@@ -160,9 +157,10 @@ std::vector<std::string> findStalePartials(const std::string& output) {
         if (name.compare(0, prefix.size(), prefix) != 0) continue;
         const std::string digits = name.substr(prefix.size());
         if (digits.empty() || digits.find_first_not_of("0123456789") != std::string::npos) continue;
-        const long pid = std::stol(digits);
-        if (pid != ::getpid() && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH)
-            stale.push_back((folder / name).string());
+        // The caller holds the output's lock, so no other run writes this
+        // output: every temporary file but ours is stale, whether its pid is
+        // gone, reused, or of another host.
+        if (digits != std::to_string(::getpid())) stale.push_back((folder / name).string());
     }
     std::sort(stale.begin(), stale.end());
     return stale;

@@ -23,6 +23,8 @@ class ModelDigests {
 
 // The temporary files `output.partial-<pid>` of runs that are no longer
 // running (killed, or stopped by a crash): what a resume can take from.
+// Call it holding the output's lock (OutputLock): then every such file but
+// this process's is stale.
 std::vector<std::string> findStalePartials(const std::string& output);
 
 // Everything besides the model text and the input files that decides a
