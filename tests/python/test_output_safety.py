@@ -218,6 +218,39 @@ def check_special_files(cli, case, big):
                    "a trial over the size limit", env=env)
 
 
+def start_and_freeze(cli, args, lock):
+    """Starts a run and stops it (SIGSTOP) as soon as it holds `lock`, before
+    its first subject can finish."""
+    process = subprocess.Popen([cli, "run", *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 60
+    while time.time() < deadline:
+        if os.path.exists(lock) and open(lock).read().startswith("%d " % process.pid):
+            process.send_signal(signal.SIGSTOP)
+            return process
+        if process.poll() is not None:
+            fail("the run ended before it could be stopped; make the trial longer")
+        time.sleep(0.001)
+    fail("the run never took its lock")
+
+
+def check_stop_before_any_subject(cli, case, work):
+    """SIGTERM before a subject is finished: nothing is written, the earlier
+    output (of other options, so nothing resumes) is left as it was."""
+    out = os.path.join(work, "stopped.h5")
+    if run(cli, case.args(out)).returncode != 0:
+        fail("the first run failed")
+    kept = digest(out)
+    process = start_and_freeze(cli, case.args(out, "--angle-units", "rad"), out + ".lock")
+    process.send_signal(signal.SIGTERM)
+    process.send_signal(signal.SIGCONT)
+    _, err = process.communicate(timeout=60)
+    if process.returncode != 143 or "nothing was written" not in err:
+        fail("SIGTERM before the first subject: exit %s\n%s" % (process.returncode, err))
+    if digest(out) != kept or leftovers(work):
+        fail("SIGTERM before the first subject: the earlier output changed or %s were left" % leftovers(work))
+    print("  SIGTERM before any subject finished: exit 143, nothing written, earlier output kept")
+
+
 def check_two_runs(cli, case, work):
     """The first run is frozen (SIGSTOP) while it holds the lock; the second
     must refuse, naming it; the first then finishes undisturbed."""
@@ -225,18 +258,7 @@ def check_two_runs(cli, case, work):
     reference = os.path.join(work, "two_reference.h5")
     if run(cli, case.args(reference)).returncode != 0:
         fail("the reference run failed")
-    first = subprocess.Popen([cli, "run", *case.args(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    lock = out + ".lock"
-    deadline = time.time() + 60
-    while time.time() < deadline:
-        if os.path.exists(lock) and open(lock).read().startswith("%d " % first.pid):
-            first.send_signal(signal.SIGSTOP)
-            break
-        if first.poll() is not None:
-            fail("the first run ended before the second could start; make the trial longer")
-        time.sleep(0.001)
-    else:
-        fail("the first run never took its lock")
+    first = start_and_freeze(cli, case.args(out), out + ".lock")
     try:
         result = run(cli, case.args(out), timeout=60)
         if result.returncode != 1 or "pid %d on host %s" % (first.pid, os.uname().nodename) not in result.stderr:
@@ -309,7 +331,7 @@ def check_rerun_with_other_options(cli, case, work):
 
 
 CHECKS = ["output_is_input", "unwritable_places", "special_files", "full_disk", "two_runs",
-          "rerun_with_other_options"]
+          "stop_before_any_subject", "rerun_with_other_options"]
 
 
 def main():
@@ -330,6 +352,7 @@ def main():
         "special_files": lambda: check_special_files(args.cli, case, big),
         "full_disk": lambda: check_full_disk(args.cli, case, big, args.work),
         "two_runs": lambda: check_two_runs(args.cli, big, args.work),
+        "stop_before_any_subject": lambda: check_stop_before_any_subject(args.cli, big, args.work),
         "rerun_with_other_options": lambda: check_rerun_with_other_options(args.cli, case, args.work),
     }
     assert list(checks) == CHECKS
