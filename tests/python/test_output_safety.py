@@ -264,6 +264,14 @@ def check_two_runs(cli, case, work):
         if result.returncode != 1 or "pid %d on host %s" % (first.pid, os.uname().nodename) not in result.stderr:
             fail("a second run on the same output did not refuse naming the first:\n" + result.stderr)
         print("  two runs at once: the second refused, naming pid %d" % first.pid)
+        # Ctrl-C while waiting gives up, touching nothing.
+        given_up = subprocess.Popen([cli, "run", *case.args(out), "--wait-lock"],
+                                    stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        time.sleep(1)
+        given_up.send_signal(signal.SIGINT)
+        _, err = given_up.communicate(timeout=60)
+        if given_up.returncode != 1 or "stopped while waiting for pid %d" % first.pid not in err:
+            fail("Ctrl-C while waiting for the lock: exit %s\n%s" % (given_up.returncode, err))
         waiting = subprocess.Popen([cli, "run", *case.args(out), "--wait-lock"],
                                    stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         time.sleep(1)

@@ -63,7 +63,8 @@ RunReport runSetupChecked(const Setup& setup, const std::string& commandLine,
     // itself, or the temporary file of a run that was killed.
     checkOutputPlace(setup, makeTemporaryPath(setup.outputPath),
                      OutputLock::makeLockPath(setup.outputPath));
-    const OutputLock lock(setup.outputPath, runOptions.waitForLock ? callbacks.warn : nullptr);
+    const OutputLock lock(setup.outputPath, runOptions.waitForLock ? callbacks.warn : nullptr,
+                          runOptions.stop);
     const std::vector<std::string> stale = findStalePartials(setup.outputPath);
     std::map<std::string, std::string> keys;
     for (const SubjectSpec& subject : setup.subjects)

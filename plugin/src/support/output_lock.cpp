@@ -37,7 +37,8 @@ std::string OutputLock::makeLockPath(const std::string& output) {
     return output + ".lock";
 }
 
-OutputLock::OutputLock(const std::string& output, const OnWait& onWait)
+OutputLock::OutputLock(const std::string& output, const OnWait& onWait,
+                       const std::atomic<int>* stop)
     : path_(makeLockPath(output)) {
     const ErrorContext where{output, 0, "", -1};
     // A holder removes the file before it releases the lock, so a lock taken
@@ -62,7 +63,12 @@ OutputLock::OutputLock(const std::string& output, const OnWait& onWait)
                                        "(or add --wait-lock), or choose another --out");
             }
             onWait("waiting for " + holder + ", which is writing " + output);
-            while (::flock(fd_, LOCK_EX) != 0 && errno == EINTR) {
+            while (::flock(fd_, LOCK_EX) != 0) {  // EINTR: a signal came
+                if (errno != EINTR || (stop && stop->load() != 0)) {
+                    ::close(fd_);
+                    throw Error(where,
+                                "stopped while waiting for " + holder + "; nothing was done");
+                }
             }
         }
         if (isSameFile(fd_, path_)) break;

@@ -3,6 +3,7 @@
 // holder so a second run can say who has it (docs/output-safety.md).
 #pragma once
 
+#include <atomic>
 #include <functional>
 #include <string>
 
@@ -15,9 +16,11 @@ class OutputLock {
 
     /// Takes the lock of `output`. When another process holds it: throws Error
     /// naming `output` and that process (pid and host), or, with `onWait`,
-    /// tells it and blocks until the lock is free. An Error naming the lock
-    /// file when it cannot be made (the folder is checked before).
-    explicit OutputLock(const std::string& output, const OnWait& onWait = nullptr);
+    /// tells it and blocks until the lock is free or a signal sets `stop`
+    /// (then an Error saying nothing was done). An Error naming the lock file
+    /// when it cannot be made (the folder is checked before).
+    explicit OutputLock(const std::string& output, const OnWait& onWait = nullptr,
+                        const std::atomic<int>* stop = nullptr);
     /// Removes the lock file and releases the lock.
     ~OutputLock();
     OutputLock(const OutputLock&) = delete;
