@@ -239,14 +239,14 @@ def check_stop_before_any_subject(cli, case, work):
     out = os.path.join(work, "stopped.h5")
     if run(cli, case.args(out)).returncode != 0:
         fail("the first run failed")
-    kept = digest(out)
+    kept, inputs = digest(out), snapshot(case.inputs())
     process = start_and_freeze(cli, case.args(out, "--angle-units", "rad"), out + ".lock")
     process.send_signal(signal.SIGTERM)
     process.send_signal(signal.SIGCONT)
     _, err = process.communicate(timeout=60)
     if process.returncode != 143 or "nothing was written" not in err:
         fail("SIGTERM before the first subject: exit %s\n%s" % (process.returncode, err))
-    if digest(out) != kept or leftovers(work):
+    if digest(out) != kept or leftovers(work) or snapshot(case.inputs()) != inputs:
         fail("SIGTERM before the first subject: the earlier output changed or %s were left" % leftovers(work))
     print("  SIGTERM before any subject finished: exit 143, nothing written, earlier output kept")
 
@@ -258,6 +258,7 @@ def check_two_runs(cli, case, work):
     reference = os.path.join(work, "two_reference.h5")
     if run(cli, case.args(reference)).returncode != 0:
         fail("the reference run failed")
+    inputs = snapshot(case.inputs())
     first = start_and_freeze(cli, case.args(out), out + ".lock")
     try:
         result = run(cli, case.args(out), timeout=60)
@@ -287,8 +288,8 @@ def check_two_runs(cli, case, work):
     if waiting.returncode != 0 or "waiting for pid %d" % first.pid not in err:
         fail("--wait-lock: exit %d\n%s" % (waiting.returncode, err))
     expect_same(out, reference, "the run that waited")
-    if leftovers(work):
-        fail("two runs left %s" % leftovers(work))
+    if leftovers(work) or snapshot(case.inputs()) != inputs:
+        fail("two runs left %s or changed an input" % leftovers(work))
     print("  --wait-lock: waited for the first, then wrote the same file")
 
 
