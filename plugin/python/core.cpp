@@ -420,11 +420,12 @@ py::dict runSetupFile(const std::string& path, const std::optional<std::string>&
     py::list subjects;
     for (const jk::SubjectOutcome& s : report.subjects)
         subjects.append(py::dict(py::arg("id") = s.id, py::arg("ok") = s.ok,
-                                 py::arg("resumed") = s.resumed, py::arg("error") = s.error));
+                                 py::arg("resumed") = s.resumed, py::arg("error") = s.error,
+                                 py::arg("not_resumed_because") = s.notResumedBecause));
     py::dict result(py::arg("output") = setup.outputPath, py::arg("subjects") = subjects,
                     py::arg("frames") = report.frames, py::arg("seconds") = report.seconds,
                     py::arg("interrupted") = report.interrupted,
-                    py::arg("partial_path") = report.partialPath);
+                    py::arg("written") = report.written);
     if (callbackError) std::rethrow_exception(callbackError);
     return result;
 }

@@ -15,10 +15,12 @@ function data = jointkin_load(file)
 %   matlab.lang.makeValidName, kept unique among its siblings and apart from
 %   the fixed fields below; the original names are always in the info fields):
 %
-%   data.info              file attributes: format, format_version ('1.1'),
+%   data.info              file attributes: format, format_version ('1.3'),
 %                          program, program_version, created_utc,
 %                          angle_unit, length_unit, time_unit, file,
 %                          provenance (model_file, model_sha256, command_line),
+%                          interrupted ('SIGINT'/'SIGTERM', only in the file
+%                          of a stopped run; it holds the finished subjects),
 %                          subjects (HDF5 names), subject_fields (their fields),
 %                          failed_subjects, failed_errors (subjects a batch run
 %                          could not process, status "failed": skipped)
@@ -93,6 +95,13 @@ function data = jointkin_load(file)
                 'format_version', sprintf('%d.%d', major, minor));
   info = jk_copy_atts(h5, '/', info, {'program', 'program_version', 'created_utc', ...
                                       'angle_unit', 'length_unit', 'time_unit'});
+  % a run stopped by SIGINT/SIGTERM publishes only the subjects it finished
+  if jk_has_att(h5, '/', 'interrupted')
+    info.interrupted = jk_text(jk_att(h5, '/', 'interrupted'));
+    warning('jointkin_load:interrupted', ...
+            '%s: written by a run stopped by %s; it holds only the subjects finished by then (rerun the same command to complete it)', ...
+            file, info.interrupted);
+  end
   info.provenance = struct();
   if jk_is_group(h5, '/provenance')
     info.provenance = jk_copy_atts(h5, '/provenance', struct(), ...

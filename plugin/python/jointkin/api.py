@@ -240,7 +240,10 @@ class Calibration:
 
 class RunReport:
     """What a run did: output (the file), subjects [{"id", "ok", "resumed",
-    "error"}], frames, seconds, failed ({id: error})."""
+    "error", "not_resumed_because"}], frames, seconds, failed ({id: error}),
+    interrupted (the signal that stopped the run, 0 if none: the finished
+    subjects are then in the output, marked interrupted) and written
+    (whether the output file was written)."""
 
     def __init__(self, d):
         self.output = d["output"]
@@ -248,7 +251,7 @@ class RunReport:
         self.frames = d["frames"]
         self.seconds = d["seconds"]
         self.interrupted = d["interrupted"]
-        self.partial_path = d["partial_path"]
+        self.written = d["written"]
 
     @property
     def failed(self):

@@ -32,13 +32,15 @@ The tidy table (one row per frame and angle set):
   df.attrs["angle_unit"]); NaN where the frame could not be computed.
 - `valid` (bool) and `flags` (uint8) are the joint's per-frame datasets, so
   they repeat for every angle set of the joint; see the layout for flag bits.
-- df.attrs: "source" (the path), "format_version" ("1.1"), "angle_unit",
+- df.attrs: "source" (the path), "format_version" ("1.3"), "angle_unit",
   "length_unit", "time_unit", "program_version", "angle_columns" (list) and
   "angle_sets": {subject: {joint: {set: {"columns", "units", "sequence",
   "rotation_type", "sequence_rotation", "signs", "offsets", "positive",
   "gimbal_margin"}}}} from the angle datasets' attributes, per subject,
   because subjects of one file may have different models (a left and a right
   leg have different signs). angle_set_meta(df, joint, set, subject) reads it.
+  "interrupted" ("SIGINT"/"SIGTERM") only in the file of a stopped run, which
+  holds just the subjects finished by then; reading one also warns.
 
 The reader accepts format "jointkin-results" with format_version_major 1 and
 any minor version; anything else raises FormatError. No loop runs over frames.
@@ -197,6 +199,13 @@ def file_info(f, path):
                  "created_utc"):
         if name in f.attrs:
             info[name] = _text(f.attrs[name])
+    if "interrupted" in f.attrs:
+        # A run stopped by a signal publishes the subjects it finished, so
+        # that a rerun resumes; the file is not the whole of its setup.
+        info["interrupted"] = _text(f.attrs["interrupted"])
+        warnings.warn(f"{path}: written by a run stopped by {info['interrupted']}; it holds only "
+                      "the subjects finished by then (rerun the same command to complete it)",
+                      stacklevel=3)
     return info
 
 

@@ -22,6 +22,7 @@
 
 #include "jointkin/error.h"
 #include "jointkin/trial_io.h"
+#include "support/input_file.h"
 #include "support/numbers.h"
 #include "support/text.h"
 
@@ -132,6 +133,7 @@ double findMedian(std::vector<double> values) {
 }  // namespace
 
 MarkerTrial readTrcTrial(const std::string& path, const TrialReadOptions& options) {
+    checkInputFile(path, InputKind::Trial);
     LineSource source(path);
     if (!source.isOpen()) throw Error({path, 0, "", -1}, "cannot open the file");
     std::string line;
