@@ -1,15 +1,19 @@
 // jointkin inspect: what a trial file holds, and an export to wide CSV.
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "args.h"
 #include "commands.h"
 #include "jointkin/c3d_reader.h"
+#include "jointkin/error.h"
 #include "jointkin/trial_io.h"
 #include "jointkin/trial_summary.h"
 
@@ -17,7 +21,7 @@ namespace jointkin::cli {
 namespace {
 
 struct InspectOptions {
-    std::string file, csvOut;
+    std::string file, csvOut, outputsCsvOut;
     std::optional<LengthUnit> unit;
 };
 
@@ -86,6 +90,49 @@ void printC3dChannels(const std::string& path) {
     }
 }
 
+// The points of a C3D file that are not markers (Plug-in Gait's angles,
+// joint forces ...), as a wide CSV in their own units: a header line
+// "time,<label>_X,<label>_Y,<label>_Z,...", then one line per frame with the
+// time in seconds as the trial's; a missing sample is an empty field. For
+// comparing jointkin with the outputs a lab's own pipeline stored.
+void writeC3dOutputsCsv(const std::string& path, const std::string& out) {
+    const C3dFile file = readC3dFile(path);
+    std::vector<int> points;
+    for (int m = 0; m < file.pointCount(); ++m)
+        if (!file.pointTypes[static_cast<std::size_t>(m)].empty()) points.push_back(m);
+    if (points.empty())
+        throw Error({path, 0, "POINT", -1},
+                    "the file has no points other than markers (POINT:ANGLES, FORCES, ...): "
+                    "nothing for --outputs-csv");
+    std::FILE* f = std::fopen(out.c_str(), "w");
+    if (!f)
+        throw Error({out, 0, "", -1},
+                    "cannot write the file: " + std::string(std::strerror(errno)));
+    std::fprintf(f, "time");
+    for (int m : points) {
+        const std::string& label = file.labels[static_cast<std::size_t>(m)];
+        std::fprintf(f, ",%s_X,%s_Y,%s_Z", label.c_str(), label.c_str(), label.c_str());
+    }
+    std::fprintf(f, "\n");
+    for (long frame = 0; frame < file.frameCount(); ++frame) {
+        std::fprintf(
+            f, "%.17g",
+            (static_cast<double>(file.firstFrame - 1) + static_cast<double>(frame)) / file.rate_hz);
+        for (int m : points)
+            for (int axis = 0; axis < 3; ++axis) {
+                const double v = file.points[static_cast<std::size_t>(m)](axis, frame);
+                if (std::isnan(v))
+                    std::fprintf(f, ",");
+                else
+                    std::fprintf(f, ",%.9g", v);
+            }
+        std::fprintf(f, "\n");
+    }
+    if (std::fclose(f) != 0)
+        throw Error({out, 0, "", -1},
+                    "cannot write the file: " + std::string(std::strerror(errno)));
+}
+
 int inspect(const InspectOptions& o) {
     TrialReadOptions readOptions;
     readOptions.unit = o.unit;
@@ -105,6 +152,14 @@ int inspect(const InspectOptions& o) {
         writeTrialCsv(trial, o.csvOut);
         std::printf("wrote %s (wide CSV, mm)\n", o.csvOut.c_str());
     }
+    if (!o.outputsCsvOut.empty()) {
+        if (format->read != &readC3dTrial)
+            throw Error({o.file, 0, "", -1},
+                        "--outputs-csv needs a C3D file (its POINT:ANGLES, FORCES ... points)");
+        writeC3dOutputsCsv(o.file, o.outputsCsvOut);
+        std::printf("wrote %s (wide CSV of the points that are not markers, in their own units)\n",
+                    o.outputsCsvOut.c_str());
+    }
     return kExitOk;
 }
 
@@ -113,13 +168,14 @@ int inspect(const InspectOptions& o) {
 Command addInspectCommand(CLI::App& app) {
     CLI::App* command = addCommand(
         app, "inspect", "what a trial file holds: labels, frames, rate, units, gaps",
-        "jointkin inspect FILE [--units mm|cm|m] [--csv OUT.csv]",
-        std::string("Prints what a trial file holds: format, frame count, rate and where it\n"
-                    "came from (the file's declaration, checked against the time column, or the\n"
-                    "time column), time range, unit and where it came from, and per marker the\n"
-                    "number of missing samples. Of a C3D file also the points that are not markers\n"
-                    "(POINT:ANGLES, FORCES, MOMENTS, POWERS ...) and the analog channels, with\n"
-                    "their units; jointkin run reads only the markers.\n\n") +
+        "jointkin inspect FILE [--units mm|cm|m] [--csv OUT.csv] [--outputs-csv OUT.csv]",
+        std::string(
+            "Prints what a trial file holds: format, frame count, rate and where it\n"
+            "came from (the file's declaration, checked against the time column, or the\n"
+            "time column), time range, unit and where it came from, and per marker the\n"
+            "number of missing samples. Of a C3D file also the points that are not markers\n"
+            "(POINT:ANGLES, FORCES, MOMENTS, POWERS ...) and the analog channels, with\n"
+            "their units; jointkin run reads only the markers.\n\n") +
             describeTrialFormatsForHelp() + "\n");
     const auto o = std::make_shared<InspectOptions>();
     command->add_option("FILE", o->file, "the trial file")->required();
@@ -131,6 +187,12 @@ Command addInspectCommand(CLI::App& app) {
         ->add_option("--csv", o->csvOut,
                      "also write the trajectories as a wide CSV in mm\n"
                      "(missing samples as empty fields)")
+        ->type_name("OUT.csv");
+    command
+        ->add_option("--outputs-csv", o->outputsCsvOut,
+                     "of a C3D file, write the points that are not markers\n"
+                     "(POINT:ANGLES, FORCES ...) as a wide CSV in their own\n"
+                     "units, e.g. to compare with a lab's Plug-in Gait angles")
         ->type_name("OUT.csv");
     return {command, [o] { return inspect(*o); }};
 }

@@ -40,7 +40,18 @@ POINTS = [("PELO", "PELO"), ("RHJC", "RFEP"), ("LHJC", "LFEP"), ("RKJC", "RFEO")
 def read_stored(cli, trial, work):
     """Vicon's points of the trial: {label: N x 3}, file units (deg for angles, mm)."""
     csv = os.path.join(work, "stored.csv")
-    subprocess.run([cli, "inspect", trial, "--csv", csv], check=True, stdout=subprocess.DEVNULL)
+    # The markers (joint centres, segment points, mm) and the model outputs
+    # (POINT:ANGLES, deg) come out of `inspect` in two CSVs.
+    outputs = os.path.join(work, "outputs.csv")
+    subprocess.run([cli, "inspect", trial, "--csv", csv, "--outputs-csv", outputs], check=True,
+                   stdout=subprocess.DEVNULL)
+    stored = {}
+    for name in (csv, outputs):
+        stored.update(_read_wide_csv(name))
+    return stored
+
+
+def _read_wide_csv(csv):
     with open(csv) as f:
         header = f.readline().rstrip("\n").split(",")
     data = np.genfromtxt(csv, delimiter=",", skip_header=1)

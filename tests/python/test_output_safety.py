@@ -273,7 +273,8 @@ def check_two_runs(cli, case, work):
         _, err = given_up.communicate(timeout=60)
         if given_up.returncode != 1 or "stopped while waiting for pid %d" % first.pid not in err:
             fail("Ctrl-C while waiting for the lock: exit %s\n%s" % (given_up.returncode, err))
-        waiting = subprocess.Popen([cli, "run", *case.args(out), "--wait-lock"],
+        # Not --quiet: the notice that it waits is a warning, which --quiet leaves out.
+        waiting = subprocess.Popen([cli, "run", *case.args(out, quiet=False), "--wait-lock"],
                                    stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         time.sleep(1)
         if waiting.poll() is not None:

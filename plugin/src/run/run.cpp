@@ -63,8 +63,14 @@ RunReport runSetupChecked(const Setup& setup, const std::string& commandLine,
     // itself, or the temporary file of a run that was killed.
     checkOutputPlace(setup, makeTemporaryPath(setup.outputPath),
                      OutputLock::makeLockPath(setup.outputPath));
-    const OutputLock lock(setup.outputPath, runOptions.waitForLock ? callbacks.warn : nullptr,
-                          runOptions.stop);
+    // Waiting is what --wait-lock asks; telling the user about it is what
+    // callbacks.warn does, and --quiet leaves that out, not the wait.
+    OutputLock::OnWait onWait;
+    if (runOptions.waitForLock)
+        onWait = [&callbacks](const std::string& message) {
+            if (callbacks.warn) callbacks.warn(message);
+        };
+    const OutputLock lock(setup.outputPath, onWait, runOptions.stop);
     const std::vector<std::string> stale = findStalePartials(setup.outputPath);
     std::map<std::string, std::string> keys;
     for (const SubjectSpec& subject : setup.subjects)

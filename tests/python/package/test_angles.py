@@ -124,7 +124,13 @@ def test_run_progress_and_a_raising_callback(source, example_h5, tmp_path):
     with pytest.raises(ValueError, match="stop here"):
         jointkin.run(source / "config/example_setup.xml", jobs=1, out=tmp_path / "b.h5",
                      progress=stop)
-    assert not (tmp_path / "b.h5").exists()
+    # The stop is seen at the next block: a subject finished by then is
+    # published, marked as a stopped run (as after Ctrl-C); nothing else is.
+    out = tmp_path / "b.h5"
+    if out.exists():
+        with h5py.File(out, "r") as f:
+            assert f.attrs["interrupted"] in ("SIGINT", b"SIGINT")
+    assert not list(tmp_path.glob("b.h5.*"))
 
 
 def test_batch_subject_by_api(source, batch_h5):
