@@ -44,7 +44,7 @@
 
   <Segment name="thigh">
     <TechnicalFrame>
-      <ThreeMarkerFrame origin="T2" axis="T1" plane="T3" min_angle_deg="1"/>
+      <ThreeMarkerFrame origin="T2" x_axis="T1" xz_plane="T3" min_angle_deg="1"/>
     </TechnicalFrame>
     <AnatomicalFrame origin="KJC">
       <PrimaryAxis axis="z" from="KJC" to="ASIS"/>
@@ -54,7 +54,7 @@
 
   <Segment name="shank">
     <TechnicalFrame>
-      <ThreeMarkerFrame origin="S2" axis="S1" plane="S3" min_angle_deg="1"/>
+      <ThreeMarkerFrame origin="S2" x_axis="S1" xz_plane="S3" min_angle_deg="1"/>
     </TechnicalFrame>
     <AnatomicalFrame origin="KJC">
       <PrimaryAxis axis="z" from="AJC" to="KJC"/>

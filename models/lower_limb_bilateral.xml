@@ -119,7 +119,7 @@
   </Segment>
   <Segment name="right_foot">
     <TechnicalFrame>
-      <ThreeMarkerFrame origin="RHEE" axis="RTOE" plane="RMT5"/>
+      <ThreeMarkerFrame origin="RHEE" x_axis="RTOE" xz_plane="RMT5"/>
     </TechnicalFrame>
     <AnatomicalFrame origin="RAJC">
       <PrimaryAxis axis="x" from="RHEE" to="RTOE"/>
@@ -157,7 +157,7 @@
   </Segment>
   <Segment name="left_foot">
     <TechnicalFrame>
-      <ThreeMarkerFrame origin="LHEE" axis="LTOE" plane="LMT5"/>
+      <ThreeMarkerFrame origin="LHEE" x_axis="LTOE" xz_plane="LMT5"/>
     </TechnicalFrame>
     <AnatomicalFrame origin="LAJC">
       <PrimaryAxis axis="x" from="LHEE" to="LTOE"/>

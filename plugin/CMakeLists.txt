@@ -32,6 +32,7 @@ add_library(jointkin SHARED
   src/kinematics/rules.cpp
   src/kinematics/three_marker_frame.cpp
   src/kinematics/cluster_fit_frame.cpp
+  src/kinematics/tracked_frame.cpp
   src/kinematics/sequence_convention.cpp
   src/kinematics/model.cpp
   src/kinematics/kinematics.cpp
@@ -43,6 +44,8 @@ add_library(jointkin SHARED
   src/documents/document.cpp
   src/documents/extension.cpp
   src/documents/model_types.cpp
+  src/documents/three_marker_frame_type.cpp
+  src/documents/tracked_frame_type.cpp
   src/documents/model_builder.cpp
   src/documents/model_xml.cpp
   src/documents/setup_types.cpp

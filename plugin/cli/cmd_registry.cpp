@@ -5,6 +5,8 @@
 
 #include "args.h"
 #include "commands.h"
+#include "jointkin/model.h"
+#include "jointkin/model_xml.h"
 #include "jointkin/registry.h"
 
 namespace jointkin::cli {
@@ -27,7 +29,16 @@ int printXml(const std::string& name) {
     return kExitOk;
 }
 
+// `jointkin info MODEL.xml`: the model's frames and joints (describeModel).
+bool isModelFile(const std::string& name) {
+    return name.size() > 4 && name.compare(name.size() - 4, 4, ".xml") == 0;
+}
+
 int printInfo(const std::string& name) {
+    if (isModelFile(name)) {
+        std::printf("%s", describeModel(readModelFile(name)).c_str());
+        return kExitOk;
+    }
     if (name.empty()) {
         std::printf("%s", printTypeInfo(Registry::get()).c_str());
         return kExitOk;
@@ -52,11 +63,13 @@ Command addPrintXmlCommand(CLI::App& app) {
 
 Command addInfoCommand(CLI::App& app) {
     CLI::App* command =
-        addCommand(app, "info", "the registered types, or one type's properties",
-                   "jointkin [-L lib.so ...] info [<Type>]",
-                   "Lists the registered types, or one type's properties and children.\n");
+        addCommand(app, "info", "the registered types, one type's properties, or a model",
+                   "jointkin [-L lib.so ...] info [<Type> | MODEL.xml]",
+                   "Lists the registered types, or one type's properties and children; for a\n"
+                   "model file, each segment's frames with their axes as formulas of the\n"
+                   "markers and each joint's angle sets.\n");
     const auto name = std::make_shared<std::string>();
-    command->add_option("Type", *name, "a registered type");
+    command->add_option("Type", *name, "a registered type, or a model file (.xml)");
     return {command, [name] { return printInfo(*name); }};
 }
 

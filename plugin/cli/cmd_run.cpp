@@ -3,6 +3,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdio>
 #include <filesystem>
@@ -37,7 +38,7 @@ struct CommandOptions {
 
 const char* const kUsage =
     "jointkin run SETUP.xml [--out OUT.h5] [options]\n"
-    "       jointkin run --model MODEL.xml --static STATIC --trial DYNAMIC [--trial DYNAMIC ...]\n"
+    "       jointkin run --model MODEL.xml [--static STATIC] --trial DYNAMIC [--trial DYNAMIC ...]\n"
     "                    [--subject ID] --out OUT.h5 [options]";
 
 std::string makeDescription() {
@@ -45,7 +46,8 @@ std::string makeDescription() {
                "The first form runs every subject of a setup document (jointkin print-xml\n"
                "JointkinSetup prints a template), the second one subject given here. Each\n"
                "subject's segments are calibrated on its static trial (several frames are\n"
-               "averaged, ignoring missing samples), the joint angles of every frame of each\n"
+               "averaged, ignoring missing samples; a model of tracked anatomical frames\n"
+               "needs none), the joint angles of every frame of each\n"
                "dynamic trial computed, and all written to one HDF5 file (layout:\n"
                "docs/hdf5-layout.md). Trials are named by their file stem.\n\n") +
            describeTrialFormatsForHelp() + "\n";
@@ -89,7 +91,6 @@ void checkForm(const CommandOptions& o, const std::vector<CLI::Option*>& modelFo
         return;
     }
     if (o.model.empty()) throw UsageError("--model is required (or a setup file)");
-    if (o.staticTrial.empty()) throw UsageError("--static is required");
     if (o.trials.empty()) throw UsageError("at least one --trial is required");
     if (o.out.empty()) throw UsageError("--out is required");
     if (o.subject.empty() || o.subject.find('/') != std::string::npos || o.subject[0] == '.')
@@ -137,6 +138,9 @@ Setup makeCommandLineSetup(const CommandOptions& o) {
     Setup setup;
     setup.model = readModelFile(o.model);
     setup.modelFile = o.model;
+    const std::string need = setup.model.findStaticTrialNeed();
+    if (o.staticTrial.empty() && !need.empty())
+        throw UsageError("--static is required: the model needs a static trial (" + need + ")");
     setup.inputUnit = o.unit;
     setup.outputPath = o.out;
     setup.angleUnit = o.angleUnit;
@@ -156,6 +160,17 @@ Setup makeCommandLineSetup(const CommandOptions& o) {
     return setup;
 }
 
+// The warnings of the reader (deprecated spellings) of every model the setup uses, once each.
+std::vector<std::string> listModelWarnings(const Setup& setup) {
+    std::vector<const Model*> models = {&setup.model};
+    for (const SubjectSpec& s : setup.subjects)
+        if (s.model && std::find(models.begin(), models.end(), &s.model->model) == models.end())
+            models.push_back(&s.model->model);
+    std::vector<std::string> warnings;
+    for (const Model* m : models) warnings.insert(warnings.end(), m->warnings.begin(), m->warnings.end());
+    return warnings;
+}
+
 int run(const CommandOptions& o, const std::string& commandLine) {
     Setup setup = o.setupFile.empty() ? makeCommandLineSetup(o) : readSetupFile(o.setupFile);
     if (!o.setupFile.empty() && !o.out.empty()) setup.outputPath = o.out;
@@ -171,6 +186,7 @@ int run(const CommandOptions& o, const std::string& commandLine) {
     callbacks.warn = [](const std::string& message) {
         std::fprintf(stderr, "jointkin: warning: %s\n", message.c_str());
     };
+    for (const std::string& warning : listModelWarnings(setup)) callbacks.warn(warning);
     callbacks.subjectDone = [&](const Model& model, const SubjectResult& subject) {
         if (!o.quiet) printSummary(model, subject, setup.angleUnit);
     };
@@ -256,7 +272,8 @@ Command addRunCommand(CLI::App& app, const std::string& commandLine) {
     command->option_defaults()->group("options of the --model form");
     std::vector<CLI::Option*> modelForm = {
         command->add_option("--model", o->model, "the model document")->type_name("MODEL.xml"),
-        command->add_option("--static", o->staticTrial, "the static trial")->type_name("STATIC"),
+        command->add_option("--static", o->staticTrial,
+                            "the static trial (not for a model that needs none)")->type_name("STATIC"),
         command->add_option("--trial", o->trials, "a dynamic trial (repeatable)")
             ->type_name("DYNAMIC")
             ->allow_extra_args(false),

@@ -22,9 +22,13 @@ void printAngleRow(const char* label, const JointAngles& angles, long frame, con
 void printSummary(const Model& model, const SubjectResult& subject, AngleUnit angleUnit) {
     const double scale = 1 / radiansPer(angleUnit);
     const char* unit = toString(angleUnit);
-    std::printf("subject %s: static posture from %s\n", subject.id.c_str(),
-                subject.staticSource.path.c_str());
-    for (size_t j = 0; j < model.joints.size(); ++j) {
+    if (subject.staticSource.path.empty())
+        std::printf("subject %s: no static trial (the model's frames are tracked)\n",
+                    subject.id.c_str());
+    else
+        std::printf("subject %s: static posture from %s\n", subject.id.c_str(),
+                    subject.staticSource.path.c_str());
+    for (size_t j = 0; j < model.joints.size() && !subject.staticSource.path.empty(); ++j) {
         const AngleSetDef& set = model.joints[j].angleSets[0];
         std::printf("  %s (%s, %s, %s):\n", model.joints[j].name.c_str(), set.name.c_str(),
                     set.convention->describeBriefly().c_str(), unit);

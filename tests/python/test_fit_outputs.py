@@ -35,7 +35,7 @@ def main():
     os.makedirs(args.work)
     with open(os.path.join(args.source, "models", "knee_right.xml")) as f:
         text = f.read()
-    rule = '<ThreeMarkerFrame origin="T2" axis="T1" plane="T3" min_angle_deg="1"/>'
+    rule = '<ThreeMarkerFrame origin="T2" x_axis="T1" xz_plane="T3" min_angle_deg="1"/>'
     if rule not in text:
         fail("knee_right.xml no longer holds the expected thigh rule")
     text = text.replace(rule, '<ClusterFitFrame markers="T1 T2 T3" origin="T2" axis="T1" plane="T3"/>', 1)

@@ -70,7 +70,10 @@ SimTK::Vec3 calcHipJointCentreInPelvis(HipRegression method, bool rightHip, doub
                                        double pelvicDepth_m);
 
 /// p_GcsHjc, the hip joint centre in the lab from the four pelvis landmarks.
-/// Returns false (NaN point) if the pelvis frame cannot be built.
+/// Only the PSIS midpoint enters (the pelvis plane and the depth), so with
+/// one sacral marker pass it as both PSIS, as Davis et al. (1991) and Plug-in
+/// Gait let the sacrum stand for the PSIS midpoint. Returns false (NaN point)
+/// if the pelvis frame cannot be built.
 bool calcHipJointCentre(HipRegression method, bool rightHip, const SimTK::Vec3& p_rightAsis,
                         const SimTK::Vec3& p_leftAsis, const SimTK::Vec3& p_rightPsis,
                         const SimTK::Vec3& p_leftPsis, SimTK::Vec3& p_GcsHjc);

@@ -79,6 +79,13 @@ struct Calibration {
 /// degenerate: calibration never proceeds on invented numbers.
 Calibration calcCalibration(const Model& model, const MarkerTrial& staticTrial);
 
+/// The calibration of a model that needs no static trial
+/// (Model::findStaticTrialNeed() empty): every X_LcsAcs the identity, the
+/// static poses, landmarks and static angles NaN (no static posture exists,
+/// so the static joint flags say both segments not built). Throws Error
+/// naming the model and the reason if the model does need a static trial.
+Calibration makeCalibrationWithoutStatic(const Model& model);
+
 /// One segment through a trial. The technical frame is not kept: it is
 /// X_GcsLcs = X_GcsAcs * ~X_LcsAcs, with X_LcsAcs fixed by the calibration.
 struct SegmentTrack {

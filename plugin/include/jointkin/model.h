@@ -6,6 +6,7 @@
 #include <SimTKcommon.h>
 
 #include <array>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -35,7 +36,9 @@ struct LandmarkDef {
         Midpoint,        ///< mean of `points`
         WeightedPoint,   ///< sum of weights[i] * points[i]; the weights sum to 1
         OffsetPoint,     ///< points[0] (or the frame's origin) + offset_m in a segment frame
-        HipJointCentre,  ///< pelvis regression; points = RASIS, LASIS, RPSIS, LPSIS
+        /// Pelvis regression; points = RASIS, LASIS, RPSIS, LPSIS, or RASIS,
+        /// LASIS, SACRUM where one sacral marker stands for the PSIS midpoint.
+        HipJointCentre,
     };
     /// The frame an OffsetPoint's offset is expressed in.
     enum class Frame { Technical, Anatomical };
@@ -81,6 +84,10 @@ struct SegmentDef {
     std::string name;
     std::shared_ptr<const TechnicalFrameRule> technical;
     AnatomicalFrameDef anatomical;
+    /// The anatomical frame is built from markers (or landmarks of them) in
+    /// every frame (TrackedFrameRule as `technical`, `anatomical` its
+    /// construction): X_LcsAcs is the identity and needs no static trial.
+    bool tracked = false;
     SourceLocation where;
 };
 
@@ -131,17 +138,36 @@ struct Model {
     std::vector<LandmarkDef> landmarks;
     std::vector<SegmentDef> segments;
     std::vector<JointDef> joints;
+    /// What the reader accepted but asks to be written otherwise (a
+    /// deprecated spelling), each "file:line: item: what", for the caller
+    /// to show.
+    std::vector<std::string> warnings;
 
     /// Index into segments, or -1.
     int findSegment(const std::string& name) const;
     /// Index into landmarks, or -1.
     int findLandmark(const std::string& name) const;
+    /// `point` as marker weights, p = sum weights[m] * m, through
+    /// Midpoint and WeightedPoint landmarks declared so far (a marker is
+    /// {name: 1}). Returns false if it passes through another kind of
+    /// landmark, which then stands in `weights` under its own name.
+    bool findMarkerWeights(const std::string& point, std::map<std::string, double>& weights,
+                           double scale = 1) const;
     /// Markers every dynamic trial must hold: all technical-frame markers.
     std::vector<std::string> listDynamicMarkers() const;
     /// Markers the static trial must hold: the above plus every marker a
     /// landmark or anatomical frame refers to.
     std::vector<std::string> listStaticMarkers() const;
-    /// Former names, kept only until kinematics.cpp switches to the list* names.
+    /// Why the model needs a static trial, e.g. "segment 'thigh' is
+    /// calibrated on it (file:line)"; "" when it needs none (every segment
+    /// tracked, no landmark carried by a segment): it then runs without one
+    /// (makeCalibrationWithoutStatic, kinematics.h).
+    std::string findStaticTrialNeed() const;
 };
+
+/// The model for people: each segment's frames with their axes as formulas
+/// of the markers (TechnicalFrameRule::describeAxes), each joint with its
+/// angle sets, clinical names and signs. `jointkin info MODEL.xml` prints it.
+std::string describeModel(const Model& model);
 
 }  // namespace jointkin

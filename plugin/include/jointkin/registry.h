@@ -38,6 +38,10 @@ struct PropertyInfo {
     std::vector<std::string> choices;  ///< for Choice
     double min = -1e300, max = 1e300;  ///< inclusive range of a Number or Integer
     std::string doc;                   ///< one line
+    /// Non-empty: the property is an old spelling, still read; says what to
+    /// write instead. The model reader warns where one is given
+    /// (Model::warnings); templates leave it out.
+    std::string deprecated;
 };
 
 /// A child slot: `element` is a type name, or a category in angle brackets
@@ -108,6 +112,9 @@ class TypeBuilder {
     TypeBuilder& unit(std::string unit);
     /// The inclusive range of the Number or Integer just added.
     TypeBuilder& range(double min, double max);
+    /// The property just added is an old spelling, optional, still read;
+    /// `instead` says what to write now.
+    TypeBuilder& deprecated(std::string instead);
 
     /// A child slot, `min` to `max` (or kAnyNumber) elements of type or
     /// category `element` ("<TechnicalFrameRule>": any type of it).

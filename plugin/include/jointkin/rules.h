@@ -47,6 +47,10 @@ class TechnicalFrameRule {
     /// static file and the marker when the static trial cannot calibrate it.
     virtual std::shared_ptr<const TechnicalFrameRule> calibrate(
         const MarkerTrial& staticTrial) const;
+    /// The frame's origin and axes as formulas of the markers, one line
+    /// each, for people (`jointkin info MODEL.xml`); empty (the default) if
+    /// the rule does not say.
+    virtual std::vector<std::string> describeAxes() const;
 };
 
 /// How three raw angles are taken from a joint rotation R_ProxDist. The

@@ -10,5 +10,6 @@ void registerBuiltinTypes(Registry& registry);
 
 void registerModelTypes(Registry& registry);  // model_types.cpp
 void registerSetupTypes(Registry& registry);  // setup_types.cpp
+void registerThreeMarkerFrameType(Registry& registry);  // three_marker_frame_type.cpp
 
 }  // namespace jointkin

@@ -5,9 +5,11 @@
 #include "documents/model_builder.h"
 
 #include <cmath>
+#include <map>
 #include <optional>
 #include <set>
 
+#include "documents/tracked_frame_type.h"
 #include "jointkin/document.h"
 #include "jointkin/error.h"
 #include "jointkin/three_marker_frame.h"
@@ -31,9 +33,19 @@ class ModelBuilder {
         for (const Element* s : root.findChildren("Segment")) buildSegment(*s);
         resolveLandmarkSegments();
         for (const Element* j : root.findChildren("Joint")) buildJoint(*j);
+        collectDeprecations(root);
     }
 
   private:
+    // A warning for every deprecated attribute the document gives.
+    void collectDeprecations(const Element& e) {
+        for (const PropertyInfo& p : e.getTypeInfo().properties)
+            if (!p.deprecated.empty() && e.isGiven(p.name))
+                model_.warnings.push_back(formatErrorMessage(
+                    e.at(p.name), "'" + p.name + "' is deprecated (" + p.deprecated + ")"));
+        for (const Element& child : e.getChildren()) collectDeprecations(child);
+    }
+
     void buildLandmark(const Element& e) {
         LandmarkDef l;
         l.name = e.getText("name");
@@ -61,13 +73,7 @@ class ModelBuilder {
                 l.offset_m = SimTK::Vec3((*offset)[0], (*offset)[1], (*offset)[2]);
         } else if (type == "HipJointCentre") {
             l.kind = LandmarkDef::Kind::HipJointCentre;
-            for (const char* p : {"asis_right", "asis_left", "psis_right", "psis_left"})
-                l.points.push_back(e.getText(p));
-            for (size_t i = 0; i < 4; ++i)
-                for (size_t k = i + 1; k < 4; ++k)
-                    if (l.points[i] == l.points[k] && !l.points[i].empty())
-                        errors_.add(e.at(), "landmark '" + l.name + "' uses point '" + l.points[i] +
-                                                "' for two pelvis landmarks");
+            buildPelvisPoints(e, l);
             l.method =
                 e.getText("method") == "bell" ? HipRegression::Bell : HipRegression::Harrington;
             l.side = e.getText("side") == "left" ? Side::Left : Side::Right;
@@ -76,12 +82,10 @@ class ModelBuilder {
             // version (Registry::add refuses extension landmarks).
             errors_.add(e.at(), "landmark type '" + type + "' cannot be built by this version");
         }
-        static const char* const kPelvisAttributes[4] = {"asis_right", "asis_left", "psis_right",
-                                                         "psis_left"};
         for (size_t k = 0; k < l.points.size(); ++k) {
             const std::string& p = l.points[k];
             const char* attribute = l.kind == LandmarkDef::Kind::HipJointCentre
-                                        ? kPelvisAttributes[k]
+                                        ? listPelvisAttributes(l)[k]
                                         : pointsAttribute;
             if (p == l.name)
                 errors_.add(e.at(attribute), "landmark '" + l.name + "' refers to itself");
@@ -93,6 +97,75 @@ class ModelBuilder {
             errors_.add(e.at("name"), "landmark '" + l.name + "' is declared twice");
         model_.landmarks.push_back(std::move(l));
         landmarkElements_.push_back(&e);
+    }
+
+    // The attributes of a HipJointCentre's points, in LandmarkDef::points order.
+    static std::vector<const char*> listPelvisAttributes(const LandmarkDef& l) {
+        if (l.points.size() == 3) return {"asis_right", "asis_left", "sacrum"};
+        return {"asis_right", "asis_left", "psis_right", "psis_left"};
+    }
+
+    // Both ASIS and either both PSIS or one sacral marker, which stands for
+    // the PSIS midpoint. Points are compared as what they resolve to
+    // (Model::findMarkerWeights), so a Midpoint of one marker with itself is
+    // that marker.
+    void buildPelvisPoints(const Element& e, LandmarkDef& l) {
+        const bool sacrum = e.isGiven("sacrum");
+        const bool psis = e.isGiven("psis_right") || e.isGiven("psis_left");
+        if (sacrum && psis)
+            errors_.add(e.at("sacrum"), "landmark '" + l.name +
+                                            "' gives a sacrum and PSIS: the sacral marker "
+                                            "stands for the PSIS midpoint, give one or the other");
+        else if (!sacrum && !(e.isGiven("psis_right") && e.isGiven("psis_left")))
+            errors_.add(e.at(), "landmark '" + l.name +
+                                    "' needs psis_right and psis_left, or sacrum (one sacral "
+                                    "marker for the PSIS midpoint)");
+        l.points = {e.getText("asis_right"), e.getText("asis_left")};
+        if (sacrum)
+            l.points.push_back(e.getText("sacrum"));
+        else
+            l.points.insert(l.points.end(), {e.getText("psis_right"), e.getText("psis_left")});
+        const std::vector<const char*> attributes = listPelvisAttributes(l);
+        std::vector<std::map<std::string, double>> resolved(l.points.size());
+        for (size_t k = 0; k < l.points.size(); ++k)
+            model_.findMarkerWeights(l.points[k], resolved[k]);
+        for (size_t i = 0; i < l.points.size(); ++i)
+            for (size_t k = i + 1; k < l.points.size(); ++k) {
+                if (l.points[i].empty() || l.points[k].empty() ||
+                    !isSameWeights(resolved[i], resolved[k]))
+                    continue;
+                const std::string same = l.points[i] == l.points[k]
+                                             ? "'" + l.points[i] + "'"
+                                             : "'" + l.points[i] + "' and '" + l.points[k] +
+                                                   "' (" + describeWeights(resolved[i]) + ")";
+                const bool bothPsis = attributes[i] == std::string("psis_right") &&
+                                      attributes[k] == std::string("psis_left");
+                errors_.add(e.at(attributes[k]),
+                            "landmark '" + l.name + "' uses one point, " + same + ", as " +
+                                attributes[i] + " and " + attributes[k] +
+                                (bothPsis ? ": for one sacral marker write sacrum=\"" +
+                                                describeWeights(resolved[i]) +
+                                                "\" in place of the two PSIS"
+                                          : ""));
+            }
+    }
+
+    static bool isSameWeights(const std::map<std::string, double>& a,
+                              const std::map<std::string, double>& b) {
+        if (a.size() != b.size()) return false;
+        for (auto i = a.begin(), k = b.begin(); i != a.end(); ++i, ++k)
+            if (i->first != k->first || std::abs(i->second - k->second) > 1e-12) return false;
+        return true;
+    }
+
+    // "SACR" for one marker, "0.5 A + 0.5 B" for a combination.
+    static std::string describeWeights(const std::map<std::string, double>& weights) {
+        if (weights.size() == 1 && std::abs(weights.begin()->second - 1) <= 1e-12)
+            return weights.begin()->first;
+        std::string text;
+        for (const auto& [name, weight] : weights)
+            text += (text.empty() ? "" : " + ") + text::formatNumber(weight) + " " + name;
+        return text;
     }
 
     void buildWeights(const Element& e, LandmarkDef& l) {
@@ -161,21 +234,37 @@ class ModelBuilder {
             errors_.add(e.at("name"), "segment '" + s.name + "' is declared twice");
         // Missing pieces were reported by the document reader; build what is there.
         const Element* technical = e.findChild("TechnicalFrame");
+        const Element* anatomical = e.findChild("AnatomicalFrame");
+        const Element* tracked = e.findChild("TrackedAnatomicalFrame");
+        if (tracked ? technical || anatomical : !technical || !anatomical)
+            errors_.add(e.at(), "segment '" + s.name +
+                                    "' needs a TechnicalFrame and an AnatomicalFrame, or a "
+                                    "TrackedAnatomicalFrame alone");
         const Element* rule = technical ? technical->findChild("<TechnicalFrameRule>") : nullptr;
-        s.technical =
-            rule ? buildFrameRule(*rule) : std::make_shared<ThreeMarkerFrameRule>("", "", "", 1.0);
-        if (const Element* a = e.findChild("AnatomicalFrame")) {
-            s.anatomical.origin = a->getText("origin");
-            s.anatomical.where = {a->getFile(), a->getLine()};
-            const Element* primary = a->findChild("<PrimaryAxis>");
-            const Element* secondary = a->findChild("<SecondaryAxis>");
-            if (primary) s.anatomical.primary = buildAxis(*primary);
-            if (secondary) s.anatomical.secondary = buildAxis(*secondary);
-            if (primary && secondary && s.anatomical.primary.label == s.anatomical.secondary.label)
-                errors_.add(a->at(), "the primary and secondary axes are both '" +
-                                         std::string(1, toChar(s.anatomical.primary.label)) + "'");
+        s.technical = rule ? buildFrameRule(*rule) : nullptr;
+        if (anatomical) s.anatomical = buildAnatomicalFrame(*anatomical);
+        if (tracked) {
+            s.anatomical = buildAnatomicalFrame(*tracked);
+            s.tracked = true;
+            s.technical = buildTrackedFrameRule(*tracked, s.anatomical, model_, errors_);
         }
+        if (!s.technical) s.technical = std::make_shared<ThreeMarkerFrameRule>("", "", "", 1.0);
         model_.segments.push_back(std::move(s));
+    }
+
+    // The origin and axes of an AnatomicalFrame or TrackedAnatomicalFrame.
+    AnatomicalFrameDef buildAnatomicalFrame(const Element& a) {
+        AnatomicalFrameDef frame;
+        frame.origin = a.getText("origin");
+        frame.where = {a.getFile(), a.getLine()};
+        const Element* primary = a.findChild("<PrimaryAxis>");
+        const Element* secondary = a.findChild("<SecondaryAxis>");
+        if (primary) frame.primary = buildAxis(*primary);
+        if (secondary) frame.secondary = buildAxis(*secondary);
+        if (primary && secondary && frame.primary.label == frame.secondary.label)
+            errors_.add(a.at(), "the primary and secondary axes are both '" +
+                                    std::string(1, toChar(frame.primary.label)) + "'");
+        return frame;
     }
 
     std::shared_ptr<const TechnicalFrameRule> buildFrameRule(const Element& e) {

@@ -6,12 +6,12 @@
 #include <optional>
 
 #include "documents/builtin_types.h"
+#include "documents/tracked_frame_type.h"
 #include "jointkin/cluster_fit_frame.h"
 #include "jointkin/document.h"
 #include "jointkin/error.h"
 #include "jointkin/model.h"
 #include "jointkin/sequence_convention.h"
-#include "jointkin/three_marker_frame.h"
 
 namespace jointkin {
 namespace {
@@ -23,11 +23,6 @@ const char* const kCarrier =
 
 std::vector<std::string> makeSequenceNames() {
     return {"XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX", "XYX", "XZX", "YXY", "YZY", "ZXZ", "ZYZ"};
-}
-
-std::shared_ptr<const TechnicalFrameRule> makeThreeMarkerRule(const Element& e) {
-    return std::make_shared<ThreeMarkerFrameRule>(e.getText("origin"), e.getText("axis"),
-                                                  e.getText("plane"), e.getAngle("min_angle_deg"));
 }
 
 std::shared_ptr<const TechnicalFrameRule> makeClusterFitRule(const Element& e) {
@@ -119,7 +114,8 @@ void registerModelTypes(Registry& r) {
     r.add(TypeBuilder("HipJointCentre", "Landmark")
               .doc("The hip joint centre by a regression on pelvic width (inter-ASIS distance) "
                    "and depth (ASIS midpoint to PSIS midpoint) in the ISB pelvis frame (Wu et "
-                   "al. 2002).")
+                   "al. 2002). Give both PSIS or one sacral marker (sacrum), which replaces the "
+                   "PSIS midpoint.")
               .name("name", kLandmarkName)
               .choice("method", {"bell", "harrington"},
                       "bell: Bell et al. 1990 (width only); harrington: Harrington et al. 2007")
@@ -127,33 +123,32 @@ void registerModelTypes(Registry& r) {
               .label("asis_right", "right anterior superior iliac spine (marker or landmark)")
               .label("asis_left", "left anterior superior iliac spine (marker or landmark)")
               .label("psis_right", "right posterior superior iliac spine (marker or landmark)")
+              .optional()
               .label("psis_left", "left posterior superior iliac spine (marker or landmark)")
+              .optional()
+              .label("sacrum",
+                     "one sacral marker in place of both PSIS: it stands for the PSIS midpoint "
+                     "(Davis et al. 1991; Plug-in Gait's SACR)")
+              .optional()
               .name("segment", kCarrier)
               .optional());
 
     r.add(TypeBuilder("Segment", "Segment")
-              .doc("A rigid segment: a technical frame from its cluster and an anatomical frame.")
+              .doc("A rigid segment: a technical frame from its cluster and an anatomical frame "
+                   "calibrated on the static trial, or an anatomical frame tracked from markers "
+                   "in every frame.")
               .name("name", "segment name")
-              .child("TechnicalFrame", 1, 1, "the cluster frame (Lcs)")
-              .child("AnatomicalFrame", 1, 1,
-                     "the anatomical frame (Acs), calibrated on the static trial"));
+              .child("TechnicalFrame", 0, 1, "the cluster frame (Lcs), with an AnatomicalFrame")
+              .child("AnatomicalFrame", 0, 1,
+                     "the anatomical frame (Acs), calibrated on the static trial")
+              .child("TrackedAnatomicalFrame", 0, 1,
+                     "instead of both: the Acs built from markers in every frame"));
     r.add(TypeBuilder("TechnicalFrame", "Frame")
               .doc("The technical frame (Lcs), rebuilt from markers in every frame.")
               .child("<TechnicalFrameRule>", 1, 1, "how the frame is built"));
 
     // Frame rules: each in a file of its own in kinematics/.
-    r.add(TypeBuilder("ThreeMarkerFrame", "TechnicalFrameRule")
-              .doc("The source document's rule: origin at the origin marker; x = unit(axis - "
-                   "origin); y = unit((plane - origin) x x); z = unit(x x y).")
-              .label("origin", "origin marker")
-              .label("axis", "marker the x axis points to")
-              .label("plane", "marker fixing the x-z plane (on the +z side)")
-              .number("min_angle_deg", "deg",
-                      "frames whose markers are within this angle of a line are flagged "
-                      "degenerate")
-              .byDefault("1")
-              .range(0.001, 89.999)
-              .frameRule(makeThreeMarkerRule));
+    registerThreeMarkerFrameType(r);
     r.add(TypeBuilder("ClusterFitFrame", "TechnicalFrameRule")
               .doc("A least-squares rigid fit of a cluster of three or more markers (Soderkvist "
                    "& Wedin 1993). The Lcs is the ThreeMarkerFrame of origin, axis and plane in "
@@ -172,6 +167,7 @@ void registerModelTypes(Registry& r) {
               .range(0.001, 89.999)
               .frameRule(makeClusterFitRule));
 
+    registerTrackedFrameType(r);
     r.add(TypeBuilder("AnatomicalFrame", "Frame")
               .doc("The anatomical frame (Acs) in the static trial: origin at a point, the "
                    "primary axis exactly along its direction, the secondary orthogonalised "

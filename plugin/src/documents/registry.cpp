@@ -100,6 +100,11 @@ TypeBuilder& TypeBuilder::unit(std::string unit) {
     getLast().unit = std::move(unit);
     return *this;
 }
+TypeBuilder& TypeBuilder::deprecated(std::string instead) {
+    getLast().required = false;
+    getLast().deprecated = std::move(instead);
+    return *this;
+}
 TypeBuilder& TypeBuilder::range(double min, double max) {
     getLast().min = min;
     getLast().max = max;
@@ -253,8 +258,10 @@ std::string describeProperty(const PropertyInfo& p) {
         out << ", default " << p.defaultValue;
     else
         out << ", optional";
+    if (!p.deprecated.empty()) out << ", deprecated";
     out << ")";
     if (!p.doc.empty()) out << ": " << p.doc;
+    if (!p.deprecated.empty()) out << "; " << p.deprecated;
     return out.str();
 }
 
@@ -274,7 +281,7 @@ void printElement(const TypeInfo& type, const Registry& registry, const std::str
     if (!type.category.empty()) out << " [" << type.category << "]";
     out << ": " << type.doc << "\n";
     for (const PropertyInfo& p : type.properties)
-        out << indent << "     " << describeProperty(p) << "\n";
+        if (p.deprecated.empty()) out << indent << "     " << describeProperty(p) << "\n";
     for (const ChildInfo& c : type.children) {
         out << indent << "     child " << c.element << " (";
         if (c.max < 0)

@@ -158,6 +158,13 @@ Setup readSetupFile(const std::string& path) {
         subject.markerMap = buildMarkerMap(s->findChild("MarkerMap"), errors);
         subject.side = parseSide(s->getText("side"));
         chooseModel(subject, *s);
+        if (subject.staticPath.empty()) {
+            const std::string need = setup.modelFor(subject).findStaticTrialNeed();
+            if (!need.empty())
+                errors.add(s->at(), "subject '" + subject.id +
+                                        "' has no <Static> trial, and its model needs one: " +
+                                        need);
+        }
         setup.subjects.push_back(std::move(subject));
     }
     for (SubjectSpec& s : found)

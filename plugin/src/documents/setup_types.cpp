@@ -87,7 +87,9 @@ void registerSetupTypes(Registry& r) {
             .choice("side", {"right", "left"}, "side measured; picks the <SideModel> of that side")
             .optional()
             .child("JointkinModel", 0, 1, "this subject's own model (overrides the setup's)")
-            .child("Static", 1, 1, "the static calibration trial")
+            .child("Static", 0, 1,
+                   "the static calibration trial (only a model whose every segment is a "
+                   "TrackedAnatomicalFrame runs without one)")
             .child("Trial", 1, kAnyNumber, "a dynamic trial")
             .child("MarkerMap", 0, 1, "extra label renames for this subject"));
     r.add(TypeBuilder("SideModel", "Setup")

@@ -21,6 +21,9 @@
 namespace jointkin {
 namespace {
 
+/// Two pelvis points closer than this are one point.
+constexpr double kSamePoint_m = 1e-9;
+
 // Where the model uses `marker`, for error messages: "segment 'thigh' (file:line)".
 std::string describeMarkerUse(const Model& model, const std::string& marker) {
     auto at = [](const SourceLocation& where) {
@@ -112,7 +115,7 @@ class StaticPosture {
 
     /// X_GcsAcs of segment `s` in the static posture.
     const SimTK::Transform& findAnatomicalPose(int s) {
-        if (!anatomical_[s]) anatomical_[s] = calcAnatomicalPose(model_.segments[s]);
+        if (!anatomical_[s]) anatomical_[s] = calcAnatomicalPose(s);
         return *anatomical_[s];
     }
 
@@ -142,8 +145,16 @@ class StaticPosture {
                 return p_GcsFrom + X_GcsFrame.R() * l.offset_m;
             }
             case LandmarkDef::Kind::HipJointCentre: {
+                // points: both ASIS, then both PSIS or the sacrum (the PSIS midpoint).
                 SimTK::Vec3 p[4], p_GcsHjc;
-                for (int k = 0; k < 4; ++k) p[k] = findPoint(l.points[k], user);
+                for (size_t k = 0; k < 4; ++k)
+                    p[k] = findPoint(l.points[std::min(k, l.points.size() - 1)], user);
+                if (l.points.size() == 4 && (p[2] - p[3]).norm() < kSamePoint_m)
+                    throw Error(ErrorContext{l.where.file, l.where.line, user, -1},
+                                "in the static trial " + trial_.sourceFile + " psis_right '" +
+                                    l.points[2] + "' and psis_left '" + l.points[3] +
+                                    "' are one point: for one sacral marker write sacrum= in "
+                                    "place of the two PSIS");
                 if (!calcHipJointCentre(l.method, l.side != Side::Left, p[0], p[1], p[2], p[3],
                                         p_GcsHjc))
                     throw Error(ErrorContext{l.where.file, l.where.line, user, -1},
@@ -168,7 +179,9 @@ class StaticPosture {
         return text;
     }
 
-    SimTK::Transform calcAnatomicalPose(const SegmentDef& segment) const {
+    SimTK::Transform calcAnatomicalPose(int s) const {
+        const SegmentDef& segment = model_.segments[s];
+        if (segment.tracked) return segments_[s].X_GcsLcs;  // the rule builds the Acs itself
         const AnatomicalFrameDef& a = segment.anatomical;
         const std::string user = "the anatomical frame of segment '" + segment.name + "'";
         const SimTK::Vec3 origin = findPoint(a.origin, user);
@@ -199,6 +212,33 @@ JointAngles makeJointAngles(const JointDef& joint, long n) {
     return angles;
 }
 
+
+// The static posture's joint angles from the segments' static X_GcsAcs; NaN
+// poses give NaN angles flagged as not built.
+void calcStaticAngles(const Model& model, Calibration& calibration) {
+    for (const JointDef& joint : model.joints) {
+        JointAngles angles = makeJointAngles(joint, 1);
+        const auto isBuilt = [&](int s) { return calibration.segments[s].X_GcsAcs.p().isFinite(); };
+        if (!isBuilt(joint.proximal)) angles.flags[0] |= JointProximalInvalid;
+        if (!isBuilt(joint.distal)) angles.flags[0] |= JointDistalInvalid;
+        const SimTK::Mat33 R_ProxDist = (~calibration.segments[joint.proximal].X_GcsAcs.R() *
+                                         calibration.segments[joint.distal].X_GcsAcs.R())
+                                            .asMat33();
+        std::vector<double> scratch;
+        for (size_t k = 0; k < joint.angleSets.size(); ++k) {
+            const AngleSetDef& set = joint.angleSets[k];
+            double q[3];
+            set.convention->calcAngles(&R_ProxDist, 1, q, scratch);
+            if (isJointValid(angles.flags[0]) &&
+                set.convention->isNearSingularity(q, set.gimbalMargin_rad))
+                angles.flags[0] |= static_cast<unsigned char>(1u << (kJointGimbalBit0 + k));
+            for (int c = 0; c < 3; ++c)
+                angles.sets[k](0, c) =
+                    set.angles[c].sign * q[set.angles[c].rotation] + set.angles[c].offset_rad;
+        }
+        calibration.staticAngles.push_back(std::move(angles));
+    }
+}
 }  // namespace
 
 void checkTrialMarkers(const Model& model, const MarkerTrial& trial) {
@@ -257,7 +297,8 @@ Calibration calcCalibration(const Model& model, const MarkerTrial& staticInput) 
     for (size_t s = 0; s < model.segments.size(); ++s) {
         SegmentCalibration& c = calibration.segments[s];
         c.X_GcsAcs = posture.findAnatomicalPose(static_cast<int>(s));
-        c.X_LcsAcs = ~c.X_GcsLcs * c.X_GcsAcs;
+        // A tracked frame is its own technical frame: exactly the identity.
+        c.X_LcsAcs = model.segments[s].tracked ? SimTK::Transform() : ~c.X_GcsLcs * c.X_GcsAcs;
     }
     for (size_t l = 0; l < model.landmarks.size(); ++l) {
         const int s = model.landmarks[l].segment;
@@ -267,24 +308,23 @@ Calibration calcCalibration(const Model& model, const MarkerTrial& staticInput) 
              ~calibration.segments[s].X_GcsLcs * posture.getLandmarks()[l]});
     }
 
-    for (const JointDef& joint : model.joints) {
-        JointAngles angles = makeJointAngles(joint, 1);
-        const SimTK::Mat33 R_ProxDist = (~calibration.segments[joint.proximal].X_GcsAcs.R() *
-                                         calibration.segments[joint.distal].X_GcsAcs.R())
-                                            .asMat33();
-        std::vector<double> scratch;
-        for (size_t k = 0; k < joint.angleSets.size(); ++k) {
-            const AngleSetDef& set = joint.angleSets[k];
-            double q[3];
-            set.convention->calcAngles(&R_ProxDist, 1, q, scratch);
-            if (set.convention->isNearSingularity(q, set.gimbalMargin_rad))
-                angles.flags[0] |= static_cast<unsigned char>(1u << (kJointGimbalBit0 + k));
-            for (int c = 0; c < 3; ++c)
-                angles.sets[k](0, c) =
-                    set.angles[c].sign * q[set.angles[c].rotation] + set.angles[c].offset_rad;
-        }
-        calibration.staticAngles.push_back(std::move(angles));
+    calcStaticAngles(model, calibration);
+    return calibration;
+}
+
+Calibration makeCalibrationWithoutStatic(const Model& model) {
+    const std::string need = model.findStaticTrialNeed();
+    if (!need.empty())
+        throw Error(ErrorContext{model.sourceFile, 0, "", -1},
+                    "the model needs a static trial: " + need);
+    Calibration calibration;
+    calibration.segments.resize(model.segments.size());
+    for (SegmentCalibration& c : calibration.segments) {
+        c.X_GcsLcs = c.X_GcsAcs = makeNaNTransform();
+        c.X_LcsAcs = SimTK::Transform();
     }
+    calibration.landmarkValues_m.assign(3 * model.landmarks.size(), kNaN);
+    calcStaticAngles(model, calibration);
     return calibration;
 }
 

@@ -19,6 +19,10 @@ std::shared_ptr<const TechnicalFrameRule> TechnicalFrameRule::calibrate(const Ma
     return nullptr;
 }
 
+std::vector<std::string> TechnicalFrameRule::describeAxes() const {
+    return {};
+}
+
 // Each angle shifted by the multiple of 2 pi nearest `previous`.
 void AngleConvention::calcNearestEquivalent(const double* q, const double* previous,
                                             double* nearest) const {

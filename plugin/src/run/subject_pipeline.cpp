@@ -38,7 +38,7 @@ std::future<std::vector<std::string>> startChecksums(const SubjectSpec& subject,
         std::vector<std::string> digests;
         for (const std::string& path : paths) {
             try {
-                digests.push_back(calcFileDigest(path, checksum));
+                digests.push_back(path.empty() ? "" : calcFileDigest(path, checksum));
             } catch (const Error&) {
                 digests.push_back("");  // the reader reports the unreadable file
             }
@@ -76,19 +76,25 @@ std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpe
     bool begun = false;
     try {
         std::future<std::vector<std::string>> checksums = startChecksums(spec, setup.checksum);
-        // The static trial is averaged, not filtered.
-        work->staticTrial = readSetupTrial(setup, spec, spec.staticPath);
         const Model& model = setup.modelFor(spec);
-        checkLengthPlausibility(model, work->staticTrial);
-        if (callbacks.warn && work->staticTrial.frameCount() > 1)
-            for (const MarkerSpread& s : calcStaticSpread(work->staticTrial))
-                if (s.max_m > kStaticSpreadWarning_m)
-                    callbacks.warn(spec.staticPath + ": marker '" + s.label + "' moves up to " +
-                                   formatMillimetres(s.max_m) + " (RMS " +
-                                   formatMillimetres(s.rms_m) + ") during the static trial");
         subject.staticMarkers = &work->staticTrial;
         subject.staticSource.path = spec.staticPath;
-        subject.calibration = calcCalibration(model, work->staticTrial);
+        if (spec.staticPath.empty()) {
+            // No static trial: the model needs none (the setup reader checked), and the
+            // result file records an empty static_file with 0 frames.
+            subject.calibration = makeCalibrationWithoutStatic(model);
+        } else {
+            // The static trial is averaged, not filtered.
+            work->staticTrial = readSetupTrial(setup, spec, spec.staticPath);
+            checkLengthPlausibility(model, work->staticTrial);
+            if (callbacks.warn && work->staticTrial.frameCount() > 1)
+                for (const MarkerSpread& s : calcStaticSpread(work->staticTrial))
+                    if (s.max_m > kStaticSpreadWarning_m)
+                        callbacks.warn(spec.staticPath + ": marker '" + s.label +
+                                       "' moves up to " + formatMillimetres(s.max_m) + " (RMS " +
+                                       formatMillimetres(s.rms_m) + ") during the static trial");
+            subject.calibration = calcCalibration(model, work->staticTrial);
+        }
         output.file.beginSubject(subject, model, output.modelSource);
         begun = true;
         ImportSpec importSpec = makeImportSpec(setup, spec);
