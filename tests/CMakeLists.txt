@@ -41,6 +41,9 @@ set(JOINTKIN_UNIT_TESTS
   registry_test
   setup_test
   extension_test
+  three_marker_frame_test
+  tracked_frame_test
+  hip_joint_centre_test
 )
 include(GoogleTest)
 foreach(test_name IN LISTS JOINTKIN_UNIT_TESTS)
@@ -58,7 +61,7 @@ foreach(variant IN ITEMS ok wrong_version throws)
 endforeach()
 # The tests that write .mat files use matio directly as an independent writer.
 target_link_libraries(mat_reader_test PRIVATE PkgConfig::MATIO)
-foreach(reader IN ITEMS result_file_test setup_test)  # they read results with the HDF5 API
+foreach(reader IN ITEMS result_file_test setup_test tracked_frame_test)  # they read results with the HDF5 API
   target_link_libraries(${reader} PRIVATE jointkin_test_h5)
 endforeach()
 target_link_libraries(registry_test PRIVATE tinyxml2::tinyxml2)

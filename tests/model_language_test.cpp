@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -1238,6 +1239,162 @@ TEST(ShippedModels, LowerLimbBilateralRecoversKnownHipKneeAndAnkleAngles) {
     EXPECT_EQ(k.landmarks.size(), 6u);
     const int pelvis = model.findSegment("pelvis");
     for (int f = 0; f < frames; ++f) EXPECT_LT(k.segments[pelvis].fitResidual_m[f], 1e-12);
+}
+
+/// Hips and knees of cast_lower_limb.xml on the bilateral body, with one
+/// sacral marker at the PSIS midpoint and a fifth marker on each cluster
+/// (a fixed weighted sum of the other four, so rigid with them).
+MarkerTrial addSacrumAndFifthMarkers(MarkerTrial t) {
+    const Eigen::Matrix3Xd sacrum =
+        0.5 * (t.positions[t.findMarker("RPSI")] + t.positions[t.findMarker("LPSI")]);
+    t.addMarker("SACR", sacrum);
+    for (const char* cluster : {"RTH", "RSH", "LTH", "LSH"}) {
+        const std::string c(cluster);
+        const Eigen::Matrix3Xd fifth = 0.4 * t.positions[t.findMarker(c + "1")] +
+                                       0.3 * t.positions[t.findMarker(c + "2")] +
+                                       0.2 * t.positions[t.findMarker(c + "3")] +
+                                       0.1 * t.positions[t.findMarker(c + "4")] +
+                                       0.6 * t.positions[t.findMarker(c + "4")] -
+                                       0.6 * t.positions[t.findMarker(c + "1")];
+        t.addMarker(c + "5", fifth);
+    }
+    return t;
+}
+
+TEST(ShippedModels, CastLowerLimbRecoversKnownHipAndKneeAnglesWithASacrumOrTwoPsis) {
+    const std::string text = test::readTextFile(test::sourcePath("models/cast_lower_limb.xml"));
+    // The two edits its header documents: 4-marker clusters, two PSIS.
+    std::string fourMarkers = text;
+    for (const char* fifth : {" RTH5", " RSH5", " LTH5", " LSH5"})
+        fourMarkers = replaceFirst(fourMarkers, fifth, "");
+    std::string twoPsis = replaceFirst(
+        text, R"(<ClusterFitFrame markers="RASI LASI SACR" origin="RASI" axis="LASI" plane="SACR"/>)",
+        R"(<ClusterFitFrame markers="RASI LASI RPSI LPSI" origin="RASI" axis="LASI" plane="RPSI"/>)");
+    twoPsis = replaceFirst(twoPsis, "<Landmarks>",
+                           R"(<Landmarks>
+    <Midpoint name="SACR" points="RPSI LPSI"/>)");
+    const BilateralBody body;
+    std::mt19937_64 rng(61);
+    const BilateralBody::Pose rest = makeStaticPose(body, rng);
+    std::uniform_real_distribution<double> hipFlexion(-20 * kDeg, 60 * kDeg),
+        kneeFlexion(0, 100 * kDeg), ab(-15 * kDeg, 15 * kDeg), rot(-25 * kDeg, 25 * kDeg);
+    const int frames = 60;
+    std::vector<BilateralBody::Pose> poses;
+    std::vector<std::array<std::array<Vec3, 2>, 2>> truth(frames);
+    for (int f = 0; f < frames; ++f) {
+        BilateralBody::Pose p = rest;
+        p.X_GcsPelvis = makeRandomPose(rng);
+        for (int s : {0, 1}) {
+            truth[f][s] = {Vec3(hipFlexion(rng), ab(rng), rot(rng)),
+                           Vec3(kneeFlexion(rng), ab(rng), rot(rng))};
+            p.R_hip[s] = makeZxy(fromClinical(truth[f][s][0], 0, s));
+            p.R_knee[s] = makeZxy(fromClinical(truth[f][s][1], 1, s));
+        }
+        poses.push_back(p);
+    }
+    const MarkerTrial still =
+        addSacrumAndFifthMarkers(body.makeTrial({rest}, true, "static.synthetic"));
+    MarkerTrial walk = addSacrumAndFifthMarkers(body.makeTrial(poses, false, "walk.synthetic"));
+    walk.positions[walk.findMarker("RTH2")].col(3).setConstant(kNaN);
+    walk.positions[walk.findMarker("LSH5")].col(4).setConstant(kNaN);
+    for (const std::string* variant :
+         std::vector<const std::string*>{&text, &fourMarkers, &twoPsis}) {
+        const Model model = readModelText(*variant, "cast_lower_limb.xml");
+        ASSERT_EQ(model.joints.size(), 4u);
+        const Calibration calibration = calcCalibration(model, still);
+        const TrialKinematics k = calcTrialKinematics(model, calibration, walk);
+        double worst = 0;
+        for (int s : {0, 1})
+            for (int j = 0; j < 2; ++j) {
+                const JointAngles& a = k.joints[findJoint(model, kJointNames[s][j])];
+                for (int f = 0; f < frames; ++f) {
+                    ASSERT_EQ(a.flags[f], JointOk) << kJointNames[s][j] << " frame " << f;
+                    for (int c = 0; c < 3; ++c)
+                        worst = std::max(worst, std::abs(a.sets[0](f, c) - truth[f][s][j][c]));
+                }
+            }
+        std::printf("[ models  ] cast_lower_limb (%s), 4 joints x %d frames: worst %.3g deg\n",
+                    variant == &text ? "sacrum, 5-marker clusters"
+                    : variant == &fourMarkers ? "4-marker clusters"
+                                              : "two PSIS",
+                    frames, worst / kDeg);
+        EXPECT_LE(worst, kExactAngle_rad);
+    }
+}
+
+/// Plug-in Gait's sign table ("lower body angles as output from Plug-in
+/// Gait", Vicon): from clinical hip or knee angles of one side to the Y-X-Z
+/// Cardan angles. Hip flexion is -q1, knee flexion +q1; the left side
+/// negates ab/adduction and rotation.
+Vec3 fromPluginGaitClinical(const Vec3& clinical, bool knee, bool right) {
+    const double side = right ? 1 : -1;
+    return {knee ? clinical[0] : -clinical[0], side * clinical[1], side * clinical[2]};
+}
+
+TEST(ShippedModels, PluginGaitLowerBodyReproducesItsAnglesFromItsOwnFrames) {
+    const Model model = readModelFile(test::sourcePath("models/plugin_gait_lower_body.xml"));
+    EXPECT_EQ(model.findStaticTrialNeed(), "");
+    std::mt19937_64 rng(71);
+    std::uniform_real_distribution<double> hipFlexion(-20 * kDeg, 60 * kDeg),
+        kneeFlexion(0, 100 * kDeg), ab(-15 * kDeg, 15 * kDeg), rot(-25 * kDeg, 25 * kDeg);
+    const int frames = 50;
+    // Segment poses of Plug-in Gait's frames (X anterior, Y left, Z proximal
+    // on both sides), and its O/A/L/P bones at unequal distances.
+    std::map<std::string, std::vector<Transform>> X_GcsSegment;
+    std::array<std::array<std::vector<Vec3>, 2>, 2> truth;  // [side][hip, knee], per frame
+    for (int f = 0; f < frames; ++f) {
+        const Transform X_GcsPelvis = makeRandomPose(rng);
+        X_GcsSegment["PEL"].push_back(X_GcsPelvis);
+        for (bool right : {true, false}) {
+            const int s = right ? 0 : 1;
+            const Vec3 hip(hipFlexion(rng), ab(rng), rot(rng));
+            const Vec3 knee(kneeFlexion(rng), ab(rng), rot(rng));
+            truth[s][0].push_back(hip);
+            truth[s][1].push_back(knee);
+            auto yxz = [](const Vec3& q) {
+                return makeRotation(q, SimTK::YAxis, SimTK::XAxis, SimTK::ZAxis);
+            };
+            const double left = right ? -1 : 1;
+            const Transform X_GcsFemur =
+                X_GcsPelvis * Transform(yxz(fromPluginGaitClinical(hip, false, right)),
+                                        Vec3(-0.02, left * 0.08, -0.07));
+            const Transform X_GcsTibia =
+                X_GcsFemur *
+                Transform(yxz(fromPluginGaitClinical(knee, true, right)), Vec3(0, 0, -0.42));
+            X_GcsSegment[std::string(right ? "R" : "L") + "FE"].push_back(X_GcsFemur);
+            X_GcsSegment[std::string(right ? "R" : "L") + "TI"].push_back(X_GcsTibia);
+        }
+    }
+    MarkerTrial exact = makeEmptyTrial("pig.synthetic", frames);
+    for (const auto& [prefix, poses] : X_GcsSegment) {
+        addBodyPoint(exact, prefix + "O", poses, Vec3(0));
+        addBodyPoint(exact, prefix + "A", poses, Vec3(0.13, 0, 0));
+        addBodyPoint(exact, prefix + "L", poses, Vec3(0, 0.09, 0));
+        addBodyPoint(exact, prefix + "P", poses, Vec3(0, 0, 0.16));
+    }
+    // As a C3D file holds them: 32-bit floats in mm.
+    MarkerTrial stored = exact;
+    for (Eigen::Matrix3Xd& p : stored.positions)
+        p = (p * 1000).cast<float>().cast<double>() / 1000;
+    const Calibration none = makeCalibrationWithoutStatic(model);
+    for (const MarkerTrial* trial : {&exact, &stored}) {
+        const TrialKinematics k = calcTrialKinematics(model, none, *trial);
+        double worst = 0;
+        for (int s : {0, 1})
+            for (int j = 0; j < 2; ++j) {
+                const JointAngles& a = k.joints[findJoint(model, kJointNames[s][j])];
+                for (int f = 0; f < frames; ++f) {
+                    ASSERT_EQ(a.flags[f], JointOk) << kJointNames[s][j] << " frame " << f;
+                    for (int c = 0; c < 3; ++c)
+                        worst = std::max(worst, std::abs(a.sets[0](f, c) - truth[s][j][f][c]));
+                }
+            }
+        std::printf("[ models  ] plugin_gait_lower_body (%s), 4 joints x %d frames: worst %.3g "
+                    "deg\n",
+                    trial == &exact ? "exact" : "float32 mm", frames, worst / kDeg);
+        // float32 mm: about 6e-5 mm at a metre over 90 mm arms, ~4e-5 deg.
+        EXPECT_LE(worst, trial == &exact ? kExactAngle_rad : 2e-4 * kDeg);
+    }
 }
 
 TEST(Sides, AMirroredBodyGivesTheLeftJointsTheRightJointsAngles) {
