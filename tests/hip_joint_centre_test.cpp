@@ -22,7 +22,8 @@ std::string makeModel(const std::string& landmarks) {
     return R"(<?xml version="1.0"?>
 <JointkinModel name="hjc">
   <Landmarks>
-)" + landmarks + R"(
+)" + landmarks +
+           R"(
   </Landmarks>
   <Segment name="pelvis">
     <TrackedAnatomicalFrame origin="RASI">
@@ -48,12 +49,12 @@ std::string makeModel(const std::string& landmarks) {
 }
 
 TEST(HipJointCentre, ASacralMarkerStandsForThePsisMidpointInBothRegressions) {
-    const std::string hjc =
-        R"(method="M" side="S" asis_right="RASI" asis_left="LASI")";
+    const std::string hjc = R"(method="M" side="S" asis_right="RASI" asis_left="LASI")";
     std::string landmarks;
     for (const char* method : {"bell", "harrington"})
         for (const char* side : {"right", "left"}) {
-            std::string attributes = test::replaceFirst(hjc, "\"M\"", std::string("\"") + method + "\"");
+            std::string attributes =
+                test::replaceFirst(hjc, "\"M\"", std::string("\"") + method + "\"");
             attributes = test::replaceFirst(attributes, "\"S\"", std::string("\"") + side + "\"");
             const std::string name = std::string(method) + "_" + side;
             landmarks += "    <HipJointCentre name=\"" + name + "_sacrum\" " + attributes +
@@ -119,14 +120,12 @@ TEST(HipJointCentre, OnePointForBothPsisIsRefusedWithThePointerToTheSacrum) {
     // A sacrum and PSIS together, or one PSIS alone.
     test::expectError(
         [&] {
-            readModelText(
-                makeModel(base + R"(psis_right="RPSI" psis_left="LPSI" sacrum="SACR"/>)"),
-                "c.xml");
+            readModelText(makeModel(base + R"(psis_right="RPSI" psis_left="LPSI" sacrum="SACR"/>)"),
+                          "c.xml");
         },
         {"c.xml:4", "gives a sacrum and PSIS"});
-    test::expectError(
-        [&] { readModelText(makeModel(base + R"(psis_right="RPSI"/>)"), "d.xml"); },
-        {"d.xml:4", "needs psis_right and psis_left, or sacrum"});
+    test::expectError([&] { readModelText(makeModel(base + R"(psis_right="RPSI"/>)"), "d.xml"); },
+                      {"d.xml:4", "needs psis_right and psis_left, or sacrum"});
 }
 
 }  // namespace

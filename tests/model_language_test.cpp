@@ -1250,12 +1250,10 @@ MarkerTrial addSacrumAndFifthMarkers(MarkerTrial t) {
     t.addMarker("SACR", sacrum);
     for (const char* cluster : {"RTH", "RSH", "LTH", "LSH"}) {
         const std::string c(cluster);
-        const Eigen::Matrix3Xd fifth = 0.4 * t.positions[t.findMarker(c + "1")] +
-                                       0.3 * t.positions[t.findMarker(c + "2")] +
-                                       0.2 * t.positions[t.findMarker(c + "3")] +
-                                       0.1 * t.positions[t.findMarker(c + "4")] +
-                                       0.6 * t.positions[t.findMarker(c + "4")] -
-                                       0.6 * t.positions[t.findMarker(c + "1")];
+        const Eigen::Matrix3Xd fifth =
+            0.4 * t.positions[t.findMarker(c + "1")] + 0.3 * t.positions[t.findMarker(c + "2")] +
+            0.2 * t.positions[t.findMarker(c + "3")] + 0.1 * t.positions[t.findMarker(c + "4")] +
+            0.6 * t.positions[t.findMarker(c + "4")] - 0.6 * t.positions[t.findMarker(c + "1")];
         t.addMarker(c + "5", fifth);
     }
     return t;
@@ -1268,7 +1266,8 @@ TEST(ShippedModels, CastLowerLimbRecoversKnownHipAndKneeAnglesWithASacrumOrTwoPs
     for (const char* fifth : {" RTH5", " RSH5", " LTH5", " LSH5"})
         fourMarkers = replaceFirst(fourMarkers, fifth, "");
     std::string twoPsis = replaceFirst(
-        text, R"(<ClusterFitFrame markers="RASI LASI SACR" origin="RASI" axis="LASI" plane="SACR"/>)",
+        text,
+        R"(<ClusterFitFrame markers="RASI LASI SACR" origin="RASI" axis="LASI" plane="SACR"/>)",
         R"(<ClusterFitFrame markers="RASI LASI RPSI LPSI" origin="RASI" axis="LASI" plane="RPSI"/>)");
     twoPsis = replaceFirst(twoPsis, "<Landmarks>",
                            R"(<Landmarks>
@@ -1314,7 +1313,7 @@ TEST(ShippedModels, CastLowerLimbRecoversKnownHipAndKneeAnglesWithASacrumOrTwoPs
                 }
             }
         std::printf("[ models  ] cast_lower_limb (%s), 4 joints x %d frames: worst %.3g deg\n",
-                    variant == &text ? "sacrum, 5-marker clusters"
+                    variant == &text          ? "sacrum, 5-marker clusters"
                     : variant == &fourMarkers ? "4-marker clusters"
                                               : "two PSIS",
                     frames, worst / kDeg);
@@ -1374,8 +1373,7 @@ TEST(ShippedModels, PluginGaitLowerBodyReproducesItsAnglesFromItsOwnFrames) {
     }
     // As a C3D file holds them: 32-bit floats in mm.
     MarkerTrial stored = exact;
-    for (Eigen::Matrix3Xd& p : stored.positions)
-        p = (p * 1000).cast<float>().cast<double>() / 1000;
+    for (Eigen::Matrix3Xd& p : stored.positions) p = (p * 1000).cast<float>().cast<double>() / 1000;
     const Calibration none = makeCalibrationWithoutStatic(model);
     for (const MarkerTrial* trial : {&exact, &stored}) {
         const TrialKinematics k = calcTrialKinematics(model, none, *trial);
@@ -1389,9 +1387,10 @@ TEST(ShippedModels, PluginGaitLowerBodyReproducesItsAnglesFromItsOwnFrames) {
                         worst = std::max(worst, std::abs(a.sets[0](f, c) - truth[s][j][f][c]));
                 }
             }
-        std::printf("[ models  ] plugin_gait_lower_body (%s), 4 joints x %d frames: worst %.3g "
-                    "deg\n",
-                    trial == &exact ? "exact" : "float32 mm", frames, worst / kDeg);
+        std::printf(
+            "[ models  ] plugin_gait_lower_body (%s), 4 joints x %d frames: worst %.3g "
+            "deg\n",
+            trial == &exact ? "exact" : "float32 mm", frames, worst / kDeg);
         // float32 mm: about 6e-5 mm at a metre over 90 mm arms, ~4e-5 deg.
         EXPECT_LE(worst, trial == &exact ? kExactAngle_rad : 2e-4 * kDeg);
     }

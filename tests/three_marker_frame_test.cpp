@@ -66,12 +66,11 @@ TEST(ThreeMarkerFrame, EachNamedConstructionGivesTheAxesItSays) {
         for (int b = 0; b < 3; ++b) {
             if (a == b) continue;
             const std::string axis = std::string(1, names[a]) + "_axis";
-            const std::string plane = std::string(1, names[std::min(a, b)]) +
-                                      names[std::max(a, b)] + "_plane";
-            const Model model = readModelText(
-                makeModel("<ThreeMarkerFrame origin=\"O\" " + axis + "=\"A\" " + plane +
-                          "=\"P\"/>"),
-                "inline.xml");
+            const std::string plane =
+                std::string(1, names[std::min(a, b)]) + names[std::max(a, b)] + "_plane";
+            const Model model = readModelText(makeModel("<ThreeMarkerFrame origin=\"O\" " + axis +
+                                                        "=\"A\" " + plane + "=\"P\"/>"),
+                                              "inline.xml");
             EXPECT_TRUE(model.warnings.empty()) << axis << " " << plane;
             const Transform X_GcsTruth(test::makeRandomRotation(rng), Vec3(0.3, -0.2, 1.1));
             Vec3 a_local(0), p_local(0);
@@ -144,8 +143,7 @@ TEST(ThreeMarkerFrame, APlaneWithoutTheAxisOrTwoAxesAreRefused) {
     test::expectError(
         [] {
             readModelText(
-                makeModel(
-                    R"(<ThreeMarkerFrame origin="O" x_axis="A" y_axis="B" xy_plane="P"/>)"),
+                makeModel(R"(<ThreeMarkerFrame origin="O" x_axis="A" y_axis="B" xy_plane="P"/>)"),
                 "bad.xml");
         },
         {"bad.xml:4", "give only one of x_axis, y_axis, z_axis"});
@@ -155,8 +153,7 @@ TEST(ThreeMarkerFrame, APlaneWithoutTheAxisOrTwoAxesAreRefused) {
 }
 
 TEST(ThreeMarkerFrame, InfoPrintsEachSegmentsAxes) {
-    const test::CliResult r =
-        test::runCli({"info", test::sourcePath("models/knee_right.xml")});
+    const test::CliResult r = test::runCli({"info", test::sourcePath("models/knee_right.xml")});
     ASSERT_EQ(r.exitCode, 0) << r.err;
     EXPECT_NE(r.out.find("x = unit(T1 - T2)\n    y = unit((T3 - T2) x x)\n    z = x x y"),
               std::string::npos)

@@ -71,10 +71,11 @@ Motion makeMotion(long frames, unsigned seed) {
     std::vector<Vec3> to, ta, tp, lep, mep, sp;
     for (long f = 0; f < frames; ++f) {
         m.trial.time_s.push_back(0.01 * static_cast<double>(f));
-        const Transform X_GcsThigh(test::makeRandomRotation(rng), Vec3(0.1 * static_cast<double>(f), 0.5, 0.9));
+        const Transform X_GcsThigh(test::makeRandomRotation(rng),
+                                   Vec3(0.1 * static_cast<double>(f), 0.5, 0.9));
         const Vec3 q(angle(rng), angle(rng), angle(rng));
-        const Rotation R_ThighShank = Rotation(q[0], SimTK::XAxis) *
-                                      Rotation(q[1], SimTK::YAxis) * Rotation(q[2], SimTK::ZAxis);
+        const Rotation R_ThighShank = Rotation(q[0], SimTK::XAxis) * Rotation(q[1], SimTK::YAxis) *
+                                      Rotation(q[2], SimTK::ZAxis);
         const Transform X_GcsShank = X_GcsThigh * Transform(R_ThighShank, Vec3(0.01, 0, -0.4));
         to.push_back(X_GcsThigh.p());
         ta.push_back(X_GcsThigh * Vec3(0.1, 0, 0));
@@ -131,16 +132,17 @@ TEST(TrackedFrame, AStaticTrialChangesNothingOfATrackedFrame) {
         EXPECT_NEAR(calibrated.staticAngles[0].sets[0](0, c), still.q[0][c],
                     test::tol::kExactAngle_rad);
     const TrialKinematics a = calcTrialKinematics(model, calibrated, m.trial);
-    const TrialKinematics b = calcTrialKinematics(model, makeCalibrationWithoutStatic(model), m.trial);
+    const TrialKinematics b =
+        calcTrialKinematics(model, makeCalibrationWithoutStatic(model), m.trial);
     for (long f = 0; f < 20; ++f)
         for (int c = 0; c < 3; ++c) EXPECT_EQ(a.joints[0].sets[0](f, c), b.joints[0].sets[0](f, c));
 }
 
 TEST(TrackedFrame, AFrameThatCannotBeBuiltEachFrameIsRefused) {
     // A hip centre is a regression of the static trial, not a sum of markers.
-    std::string text = test::replaceFirst(
-        kTrackedModel, R"(<Midpoint name="KJC" points="LEP MEP"/>)",
-        R"(<Midpoint name="KJC" points="LEP MEP"/>
+    std::string text =
+        test::replaceFirst(kTrackedModel, R"(<Midpoint name="KJC" points="LEP MEP"/>)",
+                           R"(<Midpoint name="KJC" points="LEP MEP"/>
     <HipJointCentre name="HJC" method="bell" side="right" asis_right="TO" asis_left="TA" sacrum="SP"/>)");
     text = test::replaceFirst(text, R"(to="TP")", R"(to="HJC")");
     test::expectError([&] { readModelText(text, "bad.xml"); },
@@ -149,8 +151,9 @@ TEST(TrackedFrame, AFrameThatCannotBeBuiltEachFrameIsRefused) {
         kTrackedModel, R"(<Segment name="thigh">)",
         R"(<Segment name="thigh"><TechnicalFrame><ThreeMarkerFrame origin="TO" x_axis="TA" xz_plane="TP"/></TechnicalFrame>)");
     test::expectError([&] { readModelText(both, "bad.xml"); },
-                      {"bad.xml:6", "needs a TechnicalFrame and an AnatomicalFrame, or a "
-                                    "TrackedAnatomicalFrame alone"});
+                      {"bad.xml:6",
+                       "needs a TechnicalFrame and an AnatomicalFrame, or a "
+                       "TrackedAnatomicalFrame alone"});
 }
 
 TEST(TrackedFrame, TheCommandLineRunsATrackedModelWithoutAStaticTrial) {
@@ -207,7 +210,8 @@ TEST(TrackedFrame, ASetupSubjectWithoutStaticRunsOnlyForATrackedModel) {
     test::writeTextFile(dir + "/setup.xml", test::replaceFirst(setup, "MODEL", "tracked.xml"));
     const test::CliResult r = test::runCli({"run", dir + "/setup.xml", "--quiet"});
     EXPECT_EQ(r.exitCode, 0) << r.err;
-    test::writeTextFile(dir + "/knee.xml", test::readTextFile(test::sourcePath("models/knee_right.xml")));
+    test::writeTextFile(dir + "/knee.xml",
+                        test::readTextFile(test::sourcePath("models/knee_right.xml")));
     test::writeTextFile(dir + "/setup2.xml", test::replaceFirst(setup, "MODEL", "knee.xml"));
     const test::CliResult bad = test::runCli({"run", dir + "/setup2.xml", "--quiet"});
     EXPECT_NE(bad.exitCode, 0);

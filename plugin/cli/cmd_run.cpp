@@ -38,7 +38,8 @@ struct CommandOptions {
 
 const char* const kUsage =
     "jointkin run SETUP.xml [--out OUT.h5] [options]\n"
-    "       jointkin run --model MODEL.xml [--static STATIC] --trial DYNAMIC [--trial DYNAMIC ...]\n"
+    "       jointkin run --model MODEL.xml [--static STATIC] --trial DYNAMIC [--trial DYNAMIC "
+    "...]\n"
     "                    [--subject ID] --out OUT.h5 [options]";
 
 std::string makeDescription() {
@@ -167,7 +168,8 @@ std::vector<std::string> listModelWarnings(const Setup& setup) {
         if (s.model && std::find(models.begin(), models.end(), &s.model->model) == models.end())
             models.push_back(&s.model->model);
     std::vector<std::string> warnings;
-    for (const Model* m : models) warnings.insert(warnings.end(), m->warnings.begin(), m->warnings.end());
+    for (const Model* m : models)
+        warnings.insert(warnings.end(), m->warnings.begin(), m->warnings.end());
     return warnings;
 }
 
@@ -272,8 +274,10 @@ Command addRunCommand(CLI::App& app, const std::string& commandLine) {
     command->option_defaults()->group("options of the --model form");
     std::vector<CLI::Option*> modelForm = {
         command->add_option("--model", o->model, "the model document")->type_name("MODEL.xml"),
-        command->add_option("--static", o->staticTrial,
-                            "the static trial (not for a model that needs none)")->type_name("STATIC"),
+        command
+            ->add_option("--static", o->staticTrial,
+                         "the static trial (not for a model that needs none)")
+            ->type_name("STATIC"),
         command->add_option("--trial", o->trials, "a dynamic trial (repeatable)")
             ->type_name("DYNAMIC")
             ->allow_extra_args(false),

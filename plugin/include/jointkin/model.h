@@ -33,9 +33,9 @@ const char* toString(Side side);
 /// through every dynamic frame (a virtual marker, e.g. a joint centre).
 struct LandmarkDef {
     enum class Kind {
-        Midpoint,        ///< mean of `points`
-        WeightedPoint,   ///< sum of weights[i] * points[i]; the weights sum to 1
-        OffsetPoint,     ///< points[0] (or the frame's origin) + offset_m in a segment frame
+        Midpoint,       ///< mean of `points`
+        WeightedPoint,  ///< sum of weights[i] * points[i]; the weights sum to 1
+        OffsetPoint,    ///< points[0] (or the frame's origin) + offset_m in a segment frame
         /// Pelvis regression; points = RASIS, LASIS, RPSIS, LPSIS, or RASIS,
         /// LASIS, SACRUM where one sacral marker stands for the PSIS midpoint.
         HipJointCentre,

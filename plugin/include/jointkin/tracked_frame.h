@@ -16,7 +16,7 @@ namespace jointkin {
 
 /// A point of the frame: p = sum_k weight_k * marker_k (the weights sum to 1).
 struct TrackedPoint {
-    std::string name;                          ///< as the model names it
+    std::string name;                           ///< as the model names it
     std::vector<std::pair<int, double>> terms;  ///< (index into markerNames(), weight)
 };
 
@@ -35,8 +35,8 @@ struct TrackedAxis {
 /// are within `minAngle` of parallel, FrameDegenerate.
 class TrackedFrameRule final : public TechnicalFrameRule {
   public:
-    TrackedFrameRule(std::vector<std::string> markers, std::vector<TrackedPoint> points,
-                     int origin, TrackedAxis primary, TrackedAxis secondary, double minAngle_rad);
+    TrackedFrameRule(std::vector<std::string> markers, std::vector<TrackedPoint> points, int origin,
+                     TrackedAxis primary, TrackedAxis secondary, double minAngle_rad);
     const char* typeName() const override { return "TrackedAnatomicalFrame"; }
     const std::vector<std::string>& markerNames() const override { return markers_; }
     void calcPoses(const double* const* markers, long n, SimTK::Transform* X_GcsLcs,

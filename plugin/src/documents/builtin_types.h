@@ -8,8 +8,8 @@ namespace jointkin {
 /// Every built-in type, area by area (builtin_types.cpp); the Registry calls it once.
 void registerBuiltinTypes(Registry& registry);
 
-void registerModelTypes(Registry& registry);  // model_types.cpp
-void registerSetupTypes(Registry& registry);  // setup_types.cpp
+void registerModelTypes(Registry& registry);            // model_types.cpp
+void registerSetupTypes(Registry& registry);            // setup_types.cpp
 void registerThreeMarkerFrameType(Registry& registry);  // three_marker_frame_type.cpp
 
 }  // namespace jointkin

@@ -136,17 +136,17 @@ class ModelBuilder {
                     continue;
                 const std::string same = l.points[i] == l.points[k]
                                              ? "'" + l.points[i] + "'"
-                                             : "'" + l.points[i] + "' and '" + l.points[k] +
-                                                   "' (" + describeWeights(resolved[i]) + ")";
+                                             : "'" + l.points[i] + "' and '" + l.points[k] + "' (" +
+                                                   describeWeights(resolved[i]) + ")";
                 const bool bothPsis = attributes[i] == std::string("psis_right") &&
                                       attributes[k] == std::string("psis_left");
-                errors_.add(e.at(attributes[k]),
-                            "landmark '" + l.name + "' uses one point, " + same + ", as " +
-                                attributes[i] + " and " + attributes[k] +
-                                (bothPsis ? ": for one sacral marker write sacrum=\"" +
-                                                describeWeights(resolved[i]) +
-                                                "\" in place of the two PSIS"
-                                          : ""));
+                errors_.add(
+                    e.at(attributes[k]),
+                    "landmark '" + l.name + "' uses one point, " + same + ", as " + attributes[i] +
+                        " and " + attributes[k] +
+                        (bothPsis ? ": for one sacral marker write sacrum=\"" +
+                                        describeWeights(resolved[i]) + "\" in place of the two PSIS"
+                                  : ""));
             }
     }
 

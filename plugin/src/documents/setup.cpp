@@ -161,9 +161,9 @@ Setup readSetupFile(const std::string& path) {
         if (subject.staticPath.empty()) {
             const std::string need = setup.modelFor(subject).findStaticTrialNeed();
             if (!need.empty())
-                errors.add(s->at(), "subject '" + subject.id +
-                                        "' has no <Static> trial, and its model needs one: " +
-                                        need);
+                errors.add(s->at(),
+                           "subject '" + subject.id +
+                               "' has no <Static> trial, and its model needs one: " + need);
         }
         setup.subjects.push_back(std::move(subject));
     }

@@ -31,8 +31,8 @@ GivenAttribute findOneOf(const Element& e, const std::vector<const char*>& names
     for (const char* name : names) list += (list.empty() ? "" : ", ") + std::string(name);
     if (given.empty()) throw Error(e.at(), "give one of " + list);
     if (given.size() > 1)
-        throw Error(e.at(given[1]), "give only one of " + list + " (found " + given[0] + " and " +
-                                        given[1] + ")");
+        throw Error(e.at(given[1]),
+                    "give only one of " + list + " (found " + given[0] + " and " + given[1] + ")");
     return {given[0] == old ? oldMeans : given[0], e.getText(given[0])};
 }
 
@@ -67,13 +67,15 @@ void registerThreeMarkerFrameType(Registry& r) {
         return text.replace(text.find("%s"), 2, value);
     };
     TypeBuilder type("ThreeMarkerFrame", "TechnicalFrameRule");
-    type.doc("Three markers, the source document's rule with its axes named: origin at `origin`; "
-             "the axis of the <a>_axis attribute points to its marker; the marker of the "
-             "<ab>_plane attribute lies in that plane, on the + side of its other axis; the "
-             "third axis completes a right-handed frame. x_axis=A xz_plane=P is the document's "
-             "x = unit(A - O), y = unit((P - O) x x), z = x x y.")
+    type.doc(
+            "Three markers, the source document's rule with its axes named: origin at `origin`; "
+            "the axis of the <a>_axis attribute points to its marker; the marker of the "
+            "<ab>_plane attribute lies in that plane, on the + side of its other axis; the "
+            "third axis completes a right-handed frame. x_axis=A xz_plane=P is the document's "
+            "x = unit(A - O), y = unit((P - O) x x), z = x x y.")
         .label("origin", "origin marker");
-    for (const char* a : {"x", "y", "z"}) type.label(std::string(a) + "_axis", format(kAxisDoc, a)).optional();
+    for (const char* a : {"x", "y", "z"})
+        type.label(std::string(a) + "_axis", format(kAxisDoc, a)).optional();
     for (const char* p : {"xy", "xz", "yz"})
         type.label(std::string(p) + "_plane", format(kPlaneDoc, p)).optional();
     type.label("axis", "marker the x axis points to")

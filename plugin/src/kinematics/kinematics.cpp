@@ -212,7 +212,6 @@ JointAngles makeJointAngles(const JointDef& joint, long n) {
     return angles;
 }
 
-
 // The static posture's joint angles from the segments' static X_GcsAcs; NaN
 // poses give NaN angles flagged as not built.
 void calcStaticAngles(const Model& model, Calibration& calibration) {

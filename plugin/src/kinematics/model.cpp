@@ -56,7 +56,8 @@ bool Model::findMarkerWeights(const std::string& point, std::map<std::string, do
                              ? 1.0 / static_cast<double>(d.points.size())
                              : (k < d.weights.size() ? d.weights[k] : 0.0);
         // A landmark refers only to earlier ones (the reader checks it), so this ends.
-        if (d.points[k] != point) linear = findMarkerWeights(d.points[k], weights, scale * w) && linear;
+        if (d.points[k] != point)
+            linear = findMarkerWeights(d.points[k], weights, scale * w) && linear;
     }
     return linear;
 }
@@ -66,8 +67,7 @@ std::string Model::findStaticTrialNeed() const {
         return " (" + where.file + ":" + std::to_string(where.line) + ")";
     };
     for (const SegmentDef& s : segments)
-        if (!s.tracked)
-            return "segment '" + s.name + "' is calibrated on it" + at(s.where);
+        if (!s.tracked) return "segment '" + s.name + "' is calibrated on it" + at(s.where);
     for (const LandmarkDef& l : landmarks)
         if (l.segment >= 0)
             return "landmark '" + l.name + "' is carried by a segment from it" + at(l.where);

@@ -71,8 +71,7 @@ std::vector<std::string> ThreeMarkerFrameRule::describeAxes() const {
     const Axis thirdAxis = findThirdAxis(axis_, planeAxis_);
     const std::string c(1, toChar(thirdAxis));
     const bool cyclic = isCyclic(axis_, thirdAxis);
-    return {"origin " + o,
-            a + " = unit(" + axisMarker + " - " + o + ")",
+    return {"origin " + o, a + " = unit(" + axisMarker + " - " + o + ")",
             c + " = unit(" +
                 (cyclic ? "(" + planeMarker + " - " + o + ") x " + a
                         : a + " x (" + planeMarker + " - " + o + ")") +

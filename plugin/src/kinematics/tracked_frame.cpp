@@ -13,8 +13,7 @@ constexpr double kMinDirection_m = 1e-9;
 
 TrackedFrameRule::TrackedFrameRule(std::vector<std::string> markers,
                                    std::vector<TrackedPoint> points, int origin,
-                                   TrackedAxis primary, TrackedAxis secondary,
-                                   double minAngle_rad)
+                                   TrackedAxis primary, TrackedAxis secondary, double minAngle_rad)
     : markers_(std::move(markers)),
       points_(std::move(points)),
       origin_(origin),

@@ -90,8 +90,8 @@ std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpe
             if (callbacks.warn && work->staticTrial.frameCount() > 1)
                 for (const MarkerSpread& s : calcStaticSpread(work->staticTrial))
                     if (s.max_m > kStaticSpreadWarning_m)
-                        callbacks.warn(spec.staticPath + ": marker '" + s.label +
-                                       "' moves up to " + formatMillimetres(s.max_m) + " (RMS " +
+                        callbacks.warn(spec.staticPath + ": marker '" + s.label + "' moves up to " +
+                                       formatMillimetres(s.max_m) + " (RMS " +
                                        formatMillimetres(s.rms_m) + ") during the static trial");
             subject.calibration = calcCalibration(model, work->staticTrial);
         }
