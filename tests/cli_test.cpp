@@ -284,7 +284,8 @@ TEST(Cli, RunHelpShowsBothFormsAndEveryTrialFormat) {
     const test::CliResult r = test::runCli({"run", "--help"});
     EXPECT_EQ(r.exitCode, kExitOk);
     EXPECT_TRUE(contains(r.out, "jointkin run SETUP.xml"));
-    EXPECT_TRUE(contains(r.out, "jointkin run --model MODEL.xml --static STATIC --trial DYNAMIC"));
+    EXPECT_TRUE(
+        contains(r.out, "jointkin run --model MODEL.xml [--static STATIC] --trial DYNAMIC"));
     for (const char* format : {".c3d", ".trc", ".csv", ".mat"})
         EXPECT_TRUE(contains(r.out, format));
     for (const char* option : {"--jobs", "--shard", "--redo", "--quiet", "--units", "--angle-units",

@@ -25,7 +25,7 @@ const std::string kThrows = JOINTKIN_TEST_EXTENSION_throws;
 std::string makeExtendedModel() {
     std::string text = test::readTextFile(test::sourcePath("models/knee_right.xml"));
     const std::string rule =
-        "<ThreeMarkerFrame origin=\"T2\" axis=\"T1\" plane=\"T3\" min_angle_deg=\"1\"/>";
+        "<ThreeMarkerFrame origin=\"T2\" x_axis=\"T1\" xz_plane=\"T3\" min_angle_deg=\"1\"/>";
     text.replace(text.find(rule), rule.size(), "<CentroidFrame a=\"T2\" b=\"T1\" c=\"T3\"/>");
     const std::string end = "  </Joint>";
     text.insert(text.find(end),

@@ -1568,9 +1568,9 @@ TEST(ModelLanguageError, HipJointCentreUsesOnePointTwice) {
     const std::string hjc =
         "<HipJointCentre name=\"H\" method=\"harrington\" side=\"right\" "
         "asis_right=\"A1\" asis_left=\"A2\" psis_right=\"A3\" psis_left=\"A3\"/>";
-    expectDocumentError("<Midpoint name=\"STATIC_ONLY\"",
-                        hjc + "\n    <Midpoint name=\"STATIC_ONLY\"", "<HipJointCentre>",
-                        "uses point 'A3' for two pelvis landmarks", hjc);
+    expectDocumentError(
+        "<Midpoint name=\"STATIC_ONLY\"", hjc + "\n    <Midpoint name=\"STATIC_ONLY\"",
+        "<HipJointCentre psis_left=...>", "uses one point, 'A3', as psis_right and psis_left", hjc);
 }
 
 TEST(ModelLanguageError, HipJointCentreWithAnUnknownMethod) {

@@ -220,9 +220,9 @@ TEST(ModelXmlError, UnknownAttribute) {
 }
 
 TEST(ModelXmlError, MissingRequiredAttribute) {
-    const std::string text = replaceFirst(readKneeText(), "plane=\"T3\" ", "");
+    const std::string text = replaceFirst(readKneeText(), "origin=\"T2\" x_axis", "x_axis");
     const std::string message = readModelError(text);
-    expectNamesLineAndItem(message, findLine(text, "<ThreeMarkerFrame origin=\"T2\""), "'plane'");
+    expectNamesLineAndItem(message, findLine(text, "<ThreeMarkerFrame x_axis=\"T1\""), "'origin'");
     EXPECT_TRUE(contains(message, "missing"));
 }
 

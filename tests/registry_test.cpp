@@ -42,7 +42,7 @@ void fillRequired(tinyxml2::XMLElement* e, const Registry& registry) {
     const TypeInfo* type = registry.find(e->Name());
     ASSERT_NE(type, nullptr) << e->Name();
     for (const PropertyInfo& p : type->properties)
-        if (p.required) {
+        if (p.required || p.inTemplate) {
             ASSERT_NE(e->Attribute(p.name.c_str()), nullptr) << type->name << " " << p.name;
             e->SetAttribute(p.name.c_str(), makeFillValue(p).c_str());
         }

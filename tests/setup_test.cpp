@@ -109,7 +109,8 @@ TEST(Setup, AnErrorInTheIncludedModelNamesTheModelFile) {
         "  <Subject id=\"a\"><Static path=\"s.mat\"/><Trial path=\"t.mat\"/></Subject>\n"
         "</JointkinSetup>\n");
     const std::string message = readSetupError(dir + "/setup.xml");
-    EXPECT_NE(message.find("model.xml:2: <Segment>: needs exactly 1 TechnicalFrame"),
+    EXPECT_NE(message.find("model.xml:2: <Segment>: segment 'thigh' needs a TechnicalFrame and an "
+                           "AnatomicalFrame, or a TrackedAnatomicalFrame alone"),
               std::string::npos)
         << message;
     EXPECT_NE(message.find("model.xml:1: <JointkinModel>: needs at least 1 Joint"),

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "jointkin/model_xml.h"
+#include "jointkin/registry.h"
 #include "jointkin/three_marker_frame.h"
 #include "support/test_support.h"
 
@@ -161,6 +162,20 @@ TEST(ThreeMarkerFrame, InfoPrintsEachSegmentsAxes) {
     EXPECT_NE(r.out.find("z = unit(ASIS - KJC)"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("grood_suntay (body-fixed XYZ): flexion = -q1"), std::string::npos);
     EXPECT_EQ(r.out.find("warning"), std::string::npos) << r.out;  // shipped models are current
+}
+
+TEST(ThreeMarkerFrame, ItsTemplateAsksForTheDocumentsAxisAndPlaneNotTheOldSpelling) {
+    const std::string text =
+        printTemplate(*Registry::get().find("ThreeMarkerFrame"), Registry::get());
+    EXPECT_NE(text.find("<ThreeMarkerFrame origin=\"\" x_axis=\"\" xz_plane=\"\""),
+              std::string::npos)
+        << text;
+    EXPECT_EQ(text.find(" axis="), std::string::npos) << text;  // the old spelling: comment only
+    EXPECT_NE(text.find("axis (label, optional, deprecated)"), std::string::npos) << text;
+    // A Segment's template shows the calibrated pair of frames.
+    const std::string segment = printTemplate(*Registry::get().find("Segment"), Registry::get());
+    EXPECT_NE(segment.find("<TechnicalFrame>"), std::string::npos) << segment;
+    EXPECT_NE(segment.find("<AnatomicalFrame "), std::string::npos) << segment;
 }
 
 }  // namespace

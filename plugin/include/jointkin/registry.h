@@ -40,8 +40,12 @@ struct PropertyInfo {
     std::string doc;                   ///< one line
     /// Non-empty: the property is an old spelling, still read; says what to
     /// write instead. The model reader warns where one is given
-    /// (Model::warnings); templates leave it out.
+    /// (Model::warnings); templates mark it in their comment only.
     std::string deprecated;
+    /// An optional property that templates show empty, to fill in: the usual
+    /// one of alternatives the type's builder asks for (ThreeMarkerFrame's
+    /// x_axis of x_axis, y_axis, z_axis).
+    bool inTemplate = false;
 };
 
 /// A child slot: `element` is a type name, or a category in angle brackets
@@ -51,6 +55,9 @@ struct ChildInfo {
     int min = 0;
     int max = 1;  ///< -1: any number
     std::string doc;
+    /// An optional child that templates show once: the usual one of
+    /// alternatives (a Segment's TechnicalFrame and AnatomicalFrame).
+    bool inTemplate = false;
 };
 
 struct TypeInfo {
@@ -115,6 +122,9 @@ class TypeBuilder {
     /// The property just added is an old spelling, optional, still read;
     /// `instead` says what to write now.
     TypeBuilder& deprecated(std::string instead);
+    /// The optional property or child just added is shown in templates
+    /// (PropertyInfo::inTemplate, ChildInfo::inTemplate).
+    TypeBuilder& inTemplate();
 
     /// A child slot, `min` to `max` (or kAnyNumber) elements of type or
     /// category `element` ("<TechnicalFrameRule>": any type of it).
@@ -134,6 +144,7 @@ class TypeBuilder {
     TypeBuilder& addProperty(std::string property, ValueKind kind, std::string doc);
     PropertyInfo& getLast();
     TypeInfo type_;
+    bool isChildLast_ = false;  ///< the last call added a child, not a property
 };
 
 /// All registered types. The built-in ones are there from the start.

@@ -139,8 +139,10 @@ void registerModelTypes(Registry& r) {
                    "in every frame.")
               .name("name", "segment name")
               .child("TechnicalFrame", 0, 1, "the cluster frame (Lcs), with an AnatomicalFrame")
+              .inTemplate()
               .child("AnatomicalFrame", 0, 1,
                      "the anatomical frame (Acs), calibrated on the static trial")
+              .inTemplate()
               .child("TrackedAnatomicalFrame", 0, 1,
                      "instead of both: the Acs built from markers in every frame"));
     r.add(TypeBuilder("TechnicalFrame", "Frame")

@@ -1,6 +1,7 @@
 // The type registry, its template printer and its listing.
 #include "jointkin/registry.h"
 
+#include <algorithm>
 #include <cassert>
 #include <sstream>
 
@@ -54,6 +55,7 @@ TypeBuilder& TypeBuilder::addProperty(std::string property, ValueKind kind, std:
     p.required = true;
     p.doc = std::move(doc);
     type_.properties.push_back(std::move(p));
+    isChildLast_ = false;
     return *this;
 }
 
@@ -105,6 +107,13 @@ TypeBuilder& TypeBuilder::deprecated(std::string instead) {
     getLast().deprecated = std::move(instead);
     return *this;
 }
+TypeBuilder& TypeBuilder::inTemplate() {
+    if (isChildLast_)
+        type_.children.back().inTemplate = true;
+    else
+        getLast().inTemplate = true;
+    return *this;
+}
 TypeBuilder& TypeBuilder::range(double min, double max) {
     getLast().min = min;
     getLast().max = max;
@@ -113,6 +122,7 @@ TypeBuilder& TypeBuilder::range(double min, double max) {
 
 TypeBuilder& TypeBuilder::child(std::string element, int min, int max, std::string doc) {
     type_.children.push_back({std::move(element), min, max, std::move(doc)});
+    isChildLast_ = true;
     return *this;
 }
 TypeBuilder& TypeBuilder::takesText() {
@@ -281,7 +291,7 @@ void printElement(const TypeInfo& type, const Registry& registry, const std::str
     if (!type.category.empty()) out << " [" << type.category << "]";
     out << ": " << type.doc << "\n";
     for (const PropertyInfo& p : type.properties)
-        if (p.deprecated.empty()) out << indent << "     " << describeProperty(p) << "\n";
+        out << indent << "     " << describeProperty(p) << "\n";
     for (const ChildInfo& c : type.children) {
         out << indent << "     child " << c.element << " (";
         if (c.max < 0)
@@ -296,13 +306,14 @@ void printElement(const TypeInfo& type, const Registry& registry, const std::str
     // Required properties empty (to fill in), optional ones at their default;
     // optional ones without a default appear in the comment only.
     for (const PropertyInfo& p : type.properties)
-        if (p.required || !p.defaultValue.empty())
-            out << " " << p.name << "=\"" << (p.required ? "" : p.defaultValue) << "\"";
+        if (p.required || p.inTemplate || !p.defaultValue.empty())
+            out << " " << p.name << "=\"" << (p.required || p.inTemplate ? "" : p.defaultValue)
+                << "\"";
     std::vector<const TypeInfo*> required;
     for (const ChildInfo& c : type.children)
-        if (c.min > 0)
+        if (c.min > 0 || c.inTemplate)
             if (const TypeInfo* child = findSlotType(c, registry))
-                for (int n = 0; n < c.min; ++n) required.push_back(child);
+                for (int n = 0; n < std::max(c.min, 1); ++n) required.push_back(child);
     if (required.empty() && !type.takesText) {
         out << "/>\n";
         return;

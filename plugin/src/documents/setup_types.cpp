@@ -90,6 +90,7 @@ void registerSetupTypes(Registry& r) {
             .child("Static", 0, 1,
                    "the static calibration trial (only a model whose every segment is a "
                    "TrackedAnatomicalFrame runs without one)")
+            .inTemplate()
             .child("Trial", 1, kAnyNumber, "a dynamic trial")
             .child("MarkerMap", 0, 1, "extra label renames for this subject"));
     r.add(TypeBuilder("SideModel", "Setup")

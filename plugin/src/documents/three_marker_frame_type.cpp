@@ -74,10 +74,14 @@ void registerThreeMarkerFrameType(Registry& r) {
             "third axis completes a right-handed frame. x_axis=A xz_plane=P is the document's "
             "x = unit(A - O), y = unit((P - O) x x), z = x x y.")
         .label("origin", "origin marker");
-    for (const char* a : {"x", "y", "z"})
+    for (const char* a : {"x", "y", "z"}) {
         type.label(std::string(a) + "_axis", format(kAxisDoc, a)).optional();
-    for (const char* p : {"xy", "xz", "yz"})
+        if (a[0] == 'x') type.inTemplate();
+    }
+    for (const char* p : {"xy", "xz", "yz"}) {
         type.label(std::string(p) + "_plane", format(kPlaneDoc, p)).optional();
+        if (std::string(p) == "xz") type.inTemplate();
+    }
     type.label("axis", "marker the x axis points to")
         .deprecated("old spelling of x_axis")
         .label("plane", "marker fixing the x-z plane (on the +z side)")
