@@ -5,7 +5,8 @@
   reads the segment "bones" Plug-in Gait writes as virtual markers into the
   C3D file (Vicon Nexus documentation, "Plug-in Gait bones" and "Plug-in Gait
   kinematic variables"): for each segment an origin O and three points along
-  its axes, A (anterior, +X), L (lateral, +Y) and P (proximal, +Z):
+  its axes, A (anterior, +X), L (+Y: to the subject's left on both sides,
+  "lateral" in Vicon's list) and P (proximal, +Z):
     pelvis        PELO PELA PELL PELP
     femur (R, L)  RFEO RFEA RFEL RFEP, LFEO LFEA LFEL LFEP
     tibia (R, L)  RTIO RTIA RTIL RTIP, LTIO LTIA LTIL LTIP
@@ -36,7 +37,10 @@
   Plug-in Gait computes the knee from the untorsioned tibia: check that the
   tibia bones of a file are that frame (with the default tibial torsion of 0
   both coincide).
-  Tested by construction: tests/model_language_test.cpp (ShippedModels).
+  Tested by construction, and on a real Vicon trial with Plug-in Gait's own
+  outputs (tests/data/vicon/FunctionalStatic.c3d): its RHipAngles, LHipAngles,
+  RKneeAngles and LKneeAngles are reproduced to 2.5e-5 deg in every frame
+  (tests/model_language_test.cpp, ShippedModels).
 -->
 <JointkinModel name="plugin_gait_lower_body" format_version="1">
   <Description>Vicon Plug-in Gait hips and knees from its own segment output (O/A/L/P virtual markers), no static trial; Y-X-Z Cardan angles with Plug-in Gait's signs.</Description>

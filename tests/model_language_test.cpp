@@ -26,6 +26,7 @@
 #include "jointkin/model_xml.h"
 #include "jointkin/registry.h"
 #include "jointkin/three_marker_frame.h"
+#include "jointkin/trial_io.h"
 #include "support/test_support.h"
 
 namespace jointkin {
@@ -1393,6 +1394,37 @@ TEST(ShippedModels, PluginGaitLowerBodyReproducesItsAnglesFromItsOwnFrames) {
             trial == &exact ? "exact" : "float32 mm", frames, worst / kDeg);
         // float32 mm: about 6e-5 mm at a metre over 90 mm arms, ~4e-5 deg.
         EXPECT_LE(worst, trial == &exact ? kExactAngle_rad : 2e-4 * kDeg);
+    }
+}
+
+TEST(ShippedModels, PluginGaitLowerBodyMatchesViconsOwnAnglesOnARealTrial) {
+    // A Vicon trial (tests/data/vicon/SOURCE.md) holding Plug-in Gait's
+    // segment points and its own angles, stored as points in degrees: read
+    // as mm, so a stored angle is 1000 * the imported value in degrees.
+    const MarkerTrial trial = readTrial(test::dataPath("vicon/FunctionalStatic.c3d"), {});
+    const Model model = readModelFile(test::sourcePath("models/plugin_gait_lower_body.xml"));
+    const TrialKinematics k =
+        calcTrialKinematics(model, makeCalibrationWithoutStatic(model), trial);
+    const std::map<std::string, std::string> vicon = {{"right_hip", "RHipAngles"},
+                                                      {"left_hip", "LHipAngles"},
+                                                      {"right_knee", "RKneeAngles"},
+                                                      {"left_knee", "LKneeAngles"}};
+    for (const auto& [joint, label] : vicon) {
+        const int m = trial.findMarker(label);
+        ASSERT_GE(m, 0) << label;
+        const JointAngles& a = k.joints[findJoint(model, joint)];
+        double worst = 0;
+        for (long f = 0; f < trial.frameCount(); ++f) {
+            ASSERT_TRUE(a.isValid(f)) << joint << " frame " << f;
+            for (int c = 0; c < 3; ++c)
+                worst = std::max(
+                    worst, std::abs(a.sets[0](f, c) / kDeg - 1000 * trial.positions[m](c, f)));
+        }
+        std::printf(
+            "[ models  ] plugin_gait_lower_body vs Vicon's %s, %ld frames: worst %.3g deg\n",
+            label.c_str(), trial.frameCount(), worst);
+        // Vicon's points and angles are 32-bit floats: 2.5e-5 deg measured.
+        EXPECT_LT(worst, 1e-4) << joint;
     }
 }
 
