@@ -38,6 +38,7 @@ add_library(jointkin SHARED
   src/kinematics/cluster_fit_frame.cpp
   src/kinematics/cgm.cpp
   src/kinematics/cgm_frame.cpp
+  src/kinematics/tracked_frame.cpp
   src/kinematics/sequence_convention.cpp
   src/kinematics/model.cpp
   src/kinematics/kinematics.cpp
@@ -50,6 +51,8 @@ add_library(jointkin SHARED
   src/documents/extension.cpp
   src/documents/model_types.cpp
   src/documents/cgm_types.cpp
+  src/documents/three_marker_frame_type.cpp
+  src/documents/tracked_frame_type.cpp
   src/documents/model_builder.cpp
   src/documents/model_xml.cpp
   src/documents/setup_types.cpp

@@ -44,6 +44,9 @@ set(JOINTKIN_UNIT_TESTS
   cgm_test
   cgm_frame_test
   cgm_trial_test
+  three_marker_frame_test
+  tracked_frame_test
+  hip_joint_centre_test
 )
 include(GoogleTest)
 foreach(test_name IN LISTS JOINTKIN_UNIT_TESTS)
@@ -70,7 +73,7 @@ if(JOINTKIN_VALGRIND)
                    --error-exitcode=1 $<TARGET_FILE:mat_reader_test>
                    --gtest_filter=MatReaderV73.DamagedRootHeaderIsAnErrorWithoutALeak)
 endif()
-foreach(reader IN ITEMS result_file_test setup_test)  # they read results with the HDF5 API
+foreach(reader IN ITEMS result_file_test setup_test tracked_frame_test)  # they read results with the HDF5 API
   target_link_libraries(${reader} PRIVATE jointkin_test_h5)
 endforeach()
 target_link_libraries(registry_test PRIVATE tinyxml2::tinyxml2)

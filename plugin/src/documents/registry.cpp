@@ -1,6 +1,7 @@
 // The type registry, its template printer and its listing.
 #include "jointkin/registry.h"
 
+#include <algorithm>
 #include <cassert>
 #include <sstream>
 
@@ -54,6 +55,7 @@ TypeBuilder& TypeBuilder::addProperty(std::string property, ValueKind kind, std:
     p.required = true;
     p.doc = std::move(doc);
     type_.properties.push_back(std::move(p));
+    isChildLast_ = false;
     return *this;
 }
 
@@ -100,6 +102,18 @@ TypeBuilder& TypeBuilder::unit(std::string unit) {
     getLast().unit = std::move(unit);
     return *this;
 }
+TypeBuilder& TypeBuilder::deprecated(std::string instead) {
+    getLast().required = false;
+    getLast().deprecated = std::move(instead);
+    return *this;
+}
+TypeBuilder& TypeBuilder::inTemplate() {
+    if (isChildLast_)
+        type_.children.back().inTemplate = true;
+    else
+        getLast().inTemplate = true;
+    return *this;
+}
 TypeBuilder& TypeBuilder::range(double min, double max) {
     getLast().min = min;
     getLast().max = max;
@@ -108,6 +122,7 @@ TypeBuilder& TypeBuilder::range(double min, double max) {
 
 TypeBuilder& TypeBuilder::child(std::string element, int min, int max, std::string doc) {
     type_.children.push_back({std::move(element), min, max, std::move(doc)});
+    isChildLast_ = true;
     return *this;
 }
 TypeBuilder& TypeBuilder::takesText() {
@@ -253,8 +268,10 @@ std::string describeProperty(const PropertyInfo& p) {
         out << ", default " << p.defaultValue;
     else
         out << ", optional";
+    if (!p.deprecated.empty()) out << ", deprecated";
     out << ")";
     if (!p.doc.empty()) out << ": " << p.doc;
+    if (!p.deprecated.empty()) out << "; " << p.deprecated;
     return out.str();
 }
 
@@ -289,13 +306,14 @@ void printElement(const TypeInfo& type, const Registry& registry, const std::str
     // Required properties empty (to fill in), optional ones at their default;
     // optional ones without a default appear in the comment only.
     for (const PropertyInfo& p : type.properties)
-        if (p.required || !p.defaultValue.empty())
-            out << " " << p.name << "=\"" << (p.required ? "" : p.defaultValue) << "\"";
+        if (p.required || p.inTemplate || !p.defaultValue.empty())
+            out << " " << p.name << "=\"" << (p.required || p.inTemplate ? "" : p.defaultValue)
+                << "\"";
     std::vector<const TypeInfo*> required;
     for (const ChildInfo& c : type.children)
-        if (c.min > 0)
+        if (c.min > 0 || c.inTemplate)
             if (const TypeInfo* child = findSlotType(c, registry))
-                for (int n = 0; n < c.min; ++n) required.push_back(child);
+                for (int n = 0; n < std::max(c.min, 1); ++n) required.push_back(child);
     if (required.empty() && !type.takesText) {
         out << "/>\n";
         return;

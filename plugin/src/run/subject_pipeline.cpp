@@ -39,7 +39,7 @@ std::future<std::vector<std::string>> startChecksums(const SubjectSpec& subject,
         std::vector<std::string> digests;
         for (const std::string& path : paths) {
             try {
-                digests.push_back(calcFileDigest(path, checksum));
+                digests.push_back(path.empty() ? "" : calcFileDigest(path, checksum));
             } catch (const Error&) {
                 digests.push_back("");  // the reader reports the unreadable file
             }
@@ -78,22 +78,28 @@ std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpe
     bool begun = false;
     try {
         std::future<std::vector<std::string>> checksums = startChecksums(spec, setup.checksum);
-        // The static trial is averaged, not filtered.
-        work->staticTrial = readSetupTrial(setup, spec, spec.staticPath);
         const Model& model = setup.modelFor(spec);
-        checkLengthPlausibility(model, work->staticTrial);
-        // Only markers the model reads: a full-body file has many it never uses.
-        const std::vector<std::string> used = model.listStaticMarkers();
-        if (callbacks.warn && work->staticTrial.frameCount() > 1)
-            for (const MarkerSpread& s : calcStaticSpread(work->staticTrial))
-                if (s.max_m > kStaticSpreadWarning_m &&
-                    std::find(used.begin(), used.end(), s.label) != used.end())
-                    callbacks.warn(spec.staticPath + ": marker '" + s.label + "' moves up to " +
-                                   formatMillimetres(s.max_m) + " (RMS " +
-                                   formatMillimetres(s.rms_m) + ") during the static trial");
         subject.staticMarkers = &work->staticTrial;
         subject.staticSource.path = spec.staticPath;
-        subject.calibration = calcCalibration(model, work->staticTrial);
+        if (spec.staticPath.empty()) {
+            // No static trial: the model needs none (the setup reader checked), and the
+            // result file records an empty static_file with 0 frames.
+            subject.calibration = makeCalibrationWithoutStatic(model);
+        } else {
+            // The static trial is averaged, not filtered.
+            work->staticTrial = readSetupTrial(setup, spec, spec.staticPath);
+            checkLengthPlausibility(model, work->staticTrial);
+            // Only markers the model reads: a full-body file has many it never uses.
+            const std::vector<std::string> used = model.listStaticMarkers();
+            if (callbacks.warn && work->staticTrial.frameCount() > 1)
+                for (const MarkerSpread& s : calcStaticSpread(work->staticTrial))
+                    if (s.max_m > kStaticSpreadWarning_m &&
+                        std::find(used.begin(), used.end(), s.label) != used.end())
+                        callbacks.warn(spec.staticPath + ": marker '" + s.label + "' moves up to " +
+                                       formatMillimetres(s.max_m) + " (RMS " +
+                                       formatMillimetres(s.rms_m) + ") during the static trial");
+            subject.calibration = calcCalibration(model, work->staticTrial);
+        }
         output.file.beginSubject(subject, model, output.modelSource);
         begun = true;
         ImportSpec importSpec = makeImportSpec(setup, spec);
@@ -101,7 +107,8 @@ std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpe
         for (const TrialSpec& t : spec.trials) {
             // One trial's markers at a time: the next import reuses nothing of it.
             ImportedTrial imported = importTrial(t.path, importSpec, callbacks.warn);
-            checkClusterDistances(model, work->staticTrial, imported.trial);
+            if (!spec.staticPath.empty())  // a model without a static trial has no clusters
+                checkClusterDistances(model, work->staticTrial, imported.trial);
             TrialResult& trial = subject.trials.emplace_back();
             trial.name = t.name;
             trial.source.path = t.path;
