@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "jointkin/c3d_reader.h"
 #include "jointkin/cluster_fit_frame.h"
 #include "jointkin/error.h"
 #include "jointkin/kinematics.h"
@@ -1399,9 +1400,12 @@ TEST(ShippedModels, PluginGaitLowerBodyReproducesItsAnglesFromItsOwnFrames) {
 
 TEST(ShippedModels, PluginGaitLowerBodyMatchesViconsOwnAnglesOnARealTrial) {
     // A Vicon trial (tests/data/vicon/SOURCE.md) holding Plug-in Gait's
-    // segment points and its own angles, stored as points in degrees: read
-    // as mm, so a stored angle is 1000 * the imported value in degrees.
-    const MarkerTrial trial = readTrial(test::dataPath("vicon/FunctionalStatic.c3d"), {});
+    // segment points (markers of the trial) and its own angles, stored as
+    // POINT:ANGLES points in degrees, which the trial leaves out: those are
+    // read from the file as it stands.
+    const std::string path = test::dataPath("vicon/FunctionalStatic.c3d");
+    const MarkerTrial trial = readTrial(path, {});
+    const C3dFile file = readC3dFile(path);
     const Model model = readModelFile(test::sourcePath("models/plugin_gait_lower_body.xml"));
     const TrialKinematics k =
         calcTrialKinematics(model, makeCalibrationWithoutStatic(model), trial);
@@ -1410,15 +1414,16 @@ TEST(ShippedModels, PluginGaitLowerBodyMatchesViconsOwnAnglesOnARealTrial) {
                                                       {"right_knee", "RKneeAngles"},
                                                       {"left_knee", "LKneeAngles"}};
     for (const auto& [joint, label] : vicon) {
-        const int m = trial.findMarker(label);
-        ASSERT_GE(m, 0) << label;
+        const auto found = std::find(file.labels.begin(), file.labels.end(), label);
+        ASSERT_NE(found, file.labels.end()) << label;
+        const auto m = static_cast<std::size_t>(found - file.labels.begin());
+        ASSERT_EQ(file.pointTypes[m], "ANGLES") << label;
         const JointAngles& a = k.joints[findJoint(model, joint)];
         double worst = 0;
         for (long f = 0; f < trial.frameCount(); ++f) {
             ASSERT_TRUE(a.isValid(f)) << joint << " frame " << f;
             for (int c = 0; c < 3; ++c)
-                worst = std::max(
-                    worst, std::abs(a.sets[0](f, c) / kDeg - 1000 * trial.positions[m](c, f)));
+                worst = std::max(worst, std::abs(a.sets[0](f, c) / kDeg - file.points[m](c, f)));
         }
         std::printf(
             "[ models  ] plugin_gait_lower_body vs Vicon's %s, %ld frames: worst %.3g deg\n",
