@@ -13,6 +13,7 @@ packages=(
   python3 python3-numpy python3-scipy python3-h5py python3-pandas python3-matplotlib
   hdf5-tools
   octave
+  slurm-wlm munge  # ctest 'slurm': a one-node Slurm for scripts/slurm_batch.sh
 )
 
 missing=()

@@ -95,6 +95,14 @@ if(JOINTKIN_PYTHON)
                    --work ${CMAKE_CURRENT_BINARY_DIR}/tmp/python_batch)
 endif()
 
+# scripts/slurm_batch.sh on a real one-node Slurm started by the test (root,
+# slurm-wlm and munge; skipped with the reason where it cannot start).
+add_test(NAME slurm
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/run_slurm_test.sh
+                 --cli $<TARGET_FILE:jointkin_cli> --source ${PROJECT_SOURCE_DIR}
+                 --work ${CMAKE_CURRENT_BINARY_DIR}/tmp/slurm)
+set_tests_properties(slurm PROPERTIES LABELS "slurm;cluster" SKIP_RETURN_CODE 77 TIMEOUT 120)
+
 # The floor plan: no include cycles and no upward ties between areas.
 if(JOINTKIN_PYTHON)
   add_test(NAME layers

@@ -229,16 +229,17 @@ def main():
     os.makedirs(fake, exist_ok=True)
     with open(os.path.join(fake, "sbatch"), "w") as f:
         f.write('#!/usr/bin/env bash\n'
-                'array=""; wrap=""\n'
-                'for a in "$@"; do case "$a" in --array=*) array="${a#--array=}";; --wrap=*) wrap="${a#--wrap=}";; esac; done\n'
+                'array=""; script="${@: -1}"\n'
+                'for a in "$@"; do case "$a" in --array=*) array="${a#--array=}";; esac; done\n'
                 'if [ -n "$array" ]; then for k in $(seq ${array%-*} ${array#*-}); do '
-                'SLURM_ARRAY_TASK_ID=$k bash -c "$wrap" || exit 1; done; echo 1001; '
-                'else bash -c "$wrap" || exit 1; echo 1002; fi\n')
+                'SLURM_ARRAY_TASK_ID=$k bash "$script" >/dev/null || exit 1; done; echo 1001; '
+                'else bash "$script" >/dev/null || exit 1; echo 1002; fi\n')
     os.chmod(os.path.join(fake, "sbatch"), 0o755)
     write_setup(os.path.join(args.work, "slurm.xml"), args.source, data, "slurm.h5")
     env = dict(os.environ, PATH=fake + os.pathsep + os.environ["PATH"], JOINTKIN=args.cli)
     result = subprocess.run(["bash", os.path.join(args.source, "scripts", "slurm_batch.sh"),
-                             os.path.join(args.work, "slurm.xml"), "4"], env=env, capture_output=True, text=True)
+                             os.path.join(args.work, "slurm.xml"), "4",
+                             "--out", os.path.join(args.work, "slurm.h5")], env=env, capture_output=True, text=True)
     if result.returncode != 0:
         fail("slurm_batch.sh failed:\n" + result.stdout + result.stderr)
     expect_same(os.path.join(args.work, "slurm.h5"), ref, "slurm_batch.sh, 4 shards")
