@@ -149,16 +149,20 @@ struct ResultFileInfo {
 /// file if it is not one (or of another major version).
 ResultFileInfo readResultFileInfo(const std::string& path);
 
-/// One subject to take into a merged file: its group in `file`.
+/// One subject to take into a merged file: its group in `file`, or, where
+/// `file` is empty (no file holds it: a shard that crashed), a failed subject
+/// whose error is `missing`.
 struct SubjectSource {
     std::string id;
     std::string file;
+    std::string missing;
 };
 
 /// Writes `output` (temporary name, renamed at the end) with the provenance of
 /// the first source file, the given subjects copied from their files, in
 /// order, and each subject's model under /provenance/models. All sources must
 /// share the angle unit; a subject listed twice is an Error naming both files.
+/// Each source file is opened once, however many subjects it gives.
 void mergeResultFiles(const std::vector<SubjectSource>& subjects, const std::string& output,
                       const std::string& commandLine);
 

@@ -1,5 +1,6 @@
 // Result files of one model (e.g. the shards of a run) merged into one of the
 // same layout (docs/hdf5-layout.md).
+#include <algorithm>
 #include <map>
 #include <string>
 #include <vector>
@@ -26,66 +27,86 @@ void copyModel(const h5::Location& src, const std::string& sha, const h5::Locati
 
 // Checks that every source shares the angle unit of the first and that no
 // subject is listed twice. Returns the index of each source file.
-std::map<std::string, ResultFileInfo> readSourceInfos(const std::vector<SubjectSource>& subjects) {
+std::map<std::string, ResultFileInfo> readSourceInfos(const std::vector<SubjectSource>& subjects,
+                                                      const std::string& firstFile) {
     std::map<std::string, ResultFileInfo> infos;
     for (const SubjectSource& s : subjects)
-        if (!infos.count(s.file)) infos[s.file] = readResultFileInfo(s.file);
-    const ResultFileInfo& first = infos[subjects.front().file];
+        if (!s.file.empty() && !infos.count(s.file)) infos[s.file] = readResultFileInfo(s.file);
+    const ResultFileInfo& first = infos[firstFile];
     std::map<std::string, std::string> seen;
     for (const SubjectSource& s : subjects) {
+        const std::string where = s.file.empty() ? "the subjects missing" : s.file;
+        if (const auto it = seen.find(s.id); it != seen.end())
+            throw Error(ErrorContext{where, 0, "subject '" + s.id + "'", -1},
+                        "also in " + it->second);
+        seen[s.id] = where;
+        if (s.file.empty()) continue;
         const ResultFileInfo& info = infos[s.file];
         if (info.angleUnit != first.angleUnit)
-            throw Error(ErrorContext{s.file, 0, "/", -1}, "angles in " + info.angleUnit + ", but " +
-                                                              subjects.front().file + " has " +
-                                                              first.angleUnit);
-        if (const auto it = seen.find(s.id); it != seen.end())
-            throw Error(ErrorContext{s.file, 0, "subject '" + s.id + "'", -1},
-                        "also in " + it->second);
-        seen[s.id] = s.file;
+            throw Error(
+                ErrorContext{s.file, 0, "/", -1},
+                "angles in " + info.angleUnit + ", but " + firstFile + " has " + first.angleUnit);
     }
     return infos;
+}
+
+// Copies subject `id` of `src` (described by `info`) under `subjectsAt`, with
+// its model text into the merged file's /provenance/models.
+void copySubject(const h5::Location& src, const ResultFileInfo& info, const std::string& id,
+                 const h5::Location& subjectsAt, const h5::Location& root) {
+    h5::copyObject(src, "/subjects/" + id, subjectsAt, id);
+    for (const ResultFileInfo::Subject& subject : info.subjects) {
+        if (subject.id != id || subject.status != "ok") continue;
+        copyModel(src, subject.modelSha256, root);
+        // A layout 1.0 subject names no model; in the merged file the first
+        // source's /provenance would then speak for it.
+        h5::Handle keepGroup;
+        const h5::Location at = h5::openGroup(subjectsAt, id, keepGroup);
+        if (h5::hasAttribute(at.id, at, "model_sha256")) continue;
+        h5::writeAttribute(at.id, at, "model_sha256", subject.modelSha256);
+        h5::Handle keepProvenance;
+        const h5::Location provenance = h5::openGroup(src, "provenance", keepProvenance);
+        h5::writeAttribute(
+            at.id, at, "model_file",
+            h5::readTextAttribute(provenance.id, provenance, "model_file").value_or(""));
+    }
 }
 
 }  // namespace
 
 void mergeResultFiles(const std::vector<SubjectSource>& subjects, const std::string& output,
                       const std::string& commandLine) {
-    if (subjects.empty()) throw Error(ErrorContext{output, 0, "", -1}, "nothing to merge");
-    std::map<std::string, ResultFileInfo> infos = readSourceInfos(subjects);
+    const auto withFile = std::find_if(subjects.begin(), subjects.end(),
+                                       [](const SubjectSource& s) { return !s.file.empty(); });
+    if (withFile == subjects.end())
+        throw Error(ErrorContext{output, 0, "", -1}, "nothing to merge");
+    const std::string& firstFile = withFile->file;
+    const std::map<std::string, ResultFileInfo> infos = readSourceInfos(subjects, firstFile);
+    // Every source open once, for all its subjects: a run's order interleaves
+    // the shards (subject i is in shard i % N).
+    std::map<std::string, h5::Handle> files;
+    for (const auto& [file, info] : infos) files.emplace(file, openResultFile(file));
     PartialFile out(output);
     const h5::Location root = out.getRoot();
-    writeRootAttributes(root, infos[subjects.front().file].angleUnit);
+    writeRootAttributes(root, infos.at(firstFile).angleUnit);
     std::vector<std::string> sources;
     for (const auto& [file, info] : infos) sources.push_back(file);
     h5::writeAttribute(root.id, root, "merged_from", sources);
     h5::writeAttribute(root.id, root, "merge_command_line", commandLine);
+    h5::copyObject({files.at(firstFile).get(), firstFile, "/"}, "/provenance", root, "/provenance");
     {
-        const h5::Handle file = openResultFile(subjects.front().file);
-        h5::copyObject({file.get(), subjects.front().file, "/"}, "/provenance", root,
-                       "/provenance");
-    }
-    {
-        h5::Handle keep;
+        h5::Handle keep;  // closed before the commit
         const h5::Location subjectsAt = h5::makeChild(root, "subjects", keep);
         for (const SubjectSource& s : subjects) {
-            const h5::Handle file = openResultFile(s.file);
-            const h5::Location src{file.get(), s.file, "/"};
-            h5::copyObject(src, "/subjects/" + s.id, subjectsAt, s.id);
-            for (const ResultFileInfo::Subject& info : infos[s.file].subjects) {
-                if (info.id != s.id || info.status != "ok") continue;
-                copyModel(src, info.modelSha256, root);
-                // A layout 1.0 subject names no model; in the merged file the
-                // first source's /provenance would then speak for it.
-                h5::Handle keepGroup;
-                const h5::Location at = h5::openGroup(subjectsAt, s.id, keepGroup);
-                if (h5::hasAttribute(at.id, at, "model_sha256")) continue;
-                h5::writeAttribute(at.id, at, "model_sha256", info.modelSha256);
-                h5::Handle keepProvenance;
-                const h5::Location provenance = h5::openGroup(src, "provenance", keepProvenance);
-                h5::writeAttribute(
-                    at.id, at, "model_file",
-                    h5::readTextAttribute(provenance.id, provenance, "model_file").value_or(""));
+            if (!s.file.empty()) {
+                const h5::Location src{files.at(s.file).get(), s.file, "/"};
+                copySubject(src, infos.at(s.file), s.id, subjectsAt, root);
+                continue;
             }
+            h5::Handle keepGroup;
+            const h5::Location at = h5::makeChild(subjectsAt, s.id, keepGroup);
+            h5::writeAttribute(at.id, at, "status", std::string("failed"));
+            h5::writeAttribute(at.id, at, "error", s.missing);
         }
     }
     out.commit();
