@@ -82,10 +82,6 @@ void mergeResultFiles(const std::vector<SubjectSource>& subjects, const std::str
         throw Error(ErrorContext{output, 0, "", -1}, "nothing to merge");
     const std::string& firstFile = withFile->file;
     const std::map<std::string, ResultFileInfo> infos = readSourceInfos(subjects, firstFile);
-    // Every source open once, for all its subjects: a run's order interleaves
-    // the shards (subject i is in shard i % N).
-    std::map<std::string, h5::Handle> files;
-    for (const auto& [file, info] : infos) files.emplace(file, openResultFile(file));
     PartialFile out(output);
     const h5::Location root = out.getRoot();
     writeRootAttributes(root, infos.at(firstFile).angleUnit);
@@ -93,14 +89,20 @@ void mergeResultFiles(const std::vector<SubjectSource>& subjects, const std::str
     for (const auto& [file, info] : infos) sources.push_back(file);
     h5::writeAttribute(root.id, root, "merged_from", sources);
     h5::writeAttribute(root.id, root, "merge_command_line", commandLine);
-    h5::copyObject({files.at(firstFile).get(), firstFile, "/"}, "/provenance", root, "/provenance");
+    {
+        const h5::Handle file = openResultFile(firstFile);
+        h5::copyObject({file.get(), firstFile, "/"}, "/provenance", root, "/provenance");
+    }
     {
         h5::Handle keep;  // closed before the commit
         const h5::Location subjectsAt = h5::makeChild(root, "subjects", keep);
         for (const SubjectSource& s : subjects) {
             if (!s.file.empty()) {
-                const h5::Location src{files.at(s.file).get(), s.file, "/"};
-                copySubject(src, infos.at(s.file), s.id, subjectsAt, root);
+                // The source opened for each subject: HDF5 holds on to about
+                // 0.3 MB for every subject copied out of a file kept open
+                // (1,000 subjects: 320 MB instead of 50 MB); opening is cheap.
+                const h5::Handle file = openResultFile(s.file);
+                copySubject({file.get(), s.file, "/"}, infos.at(s.file), s.id, subjectsAt, root);
                 continue;
             }
             h5::Handle keepGroup;
