@@ -222,6 +222,24 @@ def main():
         fail("merge failed: " + result.stderr)
     # The merge keeps the shards' order; compare as sets of objects.
     expect_same(merged, ref, "3 shards merged")
+    # With --setup and the third shard missing, its subjects are named and
+    # written as failed; the exit status is 3.
+    partial = os.path.join(args.work, "merged-missing.h5")
+    result = subprocess.run([args.cli, "merge", "--setup", setup, "-o", partial] + shards[:2],
+                            capture_output=True, text=True)
+    with h5py.File(shards[2], "r") as f:
+        lost = sorted(f["subjects"])
+    if result.returncode != 3 or not lost:
+        fail("merge --setup with a shard missing: exit %d, lost %s: %s"
+             % (result.returncode, lost, result.stderr))
+    with h5py.File(partial, "r") as f, h5py.File(ref, "r") as r:
+        for s in r["subjects"]:
+            status, error = f["subjects"][s].attrs["status"], f["subjects"][s].attrs.get("error", "")
+            if s in lost and (status != "failed" or "in none of the merged files" not in error
+                              or "subject %s is missing" % s not in result.stderr):
+                fail("merge --setup: missing %s is %s (%r), stderr: %s" % (s, status, error, result.stderr))
+            if s not in lost and status != r["subjects"][s].attrs["status"]:
+                fail("merge --setup: %s is %s, in the reference %s" % (s, status, r["subjects"][s].attrs["status"]))
 
     # 5: scripts/slurm_batch.sh through a stand-in sbatch that runs each array
     # task and then the dependent merge in this machine's shell.

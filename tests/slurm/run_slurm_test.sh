@@ -10,7 +10,8 @@
 #    plain run again;
 # 3. shard 1 crashes: the merge still runs (afterany), names the shard and its
 #    two subjects, writes them as failed and exits 3; the rest equals the plain
-#    run.
+#    run; `jointkin run SETUP --out MERGED` then computes just those two and
+#    the file equals the plain run.
 # Exit 77 (ctest: skipped) where Slurm cannot start: not root, no slurm-wlm or
 # munge. The daemons are stopped by their pid files on every exit.
 set -uo pipefail
@@ -182,5 +183,10 @@ for s in ${lost//,/ }; do
 done
 $python "$here/compare_results.py" "$work/run3/merged.h5" "$work/plain.h5" --missing "$lost" ||
   fail "run 3 differs"
+
+# The merged file then finishes with one run of the setup on it: it takes the
+# subjects there and computes the missing ones.
+"$cli" run "$setup" --out "$work/run3/merged.h5" --quiet || fail "the run completing run 3 failed"
+$python "$here/compare_results.py" "$work/run3/merged.h5" "$work/plain.h5" || fail "run 3 completed differs"
 
 echo "slurm test: OK in $((SECONDS - start)) s"
