@@ -35,6 +35,7 @@ fail() {
 }
 
 # The cluster lives in a short /tmp path (the munge socket name is limited).
+slurm_sweep /tmp/jointkin-slurm.
 cluster="$(mktemp -d /tmp/jointkin-slurm.XXXXXX)"
 cleanup() {
   slurm_down "$cluster"
@@ -119,9 +120,11 @@ $python "$here/compare_results.py" "$work/run1/merged.h5" "$work/plain.h5" || fa
 # first attempt of shard 2 (SIGSTOP) once its temporary file exists, so the
 # requeue meets it running. Slurm's SIGCONT and SIGTERM then end it: exit 143
 # with its finished subjects kept, or, the example's subjects being small, exit
-# 0 when it finishes before the SIGTERM lands (seen on a 2-core machine). The
-# second attempt, the real jointkin, takes whatever the first one finished
-# (from its temporary file or its output) and must leave the same result.
+# 0 when it finishes before the SIGTERM lands (seen on a 2-core machine). Where
+# jointkin finishes before the stand-in sees its temporary file, the task is
+# held running instead (the gate file says which). The second attempt, the
+# real jointkin, takes whatever the first one finished (from its temporary
+# file or its output) and must leave the same result.
 echo "slurm test: 2. shard 2 requeued midway"
 gate="$work/run2/stopped"
 mkdir -p "$work/run2"
@@ -129,14 +132,18 @@ cat >"$work/run2/jointkin" <<EOF
 #!/usr/bin/env bash
 if [ "\${SLURM_ARRAY_TASK_ID:-}" = 2 ] && [ "\${SLURM_RESTART_COUNT:-0}" = 0 ]; then
   "$cli" "\$@" & pid=\$!
-  until ls $work/run2/merged.slurm/*.shard-2-of-3.h5.partial-* >/dev/null 2>&1; do
+  # Builtins only, not to miss the moment on a busy machine.
+  until compgen -G "$work/run2/merged.slurm/*.shard-2-of-3.h5.partial-*" >/dev/null; do
     kill -0 \$pid 2>/dev/null || break
-    sleep 0.01
   done
-  kill -STOP \$pid
-  touch $gate
-  wait \$pid
-  exit \$?
+  if kill -STOP \$pid 2>/dev/null; then
+    echo "== gate: jointkin stopped midway" > $gate
+    wait \$pid
+    exit \$?
+  fi
+  # It finished first: the task is held running instead, its output complete.
+  echo "== gate: jointkin had finished, the task is held" > $gate
+  sleep 300
 fi
 exec "$cli" "\$@"
 EOF
@@ -157,7 +164,7 @@ grep -q "attempt 2" "$log2" || fail "shard 2 did not run a second time: $(cat "$
 [ "$(grep -c "jointkin exit 0" "$log2")" -ge 1 ] && [ "$(tail -n 1 "$log2")" = "== shard 2 of 3: jointkin exit 0" ] ||
   fail "the second attempt of shard 2 did not succeed: $(cat "$log2")"
 [ -z "$(ls "$work/run2/merged.slurm/" | grep partial)" ] || fail "a temporary file is left: $(ls "$work/run2/merged.slurm/")"
-echo "    shard 2 log: $(grep -E '^== |taken from|stopped by' "$log2" | tr '\n' ' ')"
+echo "    $(cat "$gate"); shard 2 log: $(grep -E '^== |taken from|stopped by' "$log2" | tr '\n' ' ')"
 $python "$here/compare_results.py" "$work/run2/merged.h5" "$work/plain.h5" || fail "run 2 differs"
 
 # 3: shard 1 crashes without a file; the merge names its subjects.

@@ -4,6 +4,8 @@
 #                    exports SLURM_CONF; returns 77 (skip) where it cannot start
 #   slurm_down DIR   cancels the jobs, stops the three daemons by their pid
 #                    files (SIGKILL after 10 s) and leaves DIR to the caller
+#   slurm_sweep PREFIX  the same for folders PREFIX* older than 10 minutes,
+#                    which a killed run left, and removes them
 # It touches nothing outside DIR: no /etc/munge, no /etc/slurm, no system
 # daemon, so it runs beside a real Slurm or another copy of itself.
 
@@ -115,11 +117,13 @@ EOF
   fi
 }
 
-# Stops the daemon whose pid is in file $1, waiting for it to go.
+# Stops the daemon $2 whose pid is in file $1, waiting for it to go; a pid
+# that is now another program's is left alone.
 slurm_stop_pidfile() {
-  local file="$1" pid
+  local file="$1" name="$2" pid
   [ -s "$file" ] || return 0
   pid="$(cat "$file")"
+  [ "$(ps -p "$pid" -o comm= 2>/dev/null)" = "$name" ] || return 0
   kill -TERM "$pid" 2>/dev/null || return 0
   slurm_wait_for "! kill -0 $pid" 10 || kill -KILL "$pid" 2>/dev/null
   slurm_wait_for "! kill -0 $pid" 5 || slurm_note "pid $pid from $file does not stop"
@@ -132,7 +136,19 @@ slurm_down() {
     slurm_wait_for "[ -z \"\$(squeue -h -t running,completing -o %i)\" ]" 15 ||
       slurm_note "jobs still running at shutdown: $(squeue -h 2>&1 | tr '\n' ' ')"
   fi
-  slurm_stop_pidfile "$dir/slurmd.pid"
-  slurm_stop_pidfile "$dir/slurmctld.pid"
-  slurm_stop_pidfile "$dir/munge/munged.pid"
+  slurm_stop_pidfile "$dir/slurmd.pid" slurmd
+  slurm_stop_pidfile "$dir/slurmctld.pid" slurmctld
+  slurm_stop_pidfile "$dir/munge/munged.pid" munged
+}
+
+# Stops the daemons of clusters DIR-PREFIX* older than 10 minutes (a run
+# killed before its trap, e.g. by a ctest timeout) and removes their folders.
+# A younger one may be another run's, which is left alone.
+slurm_sweep() {
+  local prefix="$1" dir
+  for dir in $(find "$(dirname "$prefix")" -maxdepth 1 -name "$(basename "$prefix")*" -mmin +10 2>/dev/null); do
+    slurm_note "stopping the daemons of a stale test cluster in $dir"
+    (SLURM_CONF="$dir/slurm.conf" slurm_down "$dir")
+    rm -rf "$dir"
+  done
 }
