@@ -163,7 +163,8 @@ log2="$work/run2/merged.slurm/logs/shard-2.log"
 grep -q "attempt 2" "$log2" || fail "shard 2 did not run a second time: $(cat "$log2")"
 [ "$(grep -c "jointkin exit 0" "$log2")" -ge 1 ] && [ "$(tail -n 1 "$log2")" = "== shard 2 of 3: jointkin exit 0" ] ||
   fail "the second attempt of shard 2 did not succeed: $(cat "$log2")"
-[ -z "$(ls "$work/run2/merged.slurm/" | grep partial)" ] || fail "a temporary file is left: $(ls "$work/run2/merged.slurm/")"
+! compgen -G "$work/run2/merged.slurm/*.partial-*" >/dev/null ||
+  fail "a temporary file is left: $(ls "$work/run2/merged.slurm/")"
 echo "    $(cat "$gate"); shard 2 log: $(grep -E '^== |taken from|stopped by' "$log2" | tr '\n' ' ')"
 $python "$here/compare_results.py" "$work/run2/merged.h5" "$work/plain.h5" || fail "run 2 differs"
 

@@ -1,3 +1,4 @@
+# shellcheck shell=bash
 # A private one-node Slurm for tests, sourced by run_slurm_test.sh:
 #   slurm_up DIR     munged, slurmctld and slurmd with everything in DIR (key,
 #                    sockets, slurm.conf, state, logs, pid files) on free ports;
@@ -146,9 +147,9 @@ slurm_down() {
 # A younger one may be another run's, which is left alone.
 slurm_sweep() {
   local prefix="$1" dir
-  for dir in $(find "$(dirname "$prefix")" -maxdepth 1 -name "$(basename "$prefix")*" -mmin +10 2>/dev/null); do
+  while IFS= read -r dir; do
     slurm_note "stopping the daemons of a stale test cluster in $dir"
     (SLURM_CONF="$dir/slurm.conf" slurm_down "$dir")
     rm -rf "$dir"
-  done
+  done < <(find "$(dirname "$prefix")" -maxdepth 1 -name "$(basename "$prefix")*" -mmin +10 2>/dev/null)
 }
