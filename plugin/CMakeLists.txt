@@ -10,6 +10,8 @@ add_library(jointkin SHARED
   src/support/units.cpp
   src/support/text.cpp
   src/support/checksum.cpp
+  src/support/input_file.cpp
+  src/support/output_lock.cpp
   src/support/bulk_math.cpp
   src/support/bulk_math_avx2.cpp
   # trials/: MarkerTrial and what is done to one (mean, gaps, filter, summary, import steps)
@@ -21,6 +23,8 @@ add_library(jointkin SHARED
   src/formats/trial_io.cpp
   src/formats/mat_reader.cpp
   src/formats/mat_v5_check.cpp
+  src/formats/mat_v73_reader.cpp
+  src/formats/mat_variables.cpp
   src/formats/trc_reader.cpp
   src/formats/c3d_reader.cpp
   src/formats/c3d_writer.cpp
@@ -32,6 +36,8 @@ add_library(jointkin SHARED
   src/kinematics/rules.cpp
   src/kinematics/three_marker_frame.cpp
   src/kinematics/cluster_fit_frame.cpp
+  src/kinematics/cgm.cpp
+  src/kinematics/cgm_frame.cpp
   src/kinematics/sequence_convention.cpp
   src/kinematics/model.cpp
   src/kinematics/kinematics.cpp
@@ -43,6 +49,7 @@ add_library(jointkin SHARED
   src/documents/document.cpp
   src/documents/extension.cpp
   src/documents/model_types.cpp
+  src/documents/cgm_types.cpp
   src/documents/model_builder.cpp
   src/documents/model_xml.cpp
   src/documents/setup_types.cpp
@@ -57,6 +64,7 @@ add_library(jointkin SHARED
   src/results/result_merge.cpp
   # run/: scheduling subjects, resuming, one subject's pipeline
   src/run/run.cpp
+  src/run/output_guard.cpp
   src/run/resume.cpp
   src/run/subject_pipeline.cpp
   src/run/subject_scheduler.cpp

@@ -24,7 +24,8 @@
 # Exit 3 (some subjects failed, each recorded as failed in the file) counts as
 # success. A task killed midway (node failure, preemption, scontrol requeue)
 # resumes when it runs again: the finished subjects of the killed attempt are
-# in its .partial-<pid> file. The merge waits for every task whatever its end
+# in its shard file marked interrupted (stopped by SIGTERM) or in its
+# .partial-<pid> file (killed outright). The merge waits for every task whatever its end
 # (afterany) and runs jointkin merge --setup over the shard files there are:
 # it names each shard that wrote no file and each subject of the setup in no
 # shard file, writes those subjects as failed, and exits 3. Rerunning a shard

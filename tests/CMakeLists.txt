@@ -41,6 +41,9 @@ set(JOINTKIN_UNIT_TESTS
   registry_test
   setup_test
   extension_test
+  cgm_test
+  cgm_frame_test
+  cgm_trial_test
 )
 include(GoogleTest)
 foreach(test_name IN LISTS JOINTKIN_UNIT_TESTS)
@@ -58,6 +61,15 @@ foreach(variant IN ITEMS ok wrong_version throws)
 endforeach()
 # The tests that write .mat files use matio directly as an independent writer.
 target_link_libraries(mat_reader_test PRIVATE PkgConfig::MATIO)
+# The fuzzer's v7.3 input that made HDF5 leak (tests/data/fuzz/SOURCE.md), read
+# under valgrind when it is installed: any definite leak fails.
+find_program(JOINTKIN_VALGRIND valgrind)
+if(JOINTKIN_VALGRIND)
+  add_test(NAME mat_reader_v73_leak
+           COMMAND ${JOINTKIN_VALGRIND} --leak-check=full --errors-for-leak-kinds=definite
+                   --error-exitcode=1 $<TARGET_FILE:mat_reader_test>
+                   --gtest_filter=MatReaderV73.DamagedRootHeaderIsAnErrorWithoutALeak)
+endif()
 foreach(reader IN ITEMS result_file_test setup_test)  # they read results with the HDF5 API
   target_link_libraries(${reader} PRIVATE jointkin_test_h5)
 endforeach()
@@ -71,12 +83,29 @@ if(JOINTKIN_PYTHON)
                    --work ${CMAKE_CURRENT_BINARY_DIR}/tmp/python_h5py_reference)
 endif()
 
+# The Plug-in Gait comparison script on Vicon's static trial.
+if(JOINTKIN_PYTHON)
+  add_test(NAME python_compare_plugin_gait
+           COMMAND ${JOINTKIN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_compare_plugin_gait.py
+                   --cli $<TARGET_FILE:jointkin_cli> --source ${PROJECT_SOURCE_DIR}
+                   --work ${CMAKE_CURRENT_BINARY_DIR}/tmp/python_compare_plugin_gait)
+endif()
+
 # The analysis scripts (loaders, plot) against the HDF5 datasets.
 if(JOINTKIN_PYTHON)
   add_test(NAME python_loaders
            COMMAND ${JOINTKIN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_loaders.py
                    --cli $<TARGET_FILE:jointkin_cli> --source ${PROJECT_SOURCE_DIR}
                    --work ${CMAKE_CURRENT_BINARY_DIR}/tmp/python_loaders)
+endif()
+
+# plot_angles.py: left and right in gait-lab colours, the normative band, and
+# one name per trial in the example batch.
+if(JOINTKIN_PYTHON)
+  add_test(NAME python_plot_angles
+           COMMAND ${JOINTKIN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_plot_angles.py
+                   --cli $<TARGET_FILE:jointkin_cli> --source ${PROJECT_SOURCE_DIR}
+                   --work ${CMAKE_CURRENT_BINARY_DIR}/tmp/python_plot_angles)
 endif()
 
 # Cluster-fit residuals and carried landmarks reach the file.
@@ -103,6 +132,14 @@ add_test(NAME slurm
                  --work ${CMAKE_CURRENT_BINARY_DIR}/tmp/slurm)
 set_tests_properties(slurm PROPERTIES LABELS "slurm;cluster" SKIP_RETURN_CODE 77 TIMEOUT 120)
 
+# Inputs kept, refused outputs, the lock, a full disk (tmpfs as root), resume keys.
+if(JOINTKIN_PYTHON)
+  add_test(NAME python_output_safety
+           COMMAND ${JOINTKIN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_output_safety.py
+                   --cli $<TARGET_FILE:jointkin_cli> --source ${PROJECT_SOURCE_DIR}
+                   --work ${CMAKE_CURRENT_BINARY_DIR}/tmp/python_output_safety)
+endif()
+
 # The floor plan: no include cycles and no upward ties between areas.
 if(JOINTKIN_PYTHON)
   add_test(NAME layers
@@ -115,6 +152,20 @@ if(JOINTKIN_PYTHON)
   add_test(NAME standalone
            COMMAND ${JOINTKIN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_check_standalone.py
                    --source ${PROJECT_SOURCE_DIR} --work ${CMAKE_CURRENT_BINARY_DIR}/tmp/standalone)
+endif()
+
+# The Python package (plugin/python/): its API against the command line's
+# files, its errors, its loader (pytest); and the example script's PNG.
+if(JOINTKIN_BUILD_PYTHON)
+  add_test(NAME python_package
+           COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider
+                   --basetemp=${CMAKE_CURRENT_BINARY_DIR}/tmp/python_package
+                   ${CMAKE_CURRENT_SOURCE_DIR}/python/package)
+  add_test(NAME python_example
+           COMMAND ${Python_EXECUTABLE} ${PROJECT_SOURCE_DIR}/examples/knee_angles.py
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/tmp/python_example/knee_flexion.png)
+  set_tests_properties(python_package python_example PROPERTIES ENVIRONMENT
+    "PYTHONPATH=${JOINTKIN_PYTHON_BUILD_DIR};JOINTKIN_SOURCE=${PROJECT_SOURCE_DIR};JOINTKIN_CLI=$<TARGET_FILE:jointkin_cli>")
 endif()
 
 if(JOINTKIN_BUILD_BENCHMARKS)

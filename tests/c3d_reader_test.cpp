@@ -3,6 +3,7 @@
 // round trips through writeC3dFile, and damaged files.
 #include "jointkin/c3d_reader.h"
 #include "jointkin/c3d_writer.h"
+#include "jointkin/marker_trial.h"
 #include "jointkin/trial_io.h"
 
 #include <gtest/gtest.h>
@@ -259,6 +260,53 @@ TEST(C3dSamples, UnitDisagreeingWithSetupNamesBothUnits) {
                 {path, "'mm'", "'m'", "setup", "POINT:UNITS"});
     options.unit = LengthUnit::Millimetre;
     EXPECT_EQ(readC3dTrial(path, options).markerCount(), 26);
+}
+
+// ---- a Vicon file with Plug-in Gait outputs ---------------------------------
+
+// The 12 labels of POINT:ANGLES in FunctionalStatic.c3d, and the units of
+// POINT:ANGLE_UNITS and ANALOG:UNITS, as a byte-level reading of its
+// parameter section lists them (tests/data/vicon/SOURCE.md).
+const std::vector<std::string> kViconAngles = {
+    "LHipAngles",    "LKneeAngles",   "LAnkleAngles",        "LAbsAnkleAngle",
+    "RHipAngles",    "RKneeAngles",   "RAnkleAngles",        "RAbsAnkleAngle",
+    "LPelvisAngles", "RPelvisAngles", "LFootProgressAngles", "RFootProgressAngles"};
+
+TEST(C3dVicon, ModelOutputsAreTypedWithTheirUnitsAndAreNotMarkers) {
+    const std::string path = dataPath("vicon/FunctionalStatic.c3d");
+    const C3dFile file = readC3dFile(path);
+    ASSERT_EQ(file.pointTypes.size(), file.labels.size());
+    long angles = 0;
+    for (std::size_t m = 0; m < file.labels.size(); ++m) {
+        const bool isAngle = std::find(kViconAngles.begin(), kViconAngles.end(), file.labels[m]) !=
+                             kViconAngles.end();
+        EXPECT_EQ(file.pointTypes[m], isAngle ? "ANGLES" : "") << file.labels[m];
+        EXPECT_EQ(file.pointUnits[m], isAngle ? "deg" : "mm") << file.labels[m];
+        angles += isAngle ? 1 : 0;
+    }
+    EXPECT_EQ(angles, 12);
+    ASSERT_EQ(file.analogUnits.size(), 36u);
+    EXPECT_EQ(file.analogUnits[0], "N");    // PF1Fx
+    EXPECT_EQ(file.analogUnits[3], "Nmm");  // PF1Mx
+    EXPECT_EQ(file.analogUnits[18], "V");   // EMG1
+
+    // The trial holds the markers only; the angles are named as what they are.
+    const MarkerTrial trial = readTrial(path, TrialReadOptions{});
+    EXPECT_EQ(trial.markerCount(), file.pointCount() - 12);
+    EXPECT_GE(trial.findMarker("LKNE"), 0);
+    EXPECT_EQ(trial.findMarker("LKneeAngles"), -1);
+    ASSERT_EQ(trial.nonMarkerPoints.size(), 12u);
+    EXPECT_EQ(trial.nonMarkerPoints[1].label, "LKneeAngles");
+    EXPECT_EQ(trial.nonMarkerPoints[1].type, "POINT:ANGLES");
+
+    const std::vector<C3dChannelGroup> groups = listC3dNonMarkerChannels(file);
+    ASSERT_EQ(groups.size(), 2u);
+    EXPECT_EQ(groups[0].name, "ANGLES");
+    EXPECT_EQ(groups[0].labels, kViconAngles);
+    EXPECT_EQ(groups[0].units, std::vector<std::string>(12, "deg"));
+    EXPECT_EQ(groups[1].name, "ANALOG");
+    EXPECT_EQ(groups[1].labels.size(), 36u);
+    EXPECT_EQ(groups[1].labels[35], "RightFootSwitch");
 }
 
 // ---- files written by the suite ------------------------------------------
@@ -551,6 +599,25 @@ TEST(C3dDamage, CorruptedCopiesNeverCrash) {
     }
     std::cout << "corrupted copies: " << accepted << " read, " << rejected << " rejected\n";
     EXPECT_GT(rejected, 0);
+}
+
+TEST(C3dTrial, NumericParametersReachTheTrialAndItsStaticMean) {
+    // Values of the Vicon static trial's PROCESSING group, read from its bytes
+    // (DEC floats) independently of this reader.
+    const MarkerTrial trial = readC3dTrial(dataPath("vicon/FunctionalStatic.c3d"), {});
+    const std::vector<double>* leg = trial.findParameter("PROCESSING:RLegLength");
+    ASSERT_NE(leg, nullptr);
+    EXPECT_EQ(*leg, std::vector<double>{880.0});
+    const MarkerTrial mean = calcStaticMean(trial);
+    const std::vector<double>* diameter = mean.findParameter("processing:marker diameter");
+    ASSERT_NE(diameter, nullptr);
+    EXPECT_EQ(*diameter, std::vector<double>{14.0});
+    const std::vector<double>* asis = mean.findParameter("PROCESSING:InterAsisDistance");
+    ASSERT_NE(asis, nullptr);
+    EXPECT_NEAR(asis->at(0), 254.13670349121094, 1e-9);
+    EXPECT_EQ(mean.findParameter("PROCESSING:RTibialTorsion"), nullptr);
+    // Character parameters are not numbers and stay out.
+    EXPECT_EQ(mean.findParameter("POINT:LABELS"), nullptr);
 }
 
 }  // namespace

@@ -263,7 +263,14 @@ TEST(Formats, InspectReportsTheSameLabelsAndFrames) {
         const test::CliResult r = test::runCli({"inspect", path});
         ASSERT_EQ(r.exitCode, 0) << r.err;
         EXPECT_NE(r.out.find("frames:   247\n"), std::string::npos) << r.out;
-        EXPECT_NE(r.out.find("rate:     100 Hz\n"), std::string::npos) << r.out;
+        // The rate's source: the header where the format has one, else the time steps.
+        const std::map<std::string, std::string> sources = {{"c3d", "POINT:RATE"},
+                                                            {"trc", "DataRate"},
+                                                            {"csv", "time column"},
+                                                            {"mat", "time column"}};
+        EXPECT_NE(r.out.find("rate:     100 Hz (from " + sources.at(format) + ")\n"),
+                  std::string::npos)
+            << r.out;
         EXPECT_NE(r.out.find("markers:  6\n"), std::string::npos) << r.out;
         EXPECT_NE(r.out.find("unit:     mm ("), std::string::npos) << r.out;
         EXPECT_EQ(parseMarkerTable(r.out), expected) << r.out;
@@ -301,6 +308,25 @@ TEST(TrialFormat, TheTableListsEveryFormatOnce) {
     test::expectError([] { jointkin::readTrial("walk.txt", {}); },
                       {"walk.txt", "unsupported trial file type ('.txt')",
                        "supported extensions are .c3d, .csv, .mat and .trc (any case)"});
+}
+
+// A FIFO would block the read forever: every reader refuses it by its type
+// (docs/inputs.md), and a file over the trial limit by its size.
+TEST(TrialFormat, EveryReaderRefusesAFifoAtOnceAndAFileOverTheLimit) {
+    const std::string dir = test::makeTestDir();
+    for (const jointkin::TrialFormatInfo& format : jointkin::trialFormats()) {
+        const std::string fifo = dir + "/pipe" + format.extensions[0];
+        test::expectErrorWithoutBlocking(
+            fifo, [&] { format.read(fifo, {}); },
+            {fifo, "a FIFO (named pipe); only regular files are read as a trial"});
+    }
+    const std::string big = dir + "/big.trc";
+    test::writeTextFile(big, std::string((1 << 20) + 1, '\n'));
+    ::setenv("JOINTKIN_MAX_TRIAL_MB", "1", 1);
+    test::expectError([&] { jointkin::readTrial(big, {}); },
+                      {big, "2 MiB, more than the 1 MiB a trial may have",
+                       "set JOINTKIN_MAX_TRIAL_MB to a larger number"});
+    ::unsetenv("JOINTKIN_MAX_TRIAL_MB");
 }
 
 TEST(TrialFormat, AWriterReadsBackThroughItsRow) {

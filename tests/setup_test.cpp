@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 
 #include "jointkin/checksum.h"
@@ -207,6 +208,50 @@ TEST(SetupRun, GapFillingAndFilteringAreRecordedOnTheTrial) {
     EXPECT_NEAR(attribute("lowpass_rate_hz"), 100, 1e-6);  // from the CSV time stamps
 }
 
+// The bundled jump resampled to 60 Hz as a TRC with the time printed to 3
+// decimals (the issue's case): steps of 0.016 and 0.017 s, median 58.82 Hz.
+// The header's DataRate, 60, is the trial's rate, filters it and is recorded.
+TEST(SetupRun, TheDeclaredRateOfATrcFiltersTheTrialAndIsRecorded) {
+    const std::string dir = test::makeTestDir();
+    const MarkerTrial jump = readTrial(test::sourcePath("examples/jump_dynamic.mat"), {});
+    std::string text =
+        "PathFileType\t4\t(X/Y/Z)\tjump60.trc\n"
+        "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\n60\t60\t" +
+        std::to_string(jump.frameCount()) + "\t" + std::to_string(jump.markerCount()) +
+        "\tmm\nFrame#\tTime";
+    std::string axes = "\t";
+    for (int m = 0; m < jump.markerCount(); ++m) {
+        text += "\t" + jump.labels[m] + "\t\t";
+        const std::string n = std::to_string(m + 1);
+        axes += "\tX" + n + "\tY" + n + "\tZ" + n;
+    }
+    text += "\n" + axes + "\n\n";
+    for (long f = 0; f < jump.frameCount(); ++f) {
+        char field[64];
+        std::snprintf(field, sizeof field, "%ld\t%.3f", f + 1, static_cast<double>(f) / 60);
+        text += field;
+        for (int m = 0; m < jump.markerCount(); ++m)
+            for (int c = 0; c < 3; ++c) {
+                std::snprintf(field, sizeof field, "\t%.6f", jump.positions[m](c, f) * 1000);
+                text += field;
+            }
+        text += "\n";
+    }
+    test::writeTextFile(dir + "/jump60.trc", text);
+    std::filesystem::copy_file(test::sourcePath("examples/static_trial.mat"), dir + "/static.mat");
+    const std::string path =
+        writeSetup(dir, "  <Input><LowPass cutoff_hz=\"6\" order=\"2\"/></Input>\n",
+                   makeSubject("s01", ".", "static.mat", "jump60.trc"));
+    const test::CliResult run = test::runCli({"run", path, "--quiet"});
+    ASSERT_EQ(run.exitCode, 0) << run.err;
+    const test::H5Id out = test::openFile(dir + "/result.h5");
+    const std::string trial = "/subjects/s01/trials/jump60";
+    EXPECT_EQ(test::readDoublesAttribute(out.get(), trial, "rate_hz"), std::vector<double>{60});
+    EXPECT_EQ(test::readStringAttribute(out.get(), trial, "rate_source"), "DataRate");
+    EXPECT_EQ(test::readDoublesAttribute(out.get(), trial, "lowpass_rate_hz"),
+              std::vector<double>{60});
+}
+
 TEST(SetupRun, MarkerMapRenamesFileLabels) {
     const std::string dir = test::makeTestDir();
     MarkerTrial t = readTrial(test::sourcePath("examples/jump_dynamic.mat"), {});
@@ -279,6 +324,65 @@ std::string readInfoModel(const std::string& file, const std::string& id) {
 
 bool hasObject(const std::string& file, const std::string& path) {
     return test::hasLink(test::openFile(file).get(), path);
+}
+
+// Trial names: a file found by a <SubjectPattern> and the same file listed in
+// a <Subject> are named alike (the pattern's {trial} field); a file no
+// pattern finds keeps its stem; two trials of one subject may not share a name.
+std::string writeNamingSetup(const std::string& dir, const std::string& listedTrials) {
+    for (const char* subject : {"s01", "s02"}) {
+        std::filesystem::create_directories(dir + "/data/" + subject);
+        for (const char* file : {"static_trial.mat", "jump_dynamic.mat", "hop_dynamic.mat"})
+            test::writeTextFile(dir + "/data/" + subject + "/" + file, "");
+    }
+    const std::string root = std::filesystem::relative(test::sourcePath(""), dir).string();
+    test::writeTextFile(dir + "/setup.xml",
+                        "<JointkinSetup>\n  <JointkinModel file=\"" + root +
+                            "/models/knee_right.xml\"/>\n  <Output path=\"out.h5\"/>\n"
+                            "  <SubjectPattern static=\"data/{subject}/static_trial.mat\"\n"
+                            "                  trials=\"data/{subject}/{trial}_dynamic.mat\"/>\n"
+                            "  <Subject id=\"s02\">\n"
+                            "    <Static path=\"data/s02/static_trial.mat\"/>\n" +
+                            listedTrials + "  </Subject>\n</JointkinSetup>\n");
+    return dir + "/setup.xml";
+}
+
+std::vector<std::string> listTrialNames(const SubjectSpec& subject) {
+    std::vector<std::string> names;
+    for (const TrialSpec& t : subject.trials) names.push_back(t.name);
+    return names;
+}
+
+TEST(SetupTrialNames, AListedFileThatAPatternFindsIsNamedAsThePatternNamesIt) {
+    const std::string dir = test::makeTestDir();
+    const std::string path = writeNamingSetup(dir,
+                                              "    <Trial path=\"data/s02/jump_dynamic.mat\"/>\n"
+                                              "    <Trial path=\"data/s02/jump_extra.mat\"/>\n"
+                                              "    <Trial path=\"data/s02/hop_dynamic.mat\" "
+                                              "name=\"hop_fast\"/>\n");
+    test::writeTextFile(dir + "/data/s02/jump_extra.mat", "");
+    const jointkin::Setup setup = readSetupFile(path);
+    ASSERT_EQ(setup.subjects.size(), 2u);
+    const SubjectSpec& listed = setup.subjects[0];  // listed subjects come first
+    const SubjectSpec& found = setup.subjects[1];
+    ASSERT_EQ(listed.id, "s02");
+    ASSERT_EQ(found.id, "s01");
+    EXPECT_EQ(listTrialNames(found), (std::vector<std::string>{"hop", "jump"}));
+    // jump_dynamic.mat: the pattern's {trial}; jump_extra.mat: no pattern
+    // finds it, so its stem; name= wins over both.
+    EXPECT_EQ(listTrialNames(listed), (std::vector<std::string>{"jump", "jump_extra", "hop_fast"}));
+}
+
+TEST(SetupTrialNames, TwoTrialsOfASubjectWithOneNameAreAnErrorNamingBothFiles) {
+    const std::string dir = test::makeTestDir();
+    std::filesystem::create_directories(dir + "/other");
+    test::writeTextFile(dir + "/other/jump.mat", "");
+    const std::string path = writeNamingSetup(dir,
+                                              "    <Trial path=\"data/s02/jump_dynamic.mat\"/>\n"
+                                              "    <Trial path=\"other/jump.mat\"/>\n");
+    test::expectError([&] { readSetupFile(path); },
+                      {path + ":9:", "subject 's02' has two trials named 'jump'",
+                       "jump_dynamic.mat and this one", "give one a name="});
 }
 
 TEST(SetupSides, ASubjectsSideChoosesTheSideModel) {

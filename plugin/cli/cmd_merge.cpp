@@ -23,9 +23,16 @@ struct MergeOptions {
 // The subjects of the inputs, in input order.
 std::vector<SubjectSource> listInputSubjects(const std::vector<std::string>& inputs) {
     std::vector<SubjectSource> subjects;
-    for (const std::string& file : inputs)
-        for (const ResultFileInfo::Subject& s : readResultFileInfo(file).subjects)
-            subjects.push_back({s.id, file, ""});
+    for (const std::string& file : inputs) {
+        const ResultFileInfo info = readResultFileInfo(file);
+        if (!info.interrupted.empty())
+            std::fprintf(stderr,
+                         "jointkin: warning: %s is the file of a run stopped by %s: it lacks the "
+                         "subjects that run did not finish, and so does the merged file (rerun "
+                         "that run to complete it)\n",
+                         file.c_str(), info.interrupted.c_str());
+        for (const ResultFileInfo::Subject& s : info.subjects) subjects.push_back({s.id, file, ""});
+    }
     return subjects;
 }
 

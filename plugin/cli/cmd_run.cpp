@@ -47,7 +47,8 @@ std::string makeDescription() {
                "subject's segments are calibrated on its static trial (several frames are\n"
                "averaged, ignoring missing samples), the joint angles of every frame of each\n"
                "dynamic trial computed, and all written to one HDF5 file (layout:\n"
-               "docs/hdf5-layout.md). Trials are named by their file stem.\n\n") +
+               "docs/hdf5-layout.md). A trial is named by its name=, else by the {trial}\n"
+               "of a <SubjectPattern> that finds its file, else by its file stem.\n\n") +
            describeTrialFormatsForHelp() + "\n";
 }
 
@@ -168,9 +169,11 @@ int run(const CommandOptions& o, const std::string& commandLine) {
     RunCallbacks callbacks;
     callbacks.progress = [&](const std::string& subject, const std::string& trial, long done,
                              long total) { progress.show(subject + "/" + trial, done, total); };
-    callbacks.warn = [](const std::string& message) {
-        std::fprintf(stderr, "jointkin: warning: %s\n", message.c_str());
-    };
+    // --quiet keeps stderr to errors: no progress, summaries or warnings.
+    if (!o.quiet)
+        callbacks.warn = [](const std::string& message) {
+            std::fprintf(stderr, "jointkin: warning: %s\n", message.c_str());
+        };
     callbacks.subjectDone = [&](const Model& model, const SubjectResult& subject) {
         if (!o.quiet) printSummary(model, subject, setup.angleUnit);
     };
@@ -189,11 +192,18 @@ int run(const CommandOptions& o, const std::string& commandLine) {
     if (report.interrupted != 0) {
         int kept = 0;
         for (const SubjectOutcome& s : report.subjects) kept += s.ok ? 1 : 0;
-        std::fprintf(stderr,
-                     "\njointkin: stopped by %s; %d finished subject(s) kept in %s: run the same "
-                     "command again to take them and compute the rest (or delete the file)\n",
-                     report.interrupted == SIGINT ? "SIGINT (Ctrl-C)" : "SIGTERM", kept,
-                     report.partialPath.c_str());
+        const char* by = report.interrupted == SIGINT ? "SIGINT (Ctrl-C)" : "SIGTERM";
+        if (report.written)
+            std::fprintf(stderr,
+                         "\njointkin: stopped by %s; %s holds the %d finished subject(s) of %zu "
+                         "and is marked as an interrupted run: run the same command again to "
+                         "compute the rest\n",
+                         by, setup.outputPath.c_str(), kept, report.subjects.size());
+        else
+            std::fprintf(stderr,
+                         "\njointkin: stopped by %s before a subject was finished; "
+                         "nothing was written\n",
+                         by);
         return 128 + report.interrupted;
     }
     return reportRun(report, setup.outputPath, o.quiet);
@@ -251,7 +261,10 @@ Command addRunCommand(CLI::App& app, const std::string& commandLine) {
         ->type_name("OUT.h5");
     command->add_flag("--redo", o->run.redo,
                       "recompute subjects an earlier or interrupted run\nfinished");
-    command->add_flag("-q,--quiet", o->quiet, "no progress and no summary");
+    command->add_flag("--wait-lock", o->run.waitForLock,
+                      "when another run writes the same output, wait for it\n(default: refuse)");
+    command->add_flag("-q,--quiet", o->quiet,
+                      "errors only: no progress, summary or warnings\n(output levels: README)");
 
     command->option_defaults()->group("options of the --model form");
     std::vector<CLI::Option*> modelForm = {

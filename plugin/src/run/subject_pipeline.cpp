@@ -1,6 +1,7 @@
 // One subject's work, from its trial files to its SubjectResult.
 #include "run/subject_pipeline.h"
 
+#include <algorithm>
 #include <future>
 #include <sstream>
 #include <vector>
@@ -73,6 +74,7 @@ std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpe
     SubjectResult& subject = work->result;
     subject.id = spec.id;
     subject.side = spec.side;
+    subject.resumeKey = output.resumeKey;
     bool begun = false;
     try {
         std::future<std::vector<std::string>> checksums = startChecksums(spec, setup.checksum);
@@ -80,9 +82,12 @@ std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpe
         work->staticTrial = readSetupTrial(setup, spec, spec.staticPath);
         const Model& model = setup.modelFor(spec);
         checkLengthPlausibility(model, work->staticTrial);
+        // Only markers the model reads: a full-body file has many it never uses.
+        const std::vector<std::string> used = model.listStaticMarkers();
         if (callbacks.warn && work->staticTrial.frameCount() > 1)
             for (const MarkerSpread& s : calcStaticSpread(work->staticTrial))
-                if (s.max_m > kStaticSpreadWarning_m)
+                if (s.max_m > kStaticSpreadWarning_m &&
+                    std::find(used.begin(), used.end(), s.label) != used.end())
                     callbacks.warn(spec.staticPath + ": marker '" + s.label + "' moves up to " +
                                    formatMillimetres(s.max_m) + " (RMS " +
                                    formatMillimetres(s.rms_m) + ") during the static trial");
@@ -96,6 +101,7 @@ std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpe
         for (const TrialSpec& t : spec.trials) {
             // One trial's markers at a time: the next import reuses nothing of it.
             ImportedTrial imported = importTrial(t.path, importSpec, callbacks.warn);
+            checkClusterDistances(model, work->staticTrial, imported.trial);
             TrialResult& trial = subject.trials.emplace_back();
             trial.name = t.name;
             trial.source.path = t.path;
@@ -106,7 +112,7 @@ std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpe
             streamTrialKinematics(
                 model, subject.calibration, imported.trial, output.stream,
                 [&](const KinematicsBlock& block) {
-                    if (output.stop && output.stop->load() != 0) throw Interrupted{};
+                    if (output.shouldStop && output.shouldStop()) throw Interrupted{};
                     stream->write(block);
                     trial.summary.add(block);
                 },
@@ -134,6 +140,7 @@ std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpe
         }
     } catch (const Error& e) {
         work->error = e.what();
+        work->outputFailed = e.where().file == setup.outputPath;
         if (begun) {
             try {
                 output.file.discardSubject(spec.id);

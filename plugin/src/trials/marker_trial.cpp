@@ -5,6 +5,7 @@
 
 #include "jointkin/error.h"
 #include "support/numbers.h"
+#include "support/text.h"
 
 namespace jointkin {
 
@@ -14,7 +15,17 @@ int MarkerTrial::findMarker(const std::string& label) const {
     return -1;
 }
 
+const std::vector<double>* MarkerTrial::findParameter(const std::string& name) const {
+    for (const auto& [key, values] : parameters)
+        if (text::equalsIgnoringCase(key, name)) return &values;
+    return nullptr;
+}
+
 double MarkerTrial::findSampleRate() const {
+    return std::isfinite(rate_hz) ? rate_hz : findTimeStepRate();
+}
+
+double MarkerTrial::findTimeStepRate() const {
     if (time_s.size() < 2) return kNaN;
     std::vector<double> steps_s(time_s.size() - 1);
     for (size_t f = 0; f + 1 < time_s.size(); ++f) steps_s[f] = time_s[f + 1] - time_s[f];
@@ -45,6 +56,10 @@ MarkerTrial calcStaticMean(const MarkerTrial& trial) {
     mean.sourceFile = trial.sourceFile;
     mean.fileUnit = trial.fileUnit;
     mean.unitSource = trial.unitSource;
+    mean.parameters = trial.parameters;
+    mean.nonMarkerPoints = trial.nonMarkerPoints;
+    mean.rate_hz = trial.rate_hz;
+    mean.rateSource = trial.rateSource;
     double timeSum = 0;
     for (double t : trial.time_s) timeSum += t;
     const long frames = trial.frameCount();
