@@ -14,6 +14,7 @@ packages=(
   python3-dev pybind11-dev python3-pybind11 python3-pytest
   hdf5-tools
   octave
+  slurm-wlm munge  # ctest 'slurm': a one-node Slurm for scripts/slurm_batch.sh
 )
 
 missing=()

@@ -232,6 +232,24 @@ def main():
         fail("merge failed: " + result.stderr)
     # The merge keeps the shards' order; compare as sets of objects.
     expect_same(merged, ref, "3 shards merged")
+    # With --setup and the third shard missing, its subjects are named and
+    # written as failed; the exit status is 3.
+    partial = os.path.join(args.work, "merged-missing.h5")
+    result = subprocess.run([args.cli, "merge", "--setup", setup, "-o", partial] + shards[:2],
+                            capture_output=True, text=True)
+    with h5py.File(shards[2], "r") as f:
+        lost = sorted(f["subjects"])
+    if result.returncode != 3 or not lost:
+        fail("merge --setup with a shard missing: exit %d, lost %s: %s"
+             % (result.returncode, lost, result.stderr))
+    with h5py.File(partial, "r") as f, h5py.File(ref, "r") as r:
+        for s in r["subjects"]:
+            status, error = f["subjects"][s].attrs["status"], f["subjects"][s].attrs.get("error", "")
+            if s in lost and (status != "failed" or "in none of the merged files" not in error
+                              or "subject %s is missing" % s not in result.stderr):
+                fail("merge --setup: missing %s is %s (%r), stderr: %s" % (s, status, error, result.stderr))
+            if s not in lost and status != r["subjects"][s].attrs["status"]:
+                fail("merge --setup: %s is %s, in the reference %s" % (s, status, r["subjects"][s].attrs["status"]))
 
     # 5: scripts/slurm_batch.sh through a stand-in sbatch that runs each array
     # task and then the dependent merge in this machine's shell.
@@ -239,16 +257,17 @@ def main():
     os.makedirs(fake, exist_ok=True)
     with open(os.path.join(fake, "sbatch"), "w") as f:
         f.write('#!/usr/bin/env bash\n'
-                'array=""; wrap=""\n'
-                'for a in "$@"; do case "$a" in --array=*) array="${a#--array=}";; --wrap=*) wrap="${a#--wrap=}";; esac; done\n'
+                'array=""; script="${@: -1}"\n'
+                'for a in "$@"; do case "$a" in --array=*) array="${a#--array=}";; esac; done\n'
                 'if [ -n "$array" ]; then for k in $(seq ${array%-*} ${array#*-}); do '
-                'SLURM_ARRAY_TASK_ID=$k bash -c "$wrap" || exit 1; done; echo 1001; '
-                'else bash -c "$wrap" || exit 1; echo 1002; fi\n')
+                'SLURM_ARRAY_TASK_ID=$k bash "$script" >/dev/null || exit 1; done; echo 1001; '
+                'else bash "$script" >/dev/null || exit 1; echo 1002; fi\n')
     os.chmod(os.path.join(fake, "sbatch"), 0o755)
     write_setup(os.path.join(args.work, "slurm.xml"), args.source, data, "slurm.h5")
     env = dict(os.environ, PATH=fake + os.pathsep + os.environ["PATH"], JOINTKIN=args.cli)
     result = subprocess.run(["bash", os.path.join(args.source, "scripts", "slurm_batch.sh"),
-                             os.path.join(args.work, "slurm.xml"), "4"], env=env, capture_output=True, text=True)
+                             os.path.join(args.work, "slurm.xml"), "4",
+                             "--out", os.path.join(args.work, "slurm.h5")], env=env, capture_output=True, text=True)
     if result.returncode != 0:
         fail("slurm_batch.sh failed:\n" + result.stdout + result.stderr)
     expect_same(os.path.join(args.work, "slurm.h5"), ref, "slurm_batch.sh, 4 shards")
