@@ -35,6 +35,8 @@ add_library(jointkin SHARED
   src/kinematics/sequence_convention.cpp
   src/kinematics/model.cpp
   src/kinematics/kinematics.cpp
+  src/kinematics/frame_columns.cpp
+  src/kinematics/frame_columns_avx2.cpp
   src/kinematics/kinematics_block.cpp
   src/kinematics/static_checks.cpp
   # documents/: XML to Model and Setup through the registry; extensions
@@ -62,8 +64,11 @@ add_library(jointkin SHARED
   src/run/subject_scheduler.cpp
 )
 add_library(jointkin::jointkin ALIAS jointkin)
-# Only this file may use AVX2; it runs only after a run-time check.
+# Only these files may use AVX2; they run only after a run-time check.
 set_source_files_properties(src/support/bulk_math_avx2.cpp PROPERTIES COMPILE_OPTIONS -mavx2)
+set_source_files_properties(src/kinematics/frame_columns_avx2.cpp PROPERTIES COMPILE_OPTIONS -mavx2)
+# The kernel's column loops vectorise only if sqrt need not set errno (values unchanged).
+set_source_files_properties(src/kinematics/frame_columns.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
 set_target_properties(jointkin PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
 # Private headers are included by area: "support/bulk_math.h".
 target_include_directories(jointkin PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

@@ -21,6 +21,7 @@ target_include_directories(jointkin_test_h5 SYSTEM PUBLIC ${HDF5_C_INCLUDE_DIRS}
 set(JOINTKIN_UNIT_TESTS
   rotation_sequence_test
   frames_test
+  frame_columns_test
   model_xml_test
   kinematics_test
   mat_reader_test
@@ -56,6 +57,8 @@ foreach(variant IN ITEMS ok wrong_version throws)
   target_compile_definitions(extension_test PRIVATE
     JOINTKIN_TEST_EXTENSION_${variant}="$<TARGET_FILE:jointkin_test_extension_${variant}>")
 endforeach()
+# frame_columns_test checks a private unit of the kernel (kinematics/frame_columns.h).
+target_include_directories(frame_columns_test PRIVATE ${PROJECT_SOURCE_DIR}/plugin/src)
 # The tests that write .mat files use matio directly as an independent writer.
 target_link_libraries(mat_reader_test PRIVATE PkgConfig::MATIO)
 foreach(reader IN ITEMS result_file_test setup_test)  # they read results with the HDF5 API

@@ -8,6 +8,7 @@
 
 #include <array>
 #include <functional>
+#include <memory>
 #include <vector>
 
 #include "jointkin/kinematics.h"
@@ -38,10 +39,9 @@ struct KinematicsBlock {
     /// (frame, x/y/z), metres in Gcs; NaN where the carrier is flagged.
     std::vector<std::vector<double>> landmarks;
 
-    // Working memory of calcKinematicsBlock().
-    std::vector<SimTK::Transform> X_GcsLcs;
-    std::vector<SimTK::Mat33> R_ProxDist;
-    std::vector<double> scratch;
+    /// Working memory of calcKinematicsBlock() (private to the library),
+    /// made on first use and kept with the block.
+    std::shared_ptr<struct KinematicsWorkspace> workspace;
 };
 
 /// X_GcsLcs by `rule` for frames [begin, begin + n) of `trial`, with the

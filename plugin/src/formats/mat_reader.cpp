@@ -161,30 +161,49 @@ std::vector<double> readDoubles(mat_t* mat, matvar_t& var, const std::string& pa
     return values;
 }
 
+// Frames [begin, begin + count) of a marker from its x, y and z columns into
+// positions_m (3 x N), in metres, in one pass: a sample with any NaN
+// coordinate becomes NaN in all three.
+void storeMarkerFrames(const double* x, const double* y, const double* z, Eigen::Index begin,
+                       Eigen::Index count, double scale, Eigen::Matrix3Xd& positions_m) {
+    double* out = positions_m.data() + 3 * begin;
+    for (Eigen::Index f = 0; f < count; ++f) {
+        const double px = x[f] * scale, py = y[f] * scale, pz = z[f] * scale;
+        const bool missing = std::isnan(px) || std::isnan(py) || std::isnan(pz);
+        out[3 * f] = missing ? kNaN : px;
+        out[3 * f + 1] = missing ? kNaN : py;
+        out[3 * f + 2] = missing ? kNaN : pz;
+    }
+}
+
 // The data of a marker variable (N x 3, column-major) in metres into
-// `positions_m` (3 x N). An uncompressed variable is read in pieces through
-// one small reused buffer, so reading a trial touches no fresh memory beyond
-// the positions themselves; a compressed one is inflated once, whole.
+// `positions_m` (3 x N), NaN samples made whole. An uncompressed variable is
+// read in pieces of frames (its x, y and z columns side by side) through one
+// small reused buffer, so reading a trial touches no fresh memory beyond the
+// positions themselves, each written once; a compressed one is inflated
+// once, whole.
 void readMarkerPositions(mat_t* mat, matvar_t& var, const std::string& path,
                          const std::string& name, Eigen::Index n, double scale,
                          Eigen::Matrix3Xd& positions_m, std::vector<double>& piece) {
-    constexpr Eigen::Index kPiece = 1 << 15;  // 256 KB of doubles: stays in the cache
+    constexpr Eigen::Index kPiece = 1 << 13;  // 3 x 64 KB of doubles: stays in the cache
     if (var.compression != MAT_COMPRESSION_NONE || var.rank != 2) {
         const std::vector<double> data = readDoubles(mat, var, path, name);
-        for (Eigen::Index c = 0; c < 3; ++c)
-            for (Eigen::Index f = 0; f < n; ++f) positions_m(c, f) = data[c * n + f] * scale;
+        storeMarkerFrames(data.data(), data.data() + n, data.data() + 2 * n, 0, n, scale,
+                          positions_m);
         return;
     }
-    piece.resize(static_cast<size_t>(std::min(kPiece, n)));
-    for (Eigen::Index c = 0; c < 3; ++c)
-        for (Eigen::Index begin = 0; begin < n; begin += kPiece) {
-            const Eigen::Index count = std::min(kPiece, n - begin);
-            if (Mat_VarReadDataLinear(mat, &var, piece.data(), static_cast<int>(c * n + begin), 1,
+    const Eigen::Index size = std::min(kPiece, n);
+    piece.resize(static_cast<size_t>(3 * size));
+    for (Eigen::Index begin = 0; begin < n; begin += kPiece) {
+        const Eigen::Index count = std::min(kPiece, n - begin);
+        for (Eigen::Index c = 0; c < 3; ++c)
+            if (Mat_VarReadDataLinear(mat, &var, piece.data() + c * size,
+                                      static_cast<int>(c * n + begin), 1,
                                       static_cast<int>(count)) != 0)
                 throw Error({path, 0, name, -1}, "cannot read the variable's data");
-            for (Eigen::Index f = 0; f < count; ++f)
-                positions_m(c, begin + f) = piece[static_cast<size_t>(f)] * scale;
-        }
+        storeMarkerFrames(piece.data(), piece.data() + size, piece.data() + 2 * size, begin, count,
+                          scale, positions_m);
+    }
 }
 
 bool isIgnoredName(const std::string& name) {
@@ -315,9 +334,6 @@ MarkerTrial readMatTrial(const std::string& path, const TrialReadOptions& option
             adviseHugePages(positions_m.data(), sizeof(double) * 3 * static_cast<size_t>(n));
             readMarkerPositions(from, *varHeaders.at(names[k]), path, names[k], n, scale,
                                 positions_m, piece);
-            // A sample with any NaN coordinate is missing in all three.
-            for (Eigen::Index f = 0; f < n; ++f)
-                if (positions_m.col(f).hasNaN()) positions_m.col(f).setConstant(kNaN);
         }
     };
     bool uncompressed = Mat_GetVersion(mat.get()) == MAT_FT_MAT5;

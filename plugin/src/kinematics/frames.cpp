@@ -3,12 +3,11 @@
 
 #include <cmath>
 
+#include "kinematics/frame_columns.h"
 #include "support/numbers.h"
 
 namespace jointkin {
 namespace {
-constexpr double kMinEdge_m = 1e-9;
-
 SimTK::Rotation makeRotationFromColumns(const SimTK::Vec3& x, const SimTK::Vec3& y,
                                         const SimTK::Vec3& z) {
     const SimTK::Mat33 m(x[0], y[0], z[0],  //

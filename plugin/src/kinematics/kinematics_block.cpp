@@ -2,6 +2,7 @@
 //   X_GcsAcs   = X_GcsLcs * X_LcsAcs           (every segment, every frame)
 //   p_GcsL     = X_GcsLcs * p_LcsL             (every carried landmark)
 //   R_ProxDist = ~R_GcsProxAcs * R_GcsDistAcs  (every joint, every frame)
+// Each block is computed in tiles of frames held as columns (frame_columns.h).
 // Notation: docs/notation.md.
 #include "jointkin/kinematics_block.h"
 
@@ -14,10 +15,28 @@
 #include <mutex>
 #include <thread>
 
+#include "jointkin/sequence_convention.h"
+#include "jointkin/three_marker_frame.h"
+#include "kinematics/frame_columns.h"
 #include "support/numbers.h"
 
 namespace jointkin {
+
+// Per block, the tile being computed in column form (frame_columns.h).
+struct KinematicsWorkspace {
+    TriadColumns triad;                 // the markers of a three-marker rule
+    PoseColumns X_GcsLcs;               // one segment's technical frames
+    std::vector<PoseColumns> X_GcsAcs;  // per segment
+    PoseColumns R_ProxDist;             // one joint (rotation columns only)
+    std::vector<SimTK::Transform> X;    // a rule without a column form
+    std::vector<SimTK::Mat33> R;        // a convention without a column form
+    std::vector<double> scratch;
+};
+
 namespace {
+
+// Frames per tile: the columns of a tile stay in the core's cache.
+constexpr long kTileFrames = 1024;
 
 // Sizes every array of `block` for `count` frames of `model`, keeping memory.
 void shapeBlock(const Model& model, const Calibration& calibration, long count,
@@ -38,8 +57,96 @@ void shapeBlock(const Model& model, const Calibration& calibration, long count,
     }
     block.landmarks.resize(calibration.carriedLandmarks.size());
     for (std::vector<double>& p : block.landmarks) p.resize(3 * n);
-    block.X_GcsLcs.resize(n);
-    block.R_ProxDist.resize(n);
+    if (!block.workspace) block.workspace = std::make_shared<KinematicsWorkspace>();
+    block.workspace->X_GcsAcs.resize(model.segments.size());
+}
+
+// X_GcsLcs of frames [begin, begin + n) into ws.X_GcsLcs, with flags and fit
+// residuals. The built-in three-marker rule runs on columns; any other rule
+// through its calcPosesWithResidual().
+void calcTechnicalPoseColumns(const TechnicalFrameRule& rule, const MarkerTrial& trial, long begin,
+                              long n, KinematicsWorkspace& ws, unsigned char* flags,
+                              double* fitResidual_m) {
+    const auto* three = dynamic_cast<const ThreeMarkerFrameRule*>(&rule);
+    if (!three) {
+        ws.X.resize(static_cast<size_t>(n));
+        calcTechnicalPoses(rule, trial, begin, n, ws.X.data(), flags, fitResidual_m);
+        ws.X_GcsLcs.resize(n);
+        loadPoseColumns(ws.X.data(), ws.X_GcsLcs);
+        return;
+    }
+    ws.triad.resize(n);
+    const std::vector<std::string>& names = rule.markerNames();
+    for (int k = 0; k < 3; ++k) {
+        const double* p = trial.positions[trial.findMarker(names[k])].data() + 3 * begin;
+        double *x = ws.triad.column(k, 0), *y = ws.triad.column(k, 1), *z = ws.triad.column(k, 2);
+        for (long f = 0; f < n; ++f) {
+            x[f] = p[3 * f];
+            y[f] = p[3 * f + 1];
+            z[f] = p[3 * f + 2];
+        }
+    }
+    calcThreeMarkerPoseColumns(ws.triad, std::sin(three->getMinAngle()), ws.X_GcsLcs, flags);
+    std::fill(fitResidual_m, fitResidual_m + n, kNaN);
+}
+
+// Raw angles of ws.R_ProxDist by `convention` into q (3 per frame).
+void calcAngleColumns(const AngleConvention& convention, KinematicsWorkspace& ws, double* q) {
+    if (const auto* sequence = dynamic_cast<const SequenceConvention*>(&convention)) {
+        calcSequenceAngleColumns(ws.R_ProxDist, sequence->getSequence(), q, ws.scratch);
+        return;
+    }
+    const long n = ws.R_ProxDist.n;
+    ws.R.resize(static_cast<size_t>(n));
+    for (long f = 0; f < n; ++f)
+        for (int i = 0; i < 3; ++i)
+            for (int j = 0; j < 3; ++j) ws.R[f](i, j) = ws.R_ProxDist.R(i, j)[f];
+    convention.calcAngles(ws.R.data(), static_cast<size_t>(n), q, ws.scratch);
+}
+
+// Frames [begin, begin + n) of the block, which starts at block.begin.
+void calcKinematicsTile(const Model& model, const Calibration& calibration,
+                        const MarkerTrial& trial, long begin, long n, KinematicsBlock& block) {
+    KinematicsWorkspace& ws = *block.workspace;
+    const long t = begin - block.begin;  // the tile's first frame in the block
+    for (size_t s = 0; s < model.segments.size(); ++s) {
+        KinematicsBlock::Segment& segment = block.segments[s];
+        const SegmentCalibration& c = calibration.segments[s];
+        calcTechnicalPoseColumns(c.technical ? *c.technical : *model.segments[s].technical, trial,
+                                 begin, n, ws, segment.flags.data() + t,
+                                 segment.fitResidual_m.data() + t);
+        composePoseColumns(ws.X_GcsLcs, c.X_LcsAcs, ws.X_GcsAcs[s]);
+        storePoseColumns(ws.X_GcsAcs[s], segment.X_GcsAcs.data() + t);
+        for (size_t l = 0; l < calibration.carriedLandmarks.size(); ++l) {
+            const CarriedLandmark& carried = calibration.carriedLandmarks[l];
+            if (carried.segment != static_cast<int>(s)) continue;
+            calcPointRows(ws.X_GcsLcs, carried.p_LcsL, block.landmarks[l].data() + 3 * t);
+        }
+    }
+    for (size_t j = 0; j < model.joints.size(); ++j) {
+        const JointDef& def = model.joints[j];
+        const unsigned char* prox = block.segments[def.proximal].flags.data() + t;
+        const unsigned char* dist = block.segments[def.distal].flags.data() + t;
+        unsigned char* flags = block.joints[j].flags.data() + t;
+        for (long f = 0; f < n; ++f) {
+            unsigned char flag = JointOk;
+            if (prox[f] != FrameOk) flag |= JointProximalInvalid;
+            if (dist[f] != FrameOk) flag |= JointDistalInvalid;
+            flags[f] = flag;
+        }
+        calcRelativeRotationColumns(ws.X_GcsAcs[def.proximal], ws.X_GcsAcs[def.distal],
+                                    ws.R_ProxDist);
+        for (size_t k = 0; k < def.angleSets.size(); ++k) {
+            const AngleSetDef& set = def.angleSets[k];
+            double* q = block.joints[j].sets[k].data() + 3 * t;
+            calcAngleColumns(*set.convention, ws, q);
+            const auto gimbalBit = static_cast<unsigned char>(1u << (kJointGimbalBit0 + k));
+            for (long f = 0; f < n; ++f)
+                if (isJointValid(flags[f]) &&
+                    set.convention->isNearSingularity(q + 3 * f, set.gimbalMargin_rad))
+                    flags[f] |= gimbalBit;
+        }
+    }
 }
 
 }  // namespace
@@ -59,49 +166,9 @@ void calcKinematicsBlock(const Model& model, const Calibration& calibration,
     shapeBlock(model, calibration, count, block);
     block.begin = begin;
     block.count = count;
-    for (size_t s = 0; s < model.segments.size(); ++s) {
-        KinematicsBlock::Segment& segment = block.segments[s];
-        const SegmentCalibration& c = calibration.segments[s];
-        calcTechnicalPoses(c.technical ? *c.technical : *model.segments[s].technical, trial, begin,
-                           count, block.X_GcsLcs.data(), segment.flags.data(),
-                           segment.fitResidual_m.data());
-        for (long f = 0; f < count; ++f) segment.X_GcsAcs[f] = block.X_GcsLcs[f] * c.X_LcsAcs;
-        for (size_t l = 0; l < calibration.carriedLandmarks.size(); ++l) {
-            const CarriedLandmark& carried = calibration.carriedLandmarks[l];
-            if (carried.segment != static_cast<int>(s)) continue;
-            double* p_GcsL = block.landmarks[l].data();
-            for (long f = 0; f < count; ++f) {
-                const SimTK::Vec3 p = block.X_GcsLcs[f] * carried.p_LcsL;  // NaN pose: NaN point
-                p_GcsL[3 * f] = p[0];
-                p_GcsL[3 * f + 1] = p[1];
-                p_GcsL[3 * f + 2] = p[2];
-            }
-        }
-    }
-    for (size_t j = 0; j < model.joints.size(); ++j) {
-        const JointDef& def = model.joints[j];
-        const KinematicsBlock::Segment& prox = block.segments[def.proximal];
-        const KinematicsBlock::Segment& dist = block.segments[def.distal];
-        KinematicsBlock::Joint& joint = block.joints[j];
-        for (long f = 0; f < count; ++f) {
-            unsigned char flag = JointOk;
-            if (prox.flags[f] != FrameOk) flag |= JointProximalInvalid;
-            if (dist.flags[f] != FrameOk) flag |= JointDistalInvalid;
-            joint.flags[f] = flag;
-            block.R_ProxDist[f] = (~prox.X_GcsAcs[f].R() * dist.X_GcsAcs[f].R()).asMat33();
-        }
-        for (size_t k = 0; k < def.angleSets.size(); ++k) {
-            const AngleSetDef& set = def.angleSets[k];
-            double* q = joint.sets[k].data();
-            set.convention->calcAngles(block.R_ProxDist.data(), static_cast<size_t>(count), q,
-                                       block.scratch);
-            const auto gimbalBit = static_cast<unsigned char>(1u << (kJointGimbalBit0 + k));
-            for (long f = 0; f < count; ++f)
-                if (isJointValid(joint.flags[f]) &&
-                    set.convention->isNearSingularity(q + 3 * f, set.gimbalMargin_rad))
-                    joint.flags[f] |= gimbalBit;
-        }
-    }
+    for (long tile = begin; tile < begin + count; tile += kTileFrames)
+        calcKinematicsTile(model, calibration, trial, tile,
+                           std::min(kTileFrames, begin + count - tile), block);
 }
 
 void finishKinematicsBlock(const Model& model, KinematicsBlock& block, KinematicsCarry& carry) {

@@ -10,8 +10,6 @@ namespace jointkin {
 // bulk_math_avx2.cpp, compiled with -mavx2; called only where the CPU has AVX2.
 void calcAtan2Avx2(const double* y, const double* x, double* out, std::size_t n);
 
-namespace {
-
 bool hasAvx2() {
     // cpuid leaf 7 EBX bit 5, and the OS saving the AVX state (XCR0 bits 1, 2).
     static const bool avx2 = [] {
@@ -24,8 +22,6 @@ bool hasAvx2() {
     }();
     return avx2;
 }
-
-}  // namespace
 
 void calcAtan2(const double* y, const double* x, double* out, std::size_t n) {
     if (hasAvx2()) {

@@ -6,6 +6,10 @@
 
 namespace jointkin {
 
+/// True where the processor has AVX2 and the operating system saves its
+/// registers. Cost: a cpuid on the first call only.
+bool hasAvx2();
+
 /// out[i] = atan2(y[i], x[i]) for i < n. Uses glibc's vector math library
 /// (libmvec, AVX2, at most 4 ulp from the correctly rounded value) where the
 /// processor has AVX2, std::atan2 otherwise. Same special cases as std::atan2.

@@ -1,0 +1,190 @@
+// The per-frame kernel column by column (frame_columns.h). Each loop runs
+// over the frames of a tile with no dependence between frames, and is built
+// twice: for AVX2 and for the baseline processor, the better one chosen when
+// the library loads. Neither build may contract a * b + c into a fused
+// multiply-add (AVX2 does not include FMA, and GCC fuses only where the
+// target has it), so both round exactly as the Simbody expressions do.
+// Notation: docs/notation.md.
+#include "kinematics/frame_columns.h"
+
+#include <cmath>
+
+#include "jointkin/frames.h"
+#include "kinematics/sequence_arguments.h"
+#include "support/bulk_math.h"
+#include "support/numbers.h"
+
+#if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
+#define JOINTKIN_VECTOR_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define JOINTKIN_VECTOR_CLONES
+#endif
+
+namespace jointkin {
+namespace {
+
+// A frame f of a tile of rotation columns, read as a matrix by
+// sequence_arguments.h.
+struct ColumnFrame {
+    const PoseColumns& R;
+    long f;
+    double operator()(int i, int j) const { return R.R(i, j)[f]; }
+};
+
+}  // namespace
+
+namespace {
+
+// calcThreeMarkerFrameSine() (frames.cpp), operation for operation, on frame f.
+inline void buildThreeMarkerFrame(const TriadPointers& c, double sinMinAngle, long f) {
+    const double u0 = c.a[0][f] - c.o[0][f], u1 = c.a[1][f] - c.o[1][f], u2 = c.a[2][f] - c.o[2][f];
+    const double w0 = c.p[0][f] - c.o[0][f], w1 = c.p[1][f] - c.o[1][f], w2 = c.p[2][f] - c.o[2][f];
+    const double lu = std::sqrt(u0 * u0 + u1 * u1 + u2 * u2);
+    const double lw = std::sqrt(w0 * w0 + w1 * w1 + w2 * w2);
+    const double iu = 1 / lu;
+    const double x0 = u0 * iu, x1 = u1 * iu, x2 = u2 * iu;
+    const double c0 = w1 * x2 - w2 * x1, c1 = w2 * x0 - w0 * x2, c2 = w0 * x1 - w1 * x0;
+    const double lc = std::sqrt(c0 * c0 + c1 * c1 + c2 * c2);
+    const double ic = 1 / lc;
+    const double y0 = c0 * ic, y1 = c1 * ic, y2 = c2 * ic;
+    const double z0r = x1 * y2 - x2 * y1, z1r = x2 * y0 - x0 * y2, z2r = x0 * y1 - x1 * y0;
+    const double iz = 1 / std::sqrt(z0r * z0r + z1r * z1r + z2r * z2r);
+    c.R[0][0][f] = x0, c.R[0][1][f] = y0, c.R[0][2][f] = z0r * iz;
+    c.R[1][0][f] = x1, c.R[1][1][f] = y1, c.R[1][2][f] = z1r * iz;
+    c.R[2][0][f] = x2, c.R[2][1][f] = y2, c.R[2][2][f] = z2r * iz;
+    for (int k = 0; k < 3; ++k) c.t[k][f] = c.o[k][f];
+    // One test catches NaN markers too: every comparison with NaN is false.
+    const bool ok = lu >= kMinEdge_m && lw >= kMinEdge_m && lc >= lw * sinMinAngle;
+    c.built[f] = ok ? 1.0 : 0.0;
+}
+
+}  // namespace
+
+void calcThreeMarkerPoseColumns(TriadColumns& triad, double sinMinAngle, PoseColumns& X_GcsLcs,
+                                unsigned char* flags) {
+    const long n = triad.n;
+    X_GcsLcs.resize(n);
+    TriadPointers c;
+    for (int k = 0; k < 3; ++k) {
+        c.o[k] = triad.column(0, k);
+        c.a[k] = triad.column(1, k);
+        c.p[k] = triad.column(2, k);
+        for (int j = 0; j < 3; ++j) c.R[k][j] = X_GcsLcs.R(k, j);
+        c.t[k] = X_GcsLcs.p(k);
+    }
+    c.built = triad.built.data();
+    // Four frames at a time where the processor has AVX2, the rest one by one.
+    const long vectorised =
+        hasAvx2() ? buildThreeMarkerFramesAvx2(c, kMinEdge_m, sinMinAngle, n) : 0;
+    for (long f = vectorised; f < n; ++f) buildThreeMarkerFrame(c, sinMinAngle, f);
+    // The few frames that cannot be built: a NaN pose, and why.
+    for (long f = 0; f < n; ++f) {
+        flags[f] = FrameOk;
+        if (c.built[f] != 0) continue;
+        for (int k = 0; k < PoseColumns::kColumns; ++k) X_GcsLcs.values[k * n + f] = kNaN;
+        bool finite = true;
+        for (int k = 0; k < 9; ++k) finite = finite && std::isfinite(triad.values[k * n + f]);
+        flags[f] = finite ? FrameDegenerate : FrameMissingMarker;
+    }
+}
+
+JOINTKIN_VECTOR_CLONES
+void composePoseColumns(const PoseColumns& X_GcsLcs, const SimTK::Transform& X_LcsAcs,
+                        PoseColumns& X_GcsAcs) {
+    const long n = X_GcsLcs.n;
+    X_GcsAcs.resize(n);
+    const SimTK::Mat33& C = X_LcsAcs.R();
+    const SimTK::Vec3& c = X_LcsAcs.p();
+    for (int i = 0; i < 3; ++i) {
+        const double *L0 = X_GcsLcs.R(i, 0), *L1 = X_GcsLcs.R(i, 1), *L2 = X_GcsLcs.R(i, 2);
+        for (int j = 0; j < 3; ++j) {
+            double* A = X_GcsAcs.R(i, j);
+            const double C0 = C(0, j), C1 = C(1, j), C2 = C(2, j);
+            for (long f = 0; f < n; ++f) A[f] = L0[f] * C0 + L1[f] * C1 + L2[f] * C2;
+        }
+        const double* pL = X_GcsLcs.p(i);
+        double* pA = X_GcsAcs.p(i);
+        for (long f = 0; f < n; ++f) pA[f] = pL[f] + (L0[f] * c[0] + L1[f] * c[1] + L2[f] * c[2]);
+    }
+}
+
+JOINTKIN_VECTOR_CLONES
+void calcPointRows(const PoseColumns& X_GcsLcs, const SimTK::Vec3& p_LcsL, double* p_GcsL) {
+    const long n = X_GcsLcs.n;
+    for (int i = 0; i < 3; ++i) {
+        const double *L0 = X_GcsLcs.R(i, 0), *L1 = X_GcsLcs.R(i, 1), *L2 = X_GcsLcs.R(i, 2);
+        const double* pL = X_GcsLcs.p(i);
+        for (long f = 0; f < n; ++f)
+            p_GcsL[3 * f + i] = pL[f] + (L0[f] * p_LcsL[0] + L1[f] * p_LcsL[1] + L2[f] * p_LcsL[2]);
+    }
+}
+
+JOINTKIN_VECTOR_CLONES
+void calcRelativeRotationColumns(const PoseColumns& X_GcsProx, const PoseColumns& X_GcsDist,
+                                 PoseColumns& R_ProxDist) {
+    const long n = X_GcsProx.n;
+    R_ProxDist.resize(n);
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) {
+            const double *P0 = X_GcsProx.R(0, i), *P1 = X_GcsProx.R(1, i), *P2 = X_GcsProx.R(2, i);
+            const double *D0 = X_GcsDist.R(0, j), *D1 = X_GcsDist.R(1, j), *D2 = X_GcsDist.R(2, j);
+            double* out = R_ProxDist.R(i, j);
+            for (long f = 0; f < n; ++f) out[f] = P0[f] * D0[f] + P1[f] * D1[f] + P2[f] * D2[f];
+        }
+}
+
+JOINTKIN_VECTOR_CLONES
+void calcSequenceAngleColumns(const PoseColumns& R_PD, const RotationSequence& sequence, double* q,
+                              std::vector<double>& scratch) {
+    const long n = R_PD.n;
+    const auto size = static_cast<size_t>(n);
+    const BodyOrder order = makeBodyOrder(sequence);
+    scratch.resize(9 * size);
+    double* y = scratch.data();  // y[k * n + f]
+    double* x = y + 3 * size;
+    double* angle = x + 3 * size;
+    // calcArguments(): four frames at a time where the processor has AVX2, the
+    // rest one by one.
+    const double* columns[9];
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) columns[3 * r + c] = R_PD.R(r, c);
+    const bool euler = order.a1 == order.a3;
+    const int i = order.a1, j = order.a2, k = euler ? 3 - i - j : order.a3;
+    const long vectorised =
+        hasAvx2() ? calcSequenceArgumentsAvx2(columns, i, j, k, euler, n, y, x) : 0;
+    for (long f = vectorised; f < n; ++f) {
+        const ColumnFrame R{R_PD, f};
+        const AngleArguments a =
+            euler ? calcEulerArguments(R, i, j, k) : calcCardanArguments(R, i, j, k);
+        for (int m = 0; m < 3; ++m) {
+            y[m * n + f] = a.y[m];
+            x[m * n + f] = a.x[m];
+        }
+    }
+    calcAtan2(y, x, angle, 3 * size);
+    for (int m = 0; m < 3; ++m) {
+        const double* from = angle + m * n;
+        double* to = q + (order.reversed ? 2 - m : m);
+        for (long f = 0; f < n; ++f) to[3 * f] = from[f];
+    }
+}
+
+void storePoseColumns(const PoseColumns& columns, SimTK::Transform* X) {
+    for (long f = 0; f < columns.n; ++f) {
+        SimTK::Mat33& R = X[f].updR();
+        for (int i = 0; i < 3; ++i)
+            for (int j = 0; j < 3; ++j) R(i, j) = columns.R(i, j)[f];
+        for (int i = 0; i < 3; ++i) X[f].updP()[i] = columns.p(i)[f];
+    }
+}
+
+void loadPoseColumns(const SimTK::Transform* X, PoseColumns& columns) {
+    for (long f = 0; f < columns.n; ++f) {
+        const SimTK::Mat33& R = X[f].R();
+        for (int i = 0; i < 3; ++i)
+            for (int j = 0; j < 3; ++j) columns.R(i, j)[f] = R(i, j);
+        for (int i = 0; i < 3; ++i) columns.p(i)[f] = X[f].p()[i];
+    }
+}
+
+}  // namespace jointkin
