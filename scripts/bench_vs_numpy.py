@@ -17,7 +17,10 @@ existing output resumes and computes nothing), and reports medians:
       each process of (a) and (b), beside the trial's marker bytes and the
       target <= 1.2 x marker bytes + 64 MB (MB = 10^6 bytes);
   (d) jointkin on 2 threads over 1 thread (lean output), if `jointkin run --help`
-      lists --threads.
+      lists --threads;
+  (e) the kernel alone, 1 M frames in memory on one core: the frames/s of
+      build/tests/benchmarks/kernel_benchmark --benchmark_filter=Million (built with
+      -DJOINTKIN_BUILD_BENCHMARKS=ON; --kernel-bench another path, or none).
 Every run is a whole process (read .mat, calibrate, every frame, write HDF5),
 so start-up and file I/O are in both numbers. Before the table it checks, on the
 first repeat, that jointkin's and numpy's files of each row hold the same
@@ -47,6 +50,7 @@ TIME = "/usr/bin/time"
 SUBJECT = "s07"
 ANGLE_TOL_DEG = 1e-9
 MB = 1e6
+KERNEL_BENCH = os.path.join(SOURCE, "build", "tests", "benchmarks", "kernel_benchmark")
 
 
 # ---------------------------------------------------------------- processes
@@ -283,6 +287,36 @@ def measure_memory_floor(trial, repeats):
 
 
 # ---------------------------------------------------------------- main
+def run_kernel_bench(path):
+    """Runs the Google Benchmark kernel bench's 1 M-frame cases; {"text": its output,
+    "rates": {case name: frames/s}}, or None where there is no such executable."""
+    if path in (None, "none") or not os.access(path, os.X_OK):
+        return None
+    proc = subprocess.run([path, "--benchmark_filter=Million"], stdout=subprocess.PIPE,
+                          stderr=subprocess.STDOUT, text=True)
+    rates = {}
+    for line in proc.stdout.splitlines():
+        m = re.match(r"(BM_\S+)\s.*frames/s=([0-9.]+)([kMG]?)/s", line)
+        if m:
+            rates[m.group(1)] = float(m.group(2)) * {"": 1, "k": 1e3, "M": 1e6, "G": 1e9}[m.group(3)]
+    text = proc.stdout.rstrip() + ("\n(exit status %d)" % proc.returncode
+                                   if proc.returncode else "")
+    return {"text": text, "rates": rates}
+
+
+def kernel_row(kernel):
+    """Row (e) of the issue's table: the kernel on one core, 1 M frames in memory."""
+    label = "(e) kernel, 1 M frames in memory, one core (streamed; resident)"
+    if not kernel:
+        return (label, "n/a: no kernel_benchmark (-DJOINTKIN_BUILD_BENCHMARKS=ON)", "", "",
+                ">= 20 M frames/s")
+    rates = kernel["rates"]
+    streamed = rates.get("BM_KneeKernelMillionFramesStreamed/1/real_time")
+    resident = rates.get("BM_KneeKernelMillionFramesResident/real_time")
+    cell = " ; ".join("%.1f M frames/s" % (r / 1e6) if r else "n/a" for r in (streamed, resident))
+    return (label, cell, "", "", ">= 20 M frames/s")
+
+
 def exit_status(agree):
     """0 when jointkin's and numpy's outputs agree, else 1 with a note on stderr."""
     if agree:
@@ -305,7 +339,9 @@ def main(argv=None):
     ap.add_argument("--keep-outputs", action="store_true",
                     help="keep every result file (default: each is removed after its repeat)")
     ap.add_argument("--no-floor", action="store_true", help="skip the memory floor measurement")
-    ap.add_argument("--kernel-bench", default=None, help="kernel benchmark executable to run too")
+    ap.add_argument("--kernel-bench", default=KERNEL_BENCH,
+                    help="kernel benchmark executable for row (e), run with --benchmark_filter="
+                         "Million (default %(default)s where it is built; 'none' to skip)")
     args = ap.parse_args(argv)
     if not (os.path.isfile(args.cli) and os.access(args.cli, os.X_OK)):
         ap.error("--cli %s is not an executable" % args.cli)
@@ -383,6 +419,8 @@ def main(argv=None):
                       % (one.median() / two.median()), ">= 1.6"))
     else:
         table.append(("(d) 2 threads over 1", "n/a: CLI has no --threads", "", "", ">= 1.6"))
+    kernel = run_kernel_bench(args.kernel_bench)
+    table.append(kernel_row(kernel))
     print_table("whole run, %d frames, median of %d, each into a new file (x numpy = numpy "
                 "seconds / jointkin seconds; memory: VmHWM, largest of the repeats, "
                 "1 MB = 10^6 bytes)" % (args.frames, args.repeats), table)
@@ -403,14 +441,10 @@ def main(argv=None):
         print("memory floor: reading the %.0f MB trial into a fresh buffer takes %.3f s; fresh "
               "memory is first touched at %.2f GB/s, touched memory rewritten at %.1f GB/s"
               % (os.path.getsize(trial) / MB, read_s, fresh, reused))
-    if args.kernel_bench:
+    if kernel:
         print()
-        print("kernel benchmark: %s" % args.kernel_bench)
-        proc = subprocess.run([args.kernel_bench], stdout=subprocess.PIPE,
-                              stderr=subprocess.STDOUT, text=True)
-        print(proc.stdout.rstrip())
-        if proc.returncode != 0:
-            print("(exit status %d)" % proc.returncode)
+        print("kernel benchmark: %s --benchmark_filter=Million" % args.kernel_bench)
+        print(kernel["text"])
     return exit_status(agree)
 
 
