@@ -353,6 +353,43 @@ TEST(MatReader, ALongTrialReadOnTwoThreadsEqualsTheWrittenValues) {
     }
 }
 
+TEST(MatReader, EveryFrameAcrossTheReadPiecesEqualsTheWrittenValues) {
+    // An uncompressed marker is read in pieces of frames (x, y and z side by
+    // side); NaN samples at the edges of pieces and at the end, in one
+    // coordinate each, must become whole-sample NaN, every other value the
+    // written one in metres. The compressed file is read whole: the same.
+    const std::string dir = jointkin::test::makeTestDir();
+    constexpr Eigen::Index kFrames = 20011;
+    const std::vector<std::pair<Eigen::Index, int>> gaps = {
+        {0, 1}, {8191, 2}, {8192, 0}, {16383, 1}, {16384, 2}, {kFrames - 1, 0}};
+    std::vector<MatVariable> variables;
+    Eigen::MatrixXd time(kFrames, 1), p(kFrames, 3);
+    for (Eigen::Index f = 0; f < kFrames; ++f) {
+        time(f, 0) = 0.01 * static_cast<double>(f);
+        for (int c = 0; c < 3; ++c) p(f, c) = 10.0 * c - 1e-3 * static_cast<double>(f % 7919);
+    }
+    for (const auto& [f, c] : gaps) p(f, c) = jointkin::test::kNaN;
+    variables.push_back({"time", time});
+    variables.push_back({"M", p});
+    for (const MatFormat& format : {kV5, kV5Zlib}) {
+        writeMatFile(dir + "/pieces.mat", format, variables, std::string("mm"));
+        const MarkerTrial trial = readMatTrial(dir + "/pieces.mat", {});
+        const Eigen::Matrix3Xd& got = trial.positions[trial.findMarker("M")];
+        ASSERT_EQ(got.cols(), kFrames);
+        for (Eigen::Index f = 0; f < kFrames; ++f) {
+            const bool gap =
+                std::any_of(gaps.begin(), gaps.end(), [&](const auto& g) { return g.first == f; });
+            for (int c = 0; c < 3; ++c) {
+                if (gap) {
+                    EXPECT_TRUE(std::isnan(got(c, f))) << "frame " << f;
+                } else {
+                    EXPECT_EQ(got(c, f), p(f, c) * 0.001) << "frame " << f << " coordinate " << c;
+                }
+            }
+        }
+    }
+}
+
 TEST(MatReader, NonMatFileIsError) {
     const std::string path = jointkin::test::makeTestDir() + "/text.mat";
     jointkin::test::writeTextFile(path, "this is not a MAT file\n1 2 3\n");
