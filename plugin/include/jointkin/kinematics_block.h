@@ -40,7 +40,8 @@ struct KinematicsBlock {
     std::vector<std::vector<double>> landmarks;
 
     /// Working memory of calcKinematicsBlock() (private to the library),
-    /// made on first use and kept with the block.
+    /// made on first use and kept with the block. A copy of a block shares
+    /// it: reset the copy's before computing into both on different threads.
     std::shared_ptr<struct KinematicsWorkspace> workspace;
 };
 
