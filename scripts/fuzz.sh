@@ -4,9 +4,10 @@
 #   scripts/fuzz.sh [SECONDS_PER_TARGET] [TARGET ...]
 #
 # SECONDS_PER_TARGET defaults to 60. TARGETs are c3d trc csv mat model_xml
-# (default: all), i.e. tests/fuzz/fuzz_<target>.cpp: C3D (readC3dFile and
+# setup_xml (default: all), i.e. tests/fuzz/fuzz_<target>.cpp: C3D (readC3dFile and
 # readC3dTrial), TRC (readTrcTrial), CSV (readCsvTrial), MAT (readMatTrial,
-# matio and HDF5) and the model XML (readModelText).
+# matio and HDF5), the model XML (readModelText) and the setup XML
+# (readSetupFile, with the bundled models and examples beside it).
 #
 # What it does:
 #   1. Configures a clang build in build-fuzz/ (-DJOINTKIN_BUILD_FUZZERS=ON);
@@ -23,6 +24,11 @@
 #      timeout input is saved and the target restarts for the time left (up
 #      to FUZZ_MAX_RESTARTS=20 times); a crash, leak or sanitizer report ends
 #      that target's run.
+#      The committed regression corpus tests/fuzz/corpus/<target>/ is read
+#      too. With FUZZ_SAVE_CORPUS=1, after the run the inputs of the grown
+#      corpus that reach code the committed one does not are merged into it
+#      (libFuzzer -merge=1; inputs over FUZZ_SAVE_MAX_BYTES, 32768 by
+#      default, are left out to keep the repository small): commit them.
 #   4. Prints per target: executions per second, total executions, corpus
 #      files (now and at the start), coverage (libFuzzer "cov"), fuzzer
 #      starts, and the out-of-memory, timeout and crash inputs found.
@@ -45,7 +51,7 @@ set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=${FUZZ_BUILD_DIR:-$root/build-fuzz}
 crash_dir=${FUZZ_CRASH_DIR:-/tmp/fuzz-crashes}
-all_targets=(c3d trc csv mat model_xml)
+all_targets=(c3d trc csv mat model_xml setup_xml)
 
 seconds=60
 if [[ $# -gt 0 ]]; then
@@ -95,6 +101,8 @@ run_target() {
   mkdir -p "$dir/corpus" "$dir/artifacts"
   rm -f "$dir/artifacts/"* "$dir/"log.*
   local before start left segment=0 status=0 execs=0 n cov="?" stop=""
+  local committed=()
+  [[ -d $root/tests/fuzz/corpus/$t ]] && committed=("$root/tests/fuzz/corpus/$t")
   before=$(find "$dir/corpus" -type f | wc -l)
   start=$(date +%s)
   while :; do
@@ -104,7 +112,7 @@ run_target() {
     set +e
     "$fuzz_bin/fuzz_$t" -max_total_time="$left" -timeout=10 -rss_limit_mb=2048 \
       -print_final_stats=1 -dict="$corpora/$t.dict" -artifact_prefix="$dir/artifacts/" \
-      "$dir/corpus" "$corpora/seeds/$t" >"$dir/log.$segment" 2>&1
+      "$dir/corpus" "$corpora/seeds/$t" "${committed[@]}" >"$dir/log.$segment" 2>&1
     status=$?
     set -e
     n=$(sed -n 's/^stat::number_of_executed_units: *//p' "$dir/log.$segment" | tail -1)
@@ -126,6 +134,14 @@ run_target() {
   timeouts=$(find "$dir/artifacts" -name 'timeout-*' | wc -l)
   crashes=$(find "$dir/artifacts" -type f ! -name 'oom-*' ! -name 'timeout-*' ! -name 'slow-unit-*' | wc -l)
   [[ -n $stop && $crashes == 0 ]] && crashes="$stop"
+  if [[ ${FUZZ_SAVE_CORPUS:-0} == 1 && -z $stop ]]; then
+    local keep=$dir/keep
+    rm -rf "$keep"
+    mkdir -p "$keep" "$root/tests/fuzz/corpus/$t"
+    find "$dir/corpus" -type f -size -"${FUZZ_SAVE_MAX_BYTES:-32768}"c -exec cp {} "$keep/" \;
+    "$fuzz_bin/fuzz_$t" -merge=1 -timeout=10 -rss_limit_mb=2048 \
+      "$root/tests/fuzz/corpus/$t" "$keep" >"$dir/log.merge" 2>&1 || echo "merge of $t failed: $dir/log.merge" >&2
+  fi
   echo "$((execs / elapsed)) $execs $(find "$dir/corpus" -type f | wc -l) $before $cov $segment $ooms $timeouts $crashes" \
     >"$dir/summary"
 }

@@ -10,5 +10,5 @@ build="${JOINTKIN_BUILD_DIR:-$root/build}"
 "$root/scripts/build.sh"
 (cd "$build" && ctest --output-on-failure -j "$(nproc)")
 if [ -z "${JOINTKIN_SKIP_FUZZ:-}" ]; then
-  FUZZ_SMOKE_ONLY=1 "$root/scripts/fuzz.sh" 60 c3d trc csv mat model_xml
+  FUZZ_SMOKE_ONLY=1 "$root/scripts/fuzz.sh" 60
 fi

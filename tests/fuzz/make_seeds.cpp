@@ -1,7 +1,8 @@
 // Builds the seed corpora and dictionaries of the fuzz targets at run time,
 // so no binary seed is committed:
 //   make_seeds SOURCE_DIR OUT_DIR
-// reads the sample files of SOURCE_DIR (tests/data/c3d/, examples/, models/),
+// reads the sample files of SOURCE_DIR (tests/data/c3d/, examples/, models/,
+// config/),
 // writes OUT_DIR/seeds/<target>/ (copies of the sample files plus small
 // variants made with the library's and matio's writers), OUT_DIR/<target>.dict
 // (libFuzzer dictionaries), and empty OUT_DIR/smoke/<target>/ folders for the
@@ -30,7 +31,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const std::vector<std::string> kTargets = {"c3d", "trc", "csv", "mat", "model_xml"};
+const std::vector<std::string> kTargets = {"c3d", "trc", "csv", "mat", "model_xml", "setup_xml"};
 
 std::string lowerCase(std::string text) {
     std::transform(text.begin(), text.end(), text.begin(),
@@ -283,7 +284,7 @@ void makeSeeds(const fs::path& source, const fs::path& out) {
     }
     const fs::path c3dSeeds = out / "seeds" / "c3d", trcSeeds = out / "seeds" / "trc",
                    csvSeeds = out / "seeds" / "csv", matSeeds = out / "seeds" / "mat",
-                   xmlSeeds = out / "seeds" / "model_xml";
+                   xmlSeeds = out / "seeds" / "model_xml", setupSeeds = out / "seeds" / "setup_xml";
 
     // C3D: of every sample file (Intel, DEC, MIPS; integer and float) a
     // three-frame copy in its own format and a two-frame Intel float copy
@@ -331,6 +332,11 @@ void makeSeeds(const fs::path& source, const fs::path& out) {
     const std::vector<fs::path> models = findFiles(source / "models", ".xml", false);
     for (const fs::path& file : models) fs::copy_file(file, xmlSeeds / file.filename());
     writeDictionary(out / "model_xml.dict", findXmlTokens(models));
+
+    // Setup XML: the bundled setups, and their names as a dictionary.
+    const std::vector<fs::path> setups = findFiles(source / "config", ".xml", false);
+    for (const fs::path& file : setups) fs::copy_file(file, setupSeeds / file.filename());
+    writeDictionary(out / "setup_xml.dict", findXmlTokens(setups));
 
     writeDictionary(out / "c3d.dict", {"POINT",
                                        "ANALOG",
