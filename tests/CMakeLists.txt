@@ -95,6 +95,11 @@ if(JOINTKIN_PYTHON)
            COMMAND ${JOINTKIN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_compare_plugin_gait.py
                    --cli $<TARGET_FILE:jointkin_cli> --source ${PROJECT_SOURCE_DIR}
                    --work ${CMAKE_CURRENT_BINARY_DIR}/tmp/python_compare_plugin_gait)
+  # A setup's <Parameter> in place of the static trial's (the same trial and model).
+  add_test(NAME python_setup_parameters
+           COMMAND ${JOINTKIN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_setup_parameters.py
+                   --cli $<TARGET_FILE:jointkin_cli> --source ${PROJECT_SOURCE_DIR}
+                   --work ${CMAKE_CURRENT_BINARY_DIR}/tmp/python_setup_parameters)
 endif()
 
 # The analysis scripts (loaders, plot) against the HDF5 datasets.

@@ -37,6 +37,11 @@ struct SubjectSpec {
     std::string staticPath;
     std::vector<TrialSpec> trials;
     MarkerMap markerMap;  ///< applied after the setup's map (mergeMarkerMaps)
+    /// <Parameter name= value=>: subject parameters by "GROUP:NAME" (e.g.
+    /// "PROCESSING:RLegLength"), in the units the file would hold them in.
+    /// Each replaces the static trial's parameter of that name (case
+    /// ignored), or adds it when the file has none (setStaticParameters).
+    std::vector<std::pair<std::string, double>> parameters;
     /// The leg (or side) measured; it picks the setup's <SideModel> of that
     /// side. Side::None: the subject takes the setup's model.
     Side side = Side::None;
@@ -77,5 +82,9 @@ struct Setup {
 
 /// Reads and checks a setup document; one Error lists every problem.
 Setup readSetupFile(const std::string& path);
+
+/// Puts a subject's <Parameter>s into its static trial's parameters, each
+/// replacing a parameter of the same name (case ignored) the file holds.
+void setStaticParameters(const SubjectSpec& subject, MarkerTrial& staticTrial);
 
 }  // namespace jointkin

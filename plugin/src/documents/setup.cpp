@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <iterator>
 #include <map>
 #include <set>
 
@@ -12,6 +13,7 @@
 #include "jointkin/error.h"
 #include "jointkin/model_xml.h"
 #include "jointkin/trial_import.h"
+#include "support/text.h"
 
 namespace jointkin {
 namespace {
@@ -173,6 +175,14 @@ Setup readSetupFile(const std::string& path) {
             subject.trials.push_back(trial);
         }
         subject.markerMap = buildMarkerMap(s->findChild("MarkerMap"), errors);
+        for (const Element* p : s->findChildren("Parameter")) {
+            const std::string name = p->getText("name");
+            for (const auto& [earlier, value] : subject.parameters)
+                if (text::equalsIgnoringCase(earlier, name))
+                    errors.add(p->at("name"),
+                               "subject '" + subject.id + "' gives parameter '" + name + "' twice");
+            subject.parameters.emplace_back(name, p->getNumber("value"));
+        }
         subject.side = parseSide(s->getText("side"));
         chooseModel(subject, *s);
         if (subject.staticPath.empty()) {
@@ -192,6 +202,15 @@ Setup readSetupFile(const std::string& path) {
             "the setup has no subjects (no <Subject>, and no <SubjectPattern> matched a file)");
     errors.throwIfAny();
     return setup;
+}
+
+void setStaticParameters(const SubjectSpec& subject, MarkerTrial& staticTrial) {
+    for (const auto& [name, value] : subject.parameters) {
+        for (auto it = staticTrial.parameters.begin(); it != staticTrial.parameters.end();)
+            it = text::equalsIgnoringCase(it->first, name) ? staticTrial.parameters.erase(it)
+                                                           : std::next(it);
+        staticTrial.parameters[name] = {value};
+    }
 }
 
 }  // namespace jointkin

@@ -92,7 +92,18 @@ void registerSetupTypes(Registry& r) {
                    "TrackedAnatomicalFrame runs without one)")
             .inTemplate()
             .child("Trial", 1, kAnyNumber, "a dynamic trial")
-            .child("MarkerMap", 0, 1, "extra label renames for this subject"));
+            .child("MarkerMap", 0, 1, "extra label renames for this subject")
+            .child("Parameter", 0, kAnyNumber,
+                   "a subject parameter (leg length, knee width ...) given here instead of, "
+                   "or over, the static trial's"));
+    r.add(TypeBuilder("Parameter", "Setup")
+              .doc("A subject parameter a model reads from the static trial, such as the "
+                   "Conventional Gait Model's PROCESSING:RLegLength: this value replaces the "
+                   "file's parameter of that name (case ignored), or stands for it when the file "
+                   "has none. The value is in the unit the file would hold it in (mm for the "
+                   "PROCESSING lengths, degrees for angles).")
+              .text("name", "GROUP:NAME as the model names it, e.g. PROCESSING:RLegLength")
+              .number("value", "", "the parameter's value"));
     r.add(TypeBuilder("SideModel", "Setup")
               .doc("The model for subjects with this side=, e.g. knee_left.xml beside a "
                    "right-knee setup model. Subjects without a side take the setup's model.")

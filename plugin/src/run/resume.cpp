@@ -43,6 +43,8 @@ std::string makeResumeKey(const Setup& setup, const SubjectSpec& subject) {
     key << "\nmarker map=";
     for (const auto& [from, to] : spec.markerMap) key << from << ">" << to << " ";
     key << "\nside=" << toString(subject.side);
+    key << "\nsubject parameters=";
+    for (const auto& [name, value] : subject.parameters) key << name << "=" << value << " ";
     key << "\ngap fill=" << spec.processing.gapFillMaxFrames << " frames";
     key << "\nlow-pass=" << spec.processing.lowpassCutoff_hz << " Hz, order "
         << spec.processing.lowpassOrder;

@@ -88,6 +88,7 @@ std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpe
         } else {
             // The static trial is averaged, not filtered.
             work->staticTrial = readSetupTrial(setup, spec, spec.staticPath);
+            setStaticParameters(spec, work->staticTrial);
             checkLengthPlausibility(model, work->staticTrial);
             // Only markers the model reads: a full-body file has many it never uses.
             const std::vector<std::string> used = model.listStaticMarkers();
