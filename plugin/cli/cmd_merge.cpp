@@ -1,5 +1,6 @@
 // jointkin merge: shard files (or any result files of one model) into one.
 #include <cstdio>
+#include <filesystem>
 #include <map>
 #include <memory>
 #include <string>
@@ -65,7 +66,14 @@ std::vector<SubjectSource> listSetupSubjects(const std::string& setupFile,
 
 int merge(const MergeOptions& o, const std::string& commandLine) {
     std::vector<SubjectSource> subjects = listInputSubjects(o.inputs);
-    if (!o.setupFile.empty()) subjects = listSetupSubjects(o.setupFile, subjects);
+    if (!o.setupFile.empty()) {
+        std::error_code ignored;  // a new output is no input
+        if (std::filesystem::equivalent(o.setupFile, o.out, ignored))
+            throw Error(ErrorContext{o.out, 0, "", -1},
+                        "the merged file is the same file as the setup '" + o.setupFile +
+                            "'; nothing was written: choose another --out");
+        subjects = listSetupSubjects(o.setupFile, subjects);
+    }
     mergeResultFiles(subjects, o.out, commandLine);
     int missing = 0;
     for (const SubjectSource& s : subjects) {

@@ -340,8 +340,37 @@ def check_rerun_with_other_options(cli, case, work):
     print("  reruns with other options recompute and say why")
 
 
+def check_merge_output_is_input(cli, case, work):
+    """jointkin merge never replaces one of its inputs (or its --setup)."""
+    folder = os.path.join(work, "merge")
+    os.makedirs(folder, exist_ok=True)
+    a, b = os.path.join(folder, "a.h5"), os.path.join(folder, "b.h5")
+    for out, subject in ((a, "sa"), (b, "sb")):
+        if run(cli, case.args(out, "--subject", subject)).returncode != 0:
+            fail("merge check: the run that makes %s failed" % out)
+    os.symlink(a, os.path.join(folder, "link.h5"))
+    for out, expected in ((a, "same file as the input"),
+                          (os.path.join(folder, "sub", "..", "b.h5"), "same file as the input"),
+                          (os.path.join(folder, "link.h5"), "same file as the input"),
+                          (case.setup, "same file as the setup")):
+        os.makedirs(os.path.join(folder, "sub"), exist_ok=True)
+        before = snapshot([a, b, case.setup])
+        args = [cli, "merge", "--out", out, a, b]
+        if expected.endswith("setup"):
+            args[2:2] = ["--setup", case.setup]
+        result = subprocess.run(args, capture_output=True, text=True, timeout=60)
+        if result.returncode != 1 or expected not in result.stderr:
+            fail("merge --out %s: exit %d, expected 1 saying '%s':\n%s"
+                 % (out, result.returncode, expected, result.stderr[-1500:]))
+        if snapshot([a, b, case.setup]) != before:
+            fail("merge --out %s: an input changed" % out)
+        if leftovers(folder):
+            fail("merge --out %s: left %s behind" % (out, leftovers(folder)))
+    print("  merge onto one of its inputs or its setup: refused (exit 1), inputs unchanged")
+
+
 CHECKS = ["output_is_input", "unwritable_places", "special_files", "full_disk", "two_runs",
-          "stop_before_any_subject", "rerun_with_other_options"]
+          "stop_before_any_subject", "rerun_with_other_options", "merge_output_is_input"]
 
 
 def main():
@@ -364,6 +393,7 @@ def main():
         "two_runs": lambda: check_two_runs(args.cli, big, args.work),
         "stop_before_any_subject": lambda: check_stop_before_any_subject(args.cli, big, args.work),
         "rerun_with_other_options": lambda: check_rerun_with_other_options(args.cli, case, args.work),
+        "merge_output_is_input": lambda: check_merge_output_is_input(args.cli, case, args.work),
     }
     assert list(checks) == CHECKS
     for name in [args.only] if args.only else CHECKS:

@@ -1,5 +1,7 @@
 // Result files of one model (e.g. the shards of a run) merged into one of the
 // same layout (docs/hdf5-layout.md).
+#include <sys/stat.h>
+
 #include <algorithm>
 #include <map>
 #include <string>
@@ -83,6 +85,18 @@ void mergeResultFiles(const std::vector<SubjectSource>& subjects, const std::str
         throw Error(ErrorContext{output, 0, "", -1}, "nothing to merge");
     const std::string& firstFile = withFile->file;
     const std::map<std::string, ResultFileInfo> infos = readSourceInfos(subjects, firstFile);
+    // An input is never replaced, however its path is spelled (a symlink,
+    // "./a/../b.h5", a hard link): same device and inode.
+    struct stat written {};
+    if (::stat(output.c_str(), &written) == 0)
+        for (const auto& [file, info] : infos) {
+            struct stat in {};
+            if (::stat(file.c_str(), &in) == 0 && in.st_dev == written.st_dev &&
+                in.st_ino == written.st_ino)
+                throw Error(ErrorContext{output, 0, "", -1},
+                            "the merged file is the same file as the input '" + file +
+                                "'; nothing was written: choose another --out");
+        }
     const OutputLock lock(output);
     PartialFile out(output);
     const h5::Location root = out.getRoot();
