@@ -238,6 +238,46 @@ TEST(TrcRate, ThreeDecimalTimesAtSixtyHertzGiveTheDeclaredSixty) {
     EXPECT_EQ(trial.time_s[1], 0.017);  // the times themselves are kept as written
 }
 
+// The setup's <Input rate_hz> (TrialReadOptions::rate_hz), through readTrial.
+std::string writeUndeclaredTrc(const std::vector<std::string>& times) {
+    std::string text =
+        "PathFileType\t4\t(X/Y/Z)\tbare.trc\nUnits\nmm\nFrame#\tTime\tA\t\t\n\t\tX1\tY1\tZ1\n\n";
+    for (size_t f = 0; f < times.size(); ++f)
+        text += std::to_string(f + 1) + "\t" + times[f] + "\t1\t2\t3\n";
+    return writeTrc(text, "bare.trc");
+}
+
+TrialReadOptions withSetupRate(double rate_hz) {
+    TrialReadOptions options;
+    options.rate_hz = rate_hz;
+    options.rateWhere = {"setup.xml", 4, "rate_hz", -1};
+    return options;
+}
+
+TEST(SetupRate, StandsForTheRateOfAFileThatDeclaresNone) {
+    // 3 decimals at 60 Hz: the time column alone gives 58.82 Hz.
+    const std::string path = writeUndeclaredTrc(printTimes(60, 61, 3));
+    ASSERT_NEAR(jointkin::readTrial(path, {}).findSampleRate(), 58.82, 0.01);
+    const MarkerTrial trial = jointkin::readTrial(path, withSetupRate(60));
+    EXPECT_EQ(trial.findSampleRate(), 60.0);
+    EXPECT_EQ(trial.rateSource, "setup rate_hz");
+}
+
+TEST(SetupRate, ThatTheTimeColumnContradictsIsAnErrorNamingBoth) {
+    const std::string path = writeUndeclaredTrc(printTimes(60, 61, 3));
+    expectError([&] { jointkin::readTrial(path, withSetupRate(100)); },
+                {"setup.xml:4", "rate_hz", "the setup gives", "bare.trc", "100 Hz", "58.8"});
+}
+
+TEST(SetupRate, AFileThatDeclaresAnotherRateIsAnErrorNamingBoth) {
+    const std::string path = writeTimedTrc("60", printTimes(60, 61, 3));
+    expectError([&] { jointkin::readTrial(path, withSetupRate(100)); },
+                {"setup.xml:4", "gives 100 Hz", "timed.trc", "declares 60 Hz (DataRate)"});
+    const MarkerTrial same = jointkin::readTrial(path, withSetupRate(60));
+    EXPECT_EQ(same.findSampleRate(), 60.0);
+    EXPECT_EQ(same.rateSource, "DataRate");
+}
+
 // Two frames, `step` seconds apart, under header lines 2 and 3 `names` and `values`.
 MarkerTrial readTwoFrames(const std::string& names, const std::string& values,
                           const std::string& step) {

@@ -2,8 +2,8 @@
 #pragma once
 
 #include <Eigen/Core>
-#include <map>
 #include <limits>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -41,6 +41,9 @@ struct MarkerTrial {
     /// NaN when the reader did not set it.
     double rate_hz = std::numeric_limits<double>::quiet_NaN();
     std::string rateSource;  ///< where rate_hz came from: "DataRate", "time column", ...
+    /// One unit of the last printed decimal of the time column (0 for binary
+    /// times), as the reader gave it to resolveTrialRate.
+    double timeResolution_s = 0;
 
     long frameCount() const { return static_cast<long>(time_s.size()); }
     int markerCount() const { return static_cast<int>(labels.size()); }

@@ -60,8 +60,11 @@ struct Setup {
     Model model;
     std::string modelFile;                ///< where the model text came from
     std::optional<LengthUnit> inputUnit;  ///< for files that declare none
-    std::string labAxes = "z-up";         ///< lab-axes spec, see parseLabAxes()
-    SimTK::Rotation R_LabFile;            ///< applied to every trial at import
+    /// <Input rate_hz>: the rate of files that declare none (TrialReadOptions::rate_hz).
+    std::optional<double> inputRate_hz;
+    ErrorContext inputRateWhere;
+    std::string labAxes = "z-up";  ///< lab-axes spec, see parseLabAxes()
+    SimTK::Rotation R_LabFile;     ///< applied to every trial at import
     MarkerMap markerMap;
     ProcessingSpec processing;  ///< of the dynamic trials (the static one is averaged)
     std::string outputPath;

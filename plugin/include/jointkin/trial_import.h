@@ -24,6 +24,7 @@
 #include <utility>
 #include <vector>
 
+#include "jointkin/error.h"
 #include "jointkin/marker_trial.h"
 #include "jointkin/units.h"
 
@@ -48,7 +49,9 @@ struct ImportSpec {
     SimTK::Rotation R_LabFile;  ///< rotates the file's lab axes into the model's lab
     MarkerMap markerMap;        ///< one map: mergeMarkerMaps() of several
     ProcessingSpec processing;
-    int readThreads = 1;  ///< TrialReadOptions::threads
+    int readThreads = 1;            ///< TrialReadOptions::threads
+    std::optional<double> rate_hz;  ///< TrialReadOptions::rate_hz (<Input rate_hz>)
+    ErrorContext rateWhere;         ///< where the setup gives it
 };
 
 /// A trial after import, with what was done to it.

@@ -26,6 +26,11 @@ struct TrialReadOptions {
     /// Threads a reader may use for a large file (the .mat reader reads the
     /// markers of an uncompressed v5 file on as many); the result is the same.
     int threads = 1;
+    /// The setup's <Input rate_hz>: the rate of a file that declares none,
+    /// checked against its time column as a declared rate is; a file that
+    /// declares another rate is an Error naming both. rateWhere locates it.
+    std::optional<double> rate_hz;
+    ErrorContext rateWhere;
 };
 
 /// The unit rule every reader follows. `declared` is the file's own unit text
@@ -41,6 +46,7 @@ struct DeclaredRate {
     double rate_hz = 0;
     std::string source;  ///< its name in the file: "DataRate", "POINT:RATE", "rate variable"
     ErrorContext where;  ///< where the file declares it, for messages
+    std::string claim = "the file declares";  ///< who gives it, for messages
 };
 
 /// The rate rule every reader follows, once time_s is read. Time must

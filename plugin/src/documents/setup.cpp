@@ -99,6 +99,10 @@ Setup readSetupFile(const std::string& path) {
     };
     if (const Element* input = root.findChild("Input")) {
         if (input->isGiven("units")) setup.inputUnit = parseLengthUnit(input->getText("units"));
+        if (input->isGiven("rate_hz")) {
+            setup.inputRate_hz = input->getNumber("rate_hz");
+            setup.inputRateWhere = input->at("rate_hz");
+        }
         setup.labAxes = input->getText("lab_axes");
         if (const std::optional<SimTK::Rotation> R = parseLabAxes(setup.labAxes))
             setup.R_LabFile = *R;

@@ -40,6 +40,12 @@ void registerSetupTypes(Registry& r) {
                     "lab rotation at import: z-up, y-up (X forward, Y up, Z right) "
                     "or new X,Y,Z as old axes, e.g. \"x,-z,y\"")
               .byDefault("z-up")
+              .number("rate_hz", "Hz",
+                      "sample rate of files that declare none (a CSV; a TRC without DataRate), "
+                      "checked against their time column; a file declaring another rate is an "
+                      "error")
+              .optional()
+              .range(1e-6, 1e9)
               .child("GapFill", 0, 1, "fill short gaps")
               .child("LowPass", 0, 1, "zero-lag Butterworth low-pass"));
     r.add(TypeBuilder("GapFill", "Processing")

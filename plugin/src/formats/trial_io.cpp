@@ -48,8 +48,33 @@ std::string describeTrialFormats() {
     return text;
 }
 
+namespace {
+
+// The setup's rate (TrialReadOptions::rate_hz) on a trial its reader read: it
+// must equal a rate the file declares, else it stands for the declaration.
+void applySetupRate(const TrialReadOptions& options, MarkerTrial& trial) {
+    const double setup_hz = *options.rate_hz;
+    if (trial.rateSource != "time column" && !trial.rateSource.empty()) {
+        if (!(std::abs(trial.rate_hz - setup_hz) <= 1e-9 * setup_hz))
+            throw Error(options.rateWhere,
+                        "gives " + text::formatNumber(setup_hz) + " Hz, but " + trial.sourceFile +
+                            " declares " + text::formatNumber(trial.rate_hz) + " Hz (" +
+                            trial.rateSource + "); remove rate_hz or fix the file");
+        return;
+    }
+    resolveTrialRate(DeclaredRate{setup_hz, "setup rate_hz", options.rateWhere,
+                                  "the setup gives " + trial.sourceFile},
+                     trial.timeResolution_s, trial);
+}
+
+}  // namespace
+
 MarkerTrial readTrial(const std::string& path, const TrialReadOptions& options) {
-    if (const TrialFormatInfo* format = findTrialFormat(path)) return format->read(path, options);
+    if (const TrialFormatInfo* format = findTrialFormat(path)) {
+        MarkerTrial trial = format->read(path, options);
+        if (options.rate_hz) applySetupRate(options, trial);
+        return trial;
+    }
     std::vector<std::string> known;
     for (const TrialFormatInfo& format : trialFormats())
         known.insert(known.end(), format.extensions.begin(), format.extensions.end());
@@ -68,6 +93,8 @@ ImportedTrial importTrial(const std::string& path, const ImportSpec& spec,
     options.unit = spec.unit;
     options.unitSource = spec.unitSource;
     options.threads = spec.readThreads;
+    options.rate_hz = spec.rate_hz;
+    options.rateWhere = spec.rateWhere;
     return importTrial(readTrial(path, options), spec, warn);
 }
 
@@ -102,6 +129,7 @@ Error makeTimeOrderError(const ErrorContext& where, const std::string& time,
 void resolveTrialRate(const std::optional<DeclaredRate>& declared, double timeResolution_s,
                       MarkerTrial& trial) {
     const std::vector<double>& t = trial.time_s;
+    trial.timeResolution_s = timeResolution_s;
     for (size_t f = 1; f < t.size(); ++f)
         if (!(t[f] > t[f - 1]))
             throw makeTimeOrderError({trial.sourceFile, 0, "time", static_cast<long>(f)},
@@ -122,7 +150,7 @@ void resolveTrialRate(const std::optional<DeclaredRate>& declared, double timeRe
         // step covers binary rounding where the resolution is finer.
         const double tolerance_s = std::max(timeResolution_s * (1 - 1e-6), 1e-6 * declaredStep_s);
         if (!(std::abs(step_s - declaredStep_s) <= tolerance_s))
-            throw Error(declared->where, "the file declares " + text::formatNumber(rate_hz) +
+            throw Error(declared->where, declared->claim + " " + text::formatNumber(rate_hz) +
                                              " Hz but its time column steps by " +
                                              text::formatNumber(step_s) + " s (median), " +
                                              text::formatNumber(column_hz) +

@@ -36,6 +36,11 @@ std::string makeResumeKey(const Setup& setup, const SubjectSpec& subject) {
         }
     }
     key << "\ninput unit=" << (spec.unit ? toString(*spec.unit) : "as each file declares");
+    key << "\ninput rate=";
+    if (spec.rate_hz)
+        key << *spec.rate_hz << " Hz";
+    else
+        key << "as each file declares";
     key << "\nlab axes=";
     for (int r = 0; r < 3; ++r)
         for (int c = 0; c < 3; ++c)

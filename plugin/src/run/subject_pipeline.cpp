@@ -57,6 +57,8 @@ ImportSpec makeImportSpec(const Setup& setup, const SubjectSpec& subject) {
     spec.R_LabFile = setup.R_LabFile;
     spec.markerMap = mergeMarkerMaps(setup.markerMap, subject.markerMap);
     spec.processing = setup.processing;
+    spec.rate_hz = setup.inputRate_hz;
+    spec.rateWhere = setup.inputRateWhere;
     return spec;
 }
 
