@@ -16,12 +16,14 @@ add_library(jointkin SHARED
   src/support/bulk_math_avx2.cpp
   # trials/: MarkerTrial and what is done to one (mean, gaps, filter, summary, import steps)
   src/trials/marker_trial.cpp
+  src/trials/marker_columns.cpp
   src/trials/signal.cpp
   src/trials/trial_summary.cpp
   src/trials/trial_import.cpp
   # formats/: files to MarkerTrial and back, one file per format, plus the table
   src/formats/trial_io.cpp
   src/formats/mat_reader.cpp
+  src/formats/mat_mapped_trial.cpp
   src/formats/mat_v5_check.cpp
   src/formats/mat_v73_reader.cpp
   src/formats/mat_variables.cpp

@@ -25,6 +25,7 @@ set(JOINTKIN_UNIT_TESTS
   model_xml_test
   kinematics_test
   mat_reader_test
+  mat_mapped_trial_test
   trc_reader_test
   c3d_reader_test
   result_file_test
@@ -67,6 +68,7 @@ endforeach()
 target_include_directories(frame_columns_test PRIVATE ${PROJECT_SOURCE_DIR}/plugin/src)
 # The tests that write .mat files use matio directly as an independent writer.
 target_link_libraries(mat_reader_test PRIVATE PkgConfig::MATIO)
+target_link_libraries(mat_mapped_trial_test PRIVATE PkgConfig::MATIO)
 # The fuzzer's v7.3 input that made HDF5 leak (tests/data/fuzz/SOURCE.md), read
 # under valgrind when it is installed: any definite leak fails.
 find_program(JOINTKIN_VALGRIND valgrind)

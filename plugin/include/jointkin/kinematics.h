@@ -122,6 +122,9 @@ constexpr long kDefaultBlockFrames = 1 << 12;
 struct StreamOptions {
     long blockFrames = kDefaultBlockFrames;
     int threads = 1;  ///< blocks computed at once; finished blocks still leave in order
+    /// Fill KinematicsBlock::Segment::X_GcsAcs; false leaves it empty (for a
+    /// writer that leaves the poses out). calcTrialKinematics() always fills it.
+    bool storePoses = true;
 };
 
 /// Progress callback: frames done so far, of total.

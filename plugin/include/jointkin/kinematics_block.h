@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "jointkin/kinematics.h"
+#include "jointkin/marker_columns.h"
 
 namespace jointkin {
 
@@ -21,9 +22,10 @@ struct KinematicsBlock {
     long begin = 0;
     long count = 0;
     struct Segment {
-        std::vector<SimTK::Transform> X_GcsAcs;  ///< NaN where flagged
-        std::vector<unsigned char> flags;        ///< FrameFlag bits
-        std::vector<double> fitResidual_m;       ///< NaN where flagged or nothing is fitted
+        /// NaN where flagged; empty when computed without StreamOptions::storePoses
+        std::vector<SimTK::Transform> X_GcsAcs;
+        std::vector<unsigned char> flags;   ///< FrameFlag bits
+        std::vector<double> fitResidual_m;  ///< NaN where flagged or nothing is fitted
     };
     struct Joint {
         std::vector<unsigned char> flags;  ///< JointFlag bits, gimbal bits included
@@ -70,6 +72,11 @@ struct KinematicsCarry {
 /// the model needs (checked by streamTrialKinematics()).
 void calcKinematicsBlock(const Model& model, const Calibration& calibration,
                          const MarkerTrial& trial, long begin, long count, KinematicsBlock& block);
+/// The same with the markers read a tile at a time from `markers`; without
+/// `storePoses` the block's X_GcsAcs stay empty (nothing else changes).
+void calcKinematicsBlock(const Model& model, const Calibration& calibration,
+                         const MarkerColumnsSource& markers, long begin, long count,
+                         KinematicsBlock& block, bool storePoses = true);
 
 /// Turns the raw angles of `block` into clinical ones (sign * q + offset, NaN
 /// in invalid frames). Continuous angle sets take, frame by frame, the
@@ -107,6 +114,12 @@ using BlockSink = std::function<void(const KinematicsBlock& block)>;
 /// exception from `sink` stops the stream and is rethrown here.
 void streamTrialKinematics(const Model& model, const Calibration& calibration,
                            const MarkerTrial& trial, const StreamOptions& options,
+                           const BlockSink& sink, const ProgressFn& progress = {});
+/// The same with the markers read a tile at a time from `markers` (a mapped
+/// file, mat_mapped_trial.h): the same doubles give the same results, bit
+/// for bit.
+void streamTrialKinematics(const Model& model, const Calibration& calibration,
+                           const MarkerColumnsSource& markers, const StreamOptions& options,
                            const BlockSink& sink, const ProgressFn& progress = {});
 
 }  // namespace jointkin

@@ -2,6 +2,7 @@
 // Metres, lab frame (Gcs).
 #pragma once
 
+#include "jointkin/marker_columns.h"
 #include "jointkin/marker_trial.h"
 #include "jointkin/model.h"
 
@@ -54,5 +55,9 @@ constexpr long kClusterDistanceSamples = 64;
 /// the trial's length.
 void checkClusterDistances(const Model& model, const MarkerTrial& staticTrial,
                            const MarkerTrial& trial);
+/// The same with the dynamic trial's markers read from `markers` (only the
+/// sampled frames are read).
+void checkClusterDistances(const Model& model, const MarkerTrial& staticTrial,
+                           const MarkerColumnsSource& markers);
 
 }  // namespace jointkin

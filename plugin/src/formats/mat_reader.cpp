@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "formats/mat_v5_check.h"
+#include "formats/mat_v5_reader.h"
 #include "formats/mat_v73_reader.h"
 #include "formats/mat_variables.h"
 #include "jointkin/error.h"
@@ -219,6 +220,11 @@ MarkerTrial readMatTrial(const std::string& path, const TrialReadOptions& option
     // v7.3 goes through HDF5 directly (mat_v73_reader.cpp); a v5 file is
     // checked element by element before matio trusts its sizes.
     if (checkMatFileLayout(path) == MatFileFormat::V73) return readMatV73Trial(path, options);
+    return readMatV5Trial(path, options, true);
+}
+
+MarkerTrial readMatV5Trial(const std::string& path, const TrialReadOptions& options,
+                           bool readPositions) {
     MatFilePtr mat(Mat_Open(path.c_str(), MAT_ACC_RDONLY));
     if (!mat)
         throw Error({path, 0, "", -1},
@@ -326,6 +332,10 @@ MarkerTrial readMatTrial(const std::string& path, const TrialReadOptions& option
     // threads, each through a handle of its own (matio's reads are not shared).
     std::vector<std::string> names;
     for (const auto& [name, info] : markers) names.push_back(name);
+    if (!readPositions) {
+        trial.labels = names;
+        return trial;
+    }
     std::vector<Eigen::Matrix3Xd> positions(names.size());
     auto readRange = [&](mat_t* from, std::map<std::string, MatVarPtr>& varHeaders, size_t first,
                          size_t step) {

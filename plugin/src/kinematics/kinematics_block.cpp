@@ -15,6 +15,7 @@
 #include <mutex>
 #include <thread>
 
+#include "jointkin/marker_columns.h"
 #include "jointkin/sequence_convention.h"
 #include "jointkin/three_marker_frame.h"
 #include "kinematics/frame_columns.h"
@@ -31,6 +32,7 @@ struct KinematicsWorkspace {
     std::vector<SimTK::Transform> X;    // a rule without a column form
     std::vector<SimTK::Mat33> R;        // a convention without a column form
     std::vector<double> scratch;
+    std::vector<std::vector<double>> rows;  // markers of a rule without a column form
 };
 
 namespace {
@@ -39,12 +41,13 @@ namespace {
 constexpr long kTileFrames = 1024;
 
 // Sizes every array of `block` for `count` frames of `model`, keeping memory.
-void shapeBlock(const Model& model, const Calibration& calibration, long count,
+// Without `storePoses` the poses stay empty.
+void shapeBlock(const Model& model, const Calibration& calibration, long count, bool storePoses,
                 KinematicsBlock& block) {
     const size_t n = static_cast<size_t>(count);
     block.segments.resize(model.segments.size());
     for (KinematicsBlock::Segment& s : block.segments) {
-        s.X_GcsAcs.resize(n);
+        s.X_GcsAcs.resize(storePoses ? n : 0);
         s.flags.resize(n);
         s.fitResidual_m.resize(n);
     }
@@ -61,31 +64,52 @@ void shapeBlock(const Model& model, const Calibration& calibration, long count,
     block.workspace->X_GcsAcs.resize(model.segments.size());
 }
 
+// X_GcsLcs by a rule without a column form: its markers as rows, straight
+// from the source when it holds them so, else through ws.rows.
+void calcTechnicalPoseRows(const TechnicalFrameRule& rule, const MarkerColumnsSource& markers,
+                           long begin, long n, KinematicsWorkspace& ws, SimTK::Transform* X_GcsLcs,
+                           unsigned char* flags, double* fitResidual_m) {
+    const std::vector<std::string>& names = rule.markerNames();
+    std::vector<const double*> rows(names.size());
+    ws.rows.resize(names.size());
+    for (size_t k = 0; k < names.size(); ++k) {
+        const int m = markers.getTrial().findMarker(names[k]);
+        rows[k] = markers.findRows(m, begin);
+        if (rows[k]) continue;
+        ws.triad.resize(n);
+        double *x = ws.triad.column(0, 0), *y = ws.triad.column(0, 1), *z = ws.triad.column(0, 2);
+        markers.fillColumns(m, begin, n, x, y, z);
+        std::vector<double>& p = ws.rows[k];
+        p.resize(static_cast<size_t>(3 * n));
+        for (long f = 0; f < n; ++f) {
+            p[3 * f] = x[f];
+            p[3 * f + 1] = y[f];
+            p[3 * f + 2] = z[f];
+        }
+        rows[k] = p.data();
+    }
+    rule.calcPosesWithResidual(rows.data(), n, X_GcsLcs, flags, fitResidual_m);
+}
+
 // X_GcsLcs of frames [begin, begin + n) into ws.X_GcsLcs, with flags and fit
 // residuals. The built-in three-marker rule runs on columns; any other rule
 // through its calcPosesWithResidual().
-void calcTechnicalPoseColumns(const TechnicalFrameRule& rule, const MarkerTrial& trial, long begin,
-                              long n, KinematicsWorkspace& ws, unsigned char* flags,
+void calcTechnicalPoseColumns(const TechnicalFrameRule& rule, const MarkerColumnsSource& markers,
+                              long begin, long n, KinematicsWorkspace& ws, unsigned char* flags,
                               double* fitResidual_m) {
     const auto* three = dynamic_cast<const ThreeMarkerFrameRule*>(&rule);
     if (!three) {
         ws.X.resize(static_cast<size_t>(n));
-        calcTechnicalPoses(rule, trial, begin, n, ws.X.data(), flags, fitResidual_m);
+        calcTechnicalPoseRows(rule, markers, begin, n, ws, ws.X.data(), flags, fitResidual_m);
         ws.X_GcsLcs.resize(n);
         loadPoseColumns(ws.X.data(), ws.X_GcsLcs);
         return;
     }
     ws.triad.resize(n);
     const std::vector<std::string>& names = rule.markerNames();
-    for (int k = 0; k < 3; ++k) {
-        const double* p = trial.positions[trial.findMarker(names[k])].data() + 3 * begin;
-        double *x = ws.triad.column(k, 0), *y = ws.triad.column(k, 1), *z = ws.triad.column(k, 2);
-        for (long f = 0; f < n; ++f) {
-            x[f] = p[3 * f];
-            y[f] = p[3 * f + 1];
-            z[f] = p[3 * f + 2];
-        }
-    }
+    for (int k = 0; k < 3; ++k)
+        markers.fillColumns(markers.getTrial().findMarker(names[k]), begin, n,
+                            ws.triad.column(k, 0), ws.triad.column(k, 1), ws.triad.column(k, 2));
     calcThreeMarkerPoseColumns(ws.triad, std::sin(three->getMinAngle()), ws.X_GcsLcs, flags);
     std::fill(fitResidual_m, fitResidual_m + n, kNaN);
 }
@@ -106,17 +130,19 @@ void calcAngleColumns(const AngleConvention& convention, KinematicsWorkspace& ws
 
 // Frames [begin, begin + n) of the block, which starts at block.begin.
 void calcKinematicsTile(const Model& model, const Calibration& calibration,
-                        const MarkerTrial& trial, long begin, long n, KinematicsBlock& block) {
+                        const MarkerColumnsSource& markers, long begin, long n,
+                        KinematicsBlock& block) {
     KinematicsWorkspace& ws = *block.workspace;
     const long t = begin - block.begin;  // the tile's first frame in the block
     for (size_t s = 0; s < model.segments.size(); ++s) {
         KinematicsBlock::Segment& segment = block.segments[s];
         const SegmentCalibration& c = calibration.segments[s];
-        calcTechnicalPoseColumns(c.technical ? *c.technical : *model.segments[s].technical, trial,
+        calcTechnicalPoseColumns(c.technical ? *c.technical : *model.segments[s].technical, markers,
                                  begin, n, ws, segment.flags.data() + t,
                                  segment.fitResidual_m.data() + t);
         composePoseColumns(ws.X_GcsLcs, c.X_LcsAcs, ws.X_GcsAcs[s]);
-        storePoseColumns(ws.X_GcsAcs[s], segment.X_GcsAcs.data() + t);
+        if (!segment.X_GcsAcs.empty())
+            storePoseColumns(ws.X_GcsAcs[s], segment.X_GcsAcs.data() + t);
         for (size_t l = 0; l < calibration.carriedLandmarks.size(); ++l) {
             const CarriedLandmark& carried = calibration.carriedLandmarks[l];
             if (carried.segment != static_cast<int>(s)) continue;
@@ -154,21 +180,25 @@ void calcKinematicsTile(const Model& model, const Calibration& calibration,
 void calcTechnicalPoses(const TechnicalFrameRule& rule, const MarkerTrial& trial, long begin,
                         long n, SimTK::Transform* X_GcsLcs, unsigned char* flags,
                         double* fitResidual_m) {
-    const std::vector<std::string>& names = rule.markerNames();
-    std::vector<const double*> markers(names.size());
-    for (size_t k = 0; k < names.size(); ++k)
-        markers[k] = trial.positions[trial.findMarker(names[k])].data() + 3 * begin;
-    rule.calcPosesWithResidual(markers.data(), n, X_GcsLcs, flags, fitResidual_m);
+    KinematicsWorkspace unused;  // a MarkerTrial hands out its rows directly
+    calcTechnicalPoseRows(rule, MarkerTrialColumns(trial), begin, n, unused, X_GcsLcs, flags,
+                          fitResidual_m);
+}
+
+void calcKinematicsBlock(const Model& model, const Calibration& calibration,
+                         const MarkerColumnsSource& markers, long begin, long count,
+                         KinematicsBlock& block, bool storePoses) {
+    shapeBlock(model, calibration, count, storePoses, block);
+    block.begin = begin;
+    block.count = count;
+    for (long tile = begin; tile < begin + count; tile += kTileFrames)
+        calcKinematicsTile(model, calibration, markers, tile,
+                           std::min(kTileFrames, begin + count - tile), block);
 }
 
 void calcKinematicsBlock(const Model& model, const Calibration& calibration,
                          const MarkerTrial& trial, long begin, long count, KinematicsBlock& block) {
-    shapeBlock(model, calibration, count, block);
-    block.begin = begin;
-    block.count = count;
-    for (long tile = begin; tile < begin + count; tile += kTileFrames)
-        calcKinematicsTile(model, calibration, trial, tile,
-                           std::min(kTileFrames, begin + count - tile), block);
+    calcKinematicsBlock(model, calibration, MarkerTrialColumns(trial), begin, count, block);
 }
 
 void finishKinematicsBlock(const Model& model, KinematicsBlock& block, KinematicsCarry& carry) {
@@ -236,8 +266,14 @@ void TrialAngleSummary::add(const KinematicsBlock& block) {
 void streamTrialKinematics(const Model& model, const Calibration& calibration,
                            const MarkerTrial& trial, const StreamOptions& options,
                            const BlockSink& sink, const ProgressFn& progress) {
-    checkTrialMarkers(model, trial);
-    const long n = trial.frameCount();
+    streamTrialKinematics(model, calibration, MarkerTrialColumns(trial), options, sink, progress);
+}
+
+void streamTrialKinematics(const Model& model, const Calibration& calibration,
+                           const MarkerColumnsSource& markers, const StreamOptions& options,
+                           const BlockSink& sink, const ProgressFn& progress) {
+    checkTrialMarkers(model, markers.getTrial());
+    const long n = markers.frameCount();
     const long size = std::max(1L, options.blockFrames);
     const long blocks = (n + size - 1) / size;
     const int threads = static_cast<int>(std::max(1L, std::min<long>(options.threads, blocks)));
@@ -248,7 +284,8 @@ void streamTrialKinematics(const Model& model, const Calibration& calibration,
         static thread_local KinematicsBlock block;
         for (long b = 0; b < blocks; ++b) {
             const long begin = b * size;
-            calcKinematicsBlock(model, calibration, trial, begin, std::min(size, n - begin), block);
+            calcKinematicsBlock(model, calibration, markers, begin, std::min(size, n - begin),
+                                block, options.storePoses);
             finishKinematicsBlock(model, block, carry);
             sink(block);
             if (progress) progress(block.begin + block.count, n);
@@ -274,8 +311,8 @@ void streamTrialKinematics(const Model& model, const Calibration& calibration,
             }
             const long begin = b * size;
             try {
-                calcKinematicsBlock(model, calibration, trial, begin, std::min(size, n - begin),
-                                    block);
+                calcKinematicsBlock(model, calibration, markers, begin, std::min(size, n - begin),
+                                    block, options.storePoses);
             } catch (...) {
                 std::lock_guard<std::mutex> lock(mutex);
                 if (!failure) failure = std::current_exception();
@@ -307,6 +344,8 @@ void streamTrialKinematics(const Model& model, const Calibration& calibration,
 void calcTrialKinematics(const Model& model, const Calibration& calibration,
                          const MarkerTrial& trial, TrialKinematics& result,
                          const ProgressFn& progress, const StreamOptions& options) {
+    StreamOptions withPoses = options;  // the result holds every pose
+    withPoses.storePoses = true;
     const long n = trial.frameCount();
     result.segments.resize(model.segments.size());
     for (SegmentTrack& track : result.segments) {
@@ -328,7 +367,7 @@ void calcTrialKinematics(const Model& model, const Calibration& calibration,
         angles.flags.resize(n);
     }
     streamTrialKinematics(
-        model, calibration, trial, options,
+        model, calibration, trial, withPoses,
         [&](const KinematicsBlock& block) {
             const long begin = block.begin, count = block.count;
             for (size_t s = 0; s < block.segments.size(); ++s) {

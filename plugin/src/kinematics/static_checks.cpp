@@ -100,10 +100,14 @@ std::string describeUnitSource(const std::string& source) {
 
 // Median of the distance between markers a and b over `frames` of `trial`,
 // NaN when no sampled frame has both.
-double findMedianDistance(const MarkerTrial& trial, int a, int b, const std::vector<long>& frames) {
+double findMedianDistance(const MarkerColumnsSource& markers, int a, int b,
+                          const std::vector<long>& frames) {
     std::vector<double> distances_m;
     for (long f : frames) {
-        const double d = (trial.positions[a].col(f) - trial.positions[b].col(f)).norm();
+        Eigen::Vector3d pa, pb;
+        markers.fillColumns(a, f, 1, &pa[0], &pa[1], &pa[2]);
+        markers.fillColumns(b, f, 1, &pb[0], &pb[1], &pb[2]);
+        const double d = (pa - pb).norm();
         if (std::isfinite(d)) distances_m.push_back(d);
     }
     if (distances_m.empty()) return std::nan("");
@@ -169,6 +173,12 @@ void checkLengthPlausibility(const Model& model, const MarkerTrial& staticTrial)
 
 void checkClusterDistances(const Model& model, const MarkerTrial& staticTrial,
                            const MarkerTrial& trial) {
+    checkClusterDistances(model, staticTrial, MarkerTrialColumns(trial));
+}
+
+void checkClusterDistances(const Model& model, const MarkerTrial& staticTrial,
+                           const MarkerColumnsSource& markers) {
+    const MarkerTrial& trial = markers.getTrial();
     if (staticTrial.frameCount() == 0 || trial.frameCount() == 0) return;
     const MarkerTrial posture =
         staticTrial.frameCount() == 1 ? staticTrial : calcStaticMean(staticTrial);
@@ -189,7 +199,7 @@ void checkClusterDistances(const Model& model, const MarkerTrial& staticTrial,
                 if (si < 0 || sj < 0 || di < 0 || dj < 0) continue;
                 const double static_m =
                     (posture.positions[si].col(0) - posture.positions[sj].col(0)).norm();
-                const double distance_m = findMedianDistance(trial, di, dj, frames);
+                const double distance_m = findMedianDistance(markers, di, dj, frames);
                 if (!std::isfinite(static_m) || !std::isfinite(distance_m) ||
                     isWithinClusterTolerance(distance_m, static_m))
                     continue;

@@ -9,6 +9,7 @@
 #include "jointkin/checksum.h"
 #include "jointkin/error.h"
 #include "jointkin/kinematics.h"
+#include "jointkin/mat_mapped_trial.h"
 #include "jointkin/result_file.h"
 #include "jointkin/static_checks.h"
 #include "jointkin/trial_io.h"
@@ -106,18 +107,28 @@ std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpe
         importSpec.readThreads = output.stream.threads;
         for (const TrialSpec& t : spec.trials) {
             // One trial's markers at a time: the next import reuses nothing of it.
-            ImportedTrial imported = importTrial(t.path, importSpec, callbacks.warn);
+            // An uncompressed v5 .mat imported without whole-trajectory steps
+            // stays in the page cache, converted a tile at a time; any other
+            // trial is read into memory.
+            std::unique_ptr<MappedMatTrial> mapped = MappedMatTrial::open(t.path, importSpec);
+            ImportedTrial imported;
+            if (!mapped) imported = importTrial(t.path, importSpec, callbacks.warn);
+            const MarkerTrialColumns inMemory(imported.trial);
+            const MarkerColumnsSource& markers =
+                mapped ? static_cast<const MarkerColumnsSource&>(*mapped) : inMemory;
             if (!spec.staticPath.empty())  // a model without a static trial has no clusters
-                checkClusterDistances(model, work->staticTrial, imported.trial);
+                checkClusterDistances(model, work->staticTrial, markers);
             TrialResult& trial = subject.trials.emplace_back();
             trial.name = t.name;
             trial.source.path = t.path;
             trial.processing = std::move(imported.processing);
-            trial.markers = &imported.trial;
+            trial.markers = &markers.getTrial();
             std::unique_ptr<TrialStream> stream =
                 output.file.beginTrial(spec.id, trial, output.stream.blockFrames);
+            StreamOptions streamOptions = output.stream;
+            streamOptions.storePoses = setup.writePoses;
             streamTrialKinematics(
-                model, subject.calibration, imported.trial, output.stream,
+                model, subject.calibration, markers, streamOptions,
                 [&](const KinematicsBlock& block) {
                     if (output.shouldStop && output.shouldStop()) throw Interrupted{};
                     stream->write(block);
@@ -128,9 +139,10 @@ std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpe
                         callbacks.progress(spec.id, t.name, done, total);
                 });
             MarkerTrial& kept = work->trials.emplace_back();  // time and unit, for reports
-            kept.sourceFile = imported.trial.sourceFile;
-            kept.fileUnit = imported.trial.fileUnit;
-            kept.time_s = std::move(imported.trial.time_s);
+            MarkerTrial done = mapped ? mapped->releaseTrial() : std::move(imported.trial);
+            kept.sourceFile = done.sourceFile;
+            kept.fileUnit = done.fileUnit;
+            kept.time_s = std::move(done.time_s);
             trial.markers = &kept;
             work->frames += static_cast<long>(kept.time_s.size());
         }

@@ -1,0 +1,221 @@
+// An uncompressed v5 .mat trial read in place from the page cache
+// (mat_mapped_trial.h). Layout: MathWorks "MAT-File Format" (version 5), as
+// mat_v5_check.cpp walks it; readMatV5Trial() makes every check and reads
+// everything but the marker data, this file only finds where each marker's
+// data lie.
+#include "jointkin/mat_mapped_trial.h"
+
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <map>
+#include <optional>
+
+#include "formats/mat_v5_check.h"
+#include "formats/mat_v5_reader.h"
+#include "jointkin/trial_io.h"
+#include "support/input_file.h"
+#include "support/numbers.h"
+
+namespace jointkin {
+namespace {
+
+constexpr std::uint32_t miINT8 = 1;
+constexpr std::uint32_t miDOUBLE = 9;
+constexpr std::uint32_t miMATRIX = 14;
+constexpr std::uint32_t miCOMPRESSED = 15;
+constexpr std::uint64_t kHeaderBytes = 128;
+
+// The bytes of a file mapped read-only; unmapped unless released.
+struct Mapping {
+    void* data = nullptr;
+    size_t bytes = 0;
+    Mapping() = default;
+    Mapping(const Mapping&) = delete;
+    Mapping& operator=(const Mapping&) = delete;
+    ~Mapping() {
+        if (data) munmap(data, bytes);
+    }
+};
+
+bool mapFile(const std::string& path, Mapping& mapping) {
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
+    if (fd < 0) return false;
+    struct stat st {};
+    if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode) ||
+        static_cast<std::uint64_t>(st.st_size) < kHeaderBytes) {
+        ::close(fd);
+        return false;
+    }
+    mapping.bytes = static_cast<size_t>(st.st_size);
+    void* data = mmap(nullptr, mapping.bytes, PROT_READ, MAP_PRIVATE, fd, 0);
+    ::close(fd);  // the mapping keeps the file
+    if (data == MAP_FAILED) return false;
+    mapping.data = data;
+    return true;
+}
+
+// One data element of the mapped file: its type, data and where the next
+// element of its parent starts.
+struct Element {
+    std::uint32_t type = 0;
+    std::uint64_t dataAt = 0, bytes = 0, nextAt = 0;
+};
+
+class ElementReader {
+  public:
+    ElementReader(const unsigned char* file, std::uint64_t size) : file_(file), size_(size) {}
+
+    // The sub-element at `at` inside an array element that ends at `end`
+    // (padded to 8 bytes; a "small" one packed in its tag), or nullopt.
+    std::optional<Element> readSub(std::uint64_t at, std::uint64_t end) const {
+        if (at + 8 > end) return std::nullopt;
+        const std::uint32_t word = read32(at);
+        Element e;
+        if (word >> 16 != 0) {
+            e.type = word & 0xffff;
+            e.bytes = word >> 16;
+            e.dataAt = at + 4;
+            e.nextAt = at + 8;
+            return e.bytes <= 4 ? std::optional(e) : std::nullopt;
+        }
+        e.type = word;
+        e.bytes = read32(at + 4);
+        e.dataAt = at + 8;
+        e.nextAt = e.dataAt + e.bytes + (8 - e.bytes % 8) % 8;
+        if (e.dataAt + e.bytes > end) return std::nullopt;
+        return e;
+    }
+
+    // Top-level elements follow each other without padding (as matio reads
+    // them, mat_v5_check.cpp).
+    std::optional<Element> readTop(std::uint64_t at) const {
+        if (at + 8 > size_) return std::nullopt;
+        Element e;
+        e.type = read32(at);
+        e.bytes = read32(at + 4);
+        e.dataAt = at + 8;
+        e.nextAt = e.dataAt + e.bytes;
+        if (e.nextAt > size_) return std::nullopt;
+        return e;
+    }
+
+    std::uint32_t read32(std::uint64_t at) const {
+        std::uint32_t v;
+        std::memcpy(&v, file_ + at, 4);
+        return v;  // little-endian files only, on a little-endian machine
+    }
+    const unsigned char* at(std::uint64_t offset) const { return file_ + offset; }
+
+  private:
+    const unsigned char* file_;
+    std::uint64_t size_;
+};
+
+// Name -> the real data element of every top-level array in the file (the
+// last of a name, as readMatV5Trial keeps it), or nullopt if the file has a
+// compressed variable or an element this walk does not follow.
+std::optional<std::map<std::string, Element>> findVariableData(const unsigned char* file,
+                                                               std::uint64_t size) {
+    const ElementReader reader(file, size);
+    std::map<std::string, Element> found;
+    for (std::uint64_t at = kHeaderBytes; at + 8 <= size;) {
+        const std::optional<Element> top = reader.readTop(at);
+        if (!top || top->type == miCOMPRESSED) return std::nullopt;
+        if (top->type != miMATRIX) break;  // matio stops here too
+        const std::uint64_t end = top->nextAt;
+        const std::optional<Element> flags = reader.readSub(top->dataAt, end);
+        const std::optional<Element> dims = flags ? reader.readSub(flags->nextAt, end) : flags;
+        const std::optional<Element> name = dims ? reader.readSub(dims->nextAt, end) : dims;
+        if (name && name->type == miINT8) {
+            const std::optional<Element> real = reader.readSub(name->nextAt, end);
+            if (real)
+                found[std::string(reinterpret_cast<const char*>(reader.at(name->dataAt)),
+                                  name->bytes)] = *real;
+        }
+        at = end;
+    }
+    return found;
+}
+
+}  // namespace
+
+std::unique_ptr<MappedMatTrial> MappedMatTrial::open(const std::string& path,
+                                                     const ImportSpec& spec) {
+    const TrialFormatInfo* format = findTrialFormat(path);
+    if (!format || format->read != readMatTrial || spec.processing.gapFillMaxFrames > 0 ||
+        spec.processing.lowpassCutoff_hz > 0)
+        return nullptr;
+    // Refuses a FIFO or device before any open, as the reader does.
+    checkInputFile(path, InputKind::Trial);
+    // Version 0x0100 written little-endian ("IM"): a v7.3 file says 0x0200.
+    Mapping mapping;
+    if (!mapFile(path, mapping)) return nullptr;
+    const auto* file = static_cast<const unsigned char*>(mapping.data);
+    if (file[124] != 0x00 || file[125] != 0x01 || file[126] != 'I' || file[127] != 'M')
+        return nullptr;
+    const std::optional<std::map<std::string, Element>> data =
+        findVariableData(file, mapping.bytes);
+    if (!data) return nullptr;
+
+    // Every check of the reader, and the import's renames.
+    if (checkMatFileLayout(path) != MatFileFormat::V5) return nullptr;
+    TrialReadOptions options;
+    options.unit = spec.unit;
+    options.unitSource = spec.unitSource;
+    std::unique_ptr<MappedMatTrial> mapped(new MappedMatTrial);
+    mapped->trial_ = readMatV5Trial(path, options, false);
+    const size_t n = mapped->trial_.time_s.size();
+    for (const std::string& label : mapped->trial_.labels) {
+        const auto it = data->find(label);
+        if (it == data->end() || it->second.type != miDOUBLE || it->second.bytes != 24 * n ||
+            it->second.dataAt % alignof(double) != 0)
+            return nullptr;
+        mapped->x_.push_back(reinterpret_cast<const double*>(file + it->second.dataAt));
+    }
+    applyMarkerMap(mapped->trial_, spec.markerMap);
+    mapped->scale_ = metresPer(mapped->trial_.fileUnit);
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) mapped->R_NewOld_(i, j) = spec.R_LabFile[i][j];
+    mapped->identity_ = mapped->R_NewOld_ == Eigen::Matrix3d::Identity();
+    mapped->map_ = mapping.data;
+    mapped->mapBytes_ = mapping.bytes;
+    mapping.data = nullptr;
+    return mapped;
+}
+
+MappedMatTrial::~MappedMatTrial() {
+    if (map_) munmap(map_, mapBytes_);
+}
+
+void MappedMatTrial::fillColumns(int marker, long begin, long count, double* x, double* y,
+                                 double* z) const {
+    const long n = frameCount();
+    const double* fx = x_[static_cast<size_t>(marker)] + begin;
+    const double *fy = fx + n, *fz = fx + 2 * n;
+    // As readMatTrial() stores a frame (scale, then the NaN rule) and
+    // applyLabRotation() then rotates it: the same operations, in order.
+    for (long f = 0; f < count; ++f) {
+        const double px = fx[f] * scale_, py = fy[f] * scale_, pz = fz[f] * scale_;
+        const bool missing = std::isnan(px) || std::isnan(py) || std::isnan(pz);
+        x[f] = missing ? kNaN : px;
+        y[f] = missing ? kNaN : py;
+        z[f] = missing ? kNaN : pz;
+    }
+    if (identity_) return;
+    for (long f = 0; f < count; ++f) {
+        if (std::isnan(x[f])) continue;
+        const Eigen::Vector3d p_Old(x[f], y[f], z[f]);
+        const Eigen::Vector3d p_New = R_NewOld_ * p_Old;
+        x[f] = p_New[0];
+        y[f] = p_New[1];
+        z[f] = p_New[2];
+    }
+}
+
+}  // namespace jointkin

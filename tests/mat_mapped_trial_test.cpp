@@ -1,0 +1,213 @@
+// MappedMatTrial (a .mat v5 trial read in place) against importTrial(), which
+// reads the same file into memory with matio: the same doubles for every
+// sample, and the kernel's results equal to the bit, on a trial with NaN
+// gaps, millimetres, a lab-axes rotation and a marker map, in several blocks.
+#include <gtest/gtest.h>
+#include <matio.h>
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <cstring>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "jointkin/kinematics_block.h"
+#include "jointkin/mat_mapped_trial.h"
+#include "jointkin/model_xml.h"
+#include "jointkin/static_checks.h"
+#include "jointkin/trial_io.h"
+#include "support/test_support.h"
+
+namespace {
+
+using namespace jointkin;
+using test::kNaN;
+
+constexpr long kRepeats = 20;  // 20 x the 247-frame jump: 4940 frames, several blocks
+
+::testing::AssertionResult isSameBits(double a, double b) {
+    std::uint64_t x, y;
+    std::memcpy(&x, &a, 8);
+    std::memcpy(&y, &b, 8);
+    if (x == y) return ::testing::AssertionSuccess();
+    return ::testing::AssertionFailure() << a << " != " << b;
+}
+
+// Model names -> the names the file uses (the marker map undoes it).
+std::string fileLabel(const std::string& label) {
+    return "file_" + label;
+}
+
+struct MappedFixture {
+    std::string path;
+    ImportSpec spec;
+};
+
+// The bundled jump repeated, written by matio as an uncompressed v5 file in
+// mm with y-up lab axes (file = R^T model, exact for a signed permutation),
+// file labels, one unmapped extra marker, and NaN gaps in one coordinate at
+// tile (1024) and block (1500) edges and a whole-marker gap.
+MappedFixture writeFixture(matio_compression compression, const std::string& name) {
+    MappedFixture fx;
+    fx.path = test::makeTestDir() + "/" + name;
+    fx.spec.R_LabFile = *parseLabAxes("y-up");
+    const MarkerTrial jump = readMatTrial(test::sourcePath("examples/jump_dynamic.mat"), {});
+    for (const std::string& label : jump.labels)
+        fx.spec.markerMap.emplace_back(fileLabel(label), label);
+    const long n0 = jump.frameCount(), n = n0 * kRepeats;
+    Eigen::Matrix3d R;
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) R(i, j) = fx.spec.R_LabFile[i][j];
+    mat_t* mat = Mat_CreateVer(fx.path.c_str(), nullptr, MAT_FT_MAT5);
+    EXPECT_NE(mat, nullptr);
+    const auto write = [&](const std::string& var, Eigen::MatrixXd value) {
+        size_t dims[2] = {static_cast<size_t>(value.rows()), static_cast<size_t>(value.cols())};
+        matvar_t* v =
+            Mat_VarCreate(var.c_str(), MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims, value.data(), 0);
+        EXPECT_EQ(Mat_VarWrite(mat, v, compression), 0) << var;
+        Mat_VarFree(v);
+    };
+    Eigen::MatrixXd time(n, 1);
+    for (long f = 0; f < n; ++f) time(f, 0) = 0.01 * static_cast<double>(f);
+    write("time", time);
+    for (int m = 0; m <= jump.markerCount(); ++m) {
+        Eigen::MatrixXd p(n, 3);
+        for (long f = 0; f < n; ++f) {
+            const Eigen::Vector3d model =
+                m < jump.markerCount() ? Eigen::Vector3d(jump.positions[m].col(f % n0))
+                                       : Eigen::Vector3d(0.1 * static_cast<double>(f), -0.25, 1.5);
+            p.row(f) = 1000.0 * (R.transpose() * model).transpose();
+        }
+        for (long f : {0L, 1023L, 1024L, 1499L, 1500L, 2047L, n - 1}) p(f, (f + m) % 3) = kNaN;
+        if (m == 1)
+            for (long f = 3000; f < 3100; ++f) p.row(f).setConstant(kNaN);
+        write(m < jump.markerCount() ? fileLabel(jump.labels[m]) : "EXTRA", p);
+    }
+    size_t dims[2] = {1, 2};
+    char units[] = "mm";
+    matvar_t* v = Mat_VarCreate("units", MAT_C_CHAR, MAT_T_UINT8, 2, dims, units, 0);
+    EXPECT_EQ(Mat_VarWrite(mat, v, compression), 0);
+    Mat_VarFree(v);
+    Mat_Close(mat);
+    return fx;
+}
+
+TEST(MappedMatTrial, EverySampleEqualsTheImportedTrialBitForBit) {
+    const MappedFixture fx = writeFixture(MAT_COMPRESSION_NONE, "mapped.mat");
+    const ImportedTrial imported = importTrial(fx.path, fx.spec, nullptr);
+    const std::unique_ptr<MappedMatTrial> mapped = MappedMatTrial::open(fx.path, fx.spec);
+    ASSERT_NE(mapped, nullptr);
+    const MarkerTrial& a = imported.trial;
+    const MarkerTrial& b = mapped->getTrial();
+    ASSERT_EQ(a.labels, b.labels);  // the marker map applied, "EXTRA" kept
+    EXPECT_NE(b.findMarker("T1"), -1);
+    EXPECT_NE(b.findMarker("EXTRA"), -1);
+    EXPECT_EQ(a.time_s, b.time_s);
+    EXPECT_EQ(a.fileUnit, LengthUnit::Millimetre);
+    EXPECT_EQ(a.fileUnit, b.fileUnit);
+    EXPECT_EQ(a.unitSource, b.unitSource);
+    EXPECT_TRUE(isSameBits(a.findSampleRate(), b.findSampleRate()));
+    EXPECT_TRUE(b.positions.empty());  // the file holds them
+    const long n = a.frameCount();
+    std::vector<double> x(n), y(n), z(n);
+    long nanSamples = 0;
+    for (int m = 0; m < a.markerCount(); ++m)
+        for (long begin = 0; begin < n; begin += 1000) {  // tiles of uneven size
+            const long count = std::min(1000L + m, n - begin);
+            mapped->fillColumns(m, begin, count, x.data(), y.data(), z.data());
+            for (long f = 0; f < count; ++f) {
+                const double* p = a.positions[m].data() + 3 * (begin + f);
+                ASSERT_TRUE(isSameBits(x[f], p[0]) && isSameBits(y[f], p[1]) &&
+                            isSameBits(z[f], p[2]))
+                    << a.labels[m] << " frame " << begin + f;
+                nanSamples += std::isnan(x[f]) && std::isnan(y[f]) && std::isnan(z[f]);
+            }
+        }
+    EXPECT_GE(nanSamples, 7 * a.markerCount() + 100);  // every gap whole, none lost
+    // A sample against the written value: mm to m, then y-up to z-up.
+    const int t1 = b.findMarker("T1");
+    mapped->fillColumns(t1, 5, 1, x.data(), y.data(), z.data());
+    const MarkerTrial jump = readMatTrial(test::sourcePath("examples/jump_dynamic.mat"), {});
+    const Eigen::Vector3d truth = jump.positions[jump.findMarker("T1")].col(5);
+    EXPECT_NEAR(x[0], truth[0], 1e-12);
+    EXPECT_NEAR(y[0], truth[1], 1e-12);
+    EXPECT_NEAR(z[0], truth[2], 1e-12);
+}
+
+// Every output of the stream, as doubles (poses as 12 numbers per frame).
+std::vector<double> streamAll(const Model& model, const Calibration& calibration,
+                              const MarkerColumnsSource& markers, bool storePoses) {
+    std::vector<double> out;
+    StreamOptions options{1500, 2};
+    options.storePoses = storePoses;
+    streamTrialKinematics(model, calibration, markers, options, [&](const KinematicsBlock& b) {
+        for (const KinematicsBlock::Segment& s : b.segments) {
+            EXPECT_EQ(s.X_GcsAcs.size(), storePoses ? static_cast<size_t>(b.count) : 0u);
+            for (const SimTK::Transform& X : s.X_GcsAcs)
+                for (int i = 0; i < 3; ++i) {
+                    for (int j = 0; j < 3; ++j) out.push_back(X.R()[i][j]);
+                    out.push_back(X.p()[i]);
+                }
+            for (long f = 0; f < b.count; ++f) out.push_back(s.flags[f]);
+            out.insert(out.end(), s.fitResidual_m.begin(), s.fitResidual_m.end());
+        }
+        for (const KinematicsBlock::Joint& j : b.joints) {
+            for (long f = 0; f < b.count; ++f) out.push_back(j.flags[f]);
+            for (const std::vector<double>& set : j.sets)
+                out.insert(out.end(), set.begin(), set.end());
+        }
+        for (const std::vector<double>& p : b.landmarks) out.insert(out.end(), p.begin(), p.end());
+    });
+    return out;
+}
+
+TEST(MappedMatTrial, KinematicsInSeveralBlocksEqualTheImportedTrialBitForBit) {
+    const MappedFixture fx = writeFixture(MAT_COMPRESSION_NONE, "kinematics.mat");
+    const Model model = readModelFile(test::sourcePath("models/knee_right.xml"));
+    const MarkerTrial still = readMatTrial(test::sourcePath("examples/static_trial.mat"), {});
+    const Calibration calibration = calcCalibration(model, still);
+    const ImportedTrial imported = importTrial(fx.path, fx.spec, nullptr);
+    const std::unique_ptr<MappedMatTrial> mapped = MappedMatTrial::open(fx.path, fx.spec);
+    ASSERT_NE(mapped, nullptr);
+    const MarkerTrialColumns inMemory(imported.trial);
+    checkClusterDistances(model, still, *mapped);  // plausible: the same clusters
+    for (bool poses : {true, false}) {
+        const std::vector<double> a = streamAll(model, calibration, inMemory, poses);
+        const std::vector<double> b = streamAll(model, calibration, *mapped, poses);
+        ASSERT_EQ(a.size(), b.size());
+        long differing = 0, finite = 0;
+        for (size_t k = 0; k < a.size(); ++k) {
+            differing += !isSameBits(a[k], b[k]);
+            finite += std::isfinite(a[k]);
+        }
+        EXPECT_EQ(differing, 0) << "poses " << poses;
+        EXPECT_GT(finite, static_cast<long>(a.size()) / 2);  // mostly real angles, not NaN
+    }
+}
+
+TEST(MappedMatTrial, OpensOnlyWhatItCanReadInPlace) {
+    const MappedFixture zlib = writeFixture(MAT_COMPRESSION_ZLIB, "zlib.mat");
+    EXPECT_EQ(MappedMatTrial::open(zlib.path, zlib.spec), nullptr);
+    const MappedFixture plain = writeFixture(MAT_COMPRESSION_NONE, "plain.mat");
+    ImportSpec gaps = plain.spec;
+    gaps.processing.gapFillMaxFrames = 10;
+    EXPECT_EQ(MappedMatTrial::open(plain.path, gaps), nullptr);
+    ImportSpec lowpass = plain.spec;
+    lowpass.processing.lowpassCutoff_hz = 6;
+    EXPECT_EQ(MappedMatTrial::open(plain.path, lowpass), nullptr);
+    EXPECT_EQ(MappedMatTrial::open(test::sourcePath("examples/jump_dynamic.trc"), {}), nullptr);
+    EXPECT_NE(MappedMatTrial::open(plain.path, plain.spec), nullptr);
+}
+
+TEST(MappedMatTrial, AMarkerMapThatMergesTwoMarkersIsTheImportsError) {
+    const MappedFixture fx = writeFixture(MAT_COMPRESSION_NONE, "merge.mat");
+    ImportSpec spec = fx.spec;
+    spec.markerMap.emplace_back("EXTRA", "T1");
+    test::expectError([&] { MappedMatTrial::open(fx.path, spec); },
+                      {"merge.mat", "two markers of the trial are named 'T1'"});
+    test::expectError([&] { importTrial(fx.path, spec, nullptr); },
+                      {"merge.mat", "two markers of the trial are named 'T1'"});
+}
+
+}  // namespace
