@@ -26,6 +26,7 @@ set(JOINTKIN_UNIT_TESTS
   kinematics_test
   mat_reader_test
   mat_mapped_trial_test
+  angle_summary_test
   trc_reader_test
   c3d_reader_test
   result_file_test

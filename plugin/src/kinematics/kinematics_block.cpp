@@ -236,7 +236,20 @@ void finishKinematicsBlock(const Model& model, KinematicsBlock& block, Kinematic
     }
 }
 
+namespace {
+
+// Index f of the first v[3 * f] equal to x, which must be one of them.
+long findFirstEqual(const double* v, double x) {
+    long f = 0;
+    while (v[3 * f] != x) ++f;
+    return f;
+}
+
+}  // namespace
+
 void TrialAngleSummary::add(const KinematicsBlock& block) {
+    constexpr double kInf = std::numeric_limits<double>::infinity();
+    constexpr double kMax = std::numeric_limits<double>::max();
     joints.resize(block.joints.size());
     for (size_t j = 0; j < block.joints.size(); ++j) {
         const KinematicsBlock::Joint& from = block.joints[j];
@@ -246,17 +259,25 @@ void TrialAngleSummary::add(const KinematicsBlock& block) {
             to.validFrames += isJointValid(from.flags[f]) ? 1 : 0;
         for (size_t k = 0; k < from.sets.size(); ++k)
             for (int c = 0; c < 3; ++c) {
+                // The block's range over its finite values in one branch-free
+                // pass, then the first frame holding each new extreme: the
+                // values a frame-by-frame scan keeps (the first of equal ones).
                 Column& column = to.sets[k][c];
+                const double* v = from.sets[k].data() + c;
+                double lo = kInf, hi = -kInf;
                 for (long f = 0; f < block.count; ++f) {
-                    const double v = from.sets[k][3 * f + c];
-                    if (!std::isfinite(v)) continue;
-                    if (column.maxFrame < 0) {
-                        column.min = column.max = v;
-                        column.maxFrame = block.begin + f;
-                        continue;
-                    }
-                    column.min = std::min(column.min, v);
-                    if (v > column.max) column.max = v, column.maxFrame = block.begin + f;
+                    const double x = v[3 * f];
+                    const bool finite = std::abs(x) <= kMax;
+                    lo = finite && x < lo ? x : lo;
+                    hi = finite && x > hi ? x : hi;
+                }
+                if (lo > hi) continue;  // no finite value
+                const bool first = column.maxFrame < 0;
+                if (first || lo < column.min) column.min = v[3 * findFirstEqual(v, lo)];
+                if (first || hi > column.max) {
+                    const long f = findFirstEqual(v, hi);
+                    column.max = v[3 * f];
+                    column.maxFrame = block.begin + f;
                 }
             }
     }
