@@ -6,6 +6,7 @@
 #include <matio.h>
 
 #include <Eigen/Core>
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <string>
@@ -17,6 +18,7 @@
 #include "jointkin/model_xml.h"
 #include "jointkin/static_checks.h"
 #include "jointkin/trial_io.h"
+#include "support/h5_reader.h"
 #include "support/test_support.h"
 
 namespace {
@@ -44,33 +46,63 @@ struct MappedFixture {
     ImportSpec spec;
 };
 
+// A v5 file written by matio (an independent writer): double variables,
+// then a `units` of "mm" when it is closed.
+class MatWriter {
+  public:
+    MatWriter(const std::string& path, matio_compression compression)
+        : mat_(Mat_CreateVer(path.c_str(), nullptr, MAT_FT_MAT5)), compression_(compression) {
+        EXPECT_NE(mat_, nullptr) << path;
+    }
+    ~MatWriter() {
+        size_t dims[2] = {1, 2};
+        char units[] = "mm";
+        matvar_t* v = Mat_VarCreate("units", MAT_C_CHAR, MAT_T_UINT8, 2, dims, units, 0);
+        EXPECT_EQ(Mat_VarWrite(mat_, v, compression_), 0);
+        Mat_VarFree(v);
+        Mat_Close(mat_);
+    }
+    MatWriter(const MatWriter&) = delete;
+    MatWriter& operator=(const MatWriter&) = delete;
+
+    void write(const std::string& name, Eigen::MatrixXd value) {
+        size_t dims[2] = {static_cast<size_t>(value.rows()), static_cast<size_t>(value.cols())};
+        matvar_t* v =
+            Mat_VarCreate(name.c_str(), MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims, value.data(), 0);
+        EXPECT_EQ(Mat_VarWrite(mat_, v, compression_), 0) << name;
+        Mat_VarFree(v);
+    }
+
+  private:
+    mat_t* mat_;
+    matio_compression compression_;
+};
+
+Eigen::Matrix3d toEigen(const SimTK::Rotation& R) {
+    Eigen::Matrix3d m;
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) m(i, j) = R[i][j];
+    return m;
+}
+
 // The bundled jump repeated, written by matio as an uncompressed v5 file in
 // mm with y-up lab axes (file = R^T model, exact for a signed permutation),
 // file labels, one unmapped extra marker, and NaN gaps in one coordinate at
 // tile (1024) and block (1500) edges and a whole-marker gap.
-MappedFixture writeFixture(matio_compression compression, const std::string& name) {
+MappedFixture writeFixture(const std::string& dir, matio_compression compression,
+                           const std::string& name) {
     MappedFixture fx;
-    fx.path = test::makeTestDir() + "/" + name;
+    fx.path = dir + "/" + name;
     fx.spec.R_LabFile = *parseLabAxes("y-up");
     const MarkerTrial jump = readMatTrial(test::sourcePath("examples/jump_dynamic.mat"), {});
     for (const std::string& label : jump.labels)
         fx.spec.markerMap.emplace_back(fileLabel(label), label);
     const long n0 = jump.frameCount(), n = n0 * kRepeats;
-    Eigen::Matrix3d R;
-    for (int i = 0; i < 3; ++i)
-        for (int j = 0; j < 3; ++j) R(i, j) = fx.spec.R_LabFile[i][j];
-    mat_t* mat = Mat_CreateVer(fx.path.c_str(), nullptr, MAT_FT_MAT5);
-    EXPECT_NE(mat, nullptr);
-    const auto write = [&](const std::string& var, Eigen::MatrixXd value) {
-        size_t dims[2] = {static_cast<size_t>(value.rows()), static_cast<size_t>(value.cols())};
-        matvar_t* v =
-            Mat_VarCreate(var.c_str(), MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims, value.data(), 0);
-        EXPECT_EQ(Mat_VarWrite(mat, v, compression), 0) << var;
-        Mat_VarFree(v);
-    };
+    const Eigen::Matrix3d R = toEigen(fx.spec.R_LabFile);
+    MatWriter mat(fx.path, compression);
     Eigen::MatrixXd time(n, 1);
     for (long f = 0; f < n; ++f) time(f, 0) = 0.01 * static_cast<double>(f);
-    write("time", time);
+    mat.write("time", time);
     for (int m = 0; m <= jump.markerCount(); ++m) {
         Eigen::MatrixXd p(n, 3);
         for (long f = 0; f < n; ++f) {
@@ -82,19 +114,35 @@ MappedFixture writeFixture(matio_compression compression, const std::string& nam
         for (long f : {0L, 1023L, 1024L, 1499L, 1500L, 2047L, n - 1}) p(f, (f + m) % 3) = kNaN;
         if (m == 1)
             for (long f = 3000; f < 3100; ++f) p.row(f).setConstant(kNaN);
-        write(m < jump.markerCount() ? fileLabel(jump.labels[m]) : "EXTRA", p);
+        mat.write(m < jump.markerCount() ? fileLabel(jump.labels[m]) : "EXTRA", p);
     }
-    size_t dims[2] = {1, 2};
-    char units[] = "mm";
-    matvar_t* v = Mat_VarCreate("units", MAT_C_CHAR, MAT_T_UINT8, 2, dims, units, 0);
-    EXPECT_EQ(Mat_VarWrite(mat, v, compression), 0);
-    Mat_VarFree(v);
-    Mat_Close(mat);
     return fx;
 }
 
+// Expects every sample of `b` to be the bits of `a`'s, read in tiles of
+// uneven size; returns the samples NaN in all three coordinates.
+long expectSameSamples(const MarkerTrial& a, const MarkerColumnsSource& b) {
+    const long n = a.frameCount();
+    std::vector<double> x(n), y(n), z(n);
+    long nanSamples = 0;
+    for (int m = 0; m < a.markerCount(); ++m)
+        for (long begin = 0; begin < n; begin += 1000) {
+            const long count = std::min(1000L + m, n - begin);
+            b.fillColumns(m, begin, count, x.data(), y.data(), z.data());
+            for (long f = 0; f < count; ++f) {
+                const double* p = a.positions[m].data() + 3 * (begin + f);
+                EXPECT_TRUE(isSameBits(x[f], p[0]) && isSameBits(y[f], p[1]) &&
+                            isSameBits(z[f], p[2]))
+                    << a.labels[m] << " frame " << begin + f;
+                nanSamples += std::isnan(x[f]) && std::isnan(y[f]) && std::isnan(z[f]);
+            }
+        }
+    return nanSamples;
+}
+
 TEST(MappedMatTrial, EverySampleEqualsTheImportedTrialBitForBit) {
-    const MappedFixture fx = writeFixture(MAT_COMPRESSION_NONE, "mapped.mat");
+    const std::string dir = test::makeTestDir();
+    const MappedFixture fx = writeFixture(dir, MAT_COMPRESSION_NONE, "mapped.mat");
     const ImportedTrial imported = importTrial(fx.path, fx.spec, nullptr);
     const std::unique_ptr<MappedMatTrial> mapped = MappedMatTrial::open(fx.path, fx.spec);
     ASSERT_NE(mapped, nullptr);
@@ -108,23 +156,17 @@ TEST(MappedMatTrial, EverySampleEqualsTheImportedTrialBitForBit) {
     EXPECT_EQ(a.fileUnit, b.fileUnit);
     EXPECT_EQ(a.unitSource, b.unitSource);
     EXPECT_TRUE(isSameBits(a.findSampleRate(), b.findSampleRate()));
-    EXPECT_TRUE(b.positions.empty());  // the file holds them
+    EXPECT_TRUE(b.positions.empty());                                     // the file holds them
+    EXPECT_GE(expectSameSamples(a, *mapped), 7 * a.markerCount() + 100);  // gaps whole
+    // Without a lab rotation (which spreads a NaN coordinate over all three
+    // anyway) the NaN rule alone must make each gap whole.
+    ImportSpec zUp = fx.spec;
+    zUp.R_LabFile = SimTK::Rotation();
+    const ImportedTrial unrotated = importTrial(fx.path, zUp, nullptr);
+    EXPECT_GE(expectSameSamples(unrotated.trial, *MappedMatTrial::open(fx.path, zUp)),
+              7 * a.markerCount() + 100);
     const long n = a.frameCount();
     std::vector<double> x(n), y(n), z(n);
-    long nanSamples = 0;
-    for (int m = 0; m < a.markerCount(); ++m)
-        for (long begin = 0; begin < n; begin += 1000) {  // tiles of uneven size
-            const long count = std::min(1000L + m, n - begin);
-            mapped->fillColumns(m, begin, count, x.data(), y.data(), z.data());
-            for (long f = 0; f < count; ++f) {
-                const double* p = a.positions[m].data() + 3 * (begin + f);
-                ASSERT_TRUE(isSameBits(x[f], p[0]) && isSameBits(y[f], p[1]) &&
-                            isSameBits(z[f], p[2]))
-                    << a.labels[m] << " frame " << begin + f;
-                nanSamples += std::isnan(x[f]) && std::isnan(y[f]) && std::isnan(z[f]);
-            }
-        }
-    EXPECT_GE(nanSamples, 7 * a.markerCount() + 100);  // every gap whole, none lost
     // A sample against the written value: mm to m, then y-up to z-up.
     const int t1 = b.findMarker("T1");
     mapped->fillColumns(t1, 5, 1, x.data(), y.data(), z.data());
@@ -163,7 +205,8 @@ std::vector<double> streamAll(const Model& model, const Calibration& calibration
 }
 
 TEST(MappedMatTrial, KinematicsInSeveralBlocksEqualTheImportedTrialBitForBit) {
-    const MappedFixture fx = writeFixture(MAT_COMPRESSION_NONE, "kinematics.mat");
+    const std::string dir = test::makeTestDir();
+    const MappedFixture fx = writeFixture(dir, MAT_COMPRESSION_NONE, "kinematics.mat");
     const Model model = readModelFile(test::sourcePath("models/knee_right.xml"));
     const MarkerTrial still = readMatTrial(test::sourcePath("examples/static_trial.mat"), {});
     const Calibration calibration = calcCalibration(model, still);
@@ -187,9 +230,10 @@ TEST(MappedMatTrial, KinematicsInSeveralBlocksEqualTheImportedTrialBitForBit) {
 }
 
 TEST(MappedMatTrial, OpensOnlyWhatItCanReadInPlace) {
-    const MappedFixture zlib = writeFixture(MAT_COMPRESSION_ZLIB, "zlib.mat");
+    const std::string dir = test::makeTestDir();
+    const MappedFixture zlib = writeFixture(dir, MAT_COMPRESSION_ZLIB, "zlib.mat");
     EXPECT_EQ(MappedMatTrial::open(zlib.path, zlib.spec), nullptr);
-    const MappedFixture plain = writeFixture(MAT_COMPRESSION_NONE, "plain.mat");
+    const MappedFixture plain = writeFixture(dir, MAT_COMPRESSION_NONE, "plain.mat");
     ImportSpec gaps = plain.spec;
     gaps.processing.gapFillMaxFrames = 10;
     EXPECT_EQ(MappedMatTrial::open(plain.path, gaps), nullptr);
@@ -201,13 +245,80 @@ TEST(MappedMatTrial, OpensOnlyWhatItCanReadInPlace) {
 }
 
 TEST(MappedMatTrial, AMarkerMapThatMergesTwoMarkersIsTheImportsError) {
-    const MappedFixture fx = writeFixture(MAT_COMPRESSION_NONE, "merge.mat");
+    const std::string dir = test::makeTestDir();
+    const MappedFixture fx = writeFixture(dir, MAT_COMPRESSION_NONE, "merge.mat");
     ImportSpec spec = fx.spec;
     spec.markerMap.emplace_back("EXTRA", "T1");
     test::expectError([&] { MappedMatTrial::open(fx.path, spec); },
                       {"merge.mat", "two markers of the trial are named 'T1'"});
     test::expectError([&] { importTrial(fx.path, spec, nullptr); },
                       {"merge.mat", "two markers of the trial are named 'T1'"});
+}
+
+// The bundled static trial as the fixture's lab and unit would hold it.
+void writeStaticFixture(const std::string& path, const SimTK::Rotation& R_LabFile) {
+    const MarkerTrial still = readMatTrial(test::sourcePath("examples/static_trial.mat"), {});
+    const Eigen::Matrix3d R = toEigen(R_LabFile);
+    MatWriter mat(path, MAT_COMPRESSION_NONE);
+    mat.write("time", Eigen::MatrixXd::Zero(1, 1));
+    for (int m = 0; m < still.markerCount(); ++m) {
+        const Eigen::Vector3d p = still.positions[m].col(0);
+        mat.write(still.labels[m], 1000.0 * (R.transpose() * p).transpose());
+    }
+}
+
+TEST(MappedMatTrial, ARunOfTheMappedFileEqualsARunOfItsCompressedCopy) {
+    // The run maps the uncompressed trial and reads the compressed one into
+    // memory (MappedMatTrial::open refuses it): every dataset and the rate
+    // of the two trials must be the same bits, poses included.
+    const std::string dir = test::makeTestDir();
+    const MappedFixture plain = writeFixture(dir, MAT_COMPRESSION_NONE, "run_plain.mat");
+    const MappedFixture zlib = writeFixture(dir, MAT_COMPRESSION_ZLIB, "run_zlib.mat");
+    ASSERT_NE(MappedMatTrial::open(plain.path, plain.spec), nullptr);
+    ASSERT_EQ(MappedMatTrial::open(zlib.path, zlib.spec), nullptr);
+    writeStaticFixture(dir + "/static.mat", plain.spec.R_LabFile);
+    std::string map;
+    for (const auto& [from, to] : plain.spec.markerMap)
+        map += "    <Map from=\"" + from + "\" to=\"" + to + "\"/>\n";
+    std::string subjects;
+    for (const auto& [id, path] :
+         {std::pair<std::string, std::string>{"mapped", plain.path}, {"read", zlib.path}})
+        subjects += "  <Subject id=\"" + id + "\">\n    <Static path=\"" + dir +
+                    "/static.mat\"/>\n    <Trial path=\"" + path +
+                    "\" name=\"long\"/>\n  </Subject>\n";
+    test::writeTextFile(dir + "/setup.xml",
+                        "<JointkinSetup format_version=\"1\">\n  <JointkinModel file=\"" +
+                            test::sourcePath("models/knee_right.xml") +
+                            "\"/>\n  <Input lab_axes=\"y-up\"/>\n  <Output path=\"" + dir +
+                            "/unused.h5\" poses=\"true\"/>\n  <MarkerMap>\n" + map +
+                            "  </MarkerMap>\n" + subjects + "</JointkinSetup>\n");
+    const std::string out = dir + "/out.h5";
+    const test::CliResult run =
+        test::runCli({"run", dir + "/setup.xml", "--out", out, "--poses", "--quiet"});
+    ASSERT_EQ(run.exitCode, 0) << run.out << run.err;
+    const test::H5Id file = test::openFile(out);
+    ASSERT_TRUE(file.isValid());
+    const std::string a = "subjects/mapped/trials/long/", b = "subjects/read/trials/long/";
+    for (const char* set : {"time", "joints/knee/grood_suntay", "joints/knee/cardan_zyx",
+                            "segments/thigh/X_GcsAcs", "segments/shank/X_GcsAcs"}) {
+        const std::vector<double> x = test::readDoubles(file.get(), a + set);
+        const std::vector<double> y = test::readDoubles(file.get(), b + set);
+        ASSERT_EQ(x.size(), y.size()) << set;
+        ASSERT_EQ(x.size() % 4940, 0u) << set;
+        long differing = 0, finite = 0;
+        for (size_t k = 0; k < x.size(); ++k) {
+            differing += !isSameBits(x[k], y[k]);
+            finite += std::isfinite(x[k]);
+        }
+        EXPECT_EQ(differing, 0) << set;
+        EXPECT_GT(finite, static_cast<long>(x.size()) / 2) << set;  // real angles, not NaN
+    }
+    for (const char* set :
+         {"joints/knee/flags", "joints/knee/valid", "segments/thigh/flags", "segments/shank/flags"})
+        EXPECT_EQ(test::readBytes(file.get(), a + set), test::readBytes(file.get(), b + set))
+            << set;
+    EXPECT_EQ(test::readDoublesAttribute(file.get(), a, "rate_hz"),
+              test::readDoublesAttribute(file.get(), b, "rate_hz"));
 }
 
 }  // namespace
