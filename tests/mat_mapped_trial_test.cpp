@@ -205,27 +205,38 @@ std::vector<double> streamAll(const Model& model, const Calibration& calibration
 }
 
 TEST(MappedMatTrial, KinematicsInSeveralBlocksEqualTheImportedTrialBitForBit) {
+    // The knee as shipped (three-marker frames, read as columns) and with its
+    // shank fitted by least squares (a rule that reads rows of markers).
     const std::string dir = test::makeTestDir();
     const MappedFixture fx = writeFixture(dir, MAT_COMPRESSION_NONE, "kinematics.mat");
-    const Model model = readModelFile(test::sourcePath("models/knee_right.xml"));
+    const std::string knee = test::readTextFile(test::sourcePath("models/knee_right.xml"));
+    const std::string fitted = test::replaceFirst(
+        knee, "<ThreeMarkerFrame origin=\"S2\" x_axis=\"S1\" xz_plane=\"S3\" min_angle_deg=\"1\"/>",
+        "<ClusterFitFrame markers=\"S1 S2 S3\" origin=\"S2\" axis=\"S1\" plane=\"S3\"/>");
+    ASSERT_NE(fitted, knee);
+    test::writeTextFile(dir + "/fitted.xml", fitted);
     const MarkerTrial still = readMatTrial(test::sourcePath("examples/static_trial.mat"), {});
-    const Calibration calibration = calcCalibration(model, still);
     const ImportedTrial imported = importTrial(fx.path, fx.spec, nullptr);
     const std::unique_ptr<MappedMatTrial> mapped = MappedMatTrial::open(fx.path, fx.spec);
     ASSERT_NE(mapped, nullptr);
     const MarkerTrialColumns inMemory(imported.trial);
-    checkClusterDistances(model, still, *mapped);  // plausible: the same clusters
-    for (bool poses : {true, false}) {
-        const std::vector<double> a = streamAll(model, calibration, inMemory, poses);
-        const std::vector<double> b = streamAll(model, calibration, *mapped, poses);
-        ASSERT_EQ(a.size(), b.size());
-        long differing = 0, finite = 0;
-        for (size_t k = 0; k < a.size(); ++k) {
-            differing += !isSameBits(a[k], b[k]);
-            finite += std::isfinite(a[k]);
+    for (const std::string& modelFile :
+         {test::sourcePath("models/knee_right.xml"), dir + "/fitted.xml"}) {
+        const Model model = readModelFile(modelFile);
+        const Calibration calibration = calcCalibration(model, still);
+        checkClusterDistances(model, still, *mapped);  // plausible: the same clusters
+        for (bool poses : {true, false}) {
+            const std::vector<double> a = streamAll(model, calibration, inMemory, poses);
+            const std::vector<double> b = streamAll(model, calibration, *mapped, poses);
+            ASSERT_EQ(a.size(), b.size());
+            long differing = 0, finite = 0;
+            for (size_t k = 0; k < a.size(); ++k) {
+                differing += !isSameBits(a[k], b[k]);
+                finite += std::isfinite(a[k]);
+            }
+            EXPECT_EQ(differing, 0) << modelFile << ", poses " << poses;
+            EXPECT_GT(finite, static_cast<long>(a.size()) / 2);  // mostly real angles, not NaN
         }
-        EXPECT_EQ(differing, 0) << "poses " << poses;
-        EXPECT_GT(finite, static_cast<long>(a.size()) / 2);  // mostly real angles, not NaN
     }
 }
 
