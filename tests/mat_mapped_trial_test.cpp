@@ -266,6 +266,25 @@ TEST(MappedMatTrial, AMarkerMapThatMergesTwoMarkersIsTheImportsError) {
                       {"merge.mat", "two markers of the trial are named 'T1'"});
 }
 
+TEST(MappedMatTrial, TheSetupRateAppliesAsInTheImport) {
+    // The fixture's time steps by 0.01 s and it declares no rate.
+    const std::string dir = test::makeTestDir();
+    const MappedFixture fx = writeFixture(dir, MAT_COMPRESSION_NONE, "rate.mat");
+    ImportSpec spec = fx.spec;
+    spec.rate_hz = 100;
+    spec.rateWhere = {"setup.xml", 5, "rate_hz", -1};
+    const MarkerTrial mapped = MappedMatTrial::open(fx.path, spec)->releaseTrial();
+    const MarkerTrial imported = importTrial(fx.path, spec, nullptr).trial;
+    EXPECT_EQ(mapped.rate_hz, 100.0);
+    EXPECT_EQ(mapped.rateSource, "setup rate_hz");
+    EXPECT_EQ(imported.rateSource, "setup rate_hz");
+    spec.rate_hz = 50;
+    test::expectError([&] { MappedMatTrial::open(fx.path, spec); },
+                      {"setup.xml:5", "the setup gives", "rate.mat", "50 Hz"});
+    test::expectError([&] { importTrial(fx.path, spec, nullptr); },
+                      {"setup.xml:5", "the setup gives", "rate.mat", "50 Hz"});
+}
+
 // The bundled static trial as the fixture's lab and unit would hold it.
 void writeStaticFixture(const std::string& path, const SimTK::Rotation& R_LabFile) {
     const MarkerTrial still = readMatTrial(test::sourcePath("examples/static_trial.mat"), {});

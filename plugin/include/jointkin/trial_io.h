@@ -62,6 +62,13 @@ struct DeclaredRate {
 void resolveTrialRate(const std::optional<DeclaredRate>& declared, double timeResolution_s,
                       MarkerTrial& trial);
 
+/// The setup's rate (options.rate_hz, if set) on a trial its reader read:
+/// it must equal a rate the file declares (else an Error at
+/// options.rateWhere naming both), or stands for the declaration a file
+/// without one lacks (resolveTrialRate, source "setup rate_hz"). readTrial
+/// does this; a reader called directly does not.
+void applySetupRate(const TrialReadOptions& options, MarkerTrial& trial);
+
 /// The error every reader gives for a time that does not increase strictly:
 /// "time <time> s does not increase (<previousPlace> has <previous> s)".
 /// `time` and `previous` as the file prints them; `previousPlace` is "line 7"

@@ -169,7 +169,10 @@ std::unique_ptr<MappedMatTrial> MappedMatTrial::open(const std::string& path,
     options.unit = spec.unit;
     options.unitSource = spec.unitSource;
     std::unique_ptr<MappedMatTrial> mapped(new MappedMatTrial);
+    options.rate_hz = spec.rate_hz;
+    options.rateWhere = spec.rateWhere;
     mapped->trial_ = readMatV5Trial(path, options, false);
+    applySetupRate(options, mapped->trial_);
     const size_t n = mapped->trial_.time_s.size();
     for (const std::string& label : mapped->trial_.labels) {
         const auto it = data->find(label);

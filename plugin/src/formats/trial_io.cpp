@@ -48,11 +48,8 @@ std::string describeTrialFormats() {
     return text;
 }
 
-namespace {
-
-// The setup's rate (TrialReadOptions::rate_hz) on a trial its reader read: it
-// must equal a rate the file declares, else it stands for the declaration.
 void applySetupRate(const TrialReadOptions& options, MarkerTrial& trial) {
+    if (!options.rate_hz) return;
     const double setup_hz = *options.rate_hz;
     if (trial.rateSource != "time column" && !trial.rateSource.empty()) {
         if (!(std::abs(trial.rate_hz - setup_hz) <= 1e-9 * setup_hz))
@@ -67,12 +64,10 @@ void applySetupRate(const TrialReadOptions& options, MarkerTrial& trial) {
                      trial.timeResolution_s, trial);
 }
 
-}  // namespace
-
 MarkerTrial readTrial(const std::string& path, const TrialReadOptions& options) {
     if (const TrialFormatInfo* format = findTrialFormat(path)) {
         MarkerTrial trial = format->read(path, options);
-        if (options.rate_hz) applySetupRate(options, trial);
+        applySetupRate(options, trial);
         return trial;
     }
     std::vector<std::string> known;
