@@ -10,7 +10,6 @@
 #include <fstream>
 #include <memory>
 #include <stdexcept>
-#include <vector>
 
 #include "jointkin/error.h"
 #include "support/input_file.h"
@@ -37,16 +36,20 @@ std::string toHex(const unsigned char* bytes, size_t size) {
     return hex;
 }
 
-// Hands the bytes of `path` to `use` in pieces of 1 MiB, through one buffer.
+// Hands the bytes of `path` to `use` in pieces of 128 KiB, through one buffer
+// on the stack: it stays in the core's cache, and a thread's stack is reused
+// (glibc keeps the stacks of joined threads), so no piece of it is fresh
+// memory. An earlier 1 MiB std::vector was zeroed and faulted in for every
+// file, which cost more than hashing the file.
 template <class Use>
 void readFile(const std::string& path, Use use) {
     checkInputFile(path, InputKind::Trial);
     std::ifstream in(path, std::ios::binary);
     if (!in) throw Error(ErrorContext{path, 0, "", -1}, "cannot open the file to checksum it");
-    std::vector<char> buffer(1 << 20);
+    char buffer[1 << 17];
     while (in) {
-        in.read(buffer.data(), static_cast<std::streamsize>(buffer.size()));
-        use(buffer.data(), static_cast<size_t>(in.gcount()));
+        in.read(buffer, static_cast<std::streamsize>(sizeof buffer));
+        use(buffer, static_cast<size_t>(in.gcount()));
     }
     if (in.bad()) throw Error(ErrorContext{path, 0, "", -1}, "cannot read the file to checksum it");
 }
