@@ -61,6 +61,31 @@ Handle makeSpace(const std::vector<hsize_t>& dims) {
     return Handle(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose);
 }
 
+// File access of the writer: a metadata cache of a fixed kMetadataCacheBytes.
+// A run flushes the file after every subject (the status "ok" must follow
+// its data to disk), and HDF5 1.10's flush walks every entry in the cache,
+// so its cost grows with the cache: with the default cache (2 MB, growing to
+// 32 MB) the flushes of a 100-subject batch took 10-12% of the run, with
+// 256 KB under 1% (perf, docs/data-path.md). The writer only adds objects:
+// an evicted one is written once and not read again, so a small cache costs
+// no extra reads.
+constexpr size_t kMetadataCacheBytes = 256 * 1024;
+
+Handle makeWriterAccess(const std::string& file) {
+    Handle access(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+    H5AC_cache_config_t config;
+    config.version = H5AC__CURR_CACHE_CONFIG_VERSION;
+    H5Pget_mdc_config(access.get(), &config);
+    config.set_initial_size = true;
+    config.initial_size = config.min_size = config.max_size = kMetadataCacheBytes;
+    config.incr_mode = H5C_incr__off;
+    config.flash_incr_mode = H5C_flash_incr__off;
+    config.decr_mode = H5C_decr__off;
+    if (H5Pset_mdc_config(access.get(), &config) < 0)
+        throwError(file, "/", "cannot set up the metadata cache");
+    return access;
+}
+
 }  // namespace
 
 Handle& Handle::operator=(Handle&& other) noexcept {
@@ -94,7 +119,8 @@ void throwError(const std::string& file, const std::string& path, const std::str
 
 Handle createFile(const std::string& path, const std::string& file) {
     H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // errors are reported through Error
-    const hid_t id = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    const Handle access = makeWriterAccess(file);
+    const hid_t id = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, access.get());
     if (id < 0) throwError(file, "/", "cannot create the output file " + path);
     return Handle(id, H5Fclose);
 }
