@@ -61,6 +61,18 @@ Handle makeSpace(const std::vector<hsize_t>& dims) {
     return Handle(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose);
 }
 
+// A dataset written whole of at most this many bytes is compact: its values
+// live in its object header, with no block of their own to allocate and
+// write (a subject's calibration poses, static posture, landmarks).
+constexpr size_t kCompactBytes = 8 * 1024;
+
+// Creation properties of a dataset written whole: compact when it is small.
+Handle makeWholeDatasetDcpl(size_t bytes) {
+    Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+    if (bytes <= kCompactBytes) H5Pset_layout(dcpl.get(), H5D_COMPACT);
+    return dcpl;
+}
+
 // File access of the writer: a metadata cache of a fixed kMetadataCacheBytes.
 // A run flushes the file after every subject (the status "ok" must follow
 // its data to disk), and HDF5 1.10's flush walks every entry in the cache,
@@ -156,8 +168,11 @@ void copyObject(const Location& from, const std::string& fromName, const Locatio
 void writeDoubles(const Location& at, const std::string& name, const std::vector<hsize_t>& dims,
                   const double* data, Handle* dataset) {
     Handle space = makeSpace(dims);
+    size_t count = 1;
+    for (hsize_t d : dims) count *= d;
+    const Handle dcpl = makeWholeDatasetDcpl(count * sizeof(double));
     Handle set(checkId(H5Dcreate2(at.id, name.c_str(), H5T_IEEE_F64LE, space.get(), H5P_DEFAULT,
-                                  H5P_DEFAULT, H5P_DEFAULT),
+                                  dcpl.get(), H5P_DEFAULT),
                        at, name, "cannot create dataset"),
                H5Dclose);
     check(H5Dwrite(set.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), at, name,
@@ -230,7 +245,7 @@ void writeBytes(const Location& at, const std::string& name, hsize_t n, const un
     // Flags are mostly zero: deflate shrinks them by 100x or more at little cost.
     constexpr hsize_t kChunk = 1 << 16;
     Handle space = makeSpace({n});
-    Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+    Handle dcpl = makeWholeDatasetDcpl(n);
     if (n >= 4096) {
         const hsize_t chunk = n < kChunk ? n : kChunk;
         H5Pset_chunk(dcpl.get(), 1, &chunk);

@@ -62,6 +62,7 @@ class TrialStreamImpl final : public TrialStream {
   public:
     TrialStreamImpl(ResultFile::Impl& file, const h5::Location& at, const Model& model,
                     const Calibration& calibration, long frames, long blockFrames);
+    ~TrialStreamImpl() override;
     void write(const KinematicsBlock& block) override;
 
   private:
@@ -266,6 +267,16 @@ TrialStreamImpl::TrialStreamImpl(ResultFile::Impl& file, const h5::Location& at,
         joints_[j].flags = h5::RowWriter(joint, "flags", H5T_STD_U8LE, {n}, chunk, gzip);
         file.writeValidAttributes(joints_[j].valid.get(), joints_[j].flags.get(), joint);
     }
+}
+
+TrialStreamImpl::~TrialStreamImpl() {
+    // Closing the datasets is an HDF5 call like the writes: the library is
+    // one global state (not thread-safe), so it takes the file's lock too.
+    // Unlocked, a worker closing its trial raced the other subjects' writes.
+    std::lock_guard<std::mutex> lock(file_.mutex);
+    segments_.clear();
+    joints_.clear();
+    landmarks_.clear();
 }
 
 void TrialStreamImpl::write(const KinematicsBlock& block) {
