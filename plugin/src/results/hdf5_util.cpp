@@ -42,6 +42,21 @@ Handle makeStringType() {
     return type;
 }
 
+// The string type and the scalar dataspace every attribute and string
+// dataset is written with, made once per process and shared: making and
+// closing them for each attribute was most of its HDF5 calls (a subject has
+// about 100 attributes). HDF5 ids are global to the process; these are never
+// closed, and go with it.
+hid_t getStringType() {
+    static const hid_t type = makeStringType().release();
+    return type;
+}
+
+hid_t getScalarSpace() {
+    static const hid_t space = H5Screate(H5S_SCALAR);
+    return space;
+}
+
 void writeAttributeRaw(hid_t object, const Location& at, const std::string& name, hid_t type,
                        hid_t space, const void* data) {
     Handle attr(checkId(H5Acreate2(object, name.c_str(), type, space, H5P_DEFAULT, H5P_DEFAULT), at,
@@ -262,39 +277,33 @@ void writeBytes(const Location& at, const std::string& name, hsize_t n, const un
 
 void writeStringDataset(const Location& at, const std::string& name, const std::string& text,
                         Handle* dataset) {
-    Handle type = makeStringType();
-    Handle space(H5Screate(H5S_SCALAR), H5Sclose);
-    Handle set(checkId(H5Dcreate2(at.id, name.c_str(), type.get(), space.get(), H5P_DEFAULT,
-                                  H5P_DEFAULT, H5P_DEFAULT),
+    Handle set(checkId(H5Dcreate2(at.id, name.c_str(), getStringType(), getScalarSpace(),
+                                  H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
                        at, name, "cannot create dataset"),
                H5Dclose);
     const char* data = text.c_str();
-    check(H5Dwrite(set.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, &data), at, name,
+    check(H5Dwrite(set.get(), getStringType(), H5S_ALL, H5S_ALL, H5P_DEFAULT, &data), at, name,
           "cannot write dataset");
     if (dataset) *dataset = std::move(set);
 }
 
 void writeAttribute(hid_t object, const Location& at, const std::string& name,
                     const std::string& value) {
-    Handle type = makeStringType();
-    Handle space(H5Screate(H5S_SCALAR), H5Sclose);
     const char* data = value.c_str();
-    writeAttributeRaw(object, at, name, type.get(), space.get(), &data);
+    writeAttributeRaw(object, at, name, getStringType(), getScalarSpace(), &data);
 }
 
 void writeAttribute(hid_t object, const Location& at, const std::string& name,
                     const std::vector<std::string>& values) {
-    Handle type = makeStringType();
     Handle space = makeSpace({values.size()});
     std::vector<const char*> data;
     for (const std::string& v : values) data.push_back(v.c_str());
-    writeAttributeRaw(object, at, name, type.get(), space.get(), data.data());
+    writeAttributeRaw(object, at, name, getStringType(), space.get(), data.data());
 }
 
 void writeAttribute(hid_t object, const Location& at, const std::string& name, double value) {
-    Handle space(H5Screate(H5S_SCALAR), H5Sclose);
-    Handle attr(checkId(H5Acreate2(object, name.c_str(), H5T_IEEE_F64LE, space.get(), H5P_DEFAULT,
-                                   H5P_DEFAULT),
+    Handle attr(checkId(H5Acreate2(object, name.c_str(), H5T_IEEE_F64LE, getScalarSpace(),
+                                   H5P_DEFAULT, H5P_DEFAULT),
                         at, name, "cannot create attribute"),
                 H5Aclose);
     check(H5Awrite(attr.get(), H5T_NATIVE_DOUBLE, &value), at, name, "cannot write attribute");
@@ -315,11 +324,12 @@ namespace {
 void writeInts(hid_t object, const Location& at, const std::string& name,
                const std::vector<long>& values, bool scalar) {
     std::vector<int> ints(values.begin(), values.end());
-    Handle space = scalar ? Handle(H5Screate(H5S_SCALAR), H5Sclose) : makeSpace({values.size()});
-    Handle attr(checkId(H5Acreate2(object, name.c_str(), H5T_STD_I32LE, space.get(), H5P_DEFAULT,
-                                   H5P_DEFAULT),
-                        at, name, "cannot create attribute"),
-                H5Aclose);
+    const Handle space = scalar ? Handle() : makeSpace({values.size()});
+    Handle attr(
+        checkId(H5Acreate2(object, name.c_str(), H5T_STD_I32LE,
+                           scalar ? getScalarSpace() : space.get(), H5P_DEFAULT, H5P_DEFAULT),
+                at, name, "cannot create attribute"),
+        H5Aclose);
     check(H5Awrite(attr.get(), H5T_NATIVE_INT, ints.data()), at, name, "cannot write attribute");
 }
 }  // namespace
