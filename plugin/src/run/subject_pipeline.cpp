@@ -30,12 +30,17 @@ std::string formatMillimetres(double metres) {
     return out.str();
 }
 
-// Checksums of a subject's files, on the second core while the first reads.
-std::future<std::vector<std::string>> startChecksums(const SubjectSpec& subject,
-                                                     Checksum checksum) {
+// Checksums of a subject's files: on a core of their own while this one
+// reads when the subject has cores to spare (`onTheSide`), else in this
+// thread when the digests are asked for. With every core running a subject
+// (--jobs = cores), a thread of their own only queued behind the other
+// subjects and kept this one waiting for it.
+std::future<std::vector<std::string>> startChecksums(const SubjectSpec& subject, Checksum checksum,
+                                                     bool onTheSide) {
     std::vector<std::string> paths = {subject.staticPath};
     for (const TrialSpec& t : subject.trials) paths.push_back(t.path);
-    return std::async(std::launch::async, [paths, checksum] {
+    const auto policy = onTheSide ? std::launch::async : std::launch::deferred;
+    return std::async(policy, [paths, checksum] {
         std::vector<std::string> digests;
         for (const std::string& path : paths) {
             try {
@@ -77,7 +82,8 @@ std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpe
     subject.resumeKey = output.resumeKey;
     bool begun = false;
     try {
-        std::future<std::vector<std::string>> checksums = startChecksums(spec, setup.checksum);
+        std::future<std::vector<std::string>> checksums =
+            startChecksums(spec, setup.checksum, output.stream.threads > 1);
         const Model& model = setup.modelFor(spec);
         subject.staticMarkers = &work->staticTrial;
         subject.staticSource.path = spec.staticPath;
