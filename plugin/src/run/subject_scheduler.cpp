@@ -22,7 +22,7 @@ void SubjectScheduler::work() {
         std::size_t k;
         {
             std::unique_lock<std::mutex> lock(mutex_);
-            changed_.wait(lock, [&] { return next_ >= count_ || inFlight_ < jobs_; });
+            changed_.wait(lock, [&] { return next_ >= count_ || inFlight_ < 2 * jobs_; });
             if (next_ >= count_) return;
             k = next_++;
             ++inFlight_;

@@ -19,8 +19,12 @@ namespace jointkin {
 /// Computes subjects 0 .. count-1 with `compute` on `jobs` threads. The
 /// caller takes each result with takeNext(), in the order they finish, and
 /// calls release() once it is done with it (written and freed). At most
-/// `jobs` subjects are computed or waiting to be released at once, which
-/// bounds the memory a run holds.
+/// `jobs` subjects are computed at once (one a thread) and at most `jobs`
+/// more wait to be released, which bounds the memory a run holds (a finished
+/// subject keeps its time column and static trial, not its markers). The
+/// room for finished ones lets a thread start its next subject without
+/// waiting for the caller to be scheduled and take the last one: on a busy
+/// machine that wait was most of a worker's time.
 class SubjectScheduler {
   public:
     using Compute = std::function<std::unique_ptr<SubjectWork>(std::size_t subject)>;
