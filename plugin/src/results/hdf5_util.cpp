@@ -42,6 +42,21 @@ Handle makeStringType() {
     return type;
 }
 
+// The string type and the scalar dataspace every attribute and string
+// dataset is written with, made once per process and shared: making and
+// closing them for each attribute was most of its HDF5 calls (a subject has
+// about 100 attributes). HDF5 ids are global to the process; these are never
+// closed, and go with it.
+hid_t getStringType() {
+    static const hid_t type = makeStringType().release();
+    return type;
+}
+
+hid_t getScalarSpace() {
+    static const hid_t space = H5Screate(H5S_SCALAR);
+    return space;
+}
+
 void writeAttributeRaw(hid_t object, const Location& at, const std::string& name, hid_t type,
                        hid_t space, const void* data) {
     Handle attr(checkId(H5Acreate2(object, name.c_str(), type, space, H5P_DEFAULT, H5P_DEFAULT), at,
@@ -59,6 +74,43 @@ Handle makeIntermediateGroupsLcpl() {
 
 Handle makeSpace(const std::vector<hsize_t>& dims) {
     return Handle(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose);
+}
+
+// A dataset written whole of at most this many bytes is compact: its values
+// live in its object header, with no block of their own to allocate and
+// write (a subject's calibration poses, static posture, landmarks).
+constexpr size_t kCompactBytes = 8 * 1024;
+
+// Creation properties of a dataset written whole: compact when it is small.
+Handle makeWholeDatasetDcpl(size_t bytes) {
+    Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+    if (bytes <= kCompactBytes) H5Pset_layout(dcpl.get(), H5D_COMPACT);
+    return dcpl;
+}
+
+// File access of the writer: a metadata cache of a fixed kMetadataCacheBytes.
+// A run flushes the file after every subject (the status "ok" must follow
+// its data to disk), and HDF5 1.10's flush walks every entry in the cache,
+// so its cost grows with the cache: with the default cache (2 MB, growing to
+// 32 MB) the flushes of a 100-subject batch took 10-12% of the run, with
+// 256 KB under 1% (perf, docs/data-path.md). The writer only adds objects:
+// an evicted one is written once and not read again, so a small cache costs
+// no extra reads.
+constexpr size_t kMetadataCacheBytes = 256 * 1024;
+
+Handle makeWriterAccess(const std::string& file) {
+    Handle access(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+    H5AC_cache_config_t config;
+    config.version = H5AC__CURR_CACHE_CONFIG_VERSION;
+    H5Pget_mdc_config(access.get(), &config);
+    config.set_initial_size = true;
+    config.initial_size = config.min_size = config.max_size = kMetadataCacheBytes;
+    config.incr_mode = H5C_incr__off;
+    config.flash_incr_mode = H5C_flash_incr__off;
+    config.decr_mode = H5C_decr__off;
+    if (H5Pset_mdc_config(access.get(), &config) < 0)
+        throwError(file, "/", "cannot set up the metadata cache");
+    return access;
 }
 
 }  // namespace
@@ -94,7 +146,8 @@ void throwError(const std::string& file, const std::string& path, const std::str
 
 Handle createFile(const std::string& path, const std::string& file) {
     H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // errors are reported through Error
-    const hid_t id = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    const Handle access = makeWriterAccess(file);
+    const hid_t id = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, access.get());
     if (id < 0) throwError(file, "/", "cannot create the output file " + path);
     return Handle(id, H5Fclose);
 }
@@ -130,8 +183,11 @@ void copyObject(const Location& from, const std::string& fromName, const Locatio
 void writeDoubles(const Location& at, const std::string& name, const std::vector<hsize_t>& dims,
                   const double* data, Handle* dataset) {
     Handle space = makeSpace(dims);
+    size_t count = 1;
+    for (hsize_t d : dims) count *= d;
+    const Handle dcpl = makeWholeDatasetDcpl(count * sizeof(double));
     Handle set(checkId(H5Dcreate2(at.id, name.c_str(), H5T_IEEE_F64LE, space.get(), H5P_DEFAULT,
-                                  H5P_DEFAULT, H5P_DEFAULT),
+                                  dcpl.get(), H5P_DEFAULT),
                        at, name, "cannot create dataset"),
                H5Dclose);
     check(H5Dwrite(set.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), at, name,
@@ -204,7 +260,7 @@ void writeBytes(const Location& at, const std::string& name, hsize_t n, const un
     // Flags are mostly zero: deflate shrinks them by 100x or more at little cost.
     constexpr hsize_t kChunk = 1 << 16;
     Handle space = makeSpace({n});
-    Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+    Handle dcpl = makeWholeDatasetDcpl(n);
     if (n >= 4096) {
         const hsize_t chunk = n < kChunk ? n : kChunk;
         H5Pset_chunk(dcpl.get(), 1, &chunk);
@@ -221,39 +277,33 @@ void writeBytes(const Location& at, const std::string& name, hsize_t n, const un
 
 void writeStringDataset(const Location& at, const std::string& name, const std::string& text,
                         Handle* dataset) {
-    Handle type = makeStringType();
-    Handle space(H5Screate(H5S_SCALAR), H5Sclose);
-    Handle set(checkId(H5Dcreate2(at.id, name.c_str(), type.get(), space.get(), H5P_DEFAULT,
-                                  H5P_DEFAULT, H5P_DEFAULT),
+    Handle set(checkId(H5Dcreate2(at.id, name.c_str(), getStringType(), getScalarSpace(),
+                                  H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
                        at, name, "cannot create dataset"),
                H5Dclose);
     const char* data = text.c_str();
-    check(H5Dwrite(set.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, &data), at, name,
+    check(H5Dwrite(set.get(), getStringType(), H5S_ALL, H5S_ALL, H5P_DEFAULT, &data), at, name,
           "cannot write dataset");
     if (dataset) *dataset = std::move(set);
 }
 
 void writeAttribute(hid_t object, const Location& at, const std::string& name,
                     const std::string& value) {
-    Handle type = makeStringType();
-    Handle space(H5Screate(H5S_SCALAR), H5Sclose);
     const char* data = value.c_str();
-    writeAttributeRaw(object, at, name, type.get(), space.get(), &data);
+    writeAttributeRaw(object, at, name, getStringType(), getScalarSpace(), &data);
 }
 
 void writeAttribute(hid_t object, const Location& at, const std::string& name,
                     const std::vector<std::string>& values) {
-    Handle type = makeStringType();
     Handle space = makeSpace({values.size()});
     std::vector<const char*> data;
     for (const std::string& v : values) data.push_back(v.c_str());
-    writeAttributeRaw(object, at, name, type.get(), space.get(), data.data());
+    writeAttributeRaw(object, at, name, getStringType(), space.get(), data.data());
 }
 
 void writeAttribute(hid_t object, const Location& at, const std::string& name, double value) {
-    Handle space(H5Screate(H5S_SCALAR), H5Sclose);
-    Handle attr(checkId(H5Acreate2(object, name.c_str(), H5T_IEEE_F64LE, space.get(), H5P_DEFAULT,
-                                   H5P_DEFAULT),
+    Handle attr(checkId(H5Acreate2(object, name.c_str(), H5T_IEEE_F64LE, getScalarSpace(),
+                                   H5P_DEFAULT, H5P_DEFAULT),
                         at, name, "cannot create attribute"),
                 H5Aclose);
     check(H5Awrite(attr.get(), H5T_NATIVE_DOUBLE, &value), at, name, "cannot write attribute");
@@ -274,11 +324,12 @@ namespace {
 void writeInts(hid_t object, const Location& at, const std::string& name,
                const std::vector<long>& values, bool scalar) {
     std::vector<int> ints(values.begin(), values.end());
-    Handle space = scalar ? Handle(H5Screate(H5S_SCALAR), H5Sclose) : makeSpace({values.size()});
-    Handle attr(checkId(H5Acreate2(object, name.c_str(), H5T_STD_I32LE, space.get(), H5P_DEFAULT,
-                                   H5P_DEFAULT),
-                        at, name, "cannot create attribute"),
-                H5Aclose);
+    const Handle space = scalar ? Handle() : makeSpace({values.size()});
+    Handle attr(
+        checkId(H5Acreate2(object, name.c_str(), H5T_STD_I32LE,
+                           scalar ? getScalarSpace() : space.get(), H5P_DEFAULT, H5P_DEFAULT),
+                at, name, "cannot create attribute"),
+        H5Aclose);
     check(H5Awrite(attr.get(), H5T_NATIVE_INT, ints.data()), at, name, "cannot write attribute");
 }
 }  // namespace
