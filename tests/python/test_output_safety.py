@@ -208,6 +208,16 @@ def check_special_files(cli, case, big):
     for target, kind, name in (("/dev/zero", "character device", "/dev/zero"), (fifo, "FIFO", "a FIFO")):
         setup = case.write_setup("special.xml", "special.h5", model=target)
         expect_refused(cli, case, [setup, "--quiet"], "is a " + kind, "%s as an include" % name)
+    # merge reads result files: a FIFO among them is refused, not waited on
+    merged = os.path.join(case.folder, "merged.h5")
+    try:
+        result = subprocess.run([cli, "merge", "-o", merged, fifo], capture_output=True, text=True,
+                                timeout=30)
+    except subprocess.TimeoutExpired:
+        fail("merge of a FIFO did not end within 30 s")
+    if result.returncode != 1 or "is a FIFO" not in result.stderr or os.path.exists(merged):
+        fail("merge of a FIFO: exit %d\n%s" % (result.returncode, result.stderr))
+    print("  a FIFO as a result file to merge: refused (exit 1)")
     os.remove(fifo)
     os.remove(os.path.join(case.folder, "special.xml"))
     env = dict(os.environ, JOINTKIN_MAX_TRIAL_MB="0")

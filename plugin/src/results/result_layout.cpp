@@ -5,6 +5,7 @@
 #include "jointkin/error.h"
 #include "jointkin/result_file.h"
 #include "jointkin/version.h"
+#include "support/input_file.h"
 
 namespace jointkin {
 namespace {
@@ -37,6 +38,7 @@ void writeRootAttributes(const h5::Location& root, const std::string& angleUnit)
 }
 
 h5::Handle openResultFile(const std::string& path) {
+    checkInputFile(path, InputKind::Result);  // a FIFO would block HDF5's open forever
     h5::Handle file = h5::openFile(path);
     const h5::Location root{file.get(), path, "/"};
     if (h5::readTextAttribute(root.id, root, "format").value_or("") != kFormatName)

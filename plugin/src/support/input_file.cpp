@@ -26,6 +26,8 @@ KindInfo describe(InputKind kind) {
             return {"a trial", "JOINTKIN_MAX_TRIAL_MB", 4096};
         case InputKind::Document:
             return {"an XML document", "JOINTKIN_MAX_XML_MB", 64};
+        case InputKind::Result:
+            return {"a result file", nullptr, 0};
     }
     return {"file", "", 0};
 }
@@ -43,6 +45,7 @@ const char* describeType(mode_t mode) {
 
 std::uint64_t findInputSizeLimit(InputKind kind) {
     const KindInfo info = describe(kind);
+    if (!info.variable) return UINT64_MAX;  // no limit
     const char* value = std::getenv(info.variable);
     if (!value || !*value) return info.defaultLimit_MiB * kMiB;
     const std::optional<long> mib = text::parseInteger(value);

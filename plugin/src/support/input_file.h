@@ -14,11 +14,13 @@ namespace jointkin {
 enum class InputKind {
     Trial,     ///< a marker trial (C3D, TRC, CSV, MAT); limit JOINTKIN_MAX_TRIAL_MB
     Document,  ///< a model, setup or XML include; limit JOINTKIN_MAX_XML_MB
+    Result,    ///< a jointkin result file read back (merge, resume); no size limit
 };
 
 /// The size limit of `kind` in bytes: the environment variable named above
 /// (whole MiB, > 0) when it is set, else 4096 MiB for a trial, 64 MiB for a
-/// document. An unreadable value is an Error naming the variable.
+/// document; a result file has none (a cohort's can be any size). An
+/// unreadable value is an Error naming the variable.
 std::uint64_t findInputSizeLimit(InputKind kind);
 
 /// Throws Error at `where` (whose file should be `path` or the document that
