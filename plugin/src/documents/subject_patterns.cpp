@@ -85,7 +85,10 @@ std::vector<std::pair<std::string, std::map<std::string, std::string>>> listPatt
 
 // The trial pattern of subject `id`: its {subject} fields filled in.
 std::string makeSubjectTrialPattern(std::string trialPattern, const std::string& id) {
-    for (size_t pos; (pos = trialPattern.find("{subject}")) != std::string::npos;)
+    // Search on after each id put in: an id that itself holds "{subject}"
+    // would otherwise be replaced again, forever (found by fuzz_setup_xml).
+    for (size_t pos = 0; (pos = trialPattern.find("{subject}", pos)) != std::string::npos;
+         pos += id.size())
         trialPattern.replace(pos, 9, id);
     return trialPattern;
 }
@@ -106,8 +109,13 @@ std::optional<std::string> findPatternTrialName(const std::string& trialPattern,
                                                 const ErrorContext& where) {
     const PathPattern pattern =
         makePathPattern(makeSubjectTrialPattern(trialPattern, subjectId), where);
+    // A path relative() cannot resolve (a name too long for the file system,
+    // say) is no match of the pattern; the file's own error comes when it is read.
+    std::error_code failed;
     const std::string relative =
-        std::filesystem::relative(std::filesystem::path(path), pattern.base).generic_string();
+        std::filesystem::relative(std::filesystem::path(path), pattern.base, failed)
+            .generic_string();
+    if (failed) return std::nullopt;
     std::smatch m;
     if (relative.empty() || !std::regex_match(relative, m, pattern.regex)) return std::nullopt;
     std::map<std::string, std::string> values;
