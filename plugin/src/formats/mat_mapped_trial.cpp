@@ -25,10 +25,6 @@
 namespace jointkin {
 namespace {
 
-constexpr std::uint32_t miINT8 = 1;
-constexpr std::uint32_t miDOUBLE = 9;
-constexpr std::uint32_t miMATRIX = 14;
-constexpr std::uint32_t miCOMPRESSED = 15;
 constexpr std::uint64_t kHeaderBytes = 128;
 
 // The bytes of a file mapped read-only; unmapped unless released.

@@ -36,22 +36,6 @@
 namespace jointkin {
 namespace {
 
-// Data types (MAT-File Format, table 1-1).
-constexpr std::uint32_t miINT8 = 1;
-constexpr std::uint32_t miUINT8 = 2;
-constexpr std::uint32_t miINT16 = 3;
-constexpr std::uint32_t miUINT16 = 4;
-constexpr std::uint32_t miINT32 = 5;
-constexpr std::uint32_t miUINT32 = 6;
-constexpr std::uint32_t miSINGLE = 7;
-constexpr std::uint32_t miDOUBLE = 9;
-constexpr std::uint32_t miINT64 = 12;
-constexpr std::uint32_t miUINT64 = 13;
-constexpr std::uint32_t miMATRIX = 14;
-constexpr std::uint32_t miCOMPRESSED = 15;
-constexpr std::uint32_t miUTF8 = 16;
-constexpr std::uint32_t miUTF16 = 17;
-constexpr std::uint32_t miUTF32 = 18;
 
 // Array classes (table 1-3) and the complex flag of the array flags.
 constexpr std::uint32_t mxCELL = 1;

@@ -10,9 +10,27 @@
 // Layout reference: MathWorks, "MAT-File Format" (version 5 MAT-files).
 #pragma once
 
+#include <cstdint>
 #include <string>
 
 namespace jointkin {
+
+// v5 data types (MAT-File Format, table 1-1), for every reader of v5 elements.
+constexpr std::uint32_t miINT8 = 1;
+constexpr std::uint32_t miUINT8 = 2;
+constexpr std::uint32_t miINT16 = 3;
+constexpr std::uint32_t miUINT16 = 4;
+constexpr std::uint32_t miINT32 = 5;
+constexpr std::uint32_t miUINT32 = 6;
+constexpr std::uint32_t miSINGLE = 7;
+constexpr std::uint32_t miDOUBLE = 9;
+constexpr std::uint32_t miINT64 = 12;
+constexpr std::uint32_t miUINT64 = 13;
+constexpr std::uint32_t miMATRIX = 14;
+constexpr std::uint32_t miCOMPRESSED = 15;
+constexpr std::uint32_t miUTF8 = 16;
+constexpr std::uint32_t miUTF16 = 17;
+constexpr std::uint32_t miUTF32 = 18;
 
 /// Which MAT-file format a header announces.
 enum class MatFileFormat {
