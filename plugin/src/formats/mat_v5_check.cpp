@@ -36,7 +36,6 @@
 namespace jointkin {
 namespace {
 
-
 // Array classes (table 1-3) and the complex flag of the array flags.
 constexpr std::uint32_t mxCELL = 1;
 constexpr std::uint32_t mxSTRUCT = 2;
