@@ -374,6 +374,20 @@ TEST(SetupTrialNames, AListedFileThatAPatternFindsIsNamedAsThePatternNamesIt) {
     EXPECT_EQ(listTrialNames(listed), (std::vector<std::string>{"jump", "jump_extra", "hop_fast"}));
 }
 
+TEST(SetupPatterns, AStaticPatternWithoutSubjectFieldIsAnErrorNamingIt) {
+    // Found by fuzz_setup_xml: {trial} alone in the static pattern gave no
+    // subject id, and std::map::at threw out of the reader (an abort).
+    const std::string dir = test::makeTestDir();
+    writeNamingSetup(dir, "");
+    const std::string path = dir + "/setup.xml";
+    std::string text = test::readTextFile(path);
+    const std::string from = "static=\"data/{subject}/static_trial.mat\"";
+    text.replace(text.find(from), from.size(), "static=\"data/s01/{trial}_dynamic.mat\"");
+    test::writeTextFile(path, text);
+    test::expectError([&] { readSetupFile(path); },
+                      {path + ":4:", "pattern '", "{trial}_dynamic.mat' has no {subject} field"});
+}
+
 TEST(SetupTrialNames, TwoTrialsOfASubjectWithOneNameAreAnErrorNamingBothFiles) {
     const std::string dir = test::makeTestDir();
     std::filesystem::create_directories(dir + "/other");

@@ -130,6 +130,11 @@ std::vector<SubjectSpec> discoverPatternSubjects(const std::string& staticPatter
                                                  const std::string& trialPattern,
                                                  const Element& at) {
     const PathPattern statics = makePathPattern(staticPattern, at.at("static"));
+    // The static pattern names the subjects: a {trial} field alone gives no
+    // id (found by fuzz_setup_xml: std::map::at threw out of the reader).
+    if (std::find(statics.fields.begin(), statics.fields.end(), "subject") == statics.fields.end())
+        throw Error(at.at("static"), "pattern '" + staticPattern +
+                                         "' has no {subject} field: it names each subject");
     std::vector<SubjectSpec> subjects;
     for (const auto& [file, values] : listPatternMatches(statics)) {
         SubjectSpec s;
