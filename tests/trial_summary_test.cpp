@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -113,6 +114,60 @@ TEST(SampleRate, IsTheSummaryRateFromTheMedianStep) {
     EXPECT_TRUE(std::isnan(trial.findSampleRate()));
     trial.time_s = {1};
     EXPECT_TRUE(std::isnan(trial.findSampleRate()));
+}
+
+// 1 / the median step by a full sort of a copy of the steps: the definition,
+// without the counting table or the partial sort of findTimeStepRate().
+double sortedMedianRate(const std::vector<double>& t) {
+    std::vector<double> steps;
+    for (size_t f = 0; f + 1 < t.size(); ++f) steps.push_back(t[f + 1] - t[f]);
+    std::sort(steps.begin(), steps.end());
+    const size_t half = steps.size() / 2;
+    const double median = steps.size() % 2 ? steps[half] : (steps[half - 1] + steps[half]) / 2;
+    return median > 0 ? 1 / median : std::numeric_limits<double>::quiet_NaN();
+}
+
+TEST(SampleRate, EqualsTheMedianOfTheSortedStepsToTheBit) {
+    MarkerTrial trial;
+    auto expectSorted = [&](const char* what) {
+        SCOPED_TRACE(what);
+        const double expected = sortedMedianRate(trial.time_s);
+        const double got = trial.findTimeStepRate();
+        EXPECT_TRUE(got == expected || (std::isnan(got) && std::isnan(expected)))
+            << got << " vs " << expected;
+    };
+    // Times f / rate and f * (1 / rate), odd and even step counts: their steps
+    // take 15-25 distinct values (the rounding of each time near it).
+    for (const double rate : {60.0, 100.0, 120.0, 250.0, 1000.0})
+        for (const size_t frames : {2u, 3u, 1000u, 1001u, 250000u, 250001u}) {
+            trial.time_s.resize(frames);
+            for (size_t f = 0; f < frames; ++f) trial.time_s[f] = static_cast<double>(f) / rate;
+            expectSorted("f / rate");
+            for (size_t f = 0; f < frames; ++f)
+                trial.time_s[f] = static_cast<double>(f) * (1 / rate);
+            expectSorted("f * (1 / rate)");
+        }
+    // Dropped frames, and a median that falls between two step values.
+    trial.time_s.clear();
+    for (int f = 0; f < 5000; ++f)
+        if (f % 7 != 3) trial.time_s.push_back(f / 250.0);
+    expectSorted("every 7th frame dropped");
+    trial.time_s = {0, 1, 2, 4, 6};
+    expectSorted("steps 1 1 2 2: the median between them");
+    // Jittered times: far more distinct steps than the table holds.
+    std::mt19937 random(7);
+    std::uniform_real_distribution<double> jitter(-1e-4, 1e-4);
+    trial.time_s.resize(20001);
+    for (size_t f = 0; f < trial.time_s.size(); ++f)
+        trial.time_s[f] = static_cast<double>(f) / 100 + jitter(random);
+    expectSorted("jittered");
+    // Exactly the table's limit of distinct steps and one more, either side of it.
+    for (const int distinct : {95, 96, 97, 200}) {
+        trial.time_s = {0};
+        for (int k = 0; k < 3 * distinct; ++k)
+            trial.time_s.push_back(trial.time_s.back() + 0.01 + 1e-6 * (k % distinct));
+        expectSorted("many distinct steps");
+    }
 }
 
 }  // namespace

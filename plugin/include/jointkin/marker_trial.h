@@ -52,7 +52,8 @@ struct MarkerTrial {
     double findSampleRate() const;
     /// 1 / the median of the time steps, Hz, so a few dropped frames do not
     /// move it. NaN with fewer than 2 frames or a median step that is not
-    /// positive. Cost: one copy of the steps and a partial sort.
+    /// positive. Cost: one pass over time_s for regularly sampled times;
+    /// a copy of the steps and a partial sort for jittered ones.
     double findTimeStepRate() const;
     /// Index of `label` in labels, or -1.
     int findMarker(const std::string& label) const;

@@ -1,7 +1,13 @@
 #include "jointkin/marker_trial.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <optional>
+#include <utility>
+#include <vector>
 
 #include "jointkin/error.h"
 #include "support/numbers.h"
@@ -25,19 +31,94 @@ double MarkerTrial::findSampleRate() const {
     return std::isfinite(rate_hz) ? rate_hz : findTimeStepRate();
 }
 
+namespace {
+
+// The steps t[f + 1] - t[f] of a regularly sampled trial take few distinct
+// values: each time is rounded to the spacing of doubles near it, so a step
+// is the true one plus or minus a few of those spacings, a handful of values
+// per power of two of t. They are counted here in a small open-addressing
+// table, in one pass and without a copy of the steps; the median is then read
+// off the counts in value order. The result is the value a sort of the steps
+// puts at that rank, so it equals the partial sort below. nullopt when the
+// steps have more distinct values than the table holds (jittered times) or a
+// NaN, which have no order to count in.
+class StepCounter {
+  public:
+    std::optional<double> findMedian(const double* t, size_t steps) {
+        for (size_t f = 0; f < steps; ++f) {
+            const double step = t[f + 1] - t[f];
+            if (step == lastStep_) {  // most steps repeat the one before
+                ++counts_[last_];
+                continue;
+            }
+            if (std::isnan(step) || !add(step)) return std::nullopt;
+        }
+        std::vector<std::pair<double, size_t>> sorted;
+        for (size_t i = 0; i < kSlots; ++i)
+            if (counts_[i] > 0) sorted.emplace_back(steps_[i], counts_[i]);
+        std::sort(sorted.begin(), sorted.end());
+        // The value a sort of the steps puts at `rank`.
+        auto valueAt = [&](size_t rank) {
+            size_t seen = 0;
+            for (const auto& [value, count] : sorted) {
+                seen += count;
+                if (rank < seen) return value;
+            }
+            return sorted.back().first;  // not reached: rank < steps
+        };
+        const size_t half = steps / 2;
+        return steps % 2 == 0 ? (valueAt(half) + valueAt(half - 1)) / 2 : valueAt(half);
+    }
+
+  private:
+    static constexpr size_t kSlots = 256;     // a power of two
+    static constexpr size_t kMaxValues = 96;  // keeps probe sequences short
+
+    // Counts `step` in its slot; false when the table is full.
+    bool add(double step) {
+        std::uint64_t bits;
+        std::memcpy(&bits, &step, sizeof bits);
+        for (size_t i = (bits * 0x9E3779B97F4A7C15ull) >> 56;; i = (i + 1) % kSlots) {
+            if (counts_[i] > 0 && steps_[i] == step) {
+                ++counts_[i];
+            } else if (counts_[i] == 0) {
+                if (++values_ > kMaxValues) return false;
+                steps_[i] = step;
+                counts_[i] = 1;
+            } else {
+                continue;
+            }
+            last_ = i;
+            lastStep_ = step;
+            return true;
+        }
+    }
+
+    std::array<double, kSlots> steps_{};
+    std::array<size_t, kSlots> counts_{};
+    size_t values_ = 0, last_ = 0;
+    double lastStep_ = kNaN;  // equal to no step
+};
+
+}  // namespace
+
 double MarkerTrial::findTimeStepRate() const {
     if (time_s.size() < 2) return kNaN;
-    std::vector<double> steps_s(time_s.size() - 1);
-    for (size_t f = 0; f + 1 < time_s.size(); ++f) steps_s[f] = time_s[f + 1] - time_s[f];
-    const size_t half = steps_s.size() / 2;
-    std::nth_element(steps_s.begin(), steps_s.begin() + static_cast<long>(half), steps_s.end());
-    double median_s = steps_s[half];
-    if (steps_s.size() % 2 == 0) {
-        const double below =
-            *std::max_element(steps_s.begin(), steps_s.begin() + static_cast<long>(half));
-        median_s = (median_s + below) / 2;
+    const size_t steps = time_s.size() - 1;
+    std::optional<double> median_s = StepCounter().findMedian(time_s.data(), steps);
+    if (!median_s) {
+        std::vector<double> steps_s(steps);
+        for (size_t f = 0; f < steps; ++f) steps_s[f] = time_s[f + 1] - time_s[f];
+        const size_t half = steps / 2;
+        std::nth_element(steps_s.begin(), steps_s.begin() + static_cast<long>(half), steps_s.end());
+        median_s = steps_s[half];
+        if (steps % 2 == 0) {
+            const double below =
+                *std::max_element(steps_s.begin(), steps_s.begin() + static_cast<long>(half));
+            median_s = (*median_s + below) / 2;
+        }
     }
-    return median_s > 0 ? 1 / median_s : kNaN;
+    return *median_s > 0 ? 1 / *median_s : kNaN;
 }
 
 void MarkerTrial::addMarker(const std::string& label, Eigen::Matrix3Xd positions_m) {
