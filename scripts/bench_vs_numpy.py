@@ -306,14 +306,17 @@ def run_kernel_bench(path):
 
 def kernel_row(kernel):
     """Row (e) of the issue's table: the kernel on one core, 1 M frames in memory."""
-    label = "(e) kernel, 1 M frames in memory, one core (streamed; resident)"
+    label = ("(e) kernel, 1 M frames in memory, one core (streamed lean; streamed with poses; "
+             "resident)")
     if not kernel:
         return (label, "n/a: no kernel_benchmark (-DJOINTKIN_BUILD_BENCHMARKS=ON)", "", "",
                 ">= 20 M frames/s")
     rates = kernel["rates"]
-    streamed = rates.get("BM_KneeKernelMillionFramesStreamed/1/real_time")
-    resident = rates.get("BM_KneeKernelMillionFramesResident/real_time")
-    cell = " ; ".join("%.1f M frames/s" % (r / 1e6) if r else "n/a" for r in (streamed, resident))
+    names = ("BM_KneeKernelMillionFramesStreamed/threads:1/poses:0/real_time",
+             "BM_KneeKernelMillionFramesStreamed/threads:1/poses:1/real_time",
+             "BM_KneeKernelMillionFramesResident/real_time")
+    cell = " ; ".join("%.1f M frames/s" % (rates[n] / 1e6) if rates.get(n) else "n/a"
+                      for n in names)
     return (label, cell, "", "", ">= 20 M frames/s")
 
 

@@ -92,13 +92,15 @@ BENCHMARK(BM_KneeKernelMillionFramesResident)->Unit(benchmark::kMillisecond)->Us
 
 // The same 1 M frames as a run computes them: streamed in blocks that a sink
 // takes as they are finished (here it only reads one value of each), so no
-// whole-trial output array is filled. Argument: threads.
+// whole-trial output array is filled. Arguments: threads, and 1 to fill the
+// blocks' poses (--poses) or 0 to leave them out (the default lean output).
 void BM_KneeKernelMillionFramesStreamed(benchmark::State& state) {
     constexpr long kFrames = 1000000;
     const Fixture& fx = getFixture();
     static const jointkin::MarkerTrial trial = fx.makeTrial(kFrames);
     jointkin::StreamOptions options;
     options.threads = static_cast<int>(state.range(0));
+    options.storePoses = state.range(1) != 0;
     double sum = 0;
     auto sink = [&](const jointkin::KinematicsBlock& block) { sum += block.joints[0].sets[0][0]; };
     jointkin::streamTrialKinematics(fx.model, fx.calibration, trial, options, sink);
@@ -108,10 +110,13 @@ void BM_KneeKernelMillionFramesStreamed(benchmark::State& state) {
     }
     state.counters["frames/s"] = benchmark::Counter(static_cast<double>(kFrames),
                                                     benchmark::Counter::kIsIterationInvariantRate);
+    state.SetLabel(options.storePoses ? "with poses" : "lean (no poses)");
 }
 BENCHMARK(BM_KneeKernelMillionFramesStreamed)
-    ->Arg(1)
-    ->Arg(2)
+    ->ArgNames({"threads", "poses"})
+    ->Args({1, 0})
+    ->Args({1, 1})
+    ->Args({2, 0})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

@@ -5,6 +5,7 @@
 #include <SimTKcommon.h>
 
 #include <array>
+#include <cmath>
 #include <optional>
 #include <string>
 #include <vector>
@@ -59,5 +60,11 @@ SimTK::Rotation calcRotationFromAngles(const SimTK::Vec3& q, const RotationSeque
 /// True when the middle angle q2 (in its principal range) is within
 /// `margin_rad` of the singular value: +-pi/2 for Cardan, 0 or pi for Euler.
 bool isNearGimbalLock(double q2, const RotationSequence& sequence, double margin_rad);
+/// The same for a sequence that `isEuler` or not: inline, for loops over
+/// frames.
+inline bool isNearGimbalLock(double q2, bool isEuler, double margin_rad) {
+    if (isEuler) return q2 <= margin_rad || q2 >= SimTK::Pi - margin_rad;
+    return std::abs(q2) >= SimTK::Pi / 2 - margin_rad;
+}
 
 }  // namespace jointkin

@@ -90,7 +90,7 @@ void calcThreeMarkerPoseColumns(TriadColumns& triad, double sinMinAngle, PoseCol
 
 JOINTKIN_VECTOR_CLONES
 void composePoseColumns(const PoseColumns& X_GcsLcs, const SimTK::Transform& X_LcsAcs,
-                        PoseColumns& X_GcsAcs) {
+                        PoseColumns& X_GcsAcs, bool withOrigins) {
     const long n = X_GcsLcs.n;
     X_GcsAcs.resize(n);
     const SimTK::Mat33& C = X_LcsAcs.R();
@@ -102,6 +102,7 @@ void composePoseColumns(const PoseColumns& X_GcsLcs, const SimTK::Transform& X_L
             const double C0 = C(0, j), C1 = C(1, j), C2 = C(2, j);
             for (long f = 0; f < n; ++f) A[f] = L0[f] * C0 + L1[f] * C1 + L2[f] * C2;
         }
+        if (!withOrigins) continue;
         const double* pL = X_GcsLcs.p(i);
         double* pA = X_GcsAcs.p(i);
         for (long f = 0; f < n; ++f) pA[f] = pL[f] + (L0[f] * c[0] + L1[f] * c[1] + L2[f] * c[2]);

@@ -63,9 +63,11 @@ void calcThreeMarkerPoseColumns(TriadColumns& triad, double sinMinAngle, PoseCol
                                 unsigned char* flags);
 
 /// X_GcsAcs = X_GcsLcs * X_LcsAcs for every frame (Simbody's Transform
-/// compose: R_GcsLcs * R_LcsAcs, p_GcsLcs + R_GcsLcs * p_LcsAcs).
+/// compose: R_GcsLcs * R_LcsAcs, p_GcsLcs + R_GcsLcs * p_LcsAcs). Without
+/// `withOrigins` only the rotations are computed (the joint angles need no
+/// more) and X_GcsAcs's origins are left as they were.
 void composePoseColumns(const PoseColumns& X_GcsLcs, const SimTK::Transform& X_LcsAcs,
-                        PoseColumns& X_GcsAcs);
+                        PoseColumns& X_GcsAcs, bool withOrigins = true);
 
 /// p_GcsL = X_GcsLcs * p_LcsL for every frame, written row-major (frame,
 /// x/y/z) to p_GcsL[3 * f + c].

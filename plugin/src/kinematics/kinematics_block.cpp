@@ -128,6 +128,24 @@ void calcAngleColumns(const AngleConvention& convention, KinematicsWorkspace& ws
     convention.calcAngles(ws.R.data(), static_cast<size_t>(n), q, ws.scratch);
 }
 
+// Sets `bit` in the flags of the valid frames whose raw angles q lie within
+// `margin_rad` of the convention's singularity. A sequence's test runs
+// inline in one loop, without a virtual call per frame.
+void flagNearSingularities(const AngleConvention& convention, const double* q, long n,
+                           double margin_rad, unsigned char bit, unsigned char* flags) {
+    if (const auto* sequence = dynamic_cast<const SequenceConvention*>(&convention)) {
+        const bool euler = sequence->getSequence().isEuler();
+        for (long f = 0; f < n; ++f) {
+            const bool near = isNearGimbalLock(q[3 * f + 1], euler, margin_rad);
+            if (isJointValid(flags[f]) && near) flags[f] |= bit;
+        }
+        return;
+    }
+    for (long f = 0; f < n; ++f)
+        if (isJointValid(flags[f]) && convention.isNearSingularity(q + 3 * f, margin_rad))
+            flags[f] |= bit;
+}
+
 // Frames [begin, begin + n) of the block, which starts at block.begin.
 void calcKinematicsTile(const Model& model, const Calibration& calibration,
                         const MarkerColumnsSource& markers, long begin, long n,
@@ -140,7 +158,8 @@ void calcKinematicsTile(const Model& model, const Calibration& calibration,
         calcTechnicalPoseColumns(c.technical ? *c.technical : *model.segments[s].technical, markers,
                                  begin, n, ws, segment.flags.data() + t,
                                  segment.fitResidual_m.data() + t);
-        composePoseColumns(ws.X_GcsLcs, c.X_LcsAcs, ws.X_GcsAcs[s]);
+        // Lean output reads only the rotations of X_GcsAcs (for the angles).
+        composePoseColumns(ws.X_GcsLcs, c.X_LcsAcs, ws.X_GcsAcs[s], !segment.X_GcsAcs.empty());
         if (!segment.X_GcsAcs.empty())
             storePoseColumns(ws.X_GcsAcs[s], segment.X_GcsAcs.data() + t);
         for (size_t l = 0; l < calibration.carriedLandmarks.size(); ++l) {
@@ -166,11 +185,8 @@ void calcKinematicsTile(const Model& model, const Calibration& calibration,
             const AngleSetDef& set = def.angleSets[k];
             double* q = block.joints[j].sets[k].data() + 3 * t;
             calcAngleColumns(*set.convention, ws, q);
-            const auto gimbalBit = static_cast<unsigned char>(1u << (kJointGimbalBit0 + k));
-            for (long f = 0; f < n; ++f)
-                if (isJointValid(flags[f]) &&
-                    set.convention->isNearSingularity(q + 3 * f, set.gimbalMargin_rad))
-                    flags[f] |= gimbalBit;
+            flagNearSingularities(*set.convention, q, n, set.gimbalMargin_rad,
+                                  static_cast<unsigned char>(1u << (kJointGimbalBit0 + k)), flags);
         }
     }
 }
@@ -315,44 +331,57 @@ void streamTrialKinematics(const Model& model, const Calibration& calibration,
     }
 
     // Each worker takes the next block, computes it, then waits for its turn
-    // to finish it and hand it on: blocks leave in frame order.
+    // to finish it and hand it on: blocks leave in frame order. The turn is
+    // the only thing under the lock: the worker whose turn it is finishes and
+    // hands on its block unlocked (no other worker has that turn), so the
+    // others start and compute their next blocks meanwhile. Holding the lock
+    // through the hand-on, which writes the block, kept a worker that wanted
+    // its next block waiting for the write.
     std::atomic<long> next{0};
+    std::atomic<bool> failed{false};
     std::mutex mutex;
     std::condition_variable turn;
     long finishing = 0;  // the block whose turn it is
     std::exception_ptr failure;
+    auto fail = [&](std::exception_ptr e) {
+        {
+            std::lock_guard<std::mutex> lock(mutex);
+            if (!failure) failure = e;
+            failed = true;
+        }
+        turn.notify_all();
+    };
     auto work = [&] {
         static thread_local KinematicsBlock block;
         for (;;) {
             const long b = next.fetch_add(1);
-            if (b >= blocks) return;
-            {
-                std::lock_guard<std::mutex> lock(mutex);
-                if (failure) return;
-            }
+            if (b >= blocks || failed) return;
             const long begin = b * size;
             try {
                 calcKinematicsBlock(model, calibration, markers, begin, std::min(size, n - begin),
                                     block, options.storePoses);
             } catch (...) {
-                std::lock_guard<std::mutex> lock(mutex);
-                if (!failure) failure = std::current_exception();
-                turn.notify_all();
+                fail(std::current_exception());
                 return;
             }
-            std::unique_lock<std::mutex> lock(mutex);
-            turn.wait(lock, [&] { return finishing == b || failure; });
-            if (failure) return;
+            {
+                std::unique_lock<std::mutex> lock(mutex);
+                turn.wait(lock, [&] { return finishing == b || failed; });
+                if (failed) return;
+            }
             try {
                 finishKinematicsBlock(model, block, carry);
                 sink(block);
                 if (progress) progress(block.begin + block.count, n);
             } catch (...) {
-                failure = std::current_exception();
+                fail(std::current_exception());
+                return;
             }
-            ++finishing;
+            {
+                std::lock_guard<std::mutex> lock(mutex);
+                ++finishing;
+            }
             turn.notify_all();
-            if (failure) return;
         }
     };
     std::vector<std::thread> pool;

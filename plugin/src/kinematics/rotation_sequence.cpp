@@ -103,8 +103,7 @@ SimTK::Rotation calcRotationFromAngles(const SimTK::Vec3& q, const RotationSeque
 }
 
 bool isNearGimbalLock(double q2, const RotationSequence& sequence, double margin_rad) {
-    if (sequence.isEuler()) return q2 <= margin_rad || q2 >= SimTK::Pi - margin_rad;
-    return std::abs(q2) >= SimTK::Pi / 2 - margin_rad;
+    return isNearGimbalLock(q2, sequence.isEuler(), margin_rad);
 }
 
 }  // namespace jointkin
