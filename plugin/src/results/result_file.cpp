@@ -60,8 +60,11 @@ void writePose(const h5::Location& at, const std::string& name, const SimTK::Tra
 // The joint and segment datasets of one trial, written block by block.
 class TrialStreamImpl final : public TrialStream {
   public:
+    /// `time_s`: the trial's `frames` times, read block by block as they are
+    /// written (it must outlive the stream).
     TrialStreamImpl(ResultFile::Impl& file, const h5::Location& at, const Model& model,
-                    const Calibration& calibration, long frames, long blockFrames);
+                    const Calibration& calibration, const double* time_s, long frames,
+                    long blockFrames);
     ~TrialStreamImpl() override;
     void write(const KinematicsBlock& block) override;
 
@@ -71,6 +74,8 @@ class TrialStreamImpl final : public TrialStream {
     long next_ = 0;
     double scale_;
     bool poses_;
+    const double* time_s_;
+    h5::RowWriter time_;
     struct Segment {
         h5::RowWriter flags, residual, poses;
         bool fitted = false;
@@ -200,15 +205,21 @@ struct ResultFile::Impl {
 namespace {
 
 TrialStreamImpl::TrialStreamImpl(ResultFile::Impl& file, const h5::Location& at, const Model& model,
-                                 const Calibration& calibration, long frames, long blockFrames)
+                                 const Calibration& calibration, const double* time_s, long frames,
+                                 long blockFrames)
     : file_(file),
       frames_(frames),
       blockFrames_(blockFrames),
       scale_(1 / radiansPer(file.options.angleUnit)),
-      poses_(file.options.writePoses) {
+      poses_(file.options.writePoses),
+      time_s_(time_s) {
     const auto n = static_cast<hsize_t>(frames);
     const auto chunk = static_cast<hsize_t>(blockFrames);
     const int gzip = file.options.gzip;
+    // Written a block at a time with the angles: one whole write of a long
+    // trial's time (8 MB a million frames) held up the start of its kernel.
+    time_ = h5::RowWriter(at, "time", H5T_IEEE_F64LE, {n}, chunk, gzip);
+    h5::writeAttribute(time_.get(), at, "units", std::string("s"));
     h5::Handle keepSegments;
     const h5::Location segmentsAt = h5::makeChild(at, "segments", keepSegments);
     segments_.resize(model.segments.size());
@@ -274,6 +285,7 @@ TrialStreamImpl::~TrialStreamImpl() {
     // one global state (not thread-safe), so it takes the file's lock too.
     // Unlocked, a worker closing its trial raced the other subjects' writes.
     std::lock_guard<std::mutex> lock(file_.mutex);
+    time_ = h5::RowWriter();
     segments_.clear();
     joints_.clear();
     landmarks_.clear();
@@ -292,6 +304,7 @@ void TrialStreamImpl::write(const KinematicsBlock& block) {
         std::lock_guard<std::mutex> lock(file_.mutex);
         writer.write(row, rows, data);
     };
+    put(time_, time_s_ + block.begin);
     for (size_t s = 0; s < segments_.size(); ++s) {
         const KinematicsBlock::Segment& from = block.segments[s];
         Segment& to = segments_[s];
@@ -486,11 +499,9 @@ std::unique_ptr<TrialStream> ResultFile::beginTrial(const std::string& subject,
     h5::writeAttribute(at.id, at, "rate_hz", markers.findSampleRate());
     h5::writeAttribute(at.id, at, "rate_source", markers.rateSource);
     for (const auto& [name, value] : trial.processing) h5::writeAttribute(at.id, at, name, value);
-    h5::Handle timeSet;
-    h5::writeDoubles(at, "time", {n}, markers.time_s.data(), &timeSet);
-    h5::writeAttribute(timeSet.get(), at, "units", std::string("s"));
     return std::make_unique<TrialStreamImpl>(m, at, *open.model, open.calibration,
-                                             static_cast<long>(n), blockFrames);
+                                             markers.time_s.data(), static_cast<long>(n),
+                                             blockFrames);
 }
 
 void ResultFile::finishSubject(const std::string& subject, const std::string& staticDigest,
