@@ -6,6 +6,7 @@
 
 #include <string>
 
+#include "jointkin/mat_mapped_trial.h"
 #include "support/test_support.h"
 
 namespace jointkin {
@@ -75,6 +76,25 @@ TEST(Xxh3, FileDigestMatchesXxhsum) {
 TEST(Sha256, UnreadableFileIsAnErrorNamingIt) {
     const std::string path = test::makeTestDir() + "/missing.bin";
     test::expectError([&] { calcFileSha256(path); }, {path, "cannot open"});
+}
+
+// The digest of bytes in memory, and of a file's mapping (how a run hashes a
+// trial it reads in place), are the external tools' digests of those bytes.
+TEST(Digest, OfBytesAndOfAMappedFileMatchesXxhsumAndSha256sum) {
+    const std::string bytes = makeLongBytes();
+    EXPECT_EQ(calcDigest(bytes.data(), bytes.size(), Checksum::Xxh3), kXxh3LongBytes);
+    EXPECT_EQ(calcDigest(bytes.data(), bytes.size(), Checksum::Sha256), kSha256LongBytes);
+    EXPECT_EQ(calcDigest("abc", 3, Checksum::Xxh3), test::kXxh3Abc);
+    EXPECT_EQ(calcDigest("", 0, Checksum::Sha256), kSha256Empty);
+    const std::string dir = test::makeTestDir();
+    test::writeTextFile(dir + "/long.bin", bytes);
+    const std::shared_ptr<const MappedFile> file = MappedFile::open(dir + "/long.bin");
+    ASSERT_TRUE(file);
+    ASSERT_EQ(file->size(), bytes.size());
+    EXPECT_EQ(calcDigest(file->data(), file->size(), Checksum::Xxh3), kXxh3LongBytes);
+    EXPECT_EQ(calcDigest(file->data(), file->size(), Checksum::Sha256), kSha256LongBytes);
+    EXPECT_FALSE(MappedFile::open(dir + "/missing.bin"));
+    EXPECT_FALSE(MappedFile::open(dir));  // not a regular file
 }
 
 }  // namespace

@@ -13,6 +13,7 @@
 #include <utility>
 #include <vector>
 
+#include "jointkin/checksum.h"
 #include "jointkin/kinematics_block.h"
 #include "jointkin/mat_mapped_trial.h"
 #include "jointkin/model_xml.h"
@@ -323,8 +324,10 @@ TEST(MappedMatTrial, ARunOfTheMappedFileEqualsARunOfItsCompressedCopy) {
                             "/unused.h5\" poses=\"true\"/>\n  <MarkerMap>\n" + map +
                             "  </MarkerMap>\n" + subjects + "</JointkinSetup>\n");
     const std::string out = dir + "/out.h5";
-    const test::CliResult run =
-        test::runCli({"run", dir + "/setup.xml", "--out", out, "--poses", "--quiet"});
+    // One subject at a time on two threads: the digests and the cluster
+    // checks run beside the kernel, hashed from the mapping for `mapped`.
+    const test::CliResult run = test::runCli({"run", dir + "/setup.xml", "--out", out, "--poses",
+                                              "--quiet", "--jobs", "1", "--threads", "2"});
     ASSERT_EQ(run.exitCode, 0) << run.out << run.err;
     const test::H5Id file = test::openFile(out);
     ASSERT_TRUE(file.isValid());
@@ -349,6 +352,14 @@ TEST(MappedMatTrial, ARunOfTheMappedFileEqualsARunOfItsCompressedCopy) {
             << set;
     EXPECT_EQ(test::readDoublesAttribute(file.get(), a, "rate_hz"),
               test::readDoublesAttribute(file.get(), b, "rate_hz"));
+    // Each file's digest is the one of its bytes read from disk
+    // (calcFileDigest: xxhsum's, checksum_test), mapped or not.
+    EXPECT_EQ(test::readStringAttribute(file.get(), a, "source_xxh3"),
+              jointkin::calcFileDigest(plain.path, jointkin::Checksum::Xxh3));
+    EXPECT_EQ(test::readStringAttribute(file.get(), b, "source_xxh3"),
+              jointkin::calcFileDigest(zlib.path, jointkin::Checksum::Xxh3));
+    EXPECT_EQ(test::readStringAttribute(file.get(), "subjects/mapped", "static_xxh3"),
+              jointkin::calcFileDigest(dir + "/static.mat", jointkin::Checksum::Xxh3));
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 // (libxxhash) by default, SHA-256 (OpenSSL's libcrypto) where asked.
 #pragma once
 
+#include <cstddef>
 #include <optional>
 #include <string>
 
@@ -23,6 +24,10 @@ std::optional<Checksum> parseChecksum(const std::string& text);
 /// its canonical big-endian form; 64 for SHA-256). Throws Error naming the
 /// file if it cannot be opened or read.
 std::string calcFileDigest(const std::string& path, Checksum checksum);
+
+/// The digest of `size` bytes at `data` (a mapped file), as calcFileDigest()
+/// gives it for a file of those bytes.
+std::string calcDigest(const void* data, size_t size, Checksum checksum);
 
 /// SHA-256 of a file's bytes as lowercase hex, read in blocks of 1 MiB.
 /// Throws Error naming the file if it cannot be opened or read.

@@ -15,6 +15,27 @@
 
 namespace jointkin {
 
+/// A file's bytes mapped read-only from the page cache, shared by the trial
+/// that reads its markers there and the digest that hashes them: each page
+/// is mapped once, and no second read copies the file.
+class MappedFile {
+  public:
+    /// `path` mapped whole, or nullptr when it cannot be (not a regular file,
+    /// shorter than a .mat header, or mmap refused).
+    static std::shared_ptr<const MappedFile> open(const std::string& path);
+    ~MappedFile();
+    MappedFile(const MappedFile&) = delete;
+    MappedFile& operator=(const MappedFile&) = delete;
+
+    const unsigned char* data() const { return static_cast<const unsigned char*>(data_); }
+    size_t size() const { return size_; }
+
+  private:
+    MappedFile(void* data, size_t size) : data_(data), size_(size) {}
+    void* data_;
+    size_t size_;
+};
+
 /// A .mat v5 trial imported by `spec` whose markers stay in the mapped file.
 /// fillColumns() gives exactly the doubles importTrial() would have stored:
 /// the unit scale, the NaN rule (a sample with any NaN coordinate is NaN in
@@ -29,6 +50,14 @@ class MappedMatTrial final : public MarkerColumnsSource {
     /// doubles. Throws the Error importTrial() would throw for a bad file,
     /// unit or marker map.
     static std::unique_ptr<MappedMatTrial> open(const std::string& path, const ImportSpec& spec);
+    /// The file open() maps for `path` and `spec`, or nullptr when the mapped
+    /// path cannot apply by the file's format or `spec`'s processing alone.
+    /// Mapping first lets a caller hash the file while open() reads it.
+    static std::shared_ptr<const MappedFile> mapFile(const std::string& path,
+                                                     const ImportSpec& spec);
+    /// open() of the file mapFile() mapped (nullptr gives nullptr).
+    static std::unique_ptr<MappedMatTrial> open(const std::string& path, const ImportSpec& spec,
+                                                std::shared_ptr<const MappedFile> file);
     ~MappedMatTrial() override;
     MappedMatTrial(const MappedMatTrial&) = delete;
     MappedMatTrial& operator=(const MappedMatTrial&) = delete;
@@ -43,12 +72,11 @@ class MappedMatTrial final : public MarkerColumnsSource {
   private:
     MappedMatTrial() = default;
 
-    MarkerTrial trial_;    // no positions
-    void* map_ = nullptr;  // the whole file
-    size_t mapBytes_ = 0;
-    std::vector<const double*> x_;  // per marker its x column; y and z follow it
-    double scale_ = 1;              // metres per file unit
-    Eigen::Matrix3d R_NewOld_;      // the lab-axes rotation
+    MarkerTrial trial_;                       // no positions
+    std::shared_ptr<const MappedFile> file_;  // the whole file
+    std::vector<const double*> x_;            // per marker its x column; y and z follow it
+    double scale_ = 1;                        // metres per file unit
+    Eigen::Matrix3d R_NewOld_;                // the lab-axes rotation
     bool identity_ = true;
 };
 

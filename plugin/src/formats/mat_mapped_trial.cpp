@@ -27,35 +27,6 @@ namespace {
 
 constexpr std::uint64_t kHeaderBytes = 128;
 
-// The bytes of a file mapped read-only; unmapped unless released.
-struct Mapping {
-    void* data = nullptr;
-    size_t bytes = 0;
-    Mapping() = default;
-    Mapping(const Mapping&) = delete;
-    Mapping& operator=(const Mapping&) = delete;
-    ~Mapping() {
-        if (data) munmap(data, bytes);
-    }
-};
-
-bool mapFile(const std::string& path, Mapping& mapping) {
-    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
-    if (fd < 0) return false;
-    struct stat st {};
-    if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode) ||
-        static_cast<std::uint64_t>(st.st_size) < kHeaderBytes) {
-        ::close(fd);
-        return false;
-    }
-    mapping.bytes = static_cast<size_t>(st.st_size);
-    void* data = mmap(nullptr, mapping.bytes, PROT_READ, MAP_PRIVATE, fd, 0);
-    ::close(fd);  // the mapping keeps the file
-    if (data == MAP_FAILED) return false;
-    mapping.data = data;
-    return true;
-}
-
 // One data element of the mapped file: its type, data and where the next
 // element of its parent starts.
 struct Element {
@@ -141,22 +112,52 @@ std::optional<std::map<std::string, Element>> findVariableData(const unsigned ch
 
 }  // namespace
 
-std::unique_ptr<MappedMatTrial> MappedMatTrial::open(const std::string& path,
-                                                     const ImportSpec& spec) {
+std::shared_ptr<const MappedFile> MappedFile::open(const std::string& path) {
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
+    if (fd < 0) return nullptr;
+    struct stat st {};
+    if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode) ||
+        static_cast<std::uint64_t>(st.st_size) < kHeaderBytes) {
+        ::close(fd);
+        return nullptr;
+    }
+    const auto size = static_cast<size_t>(st.st_size);
+    void* data = mmap(nullptr, size, PROT_READ, MAP_PRIVATE, fd, 0);
+    ::close(fd);  // the mapping keeps the file
+    if (data == MAP_FAILED) return nullptr;
+    return std::shared_ptr<const MappedFile>(new MappedFile(data, size));
+}
+
+MappedFile::~MappedFile() {
+    munmap(data_, size_);
+}
+
+std::shared_ptr<const MappedFile> MappedMatTrial::mapFile(const std::string& path,
+                                                          const ImportSpec& spec) {
     const TrialFormatInfo* format = findTrialFormat(path);
     if (!format || format->read != readMatTrial || spec.processing.gapFillMaxFrames > 0 ||
         spec.processing.lowpassCutoff_hz > 0)
         return nullptr;
     // Refuses a FIFO or device before any open, as the reader does.
     checkInputFile(path, InputKind::Trial);
+    return MappedFile::open(path);
+}
+
+std::unique_ptr<MappedMatTrial> MappedMatTrial::open(const std::string& path,
+                                                     const ImportSpec& spec) {
+    return open(path, spec, mapFile(path, spec));
+}
+
+std::unique_ptr<MappedMatTrial> MappedMatTrial::open(const std::string& path,
+                                                     const ImportSpec& spec,
+                                                     std::shared_ptr<const MappedFile> mapping) {
+    if (!mapping) return nullptr;
     // Version 0x0100 written little-endian ("IM"): a v7.3 file says 0x0200.
-    Mapping mapping;
-    if (!mapFile(path, mapping)) return nullptr;
-    const auto* file = static_cast<const unsigned char*>(mapping.data);
+    const unsigned char* file = mapping->data();
     if (file[124] != 0x00 || file[125] != 0x01 || file[126] != 'I' || file[127] != 'M')
         return nullptr;
     const std::optional<std::map<std::string, Element>> data =
-        findVariableData(file, mapping.bytes);
+        findVariableData(file, mapping->size());
     if (!data) return nullptr;
 
     // Every check of the reader, and the import's renames.
@@ -167,7 +168,15 @@ std::unique_ptr<MappedMatTrial> MappedMatTrial::open(const std::string& path,
     std::unique_ptr<MappedMatTrial> mapped(new MappedMatTrial);
     options.rate_hz = spec.rate_hz;
     options.rateWhere = spec.rateWhere;
-    mapped->trial_ = readMatV5Trial(path, options, false);
+    // `time` from the mapping too, when it is stored as plain doubles.
+    const double* time = nullptr;
+    size_t timeCount = 0;
+    if (const auto it = data->find("time"); it != data->end() && it->second.type == miDOUBLE &&
+                                            it->second.dataAt % alignof(double) == 0) {
+        time = reinterpret_cast<const double*>(file + it->second.dataAt);
+        timeCount = it->second.bytes / sizeof(double);
+    }
+    mapped->trial_ = readMatV5Trial(path, options, false, time, timeCount);
     applySetupRate(options, mapped->trial_);
     const size_t n = mapped->trial_.time_s.size();
     for (const std::string& label : mapped->trial_.labels) {
@@ -182,15 +191,11 @@ std::unique_ptr<MappedMatTrial> MappedMatTrial::open(const std::string& path,
     for (int i = 0; i < 3; ++i)
         for (int j = 0; j < 3; ++j) mapped->R_NewOld_(i, j) = spec.R_LabFile[i][j];
     mapped->identity_ = mapped->R_NewOld_ == Eigen::Matrix3d::Identity();
-    mapped->map_ = mapping.data;
-    mapped->mapBytes_ = mapping.bytes;
-    mapping.data = nullptr;
+    mapped->file_ = std::move(mapping);
     return mapped;
 }
 
-MappedMatTrial::~MappedMatTrial() {
-    if (map_) munmap(map_, mapBytes_);
-}
+MappedMatTrial::~MappedMatTrial() = default;
 
 void MappedMatTrial::fillColumns(int marker, long begin, long count, double* x, double* y,
                                  double* z) const {

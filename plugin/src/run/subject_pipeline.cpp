@@ -31,27 +31,14 @@ std::string formatMillimetres(double metres) {
     return out.str();
 }
 
-// Checksums of a subject's files: on a core of their own while this one
-// reads when the subject has cores to spare (`onTheSide`), else in this
-// thread when the digests are asked for. With every core running a subject
-// (--jobs = cores), a thread of their own only queued behind the other
-// subjects and kept this one waiting for it.
-std::future<std::vector<std::string>> startChecksums(const SubjectSpec& subject, Checksum checksum,
-                                                     bool onTheSide) {
-    std::vector<std::string> paths = {subject.staticPath};
-    for (const TrialSpec& t : subject.trials) paths.push_back(t.path);
-    const auto policy = onTheSide ? std::launch::async : std::launch::deferred;
-    return std::async(policy, [paths, checksum] {
-        std::vector<std::string> digests;
-        for (const std::string& path : paths) {
-            try {
-                digests.push_back(path.empty() ? "" : calcFileDigest(path, checksum));
-            } catch (const Error&) {
-                digests.push_back("");  // the reader reports the unreadable file
-            }
-        }
-        return digests;
-    });
+// The digest of an input file for its subject's record, or "" when it cannot
+// be read (the reader reports that).
+std::string digestOrEmpty(const std::string& path, Checksum checksum) {
+    try {
+        return path.empty() ? "" : calcFileDigest(path, checksum);
+    } catch (const Error&) {
+        return "";
+    }
 }
 
 }  // namespace
@@ -85,8 +72,6 @@ std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpe
     subject.resumeKey = output.resumeKey;
     bool begun = false;
     try {
-        std::future<std::vector<std::string>> checksums =
-            startChecksums(spec, setup.checksum, output.stream.threads > 1);
         const Model& model = setup.modelFor(spec);
         subject.staticMarkers = &work->staticTrial;
         subject.staticSource.path = spec.staticPath;
@@ -114,19 +99,49 @@ std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpe
         begun = true;
         ImportSpec importSpec = makeImportSpec(setup, spec);
         importSpec.readThreads = output.stream.threads;
+        const std::string staticDigest = digestOrEmpty(spec.staticPath, setup.checksum);
+        std::vector<std::string> trialDigests;
+        // With a core to spare for this subject (`onTheSide`), the digest and
+        // the cluster check of each trial run beside its reading and kernel.
+        // With every core running a subject (--jobs = cores) threads of their
+        // own would only queue behind the other subject, so they run in this
+        // one.
+        const bool onTheSide = output.stream.threads > 1;
         for (const TrialSpec& t : spec.trials) {
             // One trial's markers at a time: the next import reuses nothing of it.
             // An uncompressed v5 .mat imported without whole-trajectory steps
             // stays in the page cache, converted a tile at a time; any other
             // trial is read into memory.
-            std::unique_ptr<MappedMatTrial> mapped = MappedMatTrial::open(t.path, importSpec);
+            // The trial's digest, beside the rest (with a core to spare): from
+            // the mapping when the trial is read in place, so its pages are
+            // mapped once and no second read copies the file; hashing from
+            // the start also overlaps the parsing of the file.
+            const std::shared_ptr<const MappedFile> file =
+                MappedMatTrial::mapFile(t.path, importSpec);
+            auto digest = [&t, &setup, file] {
+                return file ? calcDigest(file->data(), file->size(), setup.checksum)
+                            : digestOrEmpty(t.path, setup.checksum);
+            };
+            std::future<std::string> digestSide;
+            if (onTheSide) digestSide = std::async(std::launch::async, digest);
+            std::unique_ptr<MappedMatTrial> mapped = MappedMatTrial::open(t.path, importSpec, file);
             ImportedTrial imported;
             if (!mapped) imported = importTrial(t.path, importSpec, callbacks.warn);
             const MarkerTrialColumns inMemory(imported.trial);
             const MarkerColumnsSource& markers =
                 mapped ? static_cast<const MarkerColumnsSource&>(*mapped) : inMemory;
-            if (!spec.staticPath.empty())  // a model without a static trial has no clusters
-                checkClusterDistances(model, work->staticTrial, markers);
+            // The unit check of the clusters reads 64 frames spread over the
+            // trial; in a mapped file each faults pages of its own. Beside the
+            // kernel too.
+            auto checkClusters = [&] {
+                if (!spec.staticPath.empty())  // a model without a static trial has no clusters
+                    checkClusterDistances(model, work->staticTrial, markers);
+            };
+            std::future<void> clustersSide;
+            if (onTheSide)
+                clustersSide = std::async(std::launch::async, checkClusters);
+            else
+                checkClusters();
             TrialResult& trial = subject.trials.emplace_back();
             trial.name = t.name;
             trial.source.path = t.path;
@@ -136,17 +151,26 @@ std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpe
                 output.file.beginTrial(spec.id, trial, output.stream.blockFrames);
             StreamOptions streamOptions = output.stream;
             streamOptions.storePoses = setup.writePoses;
-            streamTrialKinematics(
-                model, subject.calibration, markers, streamOptions,
-                [&](const KinematicsBlock& block) {
-                    if (output.shouldStop && output.shouldStop()) throw Interrupted{};
-                    stream->write(block);
-                    trial.summary.add(block);
-                },
-                [&](long done, long total) {
-                    if (reportFrames && callbacks.progress)
-                        callbacks.progress(spec.id, t.name, done, total);
-                });
+            try {
+                streamTrialKinematics(
+                    model, subject.calibration, markers, streamOptions,
+                    [&](const KinematicsBlock& block) {
+                        if (output.shouldStop && output.shouldStop()) throw Interrupted{};
+                        stream->write(block);
+                        trial.summary.add(block);
+                    },
+                    [&](long done, long total) {
+                        if (reportFrames && callbacks.progress)
+                            callbacks.progress(spec.id, t.name, done, total);
+                    });
+            } catch (...) {
+                // A failed cluster check is the error to report: it is the
+                // cause, and it came first when the check ran first.
+                if (clustersSide.valid()) clustersSide.get();
+                throw;
+            }
+            if (clustersSide.valid()) clustersSide.get();
+            trialDigests.push_back(digestSide.valid() ? digestSide.get() : digest());
             MarkerTrial& kept = work->trials.emplace_back();  // time and unit, for reports
             MarkerTrial done = mapped ? mapped->releaseTrial() : std::move(imported.trial);
             kept.sourceFile = done.sourceFile;
@@ -155,9 +179,7 @@ std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpe
             trial.markers = &kept;
             work->frames += static_cast<long>(kept.time_s.size());
         }
-        const std::vector<std::string> digests = checksums.get();
-        output.file.finishSubject(spec.id, digests[0],
-                                  std::vector<std::string>(digests.begin() + 1, digests.end()));
+        output.file.finishSubject(spec.id, staticDigest, trialDigests);
     } catch (const Interrupted&) {
         work->interrupted = true;
         if (begun) {

@@ -98,17 +98,33 @@ std::optional<Checksum> parseChecksum(const std::string& text) {
     return std::nullopt;
 }
 
-std::string calcFileDigest(const std::string& path, Checksum checksum) {
-    if (checksum == Checksum::Sha256) return calcFileSha256(path);
+namespace {
+
+// XXH3-128 of the bytes `feed` hands to its argument, as canonical hex.
+template <class Feed>
+std::string calcXxh3(Feed feed) {
     std::unique_ptr<XXH3_state_t, XXH_errorcode (*)(XXH3_state_t*)> state(XXH3_createState(),
                                                                           XXH3_freeState);
     if (!state || XXH3_128bits_reset(state.get()) != XXH_OK)
         throw std::runtime_error("XXH3: cannot create a hash state");
-    readFile(path,
-             [&](const char* data, size_t size) { XXH3_128bits_update(state.get(), data, size); });
+    feed([&](const void* data, size_t size) { XXH3_128bits_update(state.get(), data, size); });
     XXH128_canonical_t canonical;
     XXH128_canonicalFromHash(&canonical, XXH3_128bits_digest(state.get()));
     return toHex(canonical.digest, sizeof canonical.digest);
+}
+
+}  // namespace
+
+std::string calcFileDigest(const std::string& path, Checksum checksum) {
+    if (checksum == Checksum::Sha256) return calcFileSha256(path);
+    return calcXxh3([&](auto update) { readFile(path, update); });
+}
+
+std::string calcDigest(const void* data, size_t size, Checksum checksum) {
+    if (checksum == Checksum::Xxh3) return calcXxh3([&](auto update) { update(data, size); });
+    Sha256 hash;
+    hash.update(data, size);
+    return hash.finish();
 }
 
 }  // namespace jointkin
