@@ -273,29 +273,33 @@ void TrialAngleSummary::add(const KinematicsBlock& block) {
         to.sets.resize(from.sets.size());
         for (long f = 0; f < block.count; ++f)
             to.validFrames += isJointValid(from.flags[f]) ? 1 : 0;
-        for (size_t k = 0; k < from.sets.size(); ++k)
-            for (int c = 0; c < 3; ++c) {
-                // The block's range over its finite values in one branch-free
-                // pass, then the first frame holding each new extreme: the
-                // values a frame-by-frame scan keeps (the first of equal ones).
-                Column& column = to.sets[k][c];
-                const double* v = from.sets[k].data() + c;
-                double lo = kInf, hi = -kInf;
-                for (long f = 0; f < block.count; ++f) {
-                    const double x = v[3 * f];
+        for (size_t k = 0; k < from.sets.size(); ++k) {
+            // The block's range of each column over its finite values in one
+            // branch-free pass over the set, then the first frame holding each
+            // new extreme: the values a frame-by-frame scan keeps (the first
+            // of equal ones).
+            const double* v = from.sets[k].data();
+            double lo[3] = {kInf, kInf, kInf}, hi[3] = {-kInf, -kInf, -kInf};
+            for (long f = 0; f < block.count; ++f)
+                for (int c = 0; c < 3; ++c) {
+                    const double x = v[3 * f + c];
                     const bool finite = std::abs(x) <= kMax;
-                    lo = finite && x < lo ? x : lo;
-                    hi = finite && x > hi ? x : hi;
+                    lo[c] = finite && x < lo[c] ? x : lo[c];
+                    hi[c] = finite && x > hi[c] ? x : hi[c];
                 }
-                if (lo > hi) continue;  // no finite value
+            for (int c = 0; c < 3; ++c) {
+                if (lo[c] > hi[c]) continue;  // no finite value
+                Column& column = to.sets[k][c];
                 const bool first = column.maxFrame < 0;
-                if (first || lo < column.min) column.min = v[3 * findFirstEqual(v, lo)];
-                if (first || hi > column.max) {
-                    const long f = findFirstEqual(v, hi);
-                    column.max = v[3 * f];
+                if (first || lo[c] < column.min)
+                    column.min = v[3 * findFirstEqual(v + c, lo[c]) + c];
+                if (first || hi[c] > column.max) {
+                    const long f = findFirstEqual(v + c, hi[c]);
+                    column.max = v[3 * f + c];
                     column.maxFrame = block.begin + f;
                 }
             }
+        }
     }
     frames += block.count;
 }
