@@ -150,42 +150,38 @@ class ElementStream {
     virtual std::string describeFailure() const = 0;
 };
 
-// Bytes [begin, end) of the file. Reads go through a small window, so
-// consecutive headers cost one read and a skipped data block none.
-class FileStream : public ElementStream {
+// One window of the file, shared by the whole check: the element walk reads
+// headers at increasing offsets, so consecutive headers (every header of a
+// small file) cost one read, and a skipped data block none. A window per
+// element, and a seek and read for each top-level tag, cost a static trial
+// of 1.3 KB about 40 system calls.
+class FileWindow {
   public:
-    FileStream(std::ifstream& in, std::uint64_t begin, std::uint64_t end)
-        : in_(in), pos_(begin), end_(end), window_(kFileWindowBytes) {}
+    explicit FileWindow(std::ifstream& in) : in_(in), window_(kFileWindowBytes) {}
 
-    bool read(unsigned char* out, std::size_t n) override {
-        if (n > end_ - pos_) return false;
+    // Bytes [pos, pos + n) of the file into `out`; false if they cannot be read.
+    bool read(std::uint64_t pos, unsigned char* out, std::size_t n, std::uint64_t end) {
         while (n > 0) {
-            if (pos_ < windowBegin_ || pos_ >= windowBegin_ + windowSize_) {
-                if (!fillWindow()) return false;
+            if (pos < windowBegin_ || pos >= windowBegin_ + windowSize_) {
+                if (!fill(pos, end)) return false;
             }
-            const auto offset = static_cast<std::size_t>(pos_ - windowBegin_);
+            const auto offset = static_cast<std::size_t>(pos - windowBegin_);
             const std::size_t step = std::min(n, windowSize_ - offset);
             std::copy_n(window_.data() + offset, step, out);
             out += step;
             n -= step;
-            pos_ += step;
+            pos += step;
         }
         return true;
     }
-    bool skip(std::uint64_t n) override {
-        if (n > end_ - pos_) return false;
-        pos_ += n;
-        return true;
-    }
-    std::string describeFailure() const override { return "the file cannot be read there"; }
 
   private:
-    bool fillWindow() {
-        windowBegin_ = pos_;
-        windowSize_ =
-            static_cast<std::size_t>(std::min<std::uint64_t>(window_.size(), end_ - pos_));
+    // The window from `pos`, up to `end` (the end of what may be read there).
+    bool fill(std::uint64_t pos, std::uint64_t end) {
+        windowBegin_ = pos;
+        windowSize_ = static_cast<std::size_t>(std::min<std::uint64_t>(window_.size(), end - pos));
         in_.clear();
-        in_.seekg(static_cast<std::streamoff>(pos_));
+        in_.seekg(static_cast<std::streamoff>(pos));
         in_.read(reinterpret_cast<char*>(window_.data()),
                  static_cast<std::streamsize>(windowSize_));
         if (!in_) {
@@ -197,10 +193,32 @@ class FileStream : public ElementStream {
     }
 
     std::ifstream& in_;
-    std::uint64_t pos_, end_;
     std::vector<unsigned char> window_;
     std::uint64_t windowBegin_ = 0;
     std::size_t windowSize_ = 0;
+};
+
+// Bytes [begin, end) of the file, read through the check's window.
+class FileStream : public ElementStream {
+  public:
+    FileStream(FileWindow& window, std::uint64_t begin, std::uint64_t end)
+        : window_(window), pos_(begin), end_(end) {}
+
+    bool read(unsigned char* out, std::size_t n) override {
+        if (n > end_ - pos_ || !window_.read(pos_, out, n, end_)) return false;
+        pos_ += n;
+        return true;
+    }
+    bool skip(std::uint64_t n) override {
+        if (n > end_ - pos_) return false;
+        pos_ += n;
+        return true;
+    }
+    std::string describeFailure() const override { return "the file cannot be read there"; }
+
+  private:
+    FileWindow& window_;
+    std::uint64_t pos_, end_;
 };
 
 // The inflated bytes of the zlib stream in file bytes [begin, end). Holds one
@@ -340,14 +358,14 @@ class LayoutChecker {
     LayoutChecker(std::string path, bool swapped) : path_(std::move(path)), swapped_(swapped) {}
 
     // Checks one top-level data element: its tag at `offset`, `bytes` bytes.
-    void checkTopLevel(std::ifstream& in, std::uint64_t offset, std::uint32_t type,
-                       std::uint64_t bytes) {
+    void checkTopLevel(std::ifstream& in, FileWindow& window, std::uint64_t offset,
+                       std::uint32_t type, std::uint64_t bytes) {
         const std::uint64_t begin = offset + 8, end = begin + bytes;
         if (type == miMATRIX) {
             location_ = "data element at byte " + std::to_string(offset);
             compressed_ = false;
             if (bytes == 0) fail("", "an empty array element at the top level: corrupt");
-            FileStream stream(in, begin, end);
+            FileStream stream(window, begin, end);
             checkArray(stream, bytes, Role::Variable, "", 0);
             return;
         }
@@ -718,13 +736,11 @@ MatFileFormat checkMatFileLayout(const std::string& path) {
     if (version != 0x0100) throw notMat;
 
     LayoutChecker checker(path, swapped);
+    FileWindow window(in);
     std::uint64_t offset = 128;
     while (offset + 8 <= size) {
         unsigned char tag[8];
-        in.clear();
-        in.seekg(static_cast<std::streamoff>(offset));
-        in.read(reinterpret_cast<char*>(tag), 8);
-        if (!in) break;
+        if (!window.read(offset, tag, 8, size)) break;
         const std::uint32_t type = read32(tag, swapped);
         const std::uint64_t bytes = read32(tag + 4, swapped);
         // matio lists variables up to the first element of another type.
@@ -737,7 +753,7 @@ MatFileFormat checkMatFileLayout(const std::string& path) {
         if (offset + 8 + bytes >
             static_cast<std::uint64_t>(std::numeric_limits<std::int32_t>::max()))
             break;
-        checker.checkTopLevel(in, offset, type, bytes);
+        checker.checkTopLevel(in, window, offset, type, bytes);
         offset += 8 + bytes;  // no padding between top-level elements (as matio)
     }
     return MatFileFormat::V5;
