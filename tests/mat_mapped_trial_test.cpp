@@ -8,7 +8,10 @@
 #include <Eigen/Core>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
+#include <fstream>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
@@ -91,14 +94,14 @@ Eigen::Matrix3d toEigen(const SimTK::Rotation& R) {
 // file labels, one unmapped extra marker, and NaN gaps in one coordinate at
 // tile (1024) and block (1500) edges and a whole-marker gap.
 MappedFixture writeFixture(const std::string& dir, matio_compression compression,
-                           const std::string& name) {
+                           const std::string& name, long repeats = kRepeats) {
     MappedFixture fx;
     fx.path = dir + "/" + name;
     fx.spec.R_LabFile = *parseLabAxes("y-up");
     const MarkerTrial jump = readMatTrial(test::sourcePath("examples/jump_dynamic.mat"), {});
     for (const std::string& label : jump.labels)
         fx.spec.markerMap.emplace_back(fileLabel(label), label);
-    const long n0 = jump.frameCount(), n = n0 * kRepeats;
+    const long n0 = jump.frameCount(), n = n0 * repeats;
     const Eigen::Matrix3d R = toEigen(fx.spec.R_LabFile);
     MatWriter mat(fx.path, compression);
     Eigen::MatrixXd time(n, 1);
@@ -239,6 +242,60 @@ TEST(MappedMatTrial, KinematicsInSeveralBlocksEqualTheImportedTrialBitForBit) {
             EXPECT_GT(finite, static_cast<long>(a.size()) / 2);  // mostly real angles, not NaN
         }
     }
+}
+
+// Resident kilobytes of the mapping that holds `address` (/proc/self/smaps).
+long findMappingRssKb(const void* address) {
+    std::ifstream smaps("/proc/self/smaps");
+    const auto at = reinterpret_cast<std::uintptr_t>(address);
+    bool inside = false;
+    for (std::string line; std::getline(smaps, line);) {
+        std::uintptr_t begin = 0, end = 0;
+        if (std::sscanf(line.c_str(), "%lx-%lx ", &begin, &end) == 2) {
+            inside = begin <= at && at < end;
+        } else if (inside && line.rfind("Rss:", 0) == 0) {
+            return std::stol(line.substr(4));
+        }
+    }
+    return -1;
+}
+
+TEST(MappedMatTrial, PagesDroppedBehindTheKernelChangeNoResult) {
+    // 74,100 frames: once the file is digested, the kernel drops the marker
+    // pages behind it (every 65,536 frames). The results are the in-memory
+    // trial's bits.
+    const std::string dir = test::makeTestDir();
+    const MappedFixture fx = writeFixture(dir, MAT_COMPRESSION_NONE, "long.mat", 300);
+    const std::shared_ptr<const MappedFile> file = MappedMatTrial::mapFile(fx.path, fx.spec);
+    ASSERT_NE(file, nullptr);
+    EXPECT_FALSE(file->isDigested());
+    EXPECT_EQ(file->calcDigest(Checksum::Xxh3), calcFileDigest(fx.path, Checksum::Xxh3));
+    ASSERT_TRUE(file->isDigested());
+    const std::unique_ptr<MappedMatTrial> mapped = MappedMatTrial::open(fx.path, fx.spec, file);
+    ASSERT_NE(mapped, nullptr);
+    const ImportedTrial imported = importTrial(fx.path, fx.spec, nullptr);
+    const MarkerTrialColumns inMemory(imported.trial);
+    const Model model = readModelFile(test::sourcePath("models/knee_right.xml"));
+    const Calibration calibration =
+        calcCalibration(model, readMatTrial(test::sourcePath("examples/static_trial.mat"), {}));
+    const std::vector<double> a = streamAll(model, calibration, inMemory, false);
+    const std::vector<double> b = streamAll(model, calibration, *mapped, false);
+    ASSERT_EQ(a.size(), b.size());
+    long differing = 0;
+    for (size_t k = 0; k < a.size(); ++k) differing += !isSameBits(a[k], b[k]);
+    EXPECT_EQ(differing, 0);
+
+    // The release itself, with nothing read after it: the mapping keeps the
+    // time column, the frames after the last one released and the pages two
+    // columns share, well under a quarter of the file (the digest had mapped
+    // all of it).
+    const std::shared_ptr<const MappedFile> again = MappedMatTrial::mapFile(fx.path, fx.spec);
+    again->calcDigest(Checksum::Xxh3);
+    const long fileKb = static_cast<long>(again->size() / 1024);
+    EXPECT_GT(findMappingRssKb(again->data()), fileKb * 9 / 10);
+    const std::unique_ptr<MappedMatTrial> released = MappedMatTrial::open(fx.path, fx.spec, again);
+    released->releaseFramesBefore(70000);
+    EXPECT_LT(findMappingRssKb(again->data()), fileKb / 4);
 }
 
 TEST(MappedMatTrial, OpensOnlyWhatItCanReadInPlace) {

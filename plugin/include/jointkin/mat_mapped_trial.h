@@ -5,11 +5,13 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <atomic>
 #include <memory>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "jointkin/checksum.h"
 #include "jointkin/marker_columns.h"
 #include "jointkin/trial_import.h"
 
@@ -29,11 +31,17 @@ class MappedFile {
 
     const unsigned char* data() const { return static_cast<const unsigned char*>(data_); }
     size_t size() const { return size_; }
+    /// calcDigest() of the bytes; afterwards isDigested() is true.
+    std::string calcDigest(Checksum checksum) const;
+    /// True once calcDigest() has read every byte: pages dropped after that
+    /// are not needed again.
+    bool isDigested() const { return digested_.load(); }
 
   private:
     MappedFile(void* data, size_t size) : data_(data), size_(size) {}
     void* data_;
     size_t size_;
+    mutable std::atomic<bool> digested_{false};
 };
 
 /// A .mat v5 trial imported by `spec` whose markers stay in the mapped file.
@@ -65,6 +73,12 @@ class MappedMatTrial final : public MarkerColumnsSource {
     const MarkerTrial& getTrial() const override { return trial_; }
     void fillColumns(int marker, long begin, long count, double* x, double* y,
                      double* z) const override;
+    /// Drops the mapped pages of every marker column before `frame`
+    /// (madvise MADV_DONTNEED, in steps of kReleaseFrames) once the file has
+    /// been digested, so the unmapping of a long trial is spread over its
+    /// kernel instead of waiting at its end. A page read again is mapped
+    /// again from the page cache: only time, never the values, depends on it.
+    void releaseFramesBefore(long frame) const override;
     /// Moves getTrial() out (time, unit, labels) for the caller to keep once
     /// the markers are read; the source must not be used after.
     MarkerTrial releaseTrial() { return std::move(trial_); }
@@ -72,11 +86,13 @@ class MappedMatTrial final : public MarkerColumnsSource {
   private:
     MappedMatTrial() = default;
 
-    MarkerTrial trial_;                       // no positions
-    std::shared_ptr<const MappedFile> file_;  // the whole file
-    std::vector<const double*> x_;            // per marker its x column; y and z follow it
-    double scale_ = 1;                        // metres per file unit
-    Eigen::Matrix3d R_NewOld_;                // the lab-axes rotation
+    static constexpr long kReleaseFrames = 1 << 16;  // 512 KB of each column
+    MarkerTrial trial_;                              // no positions
+    std::shared_ptr<const MappedFile> file_;         // the whole file
+    mutable long releasedBefore_ = 0;                // frames last released, per column
+    std::vector<const double*> x_;                   // per marker its x column; y and z follow it
+    double scale_ = 1;                               // metres per file unit
+    Eigen::Matrix3d R_NewOld_;                       // the lab-axes rotation
     bool identity_ = true;
 };
 

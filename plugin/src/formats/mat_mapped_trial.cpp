@@ -132,6 +132,12 @@ MappedFile::~MappedFile() {
     munmap(data_, size_);
 }
 
+std::string MappedFile::calcDigest(Checksum checksum) const {
+    std::string digest = jointkin::calcDigest(data_, size_, checksum);
+    digested_ = true;
+    return digest;
+}
+
 std::shared_ptr<const MappedFile> MappedMatTrial::mapFile(const std::string& path,
                                                           const ImportSpec& spec) {
     const TrialFormatInfo* format = findTrialFormat(path);
@@ -196,6 +202,26 @@ std::unique_ptr<MappedMatTrial> MappedMatTrial::open(const std::string& path,
 }
 
 MappedMatTrial::~MappedMatTrial() = default;
+
+void MappedMatTrial::releaseFramesBefore(long frame) const {
+    if (frame - releasedBefore_ < kReleaseFrames || !file_->isDigested()) return;
+    const auto page = static_cast<std::uintptr_t>(sysconf(_SC_PAGESIZE));
+    const long n = frameCount();
+    for (const double* x : x_)
+        for (int c = 0; c < 3; ++c) {
+            // From the column's first page to the page before the one holding
+            // `frame`, every time: a fault maps a whole large folio of the page
+            // cache, which may reach back into pages dropped before, and
+            // dropping an unmapped page costs nothing. A frame still to be read
+            // in a dropped page (where two columns share one) is mapped again
+            // when it is read.
+            const auto begin = reinterpret_cast<std::uintptr_t>(x + c * n);
+            const auto end = reinterpret_cast<std::uintptr_t>(x + c * n + frame);
+            const std::uintptr_t from = begin / page * page, to = end / page * page;
+            if (to > from) madvise(reinterpret_cast<void*>(from), to - from, MADV_DONTNEED);
+        }
+    releasedBefore_ = frame;
+}
 
 void MappedMatTrial::fillColumns(int marker, long begin, long count, double* x, double* y,
                                  double* z) const {

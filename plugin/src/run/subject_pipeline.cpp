@@ -119,7 +119,7 @@ std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpe
             const std::shared_ptr<const MappedFile> file =
                 MappedMatTrial::mapFile(t.path, importSpec);
             auto digest = [&t, &setup, file] {
-                return file ? calcDigest(file->data(), file->size(), setup.checksum)
+                return file ? file->calcDigest(setup.checksum)
                             : digestOrEmpty(t.path, setup.checksum);
             };
             std::future<std::string> digestSide;
