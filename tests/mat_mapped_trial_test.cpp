@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <memory>
 #include <string>
@@ -54,14 +55,15 @@ struct MappedFixture {
 // then a `units` of "mm" when it is closed.
 class MatWriter {
   public:
-    MatWriter(const std::string& path, matio_compression compression)
-        : mat_(Mat_CreateVer(path.c_str(), nullptr, MAT_FT_MAT5)), compression_(compression) {
+    MatWriter(const std::string& path, matio_compression compression, std::string units = "mm")
+        : mat_(Mat_CreateVer(path.c_str(), nullptr, MAT_FT_MAT5)),
+          compression_(compression),
+          units_(std::move(units)) {
         EXPECT_NE(mat_, nullptr) << path;
     }
     ~MatWriter() {
-        size_t dims[2] = {1, 2};
-        char units[] = "mm";
-        matvar_t* v = Mat_VarCreate("units", MAT_C_CHAR, MAT_T_UINT8, 2, dims, units, 0);
+        size_t dims[2] = {1, units_.size()};
+        matvar_t* v = Mat_VarCreate("units", MAT_C_CHAR, MAT_T_UINT8, 2, dims, units_.data(), 0);
         EXPECT_EQ(Mat_VarWrite(mat_, v, compression_), 0);
         Mat_VarFree(v);
         Mat_Close(mat_);
@@ -80,6 +82,7 @@ class MatWriter {
   private:
     mat_t* mat_;
     matio_compression compression_;
+    std::string units_;
 };
 
 Eigen::Matrix3d toEigen(const SimTK::Rotation& R) {
@@ -94,7 +97,8 @@ Eigen::Matrix3d toEigen(const SimTK::Rotation& R) {
 // file labels, one unmapped extra marker, and NaN gaps in one coordinate at
 // tile (1024) and block (1500) edges and a whole-marker gap.
 MappedFixture writeFixture(const std::string& dir, matio_compression compression,
-                           const std::string& name, long repeats = kRepeats) {
+                           const std::string& name, long repeats = kRepeats,
+                           const std::string& units = "mm") {
     MappedFixture fx;
     fx.path = dir + "/" + name;
     fx.spec.R_LabFile = *parseLabAxes("y-up");
@@ -103,7 +107,7 @@ MappedFixture writeFixture(const std::string& dir, matio_compression compression
         fx.spec.markerMap.emplace_back(fileLabel(label), label);
     const long n0 = jump.frameCount(), n = n0 * repeats;
     const Eigen::Matrix3d R = toEigen(fx.spec.R_LabFile);
-    MatWriter mat(fx.path, compression);
+    MatWriter mat(fx.path, compression, units);
     Eigen::MatrixXd time(n, 1);
     for (long f = 0; f < n; ++f) time(f, 0) = 0.01 * static_cast<double>(f);
     mat.write("time", time);
@@ -353,6 +357,32 @@ void writeStaticFixture(const std::string& path, const SimTK::Rotation& R_LabFil
         const Eigen::Vector3d p = still.positions[m].col(0);
         mat.write(still.labels[m], 1000.0 * (R.transpose() * p).transpose());
     }
+}
+
+TEST(MappedMatTrial, AWrongUnitFoundBesideTheKernelIsTheRunsError) {
+    // 74,100 frames in mm declared as m: with a core to spare the cluster
+    // check runs beside the kernel, and its error is the run's, with no file.
+    const std::string dir = test::makeTestDir();
+    const MappedFixture fx = writeFixture(dir, MAT_COMPRESSION_NONE, "long.mat", 300, "m");
+    writeStaticFixture(dir + "/static.mat", fx.spec.R_LabFile);
+    std::string map;
+    for (const auto& [from, to] : fx.spec.markerMap)
+        map += "    <Map from=\"" + from + "\" to=\"" + to + "\"/>\n";
+    test::writeTextFile(dir + "/setup.xml",
+                        "<JointkinSetup format_version=\"1\">\n  <JointkinModel file=\"" +
+                            test::sourcePath("models/knee_right.xml") +
+                            "\"/>\n  <Input lab_axes=\"y-up\"/>\n  <Output path=\"" + dir +
+                            "/unused.h5\"/>\n  <MarkerMap>\n" + map +
+                            "  </MarkerMap>\n  <Subject id=\"s01\">\n    <Static path=\"" + dir +
+                            "/static.mat\"/>\n    <Trial path=\"" + fx.path +
+                            "\"/>\n  </Subject>\n</JointkinSetup>\n");
+    const std::string out = dir + "/out.h5";
+    const test::CliResult run = test::runCli(
+        {"run", dir + "/setup.xml", "--out", out, "--quiet", "--jobs", "1", "--threads", "2"});
+    EXPECT_NE(run.exitCode, 0);
+    EXPECT_NE(run.err.find(fx.path + ": segment 'thigh'"), std::string::npos) << run.err;
+    EXPECT_NE(run.err.find("looks like mm read as m"), std::string::npos) << run.err;
+    EXPECT_FALSE(std::filesystem::exists(out));
 }
 
 TEST(MappedMatTrial, ARunOfTheMappedFileEqualsARunOfItsCompressedCopy) {

@@ -21,6 +21,11 @@ namespace {
 // Thrown out of a trial's stream when the run is stopped.
 struct Interrupted {};
 
+/// Trials shorter than this run their cluster check in the subject's thread:
+/// their 64 sampled frames take less time than starting a thread (a batch of
+/// 10 k-frame trials started one per subject).
+constexpr long kSideCheckFrames = 1 << 16;
+
 /// Markers of a static trial moving more than this are reported.
 constexpr double kStaticSpreadWarning_m = 0.005;
 
@@ -138,7 +143,7 @@ std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpe
                     checkClusterDistances(model, work->staticTrial, markers);
             };
             std::future<void> clustersSide;
-            if (onTheSide)
+            if (onTheSide && markers.frameCount() >= kSideCheckFrames)
                 clustersSide = std::async(std::launch::async, checkClusters);
             else
                 checkClusters();
