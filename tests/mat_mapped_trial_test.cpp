@@ -8,11 +8,16 @@
 #include <Eigen/Core>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "jointkin/checksum.h"
 #include "jointkin/kinematics_block.h"
 #include "jointkin/mat_mapped_trial.h"
 #include "jointkin/model_xml.h"
@@ -50,14 +55,15 @@ struct MappedFixture {
 // then a `units` of "mm" when it is closed.
 class MatWriter {
   public:
-    MatWriter(const std::string& path, matio_compression compression)
-        : mat_(Mat_CreateVer(path.c_str(), nullptr, MAT_FT_MAT5)), compression_(compression) {
+    MatWriter(const std::string& path, matio_compression compression, std::string units = "mm")
+        : mat_(Mat_CreateVer(path.c_str(), nullptr, MAT_FT_MAT5)),
+          compression_(compression),
+          units_(std::move(units)) {
         EXPECT_NE(mat_, nullptr) << path;
     }
     ~MatWriter() {
-        size_t dims[2] = {1, 2};
-        char units[] = "mm";
-        matvar_t* v = Mat_VarCreate("units", MAT_C_CHAR, MAT_T_UINT8, 2, dims, units, 0);
+        size_t dims[2] = {1, units_.size()};
+        matvar_t* v = Mat_VarCreate("units", MAT_C_CHAR, MAT_T_UINT8, 2, dims, units_.data(), 0);
         EXPECT_EQ(Mat_VarWrite(mat_, v, compression_), 0);
         Mat_VarFree(v);
         Mat_Close(mat_);
@@ -76,6 +82,7 @@ class MatWriter {
   private:
     mat_t* mat_;
     matio_compression compression_;
+    std::string units_;
 };
 
 Eigen::Matrix3d toEigen(const SimTK::Rotation& R) {
@@ -90,16 +97,17 @@ Eigen::Matrix3d toEigen(const SimTK::Rotation& R) {
 // file labels, one unmapped extra marker, and NaN gaps in one coordinate at
 // tile (1024) and block (1500) edges and a whole-marker gap.
 MappedFixture writeFixture(const std::string& dir, matio_compression compression,
-                           const std::string& name) {
+                           const std::string& name, long repeats = kRepeats,
+                           const std::string& units = "mm") {
     MappedFixture fx;
     fx.path = dir + "/" + name;
     fx.spec.R_LabFile = *parseLabAxes("y-up");
     const MarkerTrial jump = readMatTrial(test::sourcePath("examples/jump_dynamic.mat"), {});
     for (const std::string& label : jump.labels)
         fx.spec.markerMap.emplace_back(fileLabel(label), label);
-    const long n0 = jump.frameCount(), n = n0 * kRepeats;
+    const long n0 = jump.frameCount(), n = n0 * repeats;
     const Eigen::Matrix3d R = toEigen(fx.spec.R_LabFile);
-    MatWriter mat(fx.path, compression);
+    MatWriter mat(fx.path, compression, units);
     Eigen::MatrixXd time(n, 1);
     for (long f = 0; f < n; ++f) time(f, 0) = 0.01 * static_cast<double>(f);
     mat.write("time", time);
@@ -240,6 +248,60 @@ TEST(MappedMatTrial, KinematicsInSeveralBlocksEqualTheImportedTrialBitForBit) {
     }
 }
 
+// Resident kilobytes of the mapping that holds `address` (/proc/self/smaps).
+long findMappingRssKb(const void* address) {
+    std::ifstream smaps("/proc/self/smaps");
+    const auto at = reinterpret_cast<std::uintptr_t>(address);
+    bool inside = false;
+    for (std::string line; std::getline(smaps, line);) {
+        std::uintptr_t begin = 0, end = 0;
+        if (std::sscanf(line.c_str(), "%lx-%lx ", &begin, &end) == 2) {
+            inside = begin <= at && at < end;
+        } else if (inside && line.rfind("Rss:", 0) == 0) {
+            return std::stol(line.substr(4));
+        }
+    }
+    return -1;
+}
+
+TEST(MappedMatTrial, PagesDroppedBehindTheKernelChangeNoResult) {
+    // 74,100 frames: once the file is digested, the kernel drops the marker
+    // pages behind it (every 65,536 frames). The results are the in-memory
+    // trial's bits.
+    const std::string dir = test::makeTestDir();
+    const MappedFixture fx = writeFixture(dir, MAT_COMPRESSION_NONE, "long.mat", 300);
+    const std::shared_ptr<const MappedFile> file = MappedMatTrial::mapFile(fx.path, fx.spec);
+    ASSERT_NE(file, nullptr);
+    EXPECT_FALSE(file->isDigested());
+    EXPECT_EQ(file->calcDigest(Checksum::Xxh3), calcFileDigest(fx.path, Checksum::Xxh3));
+    ASSERT_TRUE(file->isDigested());
+    const std::unique_ptr<MappedMatTrial> mapped = MappedMatTrial::open(fx.path, fx.spec, file);
+    ASSERT_NE(mapped, nullptr);
+    const ImportedTrial imported = importTrial(fx.path, fx.spec, nullptr);
+    const MarkerTrialColumns inMemory(imported.trial);
+    const Model model = readModelFile(test::sourcePath("models/knee_right.xml"));
+    const Calibration calibration =
+        calcCalibration(model, readMatTrial(test::sourcePath("examples/static_trial.mat"), {}));
+    const std::vector<double> a = streamAll(model, calibration, inMemory, false);
+    const std::vector<double> b = streamAll(model, calibration, *mapped, false);
+    ASSERT_EQ(a.size(), b.size());
+    long differing = 0;
+    for (size_t k = 0; k < a.size(); ++k) differing += !isSameBits(a[k], b[k]);
+    EXPECT_EQ(differing, 0);
+
+    // The release itself, with nothing read after it: the mapping keeps the
+    // time column, the frames after the last one released and the pages two
+    // columns share, well under a quarter of the file (the digest had mapped
+    // all of it).
+    const std::shared_ptr<const MappedFile> again = MappedMatTrial::mapFile(fx.path, fx.spec);
+    again->calcDigest(Checksum::Xxh3);
+    const long fileKb = static_cast<long>(again->size() / 1024);
+    EXPECT_GT(findMappingRssKb(again->data()), fileKb * 9 / 10);
+    const std::unique_ptr<MappedMatTrial> released = MappedMatTrial::open(fx.path, fx.spec, again);
+    released->releaseFramesBefore(70000);
+    EXPECT_LT(findMappingRssKb(again->data()), fileKb / 4);
+}
+
 TEST(MappedMatTrial, OpensOnlyWhatItCanReadInPlace) {
     const std::string dir = test::makeTestDir();
     const MappedFixture zlib = writeFixture(dir, MAT_COMPRESSION_ZLIB, "zlib.mat");
@@ -297,6 +359,32 @@ void writeStaticFixture(const std::string& path, const SimTK::Rotation& R_LabFil
     }
 }
 
+TEST(MappedMatTrial, AWrongUnitFoundBesideTheKernelIsTheRunsError) {
+    // 74,100 frames in mm declared as m: with a core to spare the cluster
+    // check runs beside the kernel, and its error is the run's, with no file.
+    const std::string dir = test::makeTestDir();
+    const MappedFixture fx = writeFixture(dir, MAT_COMPRESSION_NONE, "long.mat", 300, "m");
+    writeStaticFixture(dir + "/static.mat", fx.spec.R_LabFile);
+    std::string map;
+    for (const auto& [from, to] : fx.spec.markerMap)
+        map += "    <Map from=\"" + from + "\" to=\"" + to + "\"/>\n";
+    test::writeTextFile(dir + "/setup.xml",
+                        "<JointkinSetup format_version=\"1\">\n  <JointkinModel file=\"" +
+                            test::sourcePath("models/knee_right.xml") +
+                            "\"/>\n  <Input lab_axes=\"y-up\"/>\n  <Output path=\"" + dir +
+                            "/unused.h5\"/>\n  <MarkerMap>\n" + map +
+                            "  </MarkerMap>\n  <Subject id=\"s01\">\n    <Static path=\"" + dir +
+                            "/static.mat\"/>\n    <Trial path=\"" + fx.path +
+                            "\"/>\n  </Subject>\n</JointkinSetup>\n");
+    const std::string out = dir + "/out.h5";
+    const test::CliResult run = test::runCli(
+        {"run", dir + "/setup.xml", "--out", out, "--quiet", "--jobs", "1", "--threads", "2"});
+    EXPECT_NE(run.exitCode, 0);
+    EXPECT_NE(run.err.find(fx.path + ": segment 'thigh'"), std::string::npos) << run.err;
+    EXPECT_NE(run.err.find("looks like mm read as m"), std::string::npos) << run.err;
+    EXPECT_FALSE(std::filesystem::exists(out));
+}
+
 TEST(MappedMatTrial, ARunOfTheMappedFileEqualsARunOfItsCompressedCopy) {
     // The run maps the uncompressed trial and reads the compressed one into
     // memory (MappedMatTrial::open refuses it): every dataset and the rate
@@ -323,8 +411,10 @@ TEST(MappedMatTrial, ARunOfTheMappedFileEqualsARunOfItsCompressedCopy) {
                             "/unused.h5\" poses=\"true\"/>\n  <MarkerMap>\n" + map +
                             "  </MarkerMap>\n" + subjects + "</JointkinSetup>\n");
     const std::string out = dir + "/out.h5";
-    const test::CliResult run =
-        test::runCli({"run", dir + "/setup.xml", "--out", out, "--poses", "--quiet"});
+    // One subject at a time on two threads: the digests and the cluster
+    // checks run beside the kernel, hashed from the mapping for `mapped`.
+    const test::CliResult run = test::runCli({"run", dir + "/setup.xml", "--out", out, "--poses",
+                                              "--quiet", "--jobs", "1", "--threads", "2"});
     ASSERT_EQ(run.exitCode, 0) << run.out << run.err;
     const test::H5Id file = test::openFile(out);
     ASSERT_TRUE(file.isValid());
@@ -349,6 +439,14 @@ TEST(MappedMatTrial, ARunOfTheMappedFileEqualsARunOfItsCompressedCopy) {
             << set;
     EXPECT_EQ(test::readDoublesAttribute(file.get(), a, "rate_hz"),
               test::readDoublesAttribute(file.get(), b, "rate_hz"));
+    // Each file's digest is the one of its bytes read from disk
+    // (calcFileDigest: xxhsum's, checksum_test), mapped or not.
+    EXPECT_EQ(test::readStringAttribute(file.get(), a, "source_xxh3"),
+              jointkin::calcFileDigest(plain.path, jointkin::Checksum::Xxh3));
+    EXPECT_EQ(test::readStringAttribute(file.get(), b, "source_xxh3"),
+              jointkin::calcFileDigest(zlib.path, jointkin::Checksum::Xxh3));
+    EXPECT_EQ(test::readStringAttribute(file.get(), "subjects/mapped", "static_xxh3"),
+              jointkin::calcFileDigest(dir + "/static.mat", jointkin::Checksum::Xxh3));
 }
 
 }  // namespace

@@ -5,15 +5,44 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <atomic>
 #include <memory>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "jointkin/checksum.h"
 #include "jointkin/marker_columns.h"
 #include "jointkin/trial_import.h"
 
 namespace jointkin {
+
+/// A file's bytes mapped read-only from the page cache, shared by the trial
+/// that reads its markers there and the digest that hashes them: each page
+/// is mapped once, and no second read copies the file.
+class MappedFile {
+  public:
+    /// `path` mapped whole, or nullptr when it cannot be (not a regular file,
+    /// shorter than a .mat header, or mmap refused).
+    static std::shared_ptr<const MappedFile> open(const std::string& path);
+    ~MappedFile();
+    MappedFile(const MappedFile&) = delete;
+    MappedFile& operator=(const MappedFile&) = delete;
+
+    const unsigned char* data() const { return static_cast<const unsigned char*>(data_); }
+    size_t size() const { return size_; }
+    /// calcDigest() of the bytes; afterwards isDigested() is true.
+    std::string calcDigest(Checksum checksum) const;
+    /// True once calcDigest() has read every byte: pages dropped after that
+    /// are not needed again.
+    bool isDigested() const { return digested_.load(); }
+
+  private:
+    MappedFile(void* data, size_t size) : data_(data), size_(size) {}
+    void* data_;
+    size_t size_;
+    mutable std::atomic<bool> digested_{false};
+};
 
 /// A .mat v5 trial imported by `spec` whose markers stay in the mapped file.
 /// fillColumns() gives exactly the doubles importTrial() would have stored:
@@ -29,6 +58,14 @@ class MappedMatTrial final : public MarkerColumnsSource {
     /// doubles. Throws the Error importTrial() would throw for a bad file,
     /// unit or marker map.
     static std::unique_ptr<MappedMatTrial> open(const std::string& path, const ImportSpec& spec);
+    /// The file open() maps for `path` and `spec`, or nullptr when the mapped
+    /// path cannot apply by the file's format or `spec`'s processing alone.
+    /// Mapping first lets a caller hash the file while open() reads it.
+    static std::shared_ptr<const MappedFile> mapFile(const std::string& path,
+                                                     const ImportSpec& spec);
+    /// open() of the file mapFile() mapped (nullptr gives nullptr).
+    static std::unique_ptr<MappedMatTrial> open(const std::string& path, const ImportSpec& spec,
+                                                std::shared_ptr<const MappedFile> file);
     ~MappedMatTrial() override;
     MappedMatTrial(const MappedMatTrial&) = delete;
     MappedMatTrial& operator=(const MappedMatTrial&) = delete;
@@ -36,6 +73,12 @@ class MappedMatTrial final : public MarkerColumnsSource {
     const MarkerTrial& getTrial() const override { return trial_; }
     void fillColumns(int marker, long begin, long count, double* x, double* y,
                      double* z) const override;
+    /// Drops the mapped pages of every marker column before `frame`
+    /// (madvise MADV_DONTNEED, in steps of kReleaseFrames) once the file has
+    /// been digested, so the unmapping of a long trial is spread over its
+    /// kernel instead of waiting at its end. A page read again is mapped
+    /// again from the page cache: only time, never the values, depends on it.
+    void releaseFramesBefore(long frame) const override;
     /// Moves getTrial() out (time, unit, labels) for the caller to keep once
     /// the markers are read; the source must not be used after.
     MarkerTrial releaseTrial() { return std::move(trial_); }
@@ -43,12 +86,13 @@ class MappedMatTrial final : public MarkerColumnsSource {
   private:
     MappedMatTrial() = default;
 
-    MarkerTrial trial_;    // no positions
-    void* map_ = nullptr;  // the whole file
-    size_t mapBytes_ = 0;
-    std::vector<const double*> x_;  // per marker its x column; y and z follow it
-    double scale_ = 1;              // metres per file unit
-    Eigen::Matrix3d R_NewOld_;      // the lab-axes rotation
+    static constexpr long kReleaseFrames = 1 << 16;  // 512 KB of each column
+    MarkerTrial trial_;                              // no positions
+    std::shared_ptr<const MappedFile> file_;         // the whole file
+    mutable long releasedBefore_ = 0;                // frames last released, per column
+    std::vector<const double*> x_;                   // per marker its x column; y and z follow it
+    double scale_ = 1;                               // metres per file unit
+    Eigen::Matrix3d R_NewOld_;                       // the lab-axes rotation
     bool identity_ = true;
 };
 
