@@ -2,6 +2,7 @@
 // writer), v5 and v7.3. MATLAB is column-major: an N x 3 marker variable holds
 // the x column, then y, then z, which is also Eigen::MatrixXd's storage order.
 #include <gtest/gtest.h>
+
 #include <matio.h>
 
 #include <Eigen/Core>
@@ -9,6 +10,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <fstream>
 #include <limits>
 #include <optional>
 #include <string>
@@ -439,6 +441,34 @@ TEST(MatReader, NonMatFileIsError) {
     const std::string path = jointkin::test::makeTestDir() + "/text.mat";
     jointkin::test::writeTextFile(path, "this is not a MAT file\n1 2 3\n");
     expectError([&] { readMatTrial(path, {}); }, {path, "not a MAT file"});
+}
+
+// `first` with the variables of `second` appended after its own (matio
+// refuses to write a name twice, so the file is put together by bytes).
+void appendMatVariables(const std::string& first, const std::string& second) {
+    const std::string extra = jointkin::test::readTextFile(second).substr(128);
+    std::ofstream(first, std::ios::binary | std::ios::app) << extra;
+}
+
+TEST(MatReader, TwoVariablesOfOneNameAreAnErrorNamingIt) {
+    // Found by fuzz_mat: a second `units` of 2 chars after one of 1 sized the
+    // read of the first by the second (a heap over-read). MATLAB never writes
+    // two variables of one name, so the file is refused, marker or not.
+    const std::string dir = jointkin::test::makeTestDir();
+    for (const MatFormat& format : {kV5, kV5Zlib}) {
+        const std::string units = dir + "/units.mat", more = dir + "/more.mat";
+        writeMatFile(units, format, makeDynamicVariables(), std::string("m"));
+        writeMatFile(more, format, {}, std::string("mm"));
+        appendMatVariables(units, more);
+        expectError([&] { readMatTrial(units, {}); },
+                    {units, "units", "two variables of this name"});
+        const std::string markers = dir + "/markers.mat";
+        writeMatFile(markers, format, makeDynamicVariables(), std::string("mm"));
+        writeMatFile(more, format, {makeDynamicVariables()[2]});  // T1 again
+        appendMatVariables(markers, more);
+        expectError([&] { readMatTrial(markers, {}); },
+                    {markers, "T1", "two variables of this name"});
+    }
 }
 
 TEST(MatReader, MissingFileIsError) {

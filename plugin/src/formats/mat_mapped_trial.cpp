@@ -85,7 +85,7 @@ class ElementReader {
 };
 
 // Name -> the real data element of every top-level array in the file (the
-// last of a name, as readMatV5Trial keeps it), or nullopt if the file has a
+// last of a name; readMatV5Trial refuses a file with two), or nullopt if the file has a
 // compressed variable or an element this walk does not follow.
 std::optional<std::map<std::string, Element>> findVariableData(const unsigned char* file,
                                                                std::uint64_t size) {

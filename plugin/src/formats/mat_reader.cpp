@@ -17,6 +17,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <set>
 #include <string>
 #include <thread>
 #include <vector>
@@ -119,7 +120,26 @@ MatVarPtr readVariable(mat_t* mat, const std::string& path, const std::string& n
 // Text of a char variable. matio hands chars over as 8-, 16- or 32-bit code
 // units depending on version and writer (MATLAB writes UTF-16); units are
 // ASCII, so anything else becomes '?' and fails the unit parse with the text.
+// Bytes of one code unit of a char variable's data as matio holds it.
+size_t findCharUnitBytes(matio_types type) {
+    switch (type) {
+        case MAT_T_UINT16:
+        case MAT_T_INT16:
+        case MAT_T_UTF16:
+            return 2;
+        case MAT_T_UINT32:
+        case MAT_T_INT32:
+        case MAT_T_UTF32:
+            return 4;
+        default:
+            return 1;
+    }
+}
+
 std::string readCharText(const matvar_t& var, size_t count) {
+    // Never past the data matio holds, whatever the dimensions claim.
+    const size_t unitBytes = findCharUnitBytes(var.data_type);
+    count = std::min(count, var.nbytes / unitBytes);
     std::string text;
     text.reserve(count);
     for (size_t i = 0; i < count; ++i) {
@@ -238,9 +258,19 @@ MarkerTrial readMatV5Trial(const std::string& path, const TrialReadOptions& opti
     std::map<std::string, MatVarPtr> headers;
     std::optional<VarInfo> timeInfo, unitsInfo, rateInfo;
     ErrorCollector problems;
+    std::set<std::string> seen;
     while (MatVarPtr var{Mat_VarReadNextInfo(mat.get())}) {
         const std::string name = var->name ? var->name : "";
         const VarInfo info = getInfo(*var);
+        // MATLAB never writes two variables of one name; in a damaged file
+        // which one is meant is unknowable (and `units` was sized by the
+        // last and read from the first: found by fuzz_mat).
+        if (!name.empty() && !isIgnoredName(name) && !seen.insert(name).second) {
+            problems.add({path, 0, name, -1},
+                         "the file holds two variables of this name: corrupt or not written "
+                         "by MATLAB");
+            continue;
+        }
         if (name == "rate") {
             if (!isRealDoubleMatrix(info) || countElements(info) != 1)
                 problems.add({path, 0, name, -1},
