@@ -230,13 +230,8 @@ void MappedMatTrial::fillColumns(int marker, long begin, long count, double* x, 
     const double *fy = fx + n, *fz = fx + 2 * n;
     // As readMatTrial() stores a frame (scale, then the NaN rule) and
     // applyLabRotation() then rotates it: the same operations, in order.
-    for (long f = 0; f < count; ++f) {
-        const double px = fx[f] * scale_, py = fy[f] * scale_, pz = fz[f] * scale_;
-        const bool missing = std::isnan(px) || std::isnan(py) || std::isnan(pz);
-        x[f] = missing ? kNaN : px;
-        y[f] = missing ? kNaN : py;
-        z[f] = missing ? kNaN : pz;
-    }
+    for (long f = 0; f < count; ++f)
+        storeMarkerSample(fx[f], fy[f], fz[f], scale_, x[f], y[f], z[f]);
     if (identity_) return;
     for (long f = 0; f < count; ++f) {
         if (std::isnan(x[f])) continue;

@@ -191,13 +191,8 @@ std::vector<double> readDoubles(mat_t* mat, matvar_t& var, const std::string& pa
 void storeMarkerFrames(const double* x, const double* y, const double* z, Eigen::Index begin,
                        Eigen::Index count, double scale, Eigen::Matrix3Xd& positions_m) {
     double* out = positions_m.data() + 3 * begin;
-    for (Eigen::Index f = 0; f < count; ++f) {
-        const double px = x[f] * scale, py = y[f] * scale, pz = z[f] * scale;
-        const bool missing = std::isnan(px) || std::isnan(py) || std::isnan(pz);
-        out[3 * f] = missing ? kNaN : px;
-        out[3 * f + 1] = missing ? kNaN : py;
-        out[3 * f + 2] = missing ? kNaN : pz;
-    }
+    for (Eigen::Index f = 0; f < count; ++f)
+        storeMarkerSample(x[f], y[f], z[f], scale, out[3 * f], out[3 * f + 1], out[3 * f + 2]);
 }
 
 // The data of a marker variable (N x 3, column-major) in metres into

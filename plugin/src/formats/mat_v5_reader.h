@@ -2,6 +2,8 @@
 // (mat_mapped_trial.cpp) too.
 #pragma once
 
+#include <cmath>
+#include <limits>
 #include <string>
 
 #include "jointkin/marker_trial.h"
@@ -16,6 +18,20 @@ namespace jointkin {
 /// `time` variable's `mappedTimeCount` doubles as the file stores them (the
 /// mapped file): they are copied from there instead of read through matio,
 /// when the count is the variable's.
+/// One sample of a marker variable as the reader stores it: each coordinate
+/// times `scale` (metres per file unit), then NaN in all three if any is NaN.
+/// The reader and the mapped reader both store samples through this, so
+/// they give the same bits.
+inline void storeMarkerSample(double x, double y, double z, double scale, double& px, double& py,
+                              double& pz) {
+    const double sx = x * scale, sy = y * scale, sz = z * scale;
+    const bool missing = std::isnan(sx) || std::isnan(sy) || std::isnan(sz);
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    px = missing ? nan : sx;
+    py = missing ? nan : sy;
+    pz = missing ? nan : sz;
+}
+
 MarkerTrial readMatV5Trial(const std::string& path, const TrialReadOptions& options,
                            bool readPositions, const double* mappedTime = nullptr,
                            size_t mappedTimeCount = 0);
