@@ -71,6 +71,25 @@ std::vector<std::array<SimTK::Vec3, 3>> makeTriads(long n, std::mt19937_64& rng)
     return triads;
 }
 
+// X and flags of the triads against calcThreeMarkerFrameSine(), frame by frame
+// and to the bit; the sample must hold every case.
+void expectTheScalarRule(const std::vector<std::array<SimTK::Vec3, 3>>& triads, double sinMinAngle,
+                         const PoseColumns& X, const std::vector<unsigned char>& flags) {
+    int flagged[3] = {0, 0, 0};
+    const long n = static_cast<long>(triads.size());
+    for (long f = 0; f < n; ++f) {
+        SimTK::Transform expected;
+        const FrameFlag flag = calcThreeMarkerFrameSine(triads[f][0], triads[f][1], triads[f][2],
+                                                        sinMinAngle, expected);
+        EXPECT_EQ(flags[f], flag) << "frame " << f;
+        ++flagged[flag];
+        expectSamePose(X, f, expected);
+    }
+    EXPECT_GT(flagged[FrameOk], n / 2);
+    EXPECT_GT(flagged[FrameMissingMarker], 0);
+    EXPECT_GT(flagged[FrameDegenerate], 0);
+}
+
 TEST(FrameColumns, ThreeMarkerPosesEqualTheScalarRuleToTheBit) {
     std::mt19937_64 rng(11);
     const long n = 1001;  // not a multiple of any vector width
@@ -84,22 +103,26 @@ TEST(FrameColumns, ThreeMarkerPosesEqualTheScalarRuleToTheBit) {
     PoseColumns X;
     std::vector<unsigned char> flags(n);
     calcThreeMarkerPoseColumns(triad, sinMinAngle, X, flags.data());
-    int flagged[3] = {0, 0, 0};
-    for (long f = 0; f < n; ++f) {
-        SimTK::Transform expected;
-        const FrameFlag flag = calcThreeMarkerFrameSine(triads[f][0], triads[f][1], triads[f][2],
-                                                        sinMinAngle, expected);
-        EXPECT_EQ(flags[f], flag) << "frame " << f;
-        ++flagged[flag];
-        expectSamePose(X, f, expected);
-    }
-    // The sample holds every case.
-    EXPECT_GT(flagged[FrameOk], n / 2);
-    EXPECT_GT(flagged[FrameMissingMarker], 0);
-    EXPECT_GT(flagged[FrameDegenerate], 0);
+    expectTheScalarRule(triads, sinMinAngle, X, flags);
 }
 
-// Random poses, one in ten NaN (a flagged frame).
+TEST(FrameColumns, ThreeMarkerPosesFromRowsEqualTheScalarRuleToTheBit) {
+    std::mt19937_64 rng(12);
+    const long n = 1003;  // three frames after the last group of four
+    const auto triads = makeTriads(n, rng);
+    std::vector<double> rows[3];
+    for (int k = 0; k < 3; ++k)
+        for (long f = 0; f < n; ++f)
+            for (int c = 0; c < 3; ++c) rows[k].push_back(triads[f][k][c]);
+    const double* pointers[3] = {rows[0].data(), rows[1].data(), rows[2].data()};
+    const double sinMinAngle = std::sin(1 * kDeg);
+    TriadColumns scratch;
+    PoseColumns X;
+    std::vector<unsigned char> flags(n);
+    calcThreeMarkerPoseRows(pointers, n, sinMinAngle, scratch, X, flags.data());
+    expectTheScalarRule(triads, sinMinAngle, X, flags);
+}
+
 PoseColumns makePoseColumns(long n, std::mt19937_64& rng, std::vector<SimTK::Transform>& X) {
     X.resize(static_cast<size_t>(n));
     for (long f = 0; f < n; ++f)

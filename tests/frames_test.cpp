@@ -68,6 +68,33 @@ TEST(ThreeMarkerFrame, IsRightHandedAndOrthonormalForRandomClusters) {
     }
 }
 
+// Simbody's own construction from two directions is the reference: x along
+// the axis marker exactly, z in the plane of the three markers, on the plane
+// marker's side. The rule does four square roots and divides per frame, not
+// Simbody's sequence of operations, so the two agree to rounding (a few ulp of
+// elements no larger than 1), not to the bit.
+TEST(ThreeMarkerFrame, AgreesWithSimbodysTwoAxisRotationToRounding) {
+    std::mt19937_64 rng(5);
+    std::uniform_real_distribution<double> p(-2.0, 2.0);
+    double worst = 0;
+    int built = 0;
+    for (int i = 0; i < 20000; ++i) {
+        const SimTK::Vec3 o(p(rng), p(rng), p(rng)), a(p(rng), p(rng), p(rng)),
+            c(p(rng), p(rng), p(rng));
+        SimTK::Transform X;
+        if (calcThreeMarkerFrame(o, a, c, kOneDegree, X) != FrameOk) continue;
+        ++built;
+        SimTK::Rotation expected;
+        expected.setRotationFromTwoAxes(SimTK::UnitVec3(a - o), SimTK::XAxis, c - o, SimTK::ZAxis);
+        for (int r = 0; r < 3; ++r)
+            for (int k = 0; k < 3; ++k)
+                worst = std::max(worst, std::abs(X.R()[r][k] - expected[r][k]));
+        ASSERT_EQ(X.p(), o);
+    }
+    EXPECT_GT(built, 19000);
+    EXPECT_LE(worst, 16 * std::numeric_limits<double>::epsilon()) << worst;
+}
+
 TEST(ThreeMarkerFrame, FlagsCollinearAndCoincidentClusters) {
     SimTK::Transform X;
     const SimTK::Vec3 o(0.1, 0.2, 0.3), e(0.1, 0, 0);

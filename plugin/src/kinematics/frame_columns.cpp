@@ -40,28 +40,32 @@ inline void buildThreeMarkerFrame(const TriadPointers& c, double sinMinAngle, lo
     const double u0 = c.a[0][f] - c.o[0][f], u1 = c.a[1][f] - c.o[1][f], u2 = c.a[2][f] - c.o[2][f];
     const double w0 = c.p[0][f] - c.o[0][f], w1 = c.p[1][f] - c.o[1][f], w2 = c.p[2][f] - c.o[2][f];
     const double lu = std::sqrt(u0 * u0 + u1 * u1 + u2 * u2);
-    const double lw = std::sqrt(w0 * w0 + w1 * w1 + w2 * w2);
+    const double lw2 = w0 * w0 + w1 * w1 + w2 * w2;
     const double iu = 1 / lu;
     const double x0 = u0 * iu, x1 = u1 * iu, x2 = u2 * iu;
     const double c0 = w1 * x2 - w2 * x1, c1 = w2 * x0 - w0 * x2, c2 = w0 * x1 - w1 * x0;
-    const double lc = std::sqrt(c0 * c0 + c1 * c1 + c2 * c2);
-    const double ic = 1 / lc;
+    const double lc2 = c0 * c0 + c1 * c1 + c2 * c2;
+    const double ic = 1 / std::sqrt(lc2);
     const double y0 = c0 * ic, y1 = c1 * ic, y2 = c2 * ic;
-    const double z0r = x1 * y2 - x2 * y1, z1r = x2 * y0 - x0 * y2, z2r = x0 * y1 - x1 * y0;
-    const double iz = 1 / std::sqrt(z0r * z0r + z1r * z1r + z2r * z2r);
-    c.R[0][0][f] = x0, c.R[0][1][f] = y0, c.R[0][2][f] = z0r * iz;
-    c.R[1][0][f] = x1, c.R[1][1][f] = y1, c.R[1][2][f] = z1r * iz;
-    c.R[2][0][f] = x2, c.R[2][1][f] = y2, c.R[2][2][f] = z2r * iz;
+    c.R[0][0][f] = x0, c.R[0][1][f] = y0, c.R[0][2][f] = x1 * y2 - x2 * y1;
+    c.R[1][0][f] = x1, c.R[1][1][f] = y1, c.R[1][2][f] = x2 * y0 - x0 * y2;
+    c.R[2][0][f] = x2, c.R[2][1][f] = y2, c.R[2][2][f] = x0 * y1 - x1 * y0;
     for (int k = 0; k < 3; ++k) c.t[k][f] = c.o[k][f];
     // One test catches NaN markers too: every comparison with NaN is false.
-    const bool ok = lu >= kMinEdge_m && lw >= kMinEdge_m && lc >= lw * sinMinAngle;
+    const bool ok = lu >= kMinEdge_m && lw2 >= kMinEdge_m * kMinEdge_m &&
+                    lc2 >= lw2 * (sinMinAngle * sinMinAngle);
     c.built[f] = ok ? 1.0 : 0.0;
 }
 
 }  // namespace
 
-void calcThreeMarkerPoseColumns(TriadColumns& triad, double sinMinAngle, PoseColumns& X_GcsLcs,
-                                unsigned char* flags) {
+namespace {
+
+// calcThreeMarkerPoseColumns() with the markers as columns of `triad` or,
+// where `rows` is given, as rows (the AVX2 loop reads them directly; the
+// scalar frames are copied into `triad` first).
+void calcThreeMarkerPoses(const double* const* rows, TriadColumns& triad, double sinMinAngle,
+                          PoseColumns& X_GcsLcs, unsigned char* flags) {
     const long n = triad.n;
     X_GcsLcs.resize(n);
     TriadPointers c;
@@ -69,23 +73,45 @@ void calcThreeMarkerPoseColumns(TriadColumns& triad, double sinMinAngle, PoseCol
         c.o[k] = triad.column(0, k);
         c.a[k] = triad.column(1, k);
         c.p[k] = triad.column(2, k);
+        if (rows) c.rows[k] = rows[k];
         for (int j = 0; j < 3; ++j) c.R[k][j] = X_GcsLcs.R(k, j);
         c.t[k] = X_GcsLcs.p(k);
     }
     c.built = triad.built.data();
+    auto marker = [&](int k, int i, long f) {
+        return rows ? rows[k][3 * f + i] : triad.column(k, i)[f];
+    };
     // Four frames at a time where the processor has AVX2, the rest one by one.
     const long vectorised =
         hasAvx2() ? buildThreeMarkerFramesAvx2(c, kMinEdge_m, sinMinAngle, n) : 0;
-    for (long f = vectorised; f < n; ++f) buildThreeMarkerFrame(c, sinMinAngle, f);
+    for (long f = vectorised; f < n; ++f) {
+        if (rows)
+            for (int k = 0; k < 3; ++k)
+                for (int i = 0; i < 3; ++i) triad.column(k, i)[f] = rows[k][3 * f + i];
+        buildThreeMarkerFrame(c, sinMinAngle, f);
+    }
     // The few frames that cannot be built: a NaN pose, and why.
     for (long f = 0; f < n; ++f) {
         flags[f] = FrameOk;
         if (c.built[f] != 0) continue;
-        for (int k = 0; k < PoseColumns::kColumns; ++k) X_GcsLcs.values[k * n + f] = kNaN;
+        for (int k = 0; k < PoseColumns::kColumns; ++k) X_GcsLcs.column(k)[f] = kNaN;
         bool finite = true;
-        for (int k = 0; k < 9; ++k) finite = finite && std::isfinite(triad.values[k * n + f]);
+        for (int k = 0; k < 9; ++k) finite = finite && std::isfinite(marker(k / 3, k % 3, f));
         flags[f] = finite ? FrameDegenerate : FrameMissingMarker;
     }
+}
+
+}  // namespace
+
+void calcThreeMarkerPoseColumns(TriadColumns& triad, double sinMinAngle, PoseColumns& X_GcsLcs,
+                                unsigned char* flags) {
+    calcThreeMarkerPoses(nullptr, triad, sinMinAngle, X_GcsLcs, flags);
+}
+
+void calcThreeMarkerPoseRows(const double* const rows[3], long n, double sinMinAngle,
+                             TriadColumns& triad, PoseColumns& X_GcsLcs, unsigned char* flags) {
+    triad.resize(n);
+    calcThreeMarkerPoses(rows, triad, sinMinAngle, X_GcsLcs, flags);
 }
 
 JOINTKIN_VECTOR_CLONES
@@ -140,10 +166,12 @@ void calcSequenceAngleColumns(const PoseColumns& R_PD, const RotationSequence& s
     const long n = R_PD.n;
     const auto size = static_cast<size_t>(n);
     const BodyOrder order = makeBodyOrder(sequence);
-    scratch.resize(9 * size);
-    double* y = scratch.data();  // y[k * n + f]
-    double* x = y + 3 * size;
-    double* angle = x + 3 * size;
+    // y, x and the angles, three columns each, calcColumnStride(n) apart.
+    const long stride = calcColumnStride(n);
+    scratch.resize(static_cast<size_t>(9 * stride));
+    double* y = scratch.data();  // y[m * stride + f]
+    double* x = y + 3 * stride;
+    double* angle = x + 3 * stride;
     // calcArguments(): four frames at a time where the processor has AVX2, the
     // rest one by one.
     const double* columns[9];
@@ -152,19 +180,19 @@ void calcSequenceAngleColumns(const PoseColumns& R_PD, const RotationSequence& s
     const bool euler = order.a1 == order.a3;
     const int i = order.a1, j = order.a2, k = euler ? 3 - i - j : order.a3;
     const long vectorised =
-        hasAvx2() ? calcSequenceArgumentsAvx2(columns, i, j, k, euler, n, y, x) : 0;
+        hasAvx2() ? calcSequenceArgumentsAvx2(columns, i, j, k, euler, n, stride, y, x) : 0;
     for (long f = vectorised; f < n; ++f) {
         const ColumnFrame R{R_PD, f};
         const AngleArguments a =
             euler ? calcEulerArguments(R, i, j, k) : calcCardanArguments(R, i, j, k);
         for (int m = 0; m < 3; ++m) {
-            y[m * n + f] = a.y[m];
-            x[m * n + f] = a.x[m];
+            y[m * stride + f] = a.y[m];
+            x[m * stride + f] = a.x[m];
         }
     }
-    calcAtan2(y, x, angle, 3 * size);
     for (int m = 0; m < 3; ++m) {
-        const double* from = angle + m * n;
+        calcAtan2(y + m * stride, x + m * stride, angle + m * stride, size);
+        const double* from = angle + m * stride;
         double* to = q + (order.reversed ? 2 - m : m);
         for (long f = 0; f < n; ++f) to[3 * f] = from[f];
     }

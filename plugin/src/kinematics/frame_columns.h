@@ -21,38 +21,55 @@ namespace jointkin {
 /// Shortest marker-to-marker edge a frame may be built from, metres.
 constexpr double kMinEdge_m = 1e-9;
 
+/// Distance, in doubles, between the starts of two columns of a tile of n
+/// frames: n rounded up to a cache line, plus one line. Columns a power of two
+/// apart (n = 1024 is 8 KB) would all fall in the same sets of the L1 cache
+/// and alias each other's stores every 4 KB; a loop that reads and writes a
+/// dozen of them then ran at half speed (docs/data-path.md).
+constexpr long calcColumnStride(long n) {
+    return (n + 7) / 8 * 8 + 8;
+}
+
 /// Poses of a tile of n frames as columns: element (i, j) of R in
 /// column 3 * i + j, then p's x, y, z in columns 9, 10, 11; column c holds
-/// n values starting at data() + c * n.
+/// n values starting at column(c) = data() + c * stride.
 struct PoseColumns {
     static constexpr int kColumns = 12;
     long n = 0;
-    std::vector<double> values;  ///< kColumns * n
+    long stride = 0;             ///< calcColumnStride(n)
+    std::vector<double> values;  ///< kColumns * stride
 
     void resize(long frames) {
         n = frames;
-        values.resize(static_cast<size_t>(kColumns * frames));
+        stride = calcColumnStride(frames);
+        values.resize(static_cast<size_t>(kColumns * stride));
     }
-    double* R(int i, int j) { return values.data() + (3 * i + j) * n; }
-    const double* R(int i, int j) const { return values.data() + (3 * i + j) * n; }
-    double* p(int i) { return values.data() + (9 + i) * n; }
-    const double* p(int i) const { return values.data() + (9 + i) * n; }
+    double* column(int c) { return values.data() + c * stride; }
+    const double* column(int c) const { return values.data() + c * stride; }
+    double* R(int i, int j) { return column(3 * i + j); }
+    const double* R(int i, int j) const { return column(3 * i + j); }
+    double* p(int i) { return column(9 + i); }
+    const double* p(int i) const { return column(9 + i); }
 };
 
 /// Three marker positions of a tile as columns: marker k's coordinate c is
-/// column 3 * k + c, n values each.
+/// column 3 * k + c, n values each, calcColumnStride(n) apart.
 struct TriadColumns {
     long n = 0;
-    std::vector<double> values;  ///< 9 * n
+    long stride = 0;
+    std::vector<double> values;  ///< 9 * stride
     std::vector<double> built;   ///< working memory: 1 where a frame could be built, else 0
 
     void resize(long frames) {
         n = frames;
-        values.resize(static_cast<size_t>(9 * frames));
+        stride = calcColumnStride(frames);
+        values.resize(static_cast<size_t>(9 * stride));
         built.resize(static_cast<size_t>(frames));
     }
-    double* column(int marker, int c) { return values.data() + (3 * marker + c) * n; }
-    const double* column(int marker, int c) const { return values.data() + (3 * marker + c) * n; }
+    double* column(int marker, int c) { return values.data() + (3 * marker + c) * stride; }
+    const double* column(int marker, int c) const {
+        return values.data() + (3 * marker + c) * stride;
+    }
 };
 
 /// The three-marker rule of calcThreeMarkerFrameSine() (frames.h) on every
@@ -61,6 +78,14 @@ struct TriadColumns {
 /// a NaN pose.
 void calcThreeMarkerPoseColumns(TriadColumns& triad, double sinMinAngle, PoseColumns& X_GcsLcs,
                                 unsigned char* flags);
+
+/// The same on n frames of markers held as rows: rows[k][3 * f + c] is
+/// coordinate c of frame f of the origin (k = 0), axis (1) and plane (2)
+/// marker. Reading them where they are saves copying them into columns, so
+/// the loop's arithmetic overlaps the wait for memory. `triad` is working
+/// memory. The poses and flags equal calcThreeMarkerPoseColumns()'s to the bit.
+void calcThreeMarkerPoseRows(const double* const rows[3], long n, double sinMinAngle,
+                             TriadColumns& triad, PoseColumns& X_GcsLcs, unsigned char* flags);
 
 /// X_GcsAcs = X_GcsLcs * X_LcsAcs for every frame (Simbody's Transform
 /// compose: R_GcsLcs * R_LcsAcs, p_GcsLcs + R_GcsLcs * p_LcsAcs). Without

@@ -40,30 +40,34 @@ FrameFlag calcThreeMarkerFrameSine(const SimTK::Vec3& p_origin, const SimTK::Vec
                                    const SimTK::Vec3& p_plane, double sinMinAngle,
                                    SimTK::Transform& X_GcsLcs) {
     // Written out in scalars: this runs for every segment of every frame.
+    // Four square roots and divides per frame, no more (the column kernel
+    // does the same operations, frame_columns.cpp): the plane edge and the
+    // angle are tested on squared lengths, and z = x x y is not normalised,
+    // since x and y are unit and orthogonal to rounding (|z| = 1 to a few
+    // ulp, docs/data-path.md).
     const double u0 = p_axis[0] - p_origin[0], u1 = p_axis[1] - p_origin[1],
                  u2 = p_axis[2] - p_origin[2];
     const double w0 = p_plane[0] - p_origin[0], w1 = p_plane[1] - p_origin[1],
                  w2 = p_plane[2] - p_origin[2];
     const double lu = std::sqrt(u0 * u0 + u1 * u1 + u2 * u2);
-    const double lw = std::sqrt(w0 * w0 + w1 * w1 + w2 * w2);
+    const double lw2 = w0 * w0 + w1 * w1 + w2 * w2;
     const double iu = 1 / lu;
     const double x0 = u0 * iu, x1 = u1 * iu, x2 = u2 * iu;  // x = unit(axis - origin)
-    // c = w x x, |c| = lw * sin(angle at the origin)
+    // c = w x x, |c| = |w| sin(angle at the origin)
     const double c0 = w1 * x2 - w2 * x1, c1 = w2 * x0 - w0 * x2, c2 = w0 * x1 - w1 * x0;
-    const double lc = std::sqrt(c0 * c0 + c1 * c1 + c2 * c2);
+    const double lc2 = c0 * c0 + c1 * c1 + c2 * c2;
     // One test catches NaN markers too: every comparison with NaN is false.
-    if (!(lu >= kMinEdge_m && lw >= kMinEdge_m && lc >= lw * sinMinAngle)) {
+    if (!(lu >= kMinEdge_m && lw2 >= kMinEdge_m * kMinEdge_m &&
+          lc2 >= lw2 * (sinMinAngle * sinMinAngle))) {
         X_GcsLcs = makeNaNTransform();
         return p_origin.isFinite() && p_axis.isFinite() && p_plane.isFinite() ? FrameDegenerate
                                                                               : FrameMissingMarker;
     }
-    const double ic = 1 / lc;
+    const double ic = 1 / std::sqrt(lc2);
     const double y0 = c0 * ic, y1 = c1 * ic, y2 = c2 * ic;  // y = unit(c)
-    const double z0r = x1 * y2 - x2 * y1, z1r = x2 * y0 - x0 * y2, z2r = x0 * y1 - x1 * y0;
-    const double iz = 1 / std::sqrt(z0r * z0r + z1r * z1r + z2r * z2r);  // z = unit(x x y)
-    const SimTK::Mat33 R(x0, y0, z0r * iz,                               //
-                         x1, y1, z1r * iz,                               //
-                         x2, y2, z2r * iz);
+    const SimTK::Mat33 R(x0, y0, x1 * y2 - x2 * y1,         // z = x x y
+                         x1, y1, x2 * y0 - x0 * y2,         //
+                         x2, y2, x0 * y1 - x1 * y0);
     X_GcsLcs = SimTK::Transform(SimTK::Rotation(R, true), p_origin);
     return FrameOk;
 }

@@ -105,12 +105,23 @@ void calcTechnicalPoseColumns(const TechnicalFrameRule& rule, const MarkerColumn
         loadPoseColumns(ws.X.data(), ws.X_GcsLcs);
         return;
     }
-    ws.triad.resize(n);
     const std::vector<std::string>& names = rule.markerNames();
-    for (int k = 0; k < 3; ++k)
-        markers.fillColumns(markers.getTrial().findMarker(names[k]), begin, n,
-                            ws.triad.column(k, 0), ws.triad.column(k, 1), ws.triad.column(k, 2));
-    calcThreeMarkerPoseColumns(ws.triad, std::sin(three->getMinAngle()), ws.X_GcsLcs, flags);
+    const double sinMinAngle = std::sin(three->getMinAngle());
+    int m[3];
+    const double* rows[3];
+    for (int k = 0; k < 3; ++k) {
+        m[k] = markers.getTrial().findMarker(names[k]);
+        rows[k] = markers.findRows(m[k], begin);
+    }
+    if (rows[0] && rows[1] && rows[2]) {
+        calcThreeMarkerPoseRows(rows, n, sinMinAngle, ws.triad, ws.X_GcsLcs, flags);
+    } else {
+        ws.triad.resize(n);
+        for (int k = 0; k < 3; ++k)
+            markers.fillColumns(m[k], begin, n, ws.triad.column(k, 0), ws.triad.column(k, 1),
+                                ws.triad.column(k, 2));
+        calcThreeMarkerPoseColumns(ws.triad, sinMinAngle, ws.X_GcsLcs, flags);
+    }
     std::fill(fitResidual_m, fitResidual_m + n, kNaN);
 }
 
