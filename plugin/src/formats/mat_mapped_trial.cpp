@@ -19,6 +19,7 @@
 #include "formats/mat_v5_check.h"
 #include "formats/mat_v5_reader.h"
 #include "jointkin/trial_io.h"
+#include "support/bulk_math.h"
 #include "support/input_file.h"
 #include "support/numbers.h"
 
@@ -230,8 +231,7 @@ void MappedMatTrial::fillColumns(int marker, long begin, long count, double* x, 
     const double *fy = fx + n, *fz = fx + 2 * n;
     // As readMatTrial() stores a frame (scale, then the NaN rule) and
     // applyLabRotation() then rotates it: the same operations, in order.
-    for (long f = 0; f < count; ++f)
-        storeMarkerSample(fx[f], fy[f], fz[f], scale_, x[f], y[f], z[f]);
+    scaleMarkerColumns(fx, fy, fz, count, scale_, x, y, z);
     if (identity_) return;
     for (long f = 0; f < count; ++f) {
         if (std::isnan(x[f])) continue;

@@ -6,9 +6,13 @@
 #include <cmath>
 #include <cstdint>
 
+#include "formats/mat_v5_reader.h"
+
 namespace jointkin {
 // bulk_math_avx2.cpp, compiled with -mavx2; called only where the CPU has AVX2.
 void calcAtan2Avx2(const double* y, const double* x, double* out, std::size_t n);
+long scaleMarkerColumnsAvx2(const double* x, const double* y, const double* z, long n, double scale,
+                            double* px, double* py, double* pz);
 
 bool hasAvx2() {
     // cpuid leaf 7 EBX bit 5, and the OS saving the AVX state (XCR0 bits 1, 2).
@@ -29,6 +33,12 @@ void calcAtan2(const double* y, const double* x, double* out, std::size_t n) {
         return;
     }
     for (std::size_t i = 0; i < n; ++i) out[i] = std::atan2(y[i], x[i]);
+}
+
+void scaleMarkerColumns(const double* x, const double* y, const double* z, long n, double scale,
+                        double* px, double* py, double* pz) {
+    const long done = hasAvx2() ? scaleMarkerColumnsAvx2(x, y, z, n, scale, px, py, pz) : 0;
+    for (long f = done; f < n; ++f) storeMarkerSample(x[f], y[f], z[f], scale, px[f], py[f], pz[f]);
 }
 
 void adviseHugePages(const void* data, std::size_t bytes) {
