@@ -231,7 +231,9 @@ void MappedMatTrial::fillColumns(int marker, long begin, long count, double* x, 
     const double *fy = fx + n, *fz = fx + 2 * n;
     // As readMatTrial() stores a frame (scale, then the NaN rule) and
     // applyLabRotation() then rotates it: the same operations, in order.
-    scaleMarkerColumns(fx, fy, fz, count, scale_, x, y, z);
+    const long vectorised = scaleMarkerColumns(fx, fy, fz, count, scale_, x, y, z);
+    for (long f = vectorised; f < count; ++f)
+        storeMarkerSample(fx[f], fy[f], fz[f], scale_, x[f], y[f], z[f]);
     if (identity_) return;
     for (long f = 0; f < count; ++f) {
         if (std::isnan(x[f])) continue;

@@ -6,8 +6,6 @@
 #include <cmath>
 #include <cstdint>
 
-#include "formats/mat_v5_reader.h"
-
 namespace jointkin {
 // bulk_math_avx2.cpp, compiled with -mavx2; called only where the CPU has AVX2.
 void calcAtan2Avx2(const double* y, const double* x, double* out, std::size_t n);
@@ -35,10 +33,9 @@ void calcAtan2(const double* y, const double* x, double* out, std::size_t n) {
     for (std::size_t i = 0; i < n; ++i) out[i] = std::atan2(y[i], x[i]);
 }
 
-void scaleMarkerColumns(const double* x, const double* y, const double* z, long n, double scale,
+long scaleMarkerColumns(const double* x, const double* y, const double* z, long n, double scale,
                         double* px, double* py, double* pz) {
-    const long done = hasAvx2() ? scaleMarkerColumnsAvx2(x, y, z, n, scale, px, py, pz) : 0;
-    for (long f = done; f < n; ++f) storeMarkerSample(x[f], y[f], z[f], scale, px[f], py[f], pz[f]);
+    return hasAvx2() ? scaleMarkerColumnsAvx2(x, y, z, n, scale, px, py, pz) : 0;
 }
 
 void adviseHugePages(const void* data, std::size_t bytes) {

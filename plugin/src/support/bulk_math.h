@@ -16,11 +16,13 @@ bool hasAvx2();
 /// Each out[i] depends on y[i] and x[i] alone, not on n or i.
 void calcAtan2(const double* y, const double* x, double* out, std::size_t n);
 
-/// For f < n: px[f] = x[f] * scale, and the same for y and z, then all three
-/// NaN where any of them is NaN: storeMarkerSample() (mat_v5_reader.h) on n
-/// samples stored as three columns, with the same bits, four at a time where
-/// the processor has AVX2.
-void scaleMarkerColumns(const double* x, const double* y, const double* z, long n, double scale,
+/// For f < the returned count: px[f] = x[f] * scale, and the same for y and
+/// z, then all three NaN (quiet_NaN) where any of them is NaN: the reader's
+/// storeMarkerSample() (formats/mat_v5_reader.h) on samples stored as three
+/// columns, with the same bits. Four frames at a time where the processor
+/// has AVX2; returns the frames done (n - n % 4, or 0 without AVX2), and the
+/// caller stores the rest one by one.
+long scaleMarkerColumns(const double* x, const double* y, const double* z, long n, double scale,
                         double* px, double* py, double* pz);
 
 /// Asks the kernel to back [data, data + bytes) with transparent huge pages
