@@ -10,6 +10,7 @@ add_library(jointkin SHARED
   src/support/units.cpp
   src/support/text.cpp
   src/support/checksum.cpp
+  src/support/checksum_avx2.cpp
   src/support/input_file.cpp
   src/support/output_lock.cpp
   src/support/bulk_math.cpp
@@ -79,6 +80,7 @@ add_library(jointkin SHARED
 add_library(jointkin::jointkin ALIAS jointkin)
 # Only these files may use AVX2; they run only after a run-time check.
 set_source_files_properties(src/support/bulk_math_avx2.cpp PROPERTIES COMPILE_OPTIONS -mavx2)
+set_source_files_properties(src/support/checksum_avx2.cpp PROPERTIES COMPILE_OPTIONS -mavx2)
 set_source_files_properties(src/kinematics/frame_columns_avx2.cpp PROPERTIES COMPILE_OPTIONS -mavx2)
 # The kernel's column loops vectorise only if sqrt need not set errno (values unchanged).
 set_source_files_properties(src/kinematics/frame_columns.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)

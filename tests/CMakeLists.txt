@@ -70,6 +70,8 @@ target_include_directories(frame_columns_test PRIVATE ${PROJECT_SOURCE_DIR}/plug
 # The tests that write .mat files use matio directly as an independent writer.
 target_link_libraries(mat_reader_test PRIVATE PkgConfig::MATIO)
 target_link_libraries(mat_mapped_trial_test PRIVATE PkgConfig::MATIO jointkin_test_h5)
+# checksum_test holds jointkin's XXH3 against libxxhash's own.
+target_link_libraries(checksum_test PRIVATE PkgConfig::XXHASH)
 # The fuzzer's v7.3 input that made HDF5 leak (tests/data/fuzz/SOURCE.md), read
 # under valgrind when it is installed: any definite leak fails.
 find_program(JOINTKIN_VALGRIND valgrind)

@@ -3,6 +3,7 @@
 #include "jointkin/checksum.h"
 
 #include <gtest/gtest.h>
+#include <xxhash.h>
 
 #include <string>
 
@@ -71,6 +72,30 @@ TEST(Xxh3, FileDigestMatchesXxhsum) {
     EXPECT_EQ(calcFileDigest(dir + "/long.bin", Checksum::Sha256), kSha256LongBytes);
     test::expectError([&] { calcFileDigest(dir + "/missing.bin", Checksum::Xxh3); },
                       {dir + "/missing.bin", "cannot open"});
+}
+
+// jointkin hashes with its own AVX2 build of XXH3 where the processor has
+// AVX2 (support/checksum_avx2.cpp): it must equal Debian's libxxhash.so, the
+// reference, on every input length XXH3 treats differently (0-16, 17-128,
+// 129-240 bytes, then 64-byte stripes and 1 KiB blocks with a short tail).
+TEST(Xxh3, EqualsLibxxhashForEveryLengthClass) {
+    std::string bytes(70000, '\0');
+    for (size_t i = 0; i < bytes.size(); ++i) bytes[i] = static_cast<char>((i * 7919) % 253);
+    auto reference = [&](size_t n) {
+        XXH128_canonical_t c;
+        XXH128_canonicalFromHash(&c, XXH3_128bits(bytes.data(), n));
+        static const char kHex[] = "0123456789abcdef";
+        std::string hex;
+        for (unsigned char b : c.digest) {
+            hex += kHex[b >> 4];
+            hex += kHex[b & 15];
+        }
+        return hex;
+    };
+    for (size_t n = 0; n <= 1100; ++n)
+        ASSERT_EQ(calcDigest(bytes.data(), n, Checksum::Xxh3), reference(n)) << n << " bytes";
+    for (size_t n : {4095u, 4096u, 4097u, 65535u, 65536u, 69999u})
+        ASSERT_EQ(calcDigest(bytes.data(), n, Checksum::Xxh3), reference(n)) << n << " bytes";
 }
 
 TEST(Sha256, UnreadableFileIsAnErrorNamingIt) {

@@ -1,6 +1,6 @@
 // SHA-256 (FIPS 180-4) through libcrypto's EVP interface, which picks the
-// processor's SHA extensions when it has them, and XXH3-128 through
-// libxxhash.
+// processor's SHA extensions when it has them, and XXH3-128: built for AVX2
+// where the processor has it (checksum_avx2.cpp), else through libxxhash.
 #include "jointkin/checksum.h"
 
 #include <openssl/err.h>
@@ -12,7 +12,9 @@
 #include <stdexcept>
 
 #include "jointkin/error.h"
+#include "support/bulk_math.h"
 #include "support/input_file.h"
+#include "support/xxh3_avx2.h"
 
 namespace jointkin {
 namespace {
@@ -103,6 +105,13 @@ namespace {
 // XXH3-128 of the bytes `feed` hands to its argument, as canonical hex.
 template <class Feed>
 std::string calcXxh3(Feed feed) {
+    if (hasAvx2()) {
+        Xxh3Avx2 hash;
+        feed([&](const void* data, size_t size) { hash.update(data, size); });
+        unsigned char digest[16];
+        hash.finish(digest);
+        return toHex(digest, sizeof digest);
+    }
     std::unique_ptr<XXH3_state_t, XXH_errorcode (*)(XXH3_state_t*)> state(XXH3_createState(),
                                                                           XXH3_freeState);
     if (!state || XXH3_128bits_reset(state.get()) != XXH_OK)
