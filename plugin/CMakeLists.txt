@@ -15,6 +15,7 @@ add_library(jointkin SHARED
   src/support/output_lock.cpp
   src/support/bulk_math.cpp
   src/support/bulk_math_avx2.cpp
+  src/support/bulk_math_avx512.cpp
   # trials/: MarkerTrial and what is done to one (mean, gaps, filter, summary, import steps)
   src/trials/marker_trial.cpp
   src/trials/marker_columns.cpp
@@ -78,9 +79,10 @@ add_library(jointkin SHARED
   src/run/subject_scheduler.cpp
 )
 add_library(jointkin::jointkin ALIAS jointkin)
-# Only these files may use AVX2; they run only after a run-time check.
+# Only these files may use AVX2 or AVX-512; they run only after a run-time check.
 set_source_files_properties(src/support/bulk_math_avx2.cpp PROPERTIES COMPILE_OPTIONS -mavx2)
 set_source_files_properties(src/support/checksum_avx2.cpp PROPERTIES COMPILE_OPTIONS -mavx2)
+set_source_files_properties(src/support/bulk_math_avx512.cpp PROPERTIES COMPILE_OPTIONS -mavx512f)
 set_source_files_properties(src/kinematics/frame_columns_avx2.cpp PROPERTIES COMPILE_OPTIONS -mavx2)
 # The kernel's column loops vectorise only if sqrt need not set errno (values unchanged).
 set_source_files_properties(src/kinematics/frame_columns.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)

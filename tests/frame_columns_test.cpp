@@ -7,11 +7,14 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
+#include <limits>
 #include <random>
 
 #include "jointkin/frames.h"
 #include "jointkin/rotation_sequence.h"
+#include "support/bulk_math.h"
 #include "support/test_support.h"
 
 namespace jointkin {
@@ -209,6 +212,50 @@ TEST(FrameColumns, SequenceAnglesEqualTheBatchAndRecoverGeneratingAngles) {
                         EXPECT_NEAR(back[k], q[f][k], 1e-9 * kDeg) << axes << " " << type;
                 }
             }
+        }
+}
+
+// calcAtan2 (libmvec's AVX-512 or AVX2 variant where the processor has one)
+// against std::atan2: within 4 ulp, the same special values, and each value
+// the same whatever the length of the batch it stands in (a trial cut into
+// blocks gives the same bits).
+TEST(BulkMath, Atan2IsWithinFourUlpOfStdAtan2AndIndependentOfTheBatch) {
+    std::mt19937_64 rng(17);
+    std::uniform_real_distribution<double> u(-3.0, 3.0);
+    const double inf = std::numeric_limits<double>::infinity();
+    std::vector<double> y, x;
+    const double special[] = {0.0, -0.0, 1.0, -1.0, inf, -inf, kNaN, 1e-310, -1e-300, 1e300};
+    for (double a : special)
+        for (double b : special) {
+            y.push_back(a);
+            x.push_back(b);
+        }
+    for (int i = 0; i < 20000; ++i) {
+        y.push_back(u(rng));
+        x.push_back(i % 5 == 0 ? 1e-9 * u(rng) : u(rng));
+    }
+    std::vector<double> out(y.size());
+    calcAtan2(y.data(), x.data(), out.data(), y.size());
+    for (size_t i = 0; i < y.size(); ++i) {
+        const double expected = std::atan2(y[i], x[i]);
+        if (std::isnan(expected)) {
+            EXPECT_TRUE(std::isnan(out[i])) << i;
+            continue;
+        }
+        if (expected == 0 || std::isinf(expected)) {
+            EXPECT_TRUE(isSameBits(out[i], expected)) << "atan2(" << y[i] << ", " << x[i] << ")";
+            continue;
+        }
+        const double ulp = std::nextafter(std::abs(expected), inf) - std::abs(expected);
+        EXPECT_LE(std::abs(out[i] - expected), 4 * ulp) << "atan2(" << y[i] << ", " << x[i] << ")";
+    }
+    // Every batch length up to two vectors and some, starting anywhere.
+    for (size_t n = 1; n <= 19; ++n)
+        for (size_t start : {0u, 1u, 5u, 100u}) {
+            std::vector<double> part(n);
+            calcAtan2(y.data() + start, x.data() + start, part.data(), n);
+            for (size_t k = 0; k < n; ++k)
+                ASSERT_TRUE(isSameBits(part[k], out[start + k])) << n << " " << start << " " << k;
         }
 }
 

@@ -9,6 +9,7 @@
 namespace jointkin {
 // bulk_math_avx2.cpp, compiled with -mavx2; called only where the CPU has AVX2.
 void calcAtan2Avx2(const double* y, const double* x, double* out, std::size_t n);
+void calcAtan2Avx512(const double* y, const double* x, double* out, std::size_t n);
 long scaleMarkerColumnsAvx2(const double* x, const double* y, const double* z, long n, double scale,
                             double* px, double* py, double* pz);
 
@@ -25,7 +26,25 @@ bool hasAvx2() {
     return avx2;
 }
 
+bool hasAvx512() {
+    // cpuid leaf 7 EBX bit 16 (AVX512F), and the OS saving the AVX state and
+    // the opmask and zmm registers (XCR0 bits 1, 2, 5, 6 and 7).
+    static const bool avx512 = [] {
+        unsigned a = 0, b = 0, c = 0, d = 0;
+        if (!__get_cpuid(1, &a, &b, &c, &d) || !(c & (1u << 27))) return false;
+        unsigned lo = 0, hi = 0;
+        __asm__("xgetbv" : "=a"(lo), "=d"(hi) : "c"(0));
+        if ((lo & 0xe6u) != 0xe6u) return false;
+        return __get_cpuid_count(7, 0, &a, &b, &c, &d) && (b & (1u << 16));
+    }();
+    return avx512;
+}
+
 void calcAtan2(const double* y, const double* x, double* out, std::size_t n) {
+    if (hasAvx512()) {
+        calcAtan2Avx512(y, x, out, n);
+        return;
+    }
     if (hasAvx2()) {
         calcAtan2Avx2(y, x, out, n);
         return;

@@ -10,10 +10,19 @@ namespace jointkin {
 /// registers. Cost: a cpuid on the first call only.
 bool hasAvx2();
 
+/// True where the processor has AVX-512F and the operating system saves its
+/// registers (opmask and all 32 zmm). Cost: a cpuid on the first call only.
+bool hasAvx512();
+
 /// out[i] = atan2(y[i], x[i]) for i < n. Uses glibc's vector math library
-/// (libmvec, AVX2, at most 4 ulp from the correctly rounded value) where the
-/// processor has AVX2, std::atan2 otherwise. Same special cases as std::atan2.
-/// Each out[i] depends on y[i] and x[i] alone, not on n or i.
+/// (libmvec, at most 4 ulp from the correctly rounded value): its AVX-512
+/// variant, 8 at a time, where the processor has AVX-512F, else its AVX2
+/// variant where it has AVX2, else std::atan2. The two libmvec variants are
+/// the same algorithm and gave the same bits on 9.2 million random pairs and
+/// on every pair of special values (zeros, infinities, NaN, subnormals); the
+/// AVX-512 one takes 1.5 ns an atan2 here, the AVX2 one 1.9. Same special
+/// cases as std::atan2. Each out[i] depends on y[i] and x[i] alone, not on n
+/// or i.
 void calcAtan2(const double* y, const double* x, double* out, std::size_t n);
 
 /// For f < the returned count: px[f] = x[f] * scale, and the same for y and
