@@ -228,6 +228,29 @@ void calcKinematicsBlock(const Model& model, const Calibration& calibration,
     calcKinematicsBlock(model, calibration, MarkerTrialColumns(trial), begin, count, block);
 }
 
+namespace {
+
+// sign * raw + offset per clinical angle, NaN in invalid frames, for a set
+// without continuity: the frame-by-frame rule of finishKinematicsBlock(),
+// the same operations, in one branch-free loop (it runs in frame order, on
+// one thread at a time).
+void applyClinicalAngles(const AngleSetDef& set, const unsigned char* flags, long n, double* q) {
+    const int r0 = set.angles[0].rotation, r1 = set.angles[1].rotation, r2 = set.angles[2].rotation;
+    const double s0 = set.angles[0].sign, s1 = set.angles[1].sign, s2 = set.angles[2].sign;
+    const double o0 = set.angles[0].offset_rad, o1 = set.angles[1].offset_rad,
+                 o2 = set.angles[2].offset_rad;
+    for (long f = 0; f < n; ++f) {
+        double* qf = q + 3 * f;
+        const bool valid = isJointValid(flags[f]);
+        const double a = s0 * qf[r0] + o0, b = s1 * qf[r1] + o1, c = s2 * qf[r2] + o2;
+        qf[0] = valid ? a : kNaN;
+        qf[1] = valid ? b : kNaN;
+        qf[2] = valid ? c : kNaN;
+    }
+}
+
+}  // namespace
+
 void finishKinematicsBlock(const Model& model, KinematicsBlock& block, KinematicsCarry& carry) {
     carry.joints.resize(model.joints.size());
     for (size_t j = 0; j < model.joints.size(); ++j) {
@@ -238,21 +261,23 @@ void finishKinematicsBlock(const Model& model, KinematicsBlock& block, Kinematic
             const AngleSetDef& set = def.angleSets[k];
             KinematicsCarry::Continuity& continuity = carry.joints[j][k];
             double* q = joint.sets[k].data();
+            if (!set.continuous) {
+                applyClinicalAngles(set, joint.flags.data(), block.count, q);
+                continue;
+            }
             for (long f = 0; f < block.count; ++f) {
                 double* qf = q + 3 * f;
                 if (!isJointValid(joint.flags[f])) {
                     std::fill(qf, qf + 3, kNaN);
                     continue;
                 }
-                if (set.continuous) {
-                    if (continuity.valid) {
-                        double nearest[3];
-                        set.convention->calcNearestEquivalent(qf, continuity.q, nearest);
-                        std::copy(nearest, nearest + 3, qf);
-                    }
-                    std::copy(qf, qf + 3, continuity.q);
-                    continuity.valid = true;
+                if (continuity.valid) {
+                    double nearest[3];
+                    set.convention->calcNearestEquivalent(qf, continuity.q, nearest);
+                    std::copy(nearest, nearest + 3, qf);
                 }
+                std::copy(qf, qf + 3, continuity.q);
+                continuity.valid = true;
                 const double raw[3] = {qf[0], qf[1], qf[2]};
                 for (int c = 0; c < 3; ++c) {
                     const AngleDef& a = set.angles[c];
