@@ -67,6 +67,41 @@ void BM_KneeTrialKinematics(benchmark::State& state) {
 }
 BENCHMARK(BM_KneeTrialKinematics)->Arg(1 << 14)->Arg(1 << 20)->Unit(benchmark::kMillisecond);
 
+#if defined(__linux__)
+cpu_set_t gGivenCpus;  // the CPUs the process was started with
+bool gPinned = false;
+#endif
+
+// For `threads` > 1, the calling thread (and the threads the kernel starts
+// from it) may run on every CPU the process was started with until the end of
+// the scope; then it is pinned again.
+class ScopedCpus {
+  public:
+    explicit ScopedCpus(int threads) {
+#if defined(__linux__)
+        widened_ = threads > 1 && gPinned;
+        if (!widened_) return;
+        sched_getaffinity(0, sizeof pinned_, &pinned_);
+        sched_setaffinity(0, sizeof gGivenCpus, &gGivenCpus);
+#else
+        (void)threads;
+#endif
+    }
+    ~ScopedCpus() {
+#if defined(__linux__)
+        if (widened_) sched_setaffinity(0, sizeof pinned_, &pinned_);
+#endif
+    }
+    ScopedCpus(const ScopedCpus&) = delete;
+    ScopedCpus& operator=(const ScopedCpus&) = delete;
+
+  private:
+#if defined(__linux__)
+    bool widened_ = false;
+    cpu_set_t pinned_;
+#endif
+};
+
 // Issue 10's kernel row: the knee model on one core, 1 M frames resident in
 // memory (the trial is built once and the result reused, so neither the reader
 // nor first touch of fresh memory is timed), through the public
@@ -96,6 +131,9 @@ BENCHMARK(BM_KneeKernelMillionFramesResident)->Unit(benchmark::kMillisecond)->Us
 // blocks' poses (--poses) or 0 to leave them out (the default lean output).
 void BM_KneeKernelMillionFramesStreamed(benchmark::State& state) {
     constexpr long kFrames = 1000000;
+    // A row of several threads runs on every CPU the process was given; the
+    // one-thread rows stay on the one CPU main() pinned it to.
+    const ScopedCpus cpus(static_cast<int>(state.range(0)));
     const Fixture& fx = getFixture();
     static const jointkin::MarkerTrial trial = fx.makeTrial(kFrames);
     jointkin::StreamOptions options;
@@ -163,11 +201,15 @@ BENCHMARK(BM_ThreeMarkerFrame)->Arg(1 << 14);
 // runs on. Returns that CPU, or -1 where it cannot (then the cases may use more).
 int pinToOneCpu() {
 #if defined(__linux__)
+    if (sched_getaffinity(0, sizeof gGivenCpus, &gGivenCpus) != 0) return -1;
     const int cpu = sched_getcpu();
     cpu_set_t one;
     CPU_ZERO(&one);
     CPU_SET(cpu, &one);
-    if (cpu >= 0 && sched_setaffinity(0, sizeof one, &one) == 0) return cpu;
+    if (cpu >= 0 && sched_setaffinity(0, sizeof one, &one) == 0) {
+        gPinned = true;
+        return cpu;
+    }
 #endif
     return -1;
 }
@@ -176,7 +218,8 @@ int pinToOneCpu() {
 
 int main(int argc, char** argv) {
     const int cpu = pinToOneCpu();
-    benchmark::AddCustomContext("cpu", cpu >= 0 ? "pinned to CPU " + std::to_string(cpu)
+    benchmark::AddCustomContext("cpu", cpu >= 0 ? "pinned to CPU " + std::to_string(cpu) +
+                                                      " (rows of threads:2 and more: every CPU)"
                                                 : "not pinned (may use several cores)");
     benchmark::Initialize(&argc, argv);
     if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
