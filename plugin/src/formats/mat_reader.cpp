@@ -28,7 +28,6 @@
 #include "formats/mat_variables.h"
 #include "jointkin/error.h"
 #include "jointkin/trial_io.h"
-#include "support/bulk_math.h"
 #include "support/numbers.h"
 #include "support/text.h"
 
@@ -178,8 +177,7 @@ std::vector<double> readDoubles(mat_t* mat, matvar_t& var, const std::string& pa
     const size_t count = var.rank == 2 ? var.dims[0] * var.dims[1] : 0;
     if (var.rank != 2 || count > static_cast<size_t>(std::numeric_limits<int>::max()))
         throw Error({path, 0, name, -1}, "too large to read");
-    std::vector<double> values;
-    resizeWithHugePages(values, count);
+    std::vector<double> values(count);
     if (Mat_VarReadDataLinear(mat, &var, values.data(), 0, 1, static_cast<int>(count)) != 0)
         throw Error({path, 0, name, -1}, "cannot read the variable's data");
     return values;
@@ -372,8 +370,10 @@ MarkerTrial readMatV5Trial(const std::string& path, const TrialReadOptions& opti
         std::vector<double> piece;
         for (size_t k = first; k < names.size(); k += step) {
             Eigen::Matrix3Xd& positions_m = positions[k];
+            // No huge-page advice: on this machine one run in three of a
+            // compressed million-frame trial then took 1.3-1.8 s instead of
+            // 0.3 (docs/data-path.md).
             positions_m.resize(3, n);
-            adviseHugePages(positions_m.data(), sizeof(double) * 3 * static_cast<size_t>(n));
             readMarkerPositions(from, *varHeaders.at(names[k]), path, names[k], n, scale,
                                 positions_m, piece);
         }

@@ -1,10 +1,8 @@
 #include "support/bulk_math.h"
 
 #include <cpuid.h>
-#include <sys/mman.h>
 
 #include <cmath>
-#include <cstdint>
 
 namespace jointkin {
 // bulk_math_avx2.cpp, compiled with -mavx2; called only where the CPU has AVX2.
@@ -55,15 +53,6 @@ void calcAtan2(const double* y, const double* x, double* out, std::size_t n) {
 long scaleMarkerColumns(const double* x, const double* y, const double* z, long n, double scale,
                         double* px, double* py, double* pz) {
     return hasAvx2() ? scaleMarkerColumnsAvx2(x, y, z, n, scale, px, py, pz) : 0;
-}
-
-void adviseHugePages(const void* data, std::size_t bytes) {
-    constexpr std::uintptr_t kHuge = std::uintptr_t(1) << 21;
-    if (bytes < 2 * kHuge) return;
-    const auto begin = (reinterpret_cast<std::uintptr_t>(data) + kHuge - 1) & ~(kHuge - 1);
-    const auto end = (reinterpret_cast<std::uintptr_t>(data) + bytes) & ~(kHuge - 1);
-    if (end > begin)
-        ::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);  // advice only
 }
 
 }  // namespace jointkin

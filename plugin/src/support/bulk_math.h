@@ -2,7 +2,6 @@
 #pragma once
 
 #include <cstddef>
-#include <vector>
 
 namespace jointkin {
 
@@ -33,24 +32,5 @@ void calcAtan2(const double* y, const double* x, double* out, std::size_t n);
 /// caller stores the rest one by one.
 long scaleMarkerColumns(const double* x, const double* y, const double* z, long n, double scale,
                         double* px, double* py, double* pz);
-
-/// Asks the kernel to back [data, data + bytes) with transparent huge pages
-/// before first touch: a million-frame trial otherwise costs about a hundred
-/// thousand page faults. A no-op for small buffers or where unsupported.
-void adviseHugePages(const void* data, std::size_t bytes);
-
-/// v.resize(n), with fresh memory advised for huge pages before it is first
-/// touched (value-initialising resize touches it at once). Memory that
-/// already holds n elements is kept; the old contents are not, when the
-/// vector has to grow.
-template <class T>
-void resizeWithHugePages(std::vector<T>& v, std::size_t n) {
-    if (v.capacity() < n) {
-        std::vector<T>().swap(v);
-        v.reserve(n);
-        adviseHugePages(v.data(), n * sizeof(T));
-    }
-    v.resize(n);
-}
 
 }  // namespace jointkin
