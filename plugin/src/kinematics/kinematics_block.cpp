@@ -38,7 +38,7 @@ struct KinematicsWorkspace {
 namespace {
 
 // Frames per tile: the columns of a tile stay in the core's cache.
-constexpr long kTileFrames = 1024;
+constexpr long kTileFrames = 256;
 
 // Sizes every array of `block` for `count` frames of `model`, keeping memory.
 // Without `storePoses` the poses stay empty.
