@@ -119,7 +119,13 @@ TEST(Digest, OfBytesAndOfAMappedFileMatchesXxhsumAndSha256sum) {
     EXPECT_EQ(calcDigest(file->data(), file->size(), Checksum::Xxh3), kXxh3LongBytes);
     EXPECT_EQ(calcDigest(file->data(), file->size(), Checksum::Sha256), kSha256LongBytes);
     EXPECT_FALSE(MappedFile::open(dir + "/missing.bin"));
-    EXPECT_FALSE(MappedFile::open(dir));  // not a regular file
+    EXPECT_FALSE(MappedFile::open(dir));           // not a regular file
+    test::writeTextFile(dir + "/abc.txt", "abc");  // any regular file, however short
+    const std::shared_ptr<const MappedFile> abc = MappedFile::open(dir + "/abc.txt");
+    ASSERT_TRUE(abc);
+    EXPECT_EQ(abc->calcDigest(Checksum::Xxh3), test::kXxh3Abc);
+    test::writeTextFile(dir + "/empty.txt", "");
+    EXPECT_FALSE(MappedFile::open(dir + "/empty.txt"));  // nothing to map
 }
 
 }  // namespace

@@ -315,6 +315,11 @@ TEST(MappedMatTrial, OpensOnlyWhatItCanReadInPlace) {
     EXPECT_EQ(MappedMatTrial::open(plain.path, lowpass), nullptr);
     EXPECT_EQ(MappedMatTrial::open(test::sourcePath("examples/jump_dynamic.trc"), {}), nullptr);
     EXPECT_NE(MappedMatTrial::open(plain.path, plain.spec), nullptr);
+    // Shorter than a .mat header, or empty: mapped or not, never read in place.
+    test::writeTextFile(dir + "/short.mat", "MATLAB 5.0 MAT-file");
+    EXPECT_EQ(MappedMatTrial::open(dir + "/short.mat", plain.spec), nullptr);
+    test::writeTextFile(dir + "/empty.mat", "");
+    EXPECT_EQ(MappedMatTrial::open(dir + "/empty.mat", plain.spec), nullptr);
 }
 
 TEST(MappedMatTrial, AMarkerMapThatMergesTwoMarkersIsTheImportsError) {

@@ -23,7 +23,7 @@ namespace jointkin {
 class MappedFile {
   public:
     /// `path` mapped whole, or nullptr when it cannot be (not a regular file,
-    /// shorter than a .mat header, or mmap refused).
+    /// empty, or mmap refused).
     static std::shared_ptr<const MappedFile> open(const std::string& path);
     ~MappedFile();
     MappedFile(const MappedFile&) = delete;

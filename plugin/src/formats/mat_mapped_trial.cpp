@@ -117,8 +117,7 @@ std::shared_ptr<const MappedFile> MappedFile::open(const std::string& path) {
     const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
     if (fd < 0) return nullptr;
     struct stat st {};
-    if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode) ||
-        static_cast<std::uint64_t>(st.st_size) < kHeaderBytes) {
+    if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode) || st.st_size == 0) {
         ::close(fd);
         return nullptr;
     }
@@ -158,7 +157,7 @@ std::unique_ptr<MappedMatTrial> MappedMatTrial::open(const std::string& path,
 std::unique_ptr<MappedMatTrial> MappedMatTrial::open(const std::string& path,
                                                      const ImportSpec& spec,
                                                      std::shared_ptr<const MappedFile> mapping) {
-    if (!mapping) return nullptr;
+    if (!mapping || mapping->size() < kHeaderBytes) return nullptr;
     // Version 0x0100 written little-endian ("IM"): a v7.3 file says 0x0200.
     const unsigned char* file = mapping->data();
     if (file[124] != 0x00 || file[125] != 0x01 || file[126] != 'I' || file[127] != 'M')
