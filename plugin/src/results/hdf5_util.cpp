@@ -81,9 +81,29 @@ Handle makeSpace(const std::vector<hsize_t>& dims) {
 // write (a subject's calibration poses, static posture, landmarks).
 constexpr size_t kCompactBytes = 8 * 1024;
 
+// Creation properties of every dataset: without the times of creation and
+// of each change in its object header (HDF5 keeps them unless told not to).
+// They told nothing the file's `created_utc` does not, and keeping them up to
+// date cost 2-3% of a 100-subject batch (docs/data-path.md).
+Handle makeDcpl() {
+    Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+    H5Pset_obj_track_times(dcpl.get(), 0);
+    return dcpl;
+}
+
+// The same for groups, made once per process (see getStringType()).
+hid_t getGcpl() {
+    static const hid_t gcpl = [] {
+        const hid_t id = H5Pcreate(H5P_GROUP_CREATE);
+        H5Pset_obj_track_times(id, 0);
+        return id;
+    }();
+    return gcpl;
+}
+
 // Creation properties of a dataset written whole: compact when it is small.
 Handle makeWholeDatasetDcpl(size_t bytes) {
-    Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+    Handle dcpl = makeDcpl();
     if (bytes <= kCompactBytes) H5Pset_layout(dcpl.get(), H5D_COMPACT);
     return dcpl;
 }
@@ -163,7 +183,7 @@ void closeFileQuietly(Handle& file) {
 
 Handle createGroup(const Location& parent, const std::string& name) {
     const Handle lcpl = makeIntermediateGroupsLcpl();
-    return Handle(checkId(H5Gcreate2(parent.id, name.c_str(), lcpl.get(), H5P_DEFAULT, H5P_DEFAULT),
+    return Handle(checkId(H5Gcreate2(parent.id, name.c_str(), lcpl.get(), getGcpl(), H5P_DEFAULT),
                           parent, name, "cannot create group"),
                   H5Gclose);
 }
@@ -206,8 +226,8 @@ RowWriter::RowWriter(const Location& at, const std::string& name, hid_t type,
     std::vector<hsize_t> chunk = dims;
     chunk[0] = chunkRows_;
     Handle space = makeSpace(dims);
-    Handle dcpl(checkId(H5Pcreate(H5P_DATASET_CREATE), at, name, "cannot create properties"),
-                H5Pclose);
+    Handle dcpl = makeDcpl();
+    checkId(dcpl.get(), at, name, "cannot create properties");
     if (dims[0] > 0) {
         check(H5Pset_chunk(dcpl.get(), static_cast<int>(chunk.size()), chunk.data()), at, name,
               "cannot set chunks");
@@ -277,8 +297,9 @@ void writeBytes(const Location& at, const std::string& name, hsize_t n, const un
 
 void writeStringDataset(const Location& at, const std::string& name, const std::string& text,
                         Handle* dataset) {
+    const Handle dcpl = makeDcpl();
     Handle set(checkId(H5Dcreate2(at.id, name.c_str(), getStringType(), getScalarSpace(),
-                                  H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                                  H5P_DEFAULT, dcpl.get(), H5P_DEFAULT),
                        at, name, "cannot create dataset"),
                H5Dclose);
     const char* data = text.c_str();
