@@ -146,11 +146,16 @@ TEST(FrameColumns, ComposedPosesPointsAndRelativeRotationsEqualSimbody) {
     const SimTK::Transform X_LcsAcs(test::makeRandomRotation(rng), makeRandomPoint(rng));
     const SimTK::Vec3 p_LcsL = makeRandomPoint(rng);
 
-    PoseColumns composed, relative;
+    const SimTK::Rotation R_LcsAcsDist = test::makeRandomRotation(rng);
+
+    PoseColumns composed, relative, fromTechnical;
     composePoseColumns(proxColumns, X_LcsAcs, composed);
     std::vector<double> points(3 * n);
     calcPointRows(proxColumns, p_LcsL, points.data());
     calcRelativeRotationColumns(proxColumns, distColumns, relative);
+    // A lean block's R_ProxDist, straight from the two technical frames.
+    calcRelativeRotationFromTechnicalColumns(proxColumns, X_LcsAcs.R(), distColumns, R_LcsAcsDist,
+                                             fromTechnical);
     std::vector<SimTK::Transform> stored(n);
     storePoseColumns(composed, stored.data());
     for (long f = 0; f < n; ++f) {
@@ -159,9 +164,11 @@ TEST(FrameColumns, ComposedPosesPointsAndRelativeRotationsEqualSimbody) {
         const SimTK::Vec3 p_GcsL = prox[f] * p_LcsL;
         for (int c = 0; c < 3; ++c) EXPECT_TRUE(isSameBits(points[3 * f + c], p_GcsL[c]));
         const SimTK::Mat33 R_PD = (~prox[f].R() * dist[f].R()).asMat33();
+        const SimTK::Mat33 R_PD_Acs = (~X_GcsAcs.R() * (dist[f].R() * R_LcsAcsDist)).asMat33();
         for (int i = 0; i < 3; ++i)
             for (int j = 0; j < 3; ++j) {
                 EXPECT_TRUE(isSameBits(relative.R(i, j)[f], R_PD(i, j))) << "frame " << f;
+                EXPECT_TRUE(isSameBits(fromTechnical.R(i, j)[f], R_PD_Acs(i, j))) << "frame " << f;
                 EXPECT_TRUE(
                     isSameBits(stored[f].R().asMat33()(i, j), X_GcsAcs.R().asMat33()(i, j)));
             }

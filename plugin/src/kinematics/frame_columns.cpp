@@ -116,7 +116,7 @@ void calcThreeMarkerPoseRows(const double* const rows[3], long n, double sinMinA
 
 JOINTKIN_VECTOR_CLONES
 void composePoseColumns(const PoseColumns& X_GcsLcs, const SimTK::Transform& X_LcsAcs,
-                        PoseColumns& X_GcsAcs, bool withOrigins) {
+                        PoseColumns& X_GcsAcs) {
     const long n = X_GcsLcs.n;
     X_GcsAcs.resize(n);
     const SimTK::Mat33& C = X_LcsAcs.R();
@@ -128,7 +128,6 @@ void composePoseColumns(const PoseColumns& X_GcsLcs, const SimTK::Transform& X_L
             const double C0 = C(0, j), C1 = C(1, j), C2 = C(2, j);
             for (long f = 0; f < n; ++f) A[f] = L0[f] * C0 + L1[f] * C1 + L2[f] * C2;
         }
-        if (!withOrigins) continue;
         const double* pL = X_GcsLcs.p(i);
         double* pA = X_GcsAcs.p(i);
         for (long f = 0; f < n; ++f) pA[f] = pL[f] + (L0[f] * c[0] + L1[f] * c[1] + L2[f] * c[2]);
@@ -158,6 +157,46 @@ void calcRelativeRotationColumns(const PoseColumns& X_GcsProx, const PoseColumns
             double* out = R_ProxDist.R(i, j);
             for (long f = 0; f < n; ++f) out[f] = P0[f] * D0[f] + P1[f] * D1[f] + P2[f] * D2[f];
         }
+}
+
+JOINTKIN_VECTOR_CLONES
+void calcRelativeRotationFromTechnicalColumns(const PoseColumns& X_GcsLcsProx,
+                                              const SimTK::Rotation& R_LcsAcsProx,
+                                              const PoseColumns& X_GcsLcsDist,
+                                              const SimTK::Rotation& R_LcsAcsDist,
+                                              PoseColumns& R_ProxDist) {
+    const long n = X_GcsLcsProx.n;
+    R_ProxDist.resize(n);
+    double cp[3][3], cd[3][3];
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) {
+            cp[r][c] = R_LcsAcsProx.asMat33()(r, c);
+            cd[r][c] = R_LcsAcsDist.asMat33()(r, c);
+        }
+    const double *lp[3][3], *ld[3][3];
+    double* out[3][3];
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) {
+            lp[i][j] = X_GcsLcsProx.R(i, j);
+            ld[i][j] = X_GcsLcsDist.R(i, j);
+            out[i][j] = R_ProxDist.R(i, j);
+        }
+        // The outputs are columns of their own: no frame's store reaches another
+        // frame's inputs.
+#pragma GCC ivdep
+    for (long f = 0; f < n; ++f) {
+        // composePoseColumns() and calcRelativeRotationColumns(), the same
+        // products and sums in the same order, held in registers.
+        double ap[3][3], ad[3][3];
+        for (int i = 0; i < 3; ++i)
+            for (int j = 0; j < 3; ++j) {
+                ap[i][j] = lp[i][0][f] * cp[0][j] + lp[i][1][f] * cp[1][j] + lp[i][2][f] * cp[2][j];
+                ad[i][j] = ld[i][0][f] * cd[0][j] + ld[i][1][f] * cd[1][j] + ld[i][2][f] * cd[2][j];
+            }
+        for (int i = 0; i < 3; ++i)
+            for (int j = 0; j < 3; ++j)
+                out[i][j][f] = ap[0][i] * ad[0][j] + ap[1][i] * ad[1][j] + ap[2][i] * ad[2][j];
+    }
 }
 
 JOINTKIN_VECTOR_CLONES

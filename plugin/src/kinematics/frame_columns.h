@@ -88,11 +88,9 @@ void calcThreeMarkerPoseRows(const double* const rows[3], long n, double sinMinA
                              TriadColumns& triad, PoseColumns& X_GcsLcs, unsigned char* flags);
 
 /// X_GcsAcs = X_GcsLcs * X_LcsAcs for every frame (Simbody's Transform
-/// compose: R_GcsLcs * R_LcsAcs, p_GcsLcs + R_GcsLcs * p_LcsAcs). Without
-/// `withOrigins` only the rotations are computed (the joint angles need no
-/// more) and X_GcsAcs's origins are left as they were.
+/// compose: R_GcsLcs * R_LcsAcs, p_GcsLcs + R_GcsLcs * p_LcsAcs).
 void composePoseColumns(const PoseColumns& X_GcsLcs, const SimTK::Transform& X_LcsAcs,
-                        PoseColumns& X_GcsAcs, bool withOrigins = true);
+                        PoseColumns& X_GcsAcs);
 
 /// p_GcsL = X_GcsLcs * p_LcsL for every frame, written row-major (frame,
 /// x/y/z) to p_GcsL[3 * f + c].
@@ -102,6 +100,16 @@ void calcPointRows(const PoseColumns& X_GcsLcs, const SimTK::Vec3& p_LcsL, doubl
 /// columns of `R_ProxDist` (its p columns are left as they are).
 void calcRelativeRotationColumns(const PoseColumns& X_GcsProx, const PoseColumns& X_GcsDist,
                                  PoseColumns& R_ProxDist);
+
+/// calcRelativeRotationColumns() of the two segments' X_GcsAcs = X_GcsLcs *
+/// X_LcsAcs (composePoseColumns()), without storing them: the same operations
+/// in the same order, so the same bits, with a tenth of the loads and stores.
+/// For lean blocks, which keep no X_GcsAcs.
+void calcRelativeRotationFromTechnicalColumns(const PoseColumns& X_GcsLcsProx,
+                                              const SimTK::Rotation& R_LcsAcsProx,
+                                              const PoseColumns& X_GcsLcsDist,
+                                              const SimTK::Rotation& R_LcsAcsDist,
+                                              PoseColumns& R_ProxDist);
 
 /// calcSequenceAnglesBatch() (rotation_sequence.h) on the rotation columns of
 /// `R_PD`: q[3 * f + k] is angle k of frame f. `scratch` is working memory.

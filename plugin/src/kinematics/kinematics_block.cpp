@@ -25,12 +25,13 @@ namespace jointkin {
 
 // Per block, the tile being computed in column form (frame_columns.h).
 struct KinematicsWorkspace {
-    TriadColumns triad;                 // the markers of a three-marker rule
-    PoseColumns X_GcsLcs;               // one segment's technical frames
-    std::vector<PoseColumns> X_GcsAcs;  // per segment
-    PoseColumns R_ProxDist;             // one joint (rotation columns only)
-    std::vector<SimTK::Transform> X;    // a rule without a column form
-    std::vector<SimTK::Mat33> R;        // a convention without a column form
+    TriadColumns triad;                  // the markers of a three-marker rule
+    PoseColumns X_GcsLcs;                // one segment's technical frames
+    std::vector<PoseColumns> X_GcsAcs;   // per segment, when the block keeps poses
+    std::vector<PoseColumns> technical;  // per segment's X_GcsLcs, for a lean block
+    PoseColumns R_ProxDist;              // one joint (rotation columns only)
+    std::vector<SimTK::Transform> X;     // a rule without a column form
+    std::vector<SimTK::Mat33> R;         // a convention without a column form
     std::vector<double> scratch;
     std::vector<std::vector<double>> rows;  // markers of a rule without a column form
 };
@@ -62,6 +63,7 @@ void shapeBlock(const Model& model, const Calibration& calibration, long count, 
     for (std::vector<double>& p : block.landmarks) p.resize(3 * n);
     if (!block.workspace) block.workspace = std::make_shared<KinematicsWorkspace>();
     block.workspace->X_GcsAcs.resize(model.segments.size());
+    block.workspace->technical.resize(model.segments.size());
 }
 
 // X_GcsLcs by a rule without a column form: its markers as rows, straight
@@ -163,21 +165,25 @@ void calcKinematicsTile(const Model& model, const Calibration& calibration,
                         KinematicsBlock& block) {
     KinematicsWorkspace& ws = *block.workspace;
     const long t = begin - block.begin;  // the tile's first frame in the block
+    // A lean block keeps no poses: each joint's R_ProxDist is then computed
+    // from the two technical frames, X_GcsAcs held in registers only.
+    const bool lean = block.segments.empty() || block.segments[0].X_GcsAcs.empty();
     for (size_t s = 0; s < model.segments.size(); ++s) {
         KinematicsBlock::Segment& segment = block.segments[s];
         const SegmentCalibration& c = calibration.segments[s];
         calcTechnicalPoseColumns(c.technical ? *c.technical : *model.segments[s].technical, markers,
                                  begin, n, ws, segment.flags.data() + t,
                                  segment.fitResidual_m.data() + t);
-        // Lean output reads only the rotations of X_GcsAcs (for the angles).
-        composePoseColumns(ws.X_GcsLcs, c.X_LcsAcs, ws.X_GcsAcs[s], !segment.X_GcsAcs.empty());
-        if (!segment.X_GcsAcs.empty())
+        if (!lean) {
+            composePoseColumns(ws.X_GcsLcs, c.X_LcsAcs, ws.X_GcsAcs[s]);
             storePoseColumns(ws.X_GcsAcs[s], segment.X_GcsAcs.data() + t);
+        }
         for (size_t l = 0; l < calibration.carriedLandmarks.size(); ++l) {
             const CarriedLandmark& carried = calibration.carriedLandmarks[l];
             if (carried.segment != static_cast<int>(s)) continue;
             calcPointRows(ws.X_GcsLcs, carried.p_LcsL, block.landmarks[l].data() + 3 * t);
         }
+        if (lean) std::swap(ws.X_GcsLcs, ws.technical[s]);  // buffers trade places, no copy
     }
     for (size_t j = 0; j < model.joints.size(); ++j) {
         const JointDef& def = model.joints[j];
@@ -190,8 +196,14 @@ void calcKinematicsTile(const Model& model, const Calibration& calibration,
             if (dist[f] != FrameOk) flag |= JointDistalInvalid;
             flags[f] = flag;
         }
-        calcRelativeRotationColumns(ws.X_GcsAcs[def.proximal], ws.X_GcsAcs[def.distal],
-                                    ws.R_ProxDist);
+        if (lean)
+            calcRelativeRotationFromTechnicalColumns(
+                ws.technical[def.proximal], calibration.segments[def.proximal].X_LcsAcs.R(),
+                ws.technical[def.distal], calibration.segments[def.distal].X_LcsAcs.R(),
+                ws.R_ProxDist);
+        else
+            calcRelativeRotationColumns(ws.X_GcsAcs[def.proximal], ws.X_GcsAcs[def.distal],
+                                        ws.R_ProxDist);
         for (size_t k = 0; k < def.angleSets.size(); ++k) {
             const AngleSetDef& set = def.angleSets[k];
             double* q = block.joints[j].sets[k].data() + 3 * t;
