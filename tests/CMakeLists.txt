@@ -59,6 +59,18 @@ foreach(test_name IN LISTS JOINTKIN_UNIT_TESTS)
   gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 60 TEST_PREFIX "${test_name}."
                        PROPERTIES ENVIRONMENT "JOINTKIN_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp")
 endforeach()
+# The suites whose code takes another path on a processor without AVX-512 or
+# without AVX2 (the kernel's vector loops, atan2, the mapped reader's
+# scaling, XXH3) run once more with those paths capped (JOINTKIN_CPU,
+# support/bulk_math.h), so a machine that has them tests the others too.
+foreach(cap IN ITEMS baseline avx2)
+  foreach(test_name IN ITEMS frame_columns_test frames_test checksum_test mat_mapped_trial_test
+                             kinematics_test model_language_test)
+    add_test(NAME ${test_name}_cpu_${cap} COMMAND ${test_name})
+    set_tests_properties(${test_name}_cpu_${cap} PROPERTIES ENVIRONMENT
+      "JOINTKIN_CPU=${cap};JOINTKIN_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp/cpu_${cap}")
+  endforeach()
+endforeach()
 add_subdirectory(extension)
 foreach(variant IN ITEMS ok wrong_version throws)
   add_dependencies(extension_test jointkin_test_extension_${variant})

@@ -3,6 +3,8 @@
 #include <cpuid.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <cstring>
 
 namespace jointkin {
 // bulk_math_avx2.cpp, compiled with -mavx2; called only where the CPU has AVX2.
@@ -11,9 +13,28 @@ void calcAtan2Avx512(const double* y, const double* x, double* out, std::size_t 
 long scaleMarkerColumnsAvx2(const double* x, const double* y, const double* z, long n, double scale,
                             double* px, double* py, double* pz);
 
+namespace {
+
+// JOINTKIN_CPU=baseline or =avx2 caps what the checks below report, so that
+// the tests can run the paths of a processor without AVX-512 or without
+// AVX2 on one that has them (tests/CMakeLists.txt). Unset or anything else:
+// no cap.
+int findCpuCap() {
+    static const int cap = [] {
+        const char* value = std::getenv("JOINTKIN_CPU");
+        if (value && std::strcmp(value, "baseline") == 0) return 0;
+        if (value && std::strcmp(value, "avx2") == 0) return 1;
+        return 2;
+    }();
+    return cap;
+}
+
+}  // namespace
+
 bool hasAvx2() {
     // cpuid leaf 7 EBX bit 5, and the OS saving the AVX state (XCR0 bits 1, 2).
     static const bool avx2 = [] {
+        if (findCpuCap() < 1) return false;
         unsigned a = 0, b = 0, c = 0, d = 0;
         if (!__get_cpuid(1, &a, &b, &c, &d) || !(c & (1u << 27)) || !(c & (1u << 28))) return false;
         unsigned lo = 0, hi = 0;
@@ -28,6 +49,7 @@ bool hasAvx512() {
     // cpuid leaf 7 EBX bit 16 (AVX512F), and the OS saving the AVX state and
     // the opmask and zmm registers (XCR0 bits 1, 2, 5, 6 and 7).
     static const bool avx512 = [] {
+        if (findCpuCap() < 2) return false;
         unsigned a = 0, b = 0, c = 0, d = 0;
         if (!__get_cpuid(1, &a, &b, &c, &d) || !(c & (1u << 27))) return false;
         unsigned lo = 0, hi = 0;

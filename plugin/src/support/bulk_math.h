@@ -6,11 +6,13 @@
 namespace jointkin {
 
 /// True where the processor has AVX2 and the operating system saves its
-/// registers. Cost: a cpuid on the first call only.
+/// registers, and the environment variable JOINTKIN_CPU is not `baseline`
+/// (for tests of the other paths). Cost: a cpuid on the first call only.
 bool hasAvx2();
 
 /// True where the processor has AVX-512F and the operating system saves its
-/// registers (opmask and all 32 zmm). Cost: a cpuid on the first call only.
+/// registers (opmask and all 32 zmm), and JOINTKIN_CPU is neither `baseline`
+/// nor `avx2`. Cost: a cpuid on the first call only.
 bool hasAvx512();
 
 /// out[i] = atan2(y[i], x[i]) for i < n. Uses glibc's vector math library
