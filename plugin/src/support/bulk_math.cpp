@@ -2,14 +2,16 @@
 
 #include <cpuid.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
 
 namespace jointkin {
 // bulk_math_avx2.cpp, compiled with -mavx2; called only where the CPU has AVX2.
-void calcAtan2Avx2(const double* y, const double* x, double* out, std::size_t n);
-void calcAtan2Avx512(const double* y, const double* x, double* out, std::size_t n);
+// Each does atan2 of [0, n - n % width) and returns how many it did.
+std::size_t calcAtan2Avx2(const double* y, const double* x, double* out, std::size_t n);
+std::size_t calcAtan2Avx512(const double* y, const double* x, double* out, std::size_t n);
 long scaleMarkerColumnsAvx2(const double* x, const double* y, const double* z, long n, double scale,
                             double* px, double* py, double* pz);
 
@@ -61,15 +63,23 @@ bool hasAvx512() {
 }
 
 void calcAtan2(const double* y, const double* x, double* out, std::size_t n) {
-    if (hasAvx512()) {
-        calcAtan2Avx512(y, x, out, n);
+    using Vector = std::size_t (*)(const double*, const double*, double*, std::size_t);
+    const Vector vector = hasAvx512() ? calcAtan2Avx512 : hasAvx2() ? calcAtan2Avx2 : nullptr;
+    if (!vector) {
+        for (std::size_t i = 0; i < n; ++i) out[i] = std::atan2(y[i], x[i]);
         return;
     }
-    if (hasAvx2()) {
-        calcAtan2Avx2(y, x, out, n);
-        return;
-    }
-    for (std::size_t i = 0; i < n; ++i) out[i] = std::atan2(y[i], x[i]);
+    const std::size_t width = hasAvx512() ? 8 : 4;
+    const std::size_t i = vector(y, x, out, n);
+    if (i == n) return;
+    // The last values go through the same vector call, padded, so a value's
+    // result never depends on where it stands in the batch (a trial cut into
+    // blocks gives the same bits as one block).
+    double yTail[8] = {0, 0, 0, 0, 0, 0, 0, 0}, xTail[8] = {1, 1, 1, 1, 1, 1, 1, 1}, outTail[8];
+    std::copy(y + i, y + n, yTail);
+    std::copy(x + i, x + n, xTail);
+    vector(yTail, xTail, outTail, width);
+    std::copy(outTail, outTail + (n - i), out + i);
 }
 
 long scaleMarkerColumns(const double* x, const double* y, const double* z, long n, double scale,

@@ -10,21 +10,13 @@ extern "C" __m256d _ZGVdN4vv_atan2(__m256d y, __m256d x);
 
 namespace jointkin {
 
-void calcAtan2Avx2(const double* y, const double* x, double* out, std::size_t n) {
+// atan2 of values [0, n - n % 4), 4 at a time; returns how many. The caller
+// pads the rest into one more call (calcAtan2, bulk_math.cpp).
+std::size_t calcAtan2Avx2(const double* y, const double* x, double* out, std::size_t n) {
     std::size_t i = 0;
     for (; i + 4 <= n; i += 4)
         _mm256_storeu_pd(out + i, _ZGVdN4vv_atan2(_mm256_loadu_pd(y + i), _mm256_loadu_pd(x + i)));
-    if (i == n) return;
-    // The last one to three values go through the same vector call, padded,
-    // so a value's result never depends on where it stands in the batch (a
-    // trial cut into blocks gives the same bits as one block).
-    double yTail[4] = {0, 0, 0, 0}, xTail[4] = {1, 1, 1, 1}, outTail[4];
-    for (std::size_t k = 0; i + k < n; ++k) {
-        yTail[k] = y[i + k];
-        xTail[k] = x[i + k];
-    }
-    _mm256_storeu_pd(outTail, _ZGVdN4vv_atan2(_mm256_loadu_pd(yTail), _mm256_loadu_pd(xTail)));
-    for (std::size_t k = 0; i + k < n; ++k) out[i + k] = outTail[k];
+    return i;
 }
 
 // scaleMarkerColumns() (bulk_math.h) on frames [0, n - n % 4): the same
