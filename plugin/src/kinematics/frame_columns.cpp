@@ -35,35 +35,8 @@ struct ColumnFrame {
 
 namespace {
 
-// calcThreeMarkerFrameSine() (frames.cpp), operation for operation, on frame f.
-inline void buildThreeMarkerFrame(const TriadPointers& c, double sinMinAngle, long f) {
-    const double u0 = c.a[0][f] - c.o[0][f], u1 = c.a[1][f] - c.o[1][f], u2 = c.a[2][f] - c.o[2][f];
-    const double w0 = c.p[0][f] - c.o[0][f], w1 = c.p[1][f] - c.o[1][f], w2 = c.p[2][f] - c.o[2][f];
-    const double lu = std::sqrt(u0 * u0 + u1 * u1 + u2 * u2);
-    const double lw2 = w0 * w0 + w1 * w1 + w2 * w2;
-    const double iu = 1 / lu;
-    const double x0 = u0 * iu, x1 = u1 * iu, x2 = u2 * iu;
-    const double c0 = w1 * x2 - w2 * x1, c1 = w2 * x0 - w0 * x2, c2 = w0 * x1 - w1 * x0;
-    const double lc2 = c0 * c0 + c1 * c1 + c2 * c2;
-    const double ic = 1 / std::sqrt(lc2);
-    const double y0 = c0 * ic, y1 = c1 * ic, y2 = c2 * ic;
-    c.R[0][0][f] = x0, c.R[0][1][f] = y0, c.R[0][2][f] = x1 * y2 - x2 * y1;
-    c.R[1][0][f] = x1, c.R[1][1][f] = y1, c.R[1][2][f] = x2 * y0 - x0 * y2;
-    c.R[2][0][f] = x2, c.R[2][1][f] = y2, c.R[2][2][f] = x0 * y1 - x1 * y0;
-    for (int k = 0; k < 3; ++k) c.t[k][f] = c.o[k][f];
-    // One test catches NaN markers too: every comparison with NaN is false.
-    const bool ok = lu >= kMinEdge_m && lw2 >= kMinEdge_m * kMinEdge_m &&
-                    lc2 >= lw2 * (sinMinAngle * sinMinAngle);
-    c.built[f] = ok ? 1.0 : 0.0;
-}
-
-}  // namespace
-
-namespace {
-
 // calcThreeMarkerPoseColumns() with the markers as columns of `triad` or,
-// where `rows` is given, as rows (the AVX2 loop reads them directly; the
-// scalar frames are copied into `triad` first).
+// where `rows` is given, as rows (the AVX2 loop reads them directly).
 void calcThreeMarkerPoses(const double* const* rows, TriadColumns& triad, double sinMinAngle,
                           PoseColumns& X_GcsLcs, unsigned char* flags) {
     const long n = triad.n;
@@ -84,11 +57,18 @@ void calcThreeMarkerPoses(const double* const* rows, TriadColumns& triad, double
     // Four frames at a time where the processor has AVX2, the rest one by one.
     const long vectorised =
         hasAvx2() ? buildThreeMarkerFramesAvx2(c, kMinEdge_m, sinMinAngle, n) : 0;
+    // The others through the scalar rule itself, whose operations the AVX2
+    // loop repeats (frames.cpp).
     for (long f = vectorised; f < n; ++f) {
-        if (rows)
-            for (int k = 0; k < 3; ++k)
-                for (int i = 0; i < 3; ++i) triad.column(k, i)[f] = rows[k][3 * f + i];
-        buildThreeMarkerFrame(c, sinMinAngle, f);
+        const SimTK::Vec3 origin(marker(0, 0, f), marker(0, 1, f), marker(0, 2, f)),
+            axis(marker(1, 0, f), marker(1, 1, f), marker(1, 2, f)),
+            plane(marker(2, 0, f), marker(2, 1, f), marker(2, 2, f));
+        SimTK::Transform X;
+        c.built[f] = calcThreeMarkerFrameSine(origin, axis, plane, sinMinAngle, X) == FrameOk;
+        for (int i = 0; i < 3; ++i) {
+            for (int j = 0; j < 3; ++j) X_GcsLcs.R(i, j)[f] = X.R().asMat33()(i, j);
+            X_GcsLcs.p(i)[f] = X.p()[i];
+        }
     }
     // The few frames that cannot be built: a NaN pose, and why.
     for (long f = 0; f < n; ++f) {

@@ -38,7 +38,7 @@ struct RowLoader {
     }
 };
 
-// buildThreeMarkerFrame() (frame_columns.cpp) on four frames at a time, the
+// calcThreeMarkerFrameSine() (frames.cpp) on four frames at a time, the
 // same operations in the same order.
 template <class Loader>
 long buildFrames(const TriadPointers& c, Loader load, double minEdge_m, double sinMinAngle,
