@@ -160,14 +160,14 @@ void flagNearSingularities(const AngleConvention& convention, const double* q, l
 }
 
 // Frames [begin, begin + n) of the block, which starts at block.begin.
+// Without `storePoses` (a lean block) each joint's R_ProxDist comes from the
+// two technical frames, X_GcsAcs held in registers only.
 void calcKinematicsTile(const Model& model, const Calibration& calibration,
-                        const MarkerColumnsSource& markers, long begin, long n,
+                        const MarkerColumnsSource& markers, long begin, long n, bool storePoses,
                         KinematicsBlock& block) {
     KinematicsWorkspace& ws = *block.workspace;
     const long t = begin - block.begin;  // the tile's first frame in the block
-    // A lean block keeps no poses: each joint's R_ProxDist is then computed
-    // from the two technical frames, X_GcsAcs held in registers only.
-    const bool lean = block.segments.empty() || block.segments[0].X_GcsAcs.empty();
+    const bool lean = !storePoses;
     for (size_t s = 0; s < model.segments.size(); ++s) {
         KinematicsBlock::Segment& segment = block.segments[s];
         const SegmentCalibration& c = calibration.segments[s];
@@ -232,7 +232,7 @@ void calcKinematicsBlock(const Model& model, const Calibration& calibration,
     block.count = count;
     for (long tile = begin; tile < begin + count; tile += kTileFrames)
         calcKinematicsTile(model, calibration, markers, tile,
-                           std::min(kTileFrames, begin + count - tile), block);
+                           std::min(kTileFrames, begin + count - tile), storePoses, block);
 }
 
 void calcKinematicsBlock(const Model& model, const Calibration& calibration,
@@ -242,10 +242,9 @@ void calcKinematicsBlock(const Model& model, const Calibration& calibration,
 
 namespace {
 
-// sign * raw + offset per clinical angle, NaN in invalid frames, for a set
-// without continuity: the frame-by-frame rule of finishKinematicsBlock(),
-// the same operations, in one branch-free loop (it runs in frame order, on
-// one thread at a time).
+// sign * raw + offset per clinical angle, NaN in invalid frames, in one
+// branch-free loop (finishKinematicsBlock() runs in frame order, on one
+// thread at a time).
 void applyClinicalAngles(const AngleSetDef& set, const unsigned char* flags, long n, double* q) {
     const int r0 = set.angles[0].rotation, r1 = set.angles[1].rotation, r2 = set.angles[2].rotation;
     const double s0 = set.angles[0].sign, s1 = set.angles[1].sign, s2 = set.angles[2].sign;
@@ -273,16 +272,11 @@ void finishKinematicsBlock(const Model& model, KinematicsBlock& block, Kinematic
             const AngleSetDef& set = def.angleSets[k];
             KinematicsCarry::Continuity& continuity = carry.joints[j][k];
             double* q = joint.sets[k].data();
-            if (!set.continuous) {
-                applyClinicalAngles(set, joint.flags.data(), block.count, q);
-                continue;
-            }
-            for (long f = 0; f < block.count; ++f) {
+            // A continuous set first takes, in its valid frames, the raw
+            // angles nearest the last valid frame's.
+            for (long f = 0; set.continuous && f < block.count; ++f) {
+                if (!isJointValid(joint.flags[f])) continue;
                 double* qf = q + 3 * f;
-                if (!isJointValid(joint.flags[f])) {
-                    std::fill(qf, qf + 3, kNaN);
-                    continue;
-                }
                 if (continuity.valid) {
                     double nearest[3];
                     set.convention->calcNearestEquivalent(qf, continuity.q, nearest);
@@ -290,12 +284,8 @@ void finishKinematicsBlock(const Model& model, KinematicsBlock& block, Kinematic
                 }
                 std::copy(qf, qf + 3, continuity.q);
                 continuity.valid = true;
-                const double raw[3] = {qf[0], qf[1], qf[2]};
-                for (int c = 0; c < 3; ++c) {
-                    const AngleDef& a = set.angles[c];
-                    qf[c] = a.sign * raw[a.rotation] + a.offset_rad;
-                }
             }
+            applyClinicalAngles(set, joint.flags.data(), block.count, q);
         }
     }
 }
