@@ -1,8 +1,9 @@
 // The column form of the kernel (kinematics/frame_columns.h) against the
-// Simbody expressions it stands for, frame by frame and to the bit, on random
-// markers and rotations: near-degenerate and collinear clusters, NaN markers,
-// rotations at and near gimbal lock of every sequence, and the angles of
-// rotations built from known angles.
+// per-frame expressions it stands for (Simbody's, and the three-marker rule
+// of frames.cpp), frame by frame and to the bit, on random markers and
+// rotations: near-degenerate and collinear clusters, NaN markers, rotations
+// at and near gimbal lock of every sequence, and the angles of rotations
+// built from known angles.
 #include "kinematics/frame_columns.h"
 
 #include <gtest/gtest.h>

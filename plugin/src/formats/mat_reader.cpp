@@ -116,9 +116,6 @@ MatVarPtr readVariable(mat_t* mat, const std::string& path, const std::string& n
     return var;
 }
 
-// Text of a char variable. matio hands chars over as 8-, 16- or 32-bit code
-// units depending on version and writer (MATLAB writes UTF-16); units are
-// ASCII, so anything else becomes '?' and fails the unit parse with the text.
 // Bytes of one code unit of a char variable's data as matio holds it.
 size_t findCharUnitBytes(matio_types type) {
     switch (type) {
@@ -135,6 +132,9 @@ size_t findCharUnitBytes(matio_types type) {
     }
 }
 
+// Text of a char variable. matio hands chars over as 8-, 16- or 32-bit code
+// units depending on version and writer (MATLAB writes UTF-16); units are
+// ASCII, so anything else becomes '?' and fails the unit parse with the text.
 std::string readCharText(const matvar_t& var, size_t count) {
     // Never past the data matio holds, whatever the dimensions claim.
     const size_t unitBytes = findCharUnitBytes(var.data_type);
@@ -337,9 +337,7 @@ MarkerTrial readMatV5Trial(const std::string& path, const TrialReadOptions& opti
 
     const auto n = static_cast<Eigen::Index>(frameCount);
     if (timeInfo && mappedTime && mappedTimeCount == countElements(*timeInfo)) {
-        // 8 MB for a million frames: matio's reads of it took 10-17 ms. No
-        // huge pages: where the machine has none free, the kernel compacts
-        // memory to make them (8 MB took 32 ms here, 4 KB pages 6-7 ms).
+        // 8 MB for a million frames: matio's reads of it took 10-17 ms.
         trial.time_s.assign(mappedTime, mappedTime + mappedTimeCount);
     } else if (timeInfo) {
         trial.time_s = readDoubles(mat.get(), *headers.at("time"), path, "time");

@@ -11,13 +11,6 @@
 
 namespace jointkin {
 
-/// readMatTrial() of a v5 file that checkMatFileLayout() has passed. Without
-/// `readPositions` every check is made and everything is read but the marker
-/// data: `labels` lists the markers (sorted by name, as readMatTrial() adds
-/// them) and `positions` stays empty. `mappedTime`, when given, holds the
-/// `time` variable's `mappedTimeCount` doubles as the file stores them (the
-/// mapped file): they are copied from there instead of read through matio,
-/// when the count is the variable's.
 /// One sample of a marker variable as the reader stores it: each coordinate
 /// times `scale` (metres per file unit), then NaN in all three if any is NaN.
 /// The reader and the mapped reader both store samples through this, so
@@ -32,6 +25,13 @@ inline void storeMarkerSample(double x, double y, double z, double scale, double
     pz = missing ? nan : sz;
 }
 
+/// readMatTrial() of a v5 file that checkMatFileLayout() has passed. Without
+/// `readPositions` every check is made and everything is read but the marker
+/// data: `labels` lists the markers (sorted by name, as readMatTrial() adds
+/// them) and `positions` stays empty. `mappedTime`, when given, holds the
+/// `time` variable's `mappedTimeCount` doubles as the file stores them (the
+/// mapped file): they are copied from there instead of read through matio,
+/// when the count is the variable's.
 MarkerTrial readMatV5Trial(const std::string& path, const TrialReadOptions& options,
                            bool readPositions, const double* mappedTime = nullptr,
                            size_t mappedTimeCount = 0);

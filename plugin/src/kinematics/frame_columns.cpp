@@ -3,7 +3,7 @@
 // twice: for AVX2 and for the baseline processor, the better one chosen when
 // the library loads. Neither build may contract a * b + c into a fused
 // multiply-add (AVX2 does not include FMA, and GCC fuses only where the
-// target has it), so both round exactly as the Simbody expressions do.
+// target has it), so both round exactly as the per-frame expressions do.
 // Notation: docs/notation.md.
 #include "kinematics/frame_columns.h"
 
@@ -155,14 +155,15 @@ void calcRelativeRotationFromTechnicalColumns(const PoseColumns& X_GcsLcsProx,
         }
     const double *lp[3][3], *ld[3][3];
     double* out[3][3];
-    for (int i = 0; i < 3; ++i)
+    for (int i = 0; i < 3; ++i) {
         for (int j = 0; j < 3; ++j) {
             lp[i][j] = X_GcsLcsProx.R(i, j);
             ld[i][j] = X_GcsLcsDist.R(i, j);
             out[i][j] = R_ProxDist.R(i, j);
         }
-        // The outputs are columns of their own: no frame's store reaches another
-        // frame's inputs.
+    }
+    // The outputs are columns of their own: no frame's store reaches another
+    // frame's inputs.
 #pragma GCC ivdep
     for (long f = 0; f < n; ++f) {
         // composePoseColumns() and calcRelativeRotationColumns(), the same

@@ -2,7 +2,7 @@
 // frames held as structure-of-arrays columns, one contiguous array per
 // coordinate, so that each step below is one loop over frames that the
 // compiler vectorises. Every function does, per frame, the same floating-point
-// operations in the same order as the Simbody expression it stands for
+// operations in the same order as the per-frame expression it stands for
 // (frames.cpp, kinematics_block.cpp, rotation_sequence.cpp), so a result
 // equals the scalar path's to the bit. Metres, radians. Notation:
 // docs/notation.md.
@@ -103,7 +103,7 @@ void calcRelativeRotationColumns(const PoseColumns& X_GcsProx, const PoseColumns
 
 /// calcRelativeRotationColumns() of the two segments' X_GcsAcs = X_GcsLcs *
 /// X_LcsAcs (composePoseColumns()), without storing them: the same operations
-/// in the same order, so the same bits, with a tenth of the loads and stores.
+/// in the same order, so the same bits, with a fifth of the loads and stores.
 /// For lean blocks, which keep no X_GcsAcs.
 void calcRelativeRotationFromTechnicalColumns(const PoseColumns& X_GcsLcsProx,
                                               const SimTK::Rotation& R_LcsAcsProx,
