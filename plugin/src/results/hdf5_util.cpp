@@ -91,6 +91,21 @@ Handle makeDcpl() {
     return dcpl;
 }
 
+// Every H5Dwrite of the writer goes through this transfer list. Where a
+// write converts (a string from memory to the file's variable-length form),
+// HDF5 allocates and zeroes a conversion buffer of the list's size, by
+// default 1 MiB for a single string. On a machine where memory touched for
+// the first time costs 5-12 us a page (December 2026), the six such writes of a result file
+// took 8 ms; 64 KiB holds any one element the writer converts.
+hid_t getWriteDxpl() {
+    static const hid_t dxpl = [] {
+        const hid_t id = H5Pcreate(H5P_DATASET_XFER);
+        H5Pset_buffer(id, 64 << 10, nullptr, nullptr);
+        return id;
+    }();
+    return dxpl;
+}
+
 // The same for groups, made once per process (see getStringType()).
 hid_t getGcpl() {
     static const hid_t gcpl = [] {
@@ -210,7 +225,7 @@ void writeDoubles(const Location& at, const std::string& name, const std::vector
                                   dcpl.get(), H5P_DEFAULT),
                        at, name, "cannot create dataset"),
                H5Dclose);
-    check(H5Dwrite(set.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), at, name,
+    check(H5Dwrite(set.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, getWriteDxpl(), data), at, name,
           "cannot write dataset");
     if (dataset) *dataset = std::move(set);
 }
@@ -271,7 +286,7 @@ void RowWriter::write(hsize_t row, hsize_t rows, const void* data) {
                               nullptr),
           at_, name_, "cannot select rows");
     Handle memory = makeSpace(edge);
-    check(H5Dwrite(set_.get(), memoryType_, memory.get(), space.get(), H5P_DEFAULT, data), at_,
+    check(H5Dwrite(set_.get(), memoryType_, memory.get(), space.get(), getWriteDxpl(), data), at_,
           name_, "cannot write dataset");
 }
 
@@ -290,7 +305,7 @@ void writeBytes(const Location& at, const std::string& name, hsize_t n, const un
                                   dcpl.get(), H5P_DEFAULT),
                        at, name, "cannot create dataset"),
                H5Dclose);
-    check(H5Dwrite(set.get(), H5T_NATIVE_UCHAR, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), at, name,
+    check(H5Dwrite(set.get(), H5T_NATIVE_UCHAR, H5S_ALL, H5S_ALL, getWriteDxpl(), data), at, name,
           "cannot write dataset");
     if (dataset) *dataset = std::move(set);
 }
@@ -303,7 +318,7 @@ void writeStringDataset(const Location& at, const std::string& name, const std::
                        at, name, "cannot create dataset"),
                H5Dclose);
     const char* data = text.c_str();
-    check(H5Dwrite(set.get(), getStringType(), H5S_ALL, H5S_ALL, H5P_DEFAULT, &data), at, name,
+    check(H5Dwrite(set.get(), getStringType(), H5S_ALL, H5S_ALL, getWriteDxpl(), &data), at, name,
           "cannot write dataset");
     if (dataset) *dataset = std::move(set);
 }
