@@ -18,6 +18,7 @@ add_library(jointkin SHARED
   src/support/bulk_math_avx512.cpp
   # trials/: MarkerTrial and what is done to one (mean, gaps, filter, summary, import steps)
   src/trials/marker_trial.cpp
+  src/trials/time_column.cpp
   src/trials/marker_columns.cpp
   src/trials/signal.cpp
   src/trials/trial_summary.cpp

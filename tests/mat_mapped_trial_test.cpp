@@ -160,6 +160,8 @@ TEST(MappedMatTrial, EverySampleEqualsTheImportedTrialBitForBit) {
     EXPECT_NE(b.findMarker("T1"), -1);
     EXPECT_NE(b.findMarker("EXTRA"), -1);
     EXPECT_EQ(a.time_s, b.time_s);
+    EXPECT_FALSE(a.time_s.isInPlace());
+    EXPECT_TRUE(b.time_s.isInPlace());  // not copied: the file's own doubles
     EXPECT_EQ(a.fileUnit, LengthUnit::Millimetre);
     EXPECT_EQ(a.fileUnit, b.fileUnit);
     EXPECT_EQ(a.unitSource, b.unitSource);
@@ -293,13 +295,37 @@ TEST(MappedMatTrial, PagesDroppedBehindTheKernelChangeNoResult) {
     // time column, the frames after the last one released and the pages two
     // columns share, well under a quarter of the file (the digest had mapped
     // all of it).
-    const std::shared_ptr<const MappedFile> again = MappedMatTrial::mapFile(fx.path, fx.spec);
+    std::shared_ptr<const MappedFile> again = MappedMatTrial::mapFile(fx.path, fx.spec);
     again->calcDigest(Checksum::Xxh3);
     const long fileKb = static_cast<long>(again->size() / 1024);
     EXPECT_GT(findMappingRssKb(again->data()), fileKb * 9 / 10);
-    const std::unique_ptr<MappedMatTrial> released = MappedMatTrial::open(fx.path, fx.spec, again);
+    std::unique_ptr<MappedMatTrial> released = MappedMatTrial::open(fx.path, fx.spec, again);
     released->releaseFramesBefore(70000);
     EXPECT_LT(findMappingRssKb(again->data()), fileKb / 4);
+
+    // The trial kept for the report: its time column, read in place, keeps
+    // the mapping once the source and every other holder are gone, and only
+    // the time pages (and those the markers share with them) stay mapped.
+    const void* base = again->data();
+    MarkerTrial kept = released->releaseTrial();
+    const long timeKb = static_cast<long>(kept.time_s.size() * sizeof(double) / 1024);
+    EXPECT_LT(findMappingRssKb(base), timeKb + fileKb / 50);
+    EXPECT_GE(findMappingRssKb(base), timeKb * 9 / 10);
+    const std::weak_ptr<const MappedFile> mapping = again;
+    released.reset();
+    again.reset();
+    ASSERT_FALSE(mapping.expired());
+    EXPECT_TRUE(kept.time_s.isInPlace());
+    EXPECT_EQ(kept.time_s, imported.trial.time_s);  // read through the mapping
+    // A change makes a column of its own; the one read in place is as it was.
+    TimeColumn changed = kept.time_s;
+    changed.push_back(kept.time_s.back() + 1);
+    EXPECT_FALSE(changed.isInPlace());
+    EXPECT_EQ(changed.size(), kept.time_s.size() + 1);
+    EXPECT_TRUE(std::equal(kept.time_s.begin(), kept.time_s.end(), changed.begin()));
+    EXPECT_TRUE(kept.time_s.isInPlace());
+    kept = MarkerTrial();
+    EXPECT_TRUE(mapping.expired());
 }
 
 TEST(MappedMatTrial, OpensOnlyWhatItCanReadInPlace) {

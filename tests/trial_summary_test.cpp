@@ -131,7 +131,7 @@ TEST(SampleRate, EqualsTheMedianOfTheSortedStepsToTheBit) {
     MarkerTrial trial;
     auto expectSorted = [&](const char* what) {
         SCOPED_TRACE(what);
-        const double expected = sortedMedianRate(trial.time_s);
+        const double expected = sortedMedianRate(trial.time_s.toVector());
         const double got = trial.findTimeStepRate();
         EXPECT_TRUE(got == expected || (std::isnan(got) && std::isnan(expected)))
             << got << " vs " << expected;
@@ -140,11 +140,12 @@ TEST(SampleRate, EqualsTheMedianOfTheSortedStepsToTheBit) {
     // take 15-25 distinct values (the rounding of each time near it).
     for (const double rate : {60.0, 100.0, 120.0, 250.0, 1000.0})
         for (const size_t frames : {2u, 3u, 1000u, 1001u, 250000u, 250001u}) {
-            trial.time_s.resize(frames);
-            for (size_t f = 0; f < frames; ++f) trial.time_s[f] = static_cast<double>(f) / rate;
+            std::vector<double> t(frames);
+            for (size_t f = 0; f < frames; ++f) t[f] = static_cast<double>(f) / rate;
+            trial.time_s = t;
             expectSorted("f / rate");
-            for (size_t f = 0; f < frames; ++f)
-                trial.time_s[f] = static_cast<double>(f) * (1 / rate);
+            for (size_t f = 0; f < frames; ++f) t[f] = static_cast<double>(f) * (1 / rate);
+            trial.time_s = t;
             expectSorted("f * (1 / rate)");
         }
     // Dropped frames, and a median that falls between two step values.
@@ -157,9 +158,10 @@ TEST(SampleRate, EqualsTheMedianOfTheSortedStepsToTheBit) {
     // Jittered times: far more distinct steps than the table holds.
     std::mt19937 random(7);
     std::uniform_real_distribution<double> jitter(-1e-4, 1e-4);
-    trial.time_s.resize(20001);
-    for (size_t f = 0; f < trial.time_s.size(); ++f)
-        trial.time_s[f] = static_cast<double>(f) / 100 + jitter(random);
+    std::vector<double> jittered(20001);
+    for (size_t f = 0; f < jittered.size(); ++f)
+        jittered[f] = static_cast<double>(f) / 100 + jitter(random);
+    trial.time_s = jittered;
     expectSorted("jittered");
     // Exactly the table's limit of distinct steps and one more, either side of it.
     for (const int distinct : {95, 96, 97, 200}) {

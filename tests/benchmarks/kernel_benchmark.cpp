@@ -38,8 +38,9 @@ struct Fixture {
     jointkin::MarkerTrial makeTrial(long n) const {
         jointkin::MarkerTrial t;
         t.sourceFile = "benchmark";
-        t.time_s.resize(n);
-        for (long f = 0; f < n; ++f) t.time_s[f] = 0.01 * static_cast<double>(f);
+        std::vector<double> time_s(static_cast<size_t>(n));
+        for (long f = 0; f < n; ++f) time_s[static_cast<size_t>(f)] = 0.01 * static_cast<double>(f);
+        t.time_s = std::move(time_s);
         for (int m = 0; m < jump.markerCount(); ++m) {
             Eigen::Matrix3Xd p(3, n);
             for (long f = 0; f < n; ++f) p.col(f) = jump.positions[m].col(f % jump.frameCount());

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "jointkin/time_column.h"
 #include "jointkin/units.h"
 
 namespace jointkin {
@@ -27,7 +28,7 @@ struct MarkerTrial {
     /// positions[m].col(f) = position of marker m at frame f, metres in Gcs.
     /// Column-major, so one frame's x, y, z are contiguous.
     std::vector<Eigen::Matrix3Xd> positions;
-    std::vector<double> time_s;               ///< one per frame, seconds
+    TimeColumn time_s;                        ///< one per frame, seconds
     LengthUnit fileUnit = LengthUnit::Metre;  ///< unit the file was stored in
     std::string unitSource;  ///< how fileUnit was decided: "file header", "--units", ...
     /// Numeric parameters the file holds, by "GROUP:NAME" as stored (a C3D

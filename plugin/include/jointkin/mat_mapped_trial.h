@@ -80,11 +80,14 @@ class MappedMatTrial final : public MarkerColumnsSource {
     /// again from the page cache: only time, never the values, depends on it.
     void releaseFramesBefore(long frame) const override;
     /// Moves getTrial() out (time, unit, labels) for the caller to keep once
-    /// the markers are read; the source must not be used after.
-    MarkerTrial releaseTrial() { return std::move(trial_); }
+    /// the markers are read; the source must not be used after. Its time
+    /// column is read in place and keeps the mapping; the markers' pages are
+    /// dropped now if the file has been digested.
+    MarkerTrial releaseTrial();
 
   private:
     MappedMatTrial() = default;
+    void dropMarkerPagesBefore(long frame) const;
 
     static constexpr long kReleaseFrames = 1 << 16;  // 512 KB of each column
     MarkerTrial trial_;                              // no positions

@@ -822,10 +822,11 @@ MarkerTrial readC3dTrial(const std::string& path, const TrialReadOptions& option
         if (!p.group.empty() && !p.numbers.empty())
             trial.parameters.emplace(p.group + ":" + p.name, p.numbers);
 
-    trial.time_s.resize(static_cast<std::size_t>(file.frameCount()));
-    for (std::size_t f = 0; f < trial.time_s.size(); ++f)
-        trial.time_s[f] =
+    std::vector<double> time_s(static_cast<std::size_t>(file.frameCount()));
+    for (std::size_t f = 0; f < time_s.size(); ++f)
+        time_s[f] =
             (static_cast<double>(file.firstFrame - 1) + static_cast<double>(f)) / file.rate_hz;
+    trial.time_s = std::move(time_s);
     // The times come from the rate, so they agree with it by construction.
     resolveTrialRate(DeclaredRate{file.rate_hz, "POINT:RATE", {path, 0, "POINT:RATE", -1}}, 0,
                      trial);

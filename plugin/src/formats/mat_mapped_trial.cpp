@@ -174,15 +174,13 @@ std::unique_ptr<MappedMatTrial> MappedMatTrial::open(const std::string& path,
     std::unique_ptr<MappedMatTrial> mapped(new MappedMatTrial);
     options.rate_hz = spec.rate_hz;
     options.rateWhere = spec.rateWhere;
-    // `time` from the mapping too, when it is stored as plain doubles.
-    const double* time = nullptr;
-    size_t timeCount = 0;
+    // `time` read in place too, when it is stored as plain doubles.
+    TimeColumn time;
     if (const auto it = data->find("time"); it != data->end() && it->second.type == miDOUBLE &&
-                                            it->second.dataAt % alignof(double) == 0) {
-        time = reinterpret_cast<const double*>(file + it->second.dataAt);
-        timeCount = it->second.bytes / sizeof(double);
-    }
-    mapped->trial_ = readMatV5Trial(path, options, false, time, timeCount);
+                                            it->second.dataAt % alignof(double) == 0)
+        time = TimeColumn::makeInPlace(reinterpret_cast<const double*>(file + it->second.dataAt),
+                                       it->second.bytes / sizeof(double), mapping);
+    mapped->trial_ = readMatV5Trial(path, options, false, time);
     applySetupRate(options, mapped->trial_);
     const size_t n = mapped->trial_.time_s.size();
     for (const std::string& label : mapped->trial_.labels) {
@@ -205,6 +203,17 @@ MappedMatTrial::~MappedMatTrial() = default;
 
 void MappedMatTrial::releaseFramesBefore(long frame) const {
     if (frame - releasedBefore_ < kReleaseFrames || !file_->isDigested()) return;
+    dropMarkerPagesBefore(frame);
+}
+
+MarkerTrial MappedMatTrial::releaseTrial() {
+    // The markers are read. Their pages go now, not when the last copy of the
+    // time column read in place lets the mapping go (the run's report).
+    if (file_->isDigested()) dropMarkerPagesBefore(frameCount());
+    return std::move(trial_);
+}
+
+void MappedMatTrial::dropMarkerPagesBefore(long frame) const {
     const auto page = static_cast<std::uintptr_t>(sysconf(_SC_PAGESIZE));
     const long n = frameCount();
     for (const double* x : x_)

@@ -237,7 +237,7 @@ MarkerTrial readMatTrial(const std::string& path, const TrialReadOptions& option
 }
 
 MarkerTrial readMatV5Trial(const std::string& path, const TrialReadOptions& options,
-                           bool readPositions, const double* mappedTime, size_t mappedTimeCount) {
+                           bool readPositions, const TimeColumn& mappedTime) {
     MatFilePtr mat(Mat_Open(path.c_str(), MAT_ACC_RDONLY));
     if (!mat)
         throw Error({path, 0, "", -1},
@@ -336,9 +336,10 @@ MarkerTrial readMatV5Trial(const std::string& path, const TrialReadOptions& opti
     const double scale = metresPer(trial.fileUnit);
 
     const auto n = static_cast<Eigen::Index>(frameCount);
-    if (timeInfo && mappedTime && mappedTimeCount == countElements(*timeInfo)) {
-        // 8 MB for a million frames: matio's reads of it took 10-17 ms.
-        trial.time_s.assign(mappedTime, mappedTime + mappedTimeCount);
+    if (timeInfo && !mappedTime.empty() && mappedTime.size() == countElements(*timeInfo)) {
+        // 8 MB for a million frames: matio's reads of it took 10-17 ms, a
+        // copy into new memory 10-20 ms.
+        trial.time_s = mappedTime;
     } else if (timeInfo) {
         trial.time_s = readDoubles(mat.get(), *headers.at("time"), path, "time");
     } else {

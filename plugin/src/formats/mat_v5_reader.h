@@ -28,12 +28,11 @@ inline void storeMarkerSample(double x, double y, double z, double scale, double
 /// readMatTrial() of a v5 file that checkMatFileLayout() has passed. Without
 /// `readPositions` every check is made and everything is read but the marker
 /// data: `labels` lists the markers (sorted by name, as readMatTrial() adds
-/// them) and `positions` stays empty. `mappedTime`, when given, holds the
-/// `time` variable's `mappedTimeCount` doubles as the file stores them (the
-/// mapped file): they are copied from there instead of read through matio,
-/// when the count is the variable's.
+/// them) and `positions` stays empty. `mappedTime`, when not empty, is the
+/// `time` variable's doubles where the mapped file stores them: the trial's
+/// time_s is that column, read in place, when the count is the variable's,
+/// and is read through matio otherwise.
 MarkerTrial readMatV5Trial(const std::string& path, const TrialReadOptions& options,
-                           bool readPositions, const double* mappedTime = nullptr,
-                           size_t mappedTimeCount = 0);
+                           bool readPositions, const TimeColumn& mappedTime = {});
 
 }  // namespace jointkin

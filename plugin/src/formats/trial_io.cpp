@@ -123,7 +123,7 @@ Error makeTimeOrderError(const ErrorContext& where, const std::string& time,
 
 void resolveTrialRate(const std::optional<DeclaredRate>& declared, double timeResolution_s,
                       MarkerTrial& trial) {
-    const std::vector<double>& t = trial.time_s;
+    const TimeColumn& t = trial.time_s;
     trial.timeResolution_s = timeResolution_s;
     for (size_t f = 1; f < t.size(); ++f)
         if (!(t[f] > t[f - 1]))
