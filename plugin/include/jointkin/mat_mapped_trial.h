@@ -82,7 +82,8 @@ class MappedMatTrial final : public MarkerColumnsSource {
     /// Moves getTrial() out (time, unit, labels) for the caller to keep once
     /// the markers are read; the source must not be used after. Its time
     /// column is read in place and keeps the mapping; the markers' pages are
-    /// dropped now if the file has been digested.
+    /// dropped now if the file has been digested and the trial is long
+    /// (kReleaseFrames or more).
     MarkerTrial releaseTrial();
 
   private:

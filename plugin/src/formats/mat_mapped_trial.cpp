@@ -207,9 +207,12 @@ void MappedMatTrial::releaseFramesBefore(long frame) const {
 }
 
 MarkerTrial MappedMatTrial::releaseTrial() {
-    // The markers are read. Their pages go now, not when the last copy of the
-    // time column read in place lets the mapping go (the run's report).
-    if (file_->isDigested()) dropMarkerPagesBefore(frameCount());
+    // The markers are read. The pages of a long trial go now, not when the
+    // last copy of the time column read in place lets the mapping go (the
+    // run's report). A short one's are few and go with the mapping: the
+    // madvise calls (one per column) cost more than they give back.
+    if (file_->isDigested() && frameCount() >= kReleaseFrames)
+        dropMarkerPagesBefore(frameCount());
     return std::move(trial_);
 }
 
