@@ -348,6 +348,50 @@ TEST(MappedMatTrial, OpensOnlyWhatItCanReadInPlace) {
     EXPECT_EQ(MappedMatTrial::open(dir + "/empty.mat", plain.spec), nullptr);
 }
 
+TEST(MappedMatTrial, ASmallFileIsReadIntoABufferTheNextFileReuses) {
+    // Under 8 MiB a file is read whole, not mapped (a batch's subjects); the
+    // buffer of a file that is done serves the next one, so no new memory is
+    // touched for it. The long fixture (over 8 MiB) is mapped.
+    const std::string dir = test::makeTestDir();
+    const MappedFixture a = writeFixture(dir, MAT_COMPRESSION_NONE, "a.mat");
+    const MappedFixture b = writeFixture(dir, MAT_COMPRESSION_NONE, "b.mat", kRepeats, "cm");
+    std::shared_ptr<const MappedFile> file = MappedMatTrial::mapFile(a.path, a.spec);
+    ASSERT_NE(file, nullptr);
+    EXPECT_FALSE(file->isMapped());
+    EXPECT_EQ(file->calcDigest(Checksum::Xxh3), calcFileDigest(a.path, Checksum::Xxh3));
+    const unsigned char* bytes = file->data();
+    const std::unique_ptr<MappedMatTrial> trialA = MappedMatTrial::open(a.path, a.spec, file);
+    ASSERT_NE(trialA, nullptr);
+    EXPECT_GE(expectSameSamples(importTrial(a.path, a.spec, nullptr).trial, *trialA), 1);
+    // While trial A's markers (and its time column) hold the buffer, the
+    // next file gets another.
+    std::shared_ptr<const MappedFile> other = MappedMatTrial::mapFile(b.path, b.spec);
+    EXPECT_NE(other->data(), bytes);
+    const unsigned char* otherBytes = other->data();
+    other.reset();
+    MarkerTrial kept = trialA->releaseTrial();
+    file.reset();
+    EXPECT_TRUE(kept.time_s.isInPlace());  // still holds A's buffer
+    std::shared_ptr<const MappedFile> stillOther = MappedMatTrial::mapFile(b.path, b.spec);
+    EXPECT_EQ(stillOther->data(), otherBytes);  // B's buffer, reused
+    stillOther.reset();
+    kept = MarkerTrial();
+    // A's buffer is free again (B's too): the next file reads into one of
+    // them, and B's bytes are B's whatever the buffer held before.
+    const std::shared_ptr<const MappedFile> again = MappedMatTrial::mapFile(b.path, b.spec);
+    EXPECT_TRUE(again->data() == bytes || again->data() == otherBytes);
+    EXPECT_EQ(again->calcDigest(Checksum::Xxh3), calcFileDigest(b.path, Checksum::Xxh3));
+    const std::unique_ptr<MappedMatTrial> trialB = MappedMatTrial::open(b.path, b.spec, again);
+    ASSERT_NE(trialB, nullptr);
+    EXPECT_GE(expectSameSamples(importTrial(b.path, b.spec, nullptr).trial, *trialB), 1);
+
+    const MappedFixture big = writeFixture(dir, MAT_COMPRESSION_NONE, "big.mat", 300);
+    const std::shared_ptr<const MappedFile> mapped = MappedMatTrial::mapFile(big.path, big.spec);
+    ASSERT_NE(mapped, nullptr);
+    EXPECT_GE(mapped->size(), 8u << 20);
+    EXPECT_TRUE(mapped->isMapped());
+}
+
 TEST(MappedMatTrial, AMarkerMapThatMergesTwoMarkersIsTheImportsError) {
     const std::string dir = test::makeTestDir();
     const MappedFixture fx = writeFixture(dir, MAT_COMPRESSION_NONE, "merge.mat");

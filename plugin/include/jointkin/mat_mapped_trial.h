@@ -17,13 +17,18 @@
 
 namespace jointkin {
 
-/// A file's bytes mapped read-only from the page cache, shared by the trial
-/// that reads its markers there and the digest that hashes them: each page
-/// is mapped once, and no second read copies the file.
+/// A trial file's bytes in memory, shared by the trial that reads its
+/// markers there and the digest that hashes them, so the file is read once.
+/// A large file is mapped read-only from the page cache. A small one (under
+/// 8 MiB: a batch's subjects) is read whole into a buffer that the next file
+/// reuses: on the machines this runs on, a page a process maps or touches
+/// for the first time costs 2-12 us, and a batch of 1.5 MB trials spent more
+/// on the first touch of each new mapping (and its munmap) than on reading
+/// the bytes into memory it had touched before (docs/data-path.md).
 class MappedFile {
   public:
-    /// `path` mapped whole, or nullptr when it cannot be (not a regular file,
-    /// empty, or mmap refused).
+    /// `path` in memory, or nullptr when it cannot be (not a regular file,
+    /// empty, mmap refused, or a read failed: the reader then reports it).
     static std::shared_ptr<const MappedFile> open(const std::string& path);
     ~MappedFile();
     MappedFile(const MappedFile&) = delete;
@@ -31,6 +36,9 @@ class MappedFile {
 
     const unsigned char* data() const { return static_cast<const unsigned char*>(data_); }
     size_t size() const { return size_; }
+    /// True when the bytes are the page cache's, mapped; false when they
+    /// were read into a buffer of this process.
+    bool isMapped() const { return buffer_.empty(); }
     /// calcDigest() of the bytes; afterwards isDigested() is true.
     std::string calcDigest(Checksum checksum) const;
     /// True once calcDigest() has read every byte: pages dropped after that
@@ -39,8 +47,11 @@ class MappedFile {
 
   private:
     MappedFile(void* data, size_t size) : data_(data), size_(size) {}
+    MappedFile(std::vector<unsigned char> buffer, size_t size)
+        : data_(buffer.data()), size_(size), buffer_(std::move(buffer)) {}
     void* data_;
     size_t size_;
+    std::vector<unsigned char> buffer_;  ///< the bytes when read, empty when mapped
     mutable std::atomic<bool> digested_{false};
 };
 

@@ -10,10 +10,12 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <map>
+#include <mutex>
 #include <optional>
 
 #include "formats/mat_v5_check.h"
@@ -113,6 +115,63 @@ std::optional<std::map<std::string, Element>> findVariableData(const unsigned ch
 
 }  // namespace
 
+namespace {
+
+/// Files under this size are read into a reused buffer, not mapped.
+constexpr size_t kReadWholeBytes = 8 << 20;
+/// Buffers kept for the next files: one per subject in flight is enough.
+constexpr size_t kPooledBuffers = 4;
+
+/// Buffers of files that are done, for the next files to read into. Each
+/// buffer's size() is its capacity, so taking one again writes nothing.
+class BufferPool {
+  public:
+    std::vector<unsigned char> take(size_t bytes) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        // The smallest that holds `bytes`, else the largest, grown.
+        auto best = free_.end();
+        for (auto it = free_.begin(); it != free_.end(); ++it)
+            if (best == free_.end() ||
+                (it->size() >= bytes ? best->size() < bytes || it->size() < best->size()
+                                     : best->size() < bytes && it->size() > best->size()))
+                best = it;
+        std::vector<unsigned char> buffer;
+        if (best != free_.end()) {
+            buffer = std::move(*best);
+            free_.erase(best);
+        }
+        if (buffer.size() < bytes) buffer.resize(bytes);
+        return buffer;
+    }
+    void give(std::vector<unsigned char> buffer) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (free_.size() < kPooledBuffers) free_.push_back(std::move(buffer));
+    }
+
+  private:
+    std::mutex mutex_;
+    std::vector<std::vector<unsigned char>> free_;
+};
+
+BufferPool& getBufferPool() {
+    static BufferPool pool;
+    return pool;
+}
+
+// `size` bytes of `fd` from its start into `into`; false on a read error or
+// a file that got shorter.
+bool readWhole(int fd, unsigned char* into, size_t size) {
+    for (size_t done = 0; done < size;) {
+        const ssize_t n = ::pread(fd, into + done, size - done, static_cast<off_t>(done));
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) return false;
+        done += static_cast<size_t>(n);
+    }
+    return true;
+}
+
+}  // namespace
+
 std::shared_ptr<const MappedFile> MappedFile::open(const std::string& path) {
     const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
     if (fd < 0) return nullptr;
@@ -122,6 +181,16 @@ std::shared_ptr<const MappedFile> MappedFile::open(const std::string& path) {
         return nullptr;
     }
     const auto size = static_cast<size_t>(st.st_size);
+    if (size < kReadWholeBytes) {
+        std::vector<unsigned char> buffer = getBufferPool().take(size);
+        const bool read = readWhole(fd, buffer.data(), size);
+        ::close(fd);
+        if (!read) {
+            getBufferPool().give(std::move(buffer));
+            return nullptr;
+        }
+        return std::shared_ptr<const MappedFile>(new MappedFile(std::move(buffer), size));
+    }
     void* data = mmap(nullptr, size, PROT_READ, MAP_PRIVATE, fd, 0);
     ::close(fd);  // the mapping keeps the file
     if (data == MAP_FAILED) return nullptr;
@@ -129,7 +198,10 @@ std::shared_ptr<const MappedFile> MappedFile::open(const std::string& path) {
 }
 
 MappedFile::~MappedFile() {
-    munmap(data_, size_);
+    if (isMapped())
+        munmap(data_, size_);
+    else
+        getBufferPool().give(std::move(buffer_));
 }
 
 std::string MappedFile::calcDigest(Checksum checksum) const {
@@ -202,7 +274,9 @@ std::unique_ptr<MappedMatTrial> MappedMatTrial::open(const std::string& path,
 MappedMatTrial::~MappedMatTrial() = default;
 
 void MappedMatTrial::releaseFramesBefore(long frame) const {
-    if (frame - releasedBefore_ < kReleaseFrames || !file_->isDigested()) return;
+    // Only a mapping's pages can be dropped: a buffer's are the values.
+    if (frame - releasedBefore_ < kReleaseFrames || !file_->isDigested() || !file_->isMapped())
+        return;
     dropMarkerPagesBefore(frame);
 }
 
@@ -211,7 +285,7 @@ MarkerTrial MappedMatTrial::releaseTrial() {
     // last copy of the time column read in place lets the mapping go (the
     // run's report). A short one's are few and go with the mapping: the
     // madvise calls (one per column) cost more than they give back.
-    if (file_->isDigested() && frameCount() >= kReleaseFrames)
+    if (file_->isDigested() && file_->isMapped() && frameCount() >= kReleaseFrames)
         dropMarkerPagesBefore(frameCount());
     return std::move(trial_);
 }
