@@ -21,9 +21,11 @@ namespace {
 // Thrown out of a trial's stream when the run is stopped.
 struct Interrupted {};
 
-/// Trials shorter than this run their cluster check in the subject's thread:
-/// their 64 sampled frames take less time than starting a thread (a batch of
-/// 10 k-frame trials started one per subject).
+/// Trials shorter than this use no thread but the subject's: their cluster
+/// check (64 sampled frames) and their blocks take less time than starting a
+/// thread, whose buffers are new memory too. A batch of 10 k-frame trials
+/// started two threads per subject: 404 against 373 ms for 100 subjects on
+/// --jobs 1 without them (alternating runs, December 2026).
 constexpr long kSideCheckFrames = 1 << 16;
 
 /// Markers of a static trial moving more than this are reported.
@@ -127,8 +129,11 @@ std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpe
                 return file ? file->calcDigest(setup.checksum)
                             : digestOrEmpty(t.path, setup.checksum);
             };
+            // A small file is already in memory (MappedFile reads it whole):
+            // hashing it takes less time than starting a thread.
             std::future<std::string> digestSide;
-            if (onTheSide) digestSide = std::async(std::launch::async, digest);
+            if (onTheSide && (!file || file->isMapped()))
+                digestSide = std::async(std::launch::async, digest);
             std::unique_ptr<MappedMatTrial> mapped = MappedMatTrial::open(t.path, importSpec, file);
             ImportedTrial imported;
             if (!mapped) imported = importTrial(t.path, importSpec, callbacks.warn);
@@ -156,6 +161,9 @@ std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpe
                 output.file.beginTrial(spec.id, trial, output.stream.blockFrames);
             StreamOptions streamOptions = output.stream;
             streamOptions.storePoses = setup.writePoses;
+            // A short trial's blocks in this thread: a thread of their own
+            // would start, and touch new buffers, for a millisecond of work.
+            if (markers.frameCount() < kSideCheckFrames) streamOptions.threads = 1;
             try {
                 streamTrialKinematics(
                     model, subject.calibration, markers, streamOptions,
