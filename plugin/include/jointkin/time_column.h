@@ -22,7 +22,7 @@ namespace jointkin {
 /// makes it a column of its own, so the file's values are never written
 /// through. Build a column as a vector and assign it.
 class TimeColumn {
-public:
+  public:
     TimeColumn() = default;
     TimeColumn(std::vector<double> values) : owned_(std::move(values)) {}  // NOLINT: implicit
     TimeColumn(std::initializer_list<double> values) : owned_(values) {}
@@ -48,10 +48,11 @@ public:
     void resize(std::size_t n) { own().resize(n); }
     void reserve(std::size_t n) { own().reserve(n); }
     void clear() { *this = TimeColumn(); }
+    /// [first, last) may be this column's own values: they are copied
+    /// before the column lets go of where they are kept.
     template <class It>
     void assign(It first, It last) {
-        keep_.reset();
-        owned_.assign(first, last);
+        *this = TimeColumn(std::vector<double>(first, last));
     }
 
     /// Equal when the times are equal, wherever they are kept.
@@ -63,7 +64,7 @@ public:
     }
     friend bool operator==(const std::vector<double>& a, const TimeColumn& b) { return b == a; }
 
-private:
+  private:
     std::vector<double>& own();
 
     std::vector<double> owned_;
