@@ -324,8 +324,13 @@ TEST(MappedMatTrial, PagesDroppedBehindTheKernelChangeNoResult) {
     EXPECT_EQ(changed.size(), kept.time_s.size() + 1);
     EXPECT_TRUE(std::equal(kept.time_s.begin(), kept.time_s.end(), changed.begin()));
     EXPECT_TRUE(kept.time_s.isInPlace());
-    kept = MarkerTrial();
+    // The column as the mapping's last holder, assigned from its own values:
+    // they are copied before the mapping goes.
+    const TimeColumn& own = kept.time_s;
+    kept.time_s.assign(own.begin(), own.end());
     EXPECT_TRUE(mapping.expired());
+    EXPECT_FALSE(kept.time_s.isInPlace());
+    EXPECT_EQ(kept.time_s, imported.trial.time_s);
 }
 
 TEST(MappedMatTrial, OpensOnlyWhatItCanReadInPlace) {
