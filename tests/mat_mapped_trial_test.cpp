@@ -4,6 +4,7 @@
 // gaps, millimetres, a lab-axes rotation and a marker map, in several blocks.
 #include <gtest/gtest.h>
 #include <matio.h>
+#include <unistd.h>
 
 #include <Eigen/Core>
 #include <cmath>
@@ -266,50 +267,53 @@ long findMappingRssKb(const void* address) {
     return -1;
 }
 
-TEST(MappedMatTrial, PagesDroppedBehindTheKernelChangeNoResult) {
-    // 74,100 frames: once the file is digested, the kernel drops the marker
-    // pages behind it (every 65,536 frames). The results are the in-memory
-    // trial's bits.
+TEST(MappedMatTrial, ALargeFilesMarkersAndDigestAreReadNotMapped) {
+    // 74,100 frames, over 8 MiB: the file is mapped for its headers and time
+    // column, while its markers (a block of frames at a time, or a sample)
+    // and its digest are read through the descriptor. The results are the
+    // in-memory trial's bits, in blocks of 1500 on 2 threads.
     const std::string dir = test::makeTestDir();
     const MappedFixture fx = writeFixture(dir, MAT_COMPRESSION_NONE, "long.mat", 300);
-    const std::shared_ptr<const MappedFile> file = MappedMatTrial::mapFile(fx.path, fx.spec);
-    ASSERT_NE(file, nullptr);
-    EXPECT_FALSE(file->isDigested());
-    EXPECT_EQ(file->calcDigest(Checksum::Xxh3), calcFileDigest(fx.path, Checksum::Xxh3));
-    ASSERT_TRUE(file->isDigested());
-    const std::unique_ptr<MappedMatTrial> mapped = MappedMatTrial::open(fx.path, fx.spec, file);
-    ASSERT_NE(mapped, nullptr);
+    std::shared_ptr<const MappedFile> again = MappedMatTrial::mapFile(fx.path, fx.spec);
+    ASSERT_NE(again, nullptr);
+    ASSERT_TRUE(again->isMapped());
+    EXPECT_EQ(again->calcDigest(Checksum::Xxh3), calcFileDigest(fx.path, Checksum::Xxh3));
+    EXPECT_EQ(again->calcDigest(Checksum::Sha256), calcFileDigest(fx.path, Checksum::Sha256));
+    std::unique_ptr<MappedMatTrial> released = MappedMatTrial::open(fx.path, fx.spec, again);
+    ASSERT_NE(released, nullptr);
     const ImportedTrial imported = importTrial(fx.path, fx.spec, nullptr);
+    EXPECT_GE(expectSameSamples(imported.trial, *released), 1);
+    // Single frames (the cluster check's samples) are read alone.
+    long sampled = 0;
+    for (int m = 0; m < imported.trial.markerCount(); ++m)
+        for (long f = 0; f < imported.trial.frameCount(); f += 997) {
+            double x = 0, y = 0, z = 0;
+            released->fillColumns(m, f, 1, &x, &y, &z);
+            const Eigen::Vector3d p = imported.trial.positions[m].col(f);
+            sampled += isSameBits(x, p[0]) && isSameBits(y, p[1]) && isSameBits(z, p[2]);
+        }
+    EXPECT_EQ(sampled, imported.trial.markerCount() * ((imported.trial.frameCount() + 996) / 997));
     const MarkerTrialColumns inMemory(imported.trial);
     const Model model = readModelFile(test::sourcePath("models/knee_right.xml"));
     const Calibration calibration =
         calcCalibration(model, readMatTrial(test::sourcePath("examples/static_trial.mat"), {}));
     const std::vector<double> a = streamAll(model, calibration, inMemory, false);
-    const std::vector<double> b = streamAll(model, calibration, *mapped, false);
+    const std::vector<double> b = streamAll(model, calibration, *released, false);
     ASSERT_EQ(a.size(), b.size());
     long differing = 0;
     for (size_t k = 0; k < a.size(); ++k) differing += !isSameBits(a[k], b[k]);
     EXPECT_EQ(differing, 0);
-
-    // The release itself, with nothing read after it: the mapping keeps the
-    // time column, the frames after the last one released and the pages two
-    // columns share, well under a quarter of the file (the digest had mapped
-    // all of it).
-    std::shared_ptr<const MappedFile> again = MappedMatTrial::mapFile(fx.path, fx.spec);
-    again->calcDigest(Checksum::Xxh3);
+    // After all that, the mapping holds its time pages and little more (the
+    // headers' pages and what the kernel maps around them): not the markers.
     const long fileKb = static_cast<long>(again->size() / 1024);
-    EXPECT_GT(findMappingRssKb(again->data()), fileKb * 9 / 10);
-    std::unique_ptr<MappedMatTrial> released = MappedMatTrial::open(fx.path, fx.spec, again);
-    released->releaseFramesBefore(70000);
-    EXPECT_LT(findMappingRssKb(again->data()), fileKb / 4);
+    const long timeKb = static_cast<long>(imported.trial.time_s.size() * sizeof(double) / 1024);
+    EXPECT_LT(findMappingRssKb(again->data()), timeKb + fileKb / 20);
 
     // The trial kept for the report: its time column, read in place, keeps
     // the mapping once the source and every other holder are gone, and only
     // the time pages (and those the markers share with them) stay mapped.
     const void* base = again->data();
     MarkerTrial kept = released->releaseTrial();
-    const long timeKb = static_cast<long>(kept.time_s.size() * sizeof(double) / 1024);
-    EXPECT_LT(findMappingRssKb(base), timeKb + fileKb / 50);
     EXPECT_GE(findMappingRssKb(base), timeKb * 9 / 10);
     const std::weak_ptr<const MappedFile> mapping = again;
     released.reset();
@@ -331,6 +335,24 @@ TEST(MappedMatTrial, PagesDroppedBehindTheKernelChangeNoResult) {
     EXPECT_TRUE(mapping.expired());
     EXPECT_FALSE(kept.time_s.isInPlace());
     EXPECT_EQ(kept.time_s, imported.trial.time_s);
+}
+
+TEST(MappedMatTrial, ALargeFileCutShortDuringTheRunIsAnErrorNamingIt) {
+    // Read through the descriptor, markers past a new end of the file are an
+    // Error naming it, not a SIGBUS.
+    const std::string dir = test::makeTestDir();
+    const MappedFixture fx = writeFixture(dir, MAT_COMPRESSION_NONE, "cut.mat", 300);
+    const std::unique_ptr<MappedMatTrial> trial = MappedMatTrial::open(fx.path, fx.spec);
+    ASSERT_NE(trial, nullptr);
+    ASSERT_EQ(::truncate(fx.path.c_str(), 4096), 0);
+    std::vector<double> x(2000), y(2000), z(2000);
+    try {
+        trial->fillColumns(0, 1000, 2000, x.data(), y.data(), z.data());
+        ADD_FAILURE() << "no error";
+    } catch (const Error& e) {
+        EXPECT_EQ(e.where().file, fx.path);
+        EXPECT_NE(std::string(e.what()).find("got shorter"), std::string::npos) << e.what();
+    }
 }
 
 TEST(MappedMatTrial, OpensOnlyWhatItCanReadInPlace) {

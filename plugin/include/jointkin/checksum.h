@@ -25,7 +25,11 @@ std::optional<Checksum> parseChecksum(const std::string& text);
 /// file if it cannot be opened or read.
 std::string calcFileDigest(const std::string& path, Checksum checksum);
 
-/// The digest of `size` bytes at `data` (a mapped file), as calcFileDigest()
+/// The same for the open file `fd`, read from its first byte with pread
+/// (its own offset is left alone); `path` names it in errors.
+std::string calcFileDigest(int fd, const std::string& path, Checksum checksum);
+
+/// The digest of `size` bytes at `data` (a file in memory), as calcFileDigest()
 /// gives it for a file of those bytes.
 std::string calcDigest(const void* data, size_t size, Checksum checksum);
 

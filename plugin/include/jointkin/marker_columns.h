@@ -31,12 +31,6 @@ class MarkerColumnsSource {
         return nullptr;
     }
 
-    /// The caller reads no frame before `frame` again (the kernel, once a
-    /// block is finished): a source may let the memory of those frames go.
-    /// Called by one thread at a time, with `frame` increasing. The default
-    /// keeps everything.
-    virtual void releaseFramesBefore(long frame) const { (void)frame; }
-
     long frameCount() const { return getTrial().frameCount(); }
 };
 

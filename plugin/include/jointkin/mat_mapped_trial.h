@@ -5,7 +5,7 @@
 #pragma once
 
 #include <Eigen/Core>
-#include <atomic>
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <utility>
@@ -17,18 +17,20 @@
 
 namespace jointkin {
 
-/// A trial file's bytes in memory, shared by the trial that reads its
-/// markers there and the digest that hashes them, so the file is read once.
-/// A large file is mapped read-only from the page cache. A small one (under
+/// A trial file, open for its trial and its digest. A small one (under
 /// 8 MiB: a batch's subjects) is read whole into a buffer that the next file
-/// reuses: on the machines this runs on, a page a process maps or touches
-/// for the first time costs 2-12 us, and a batch of 1.5 MB trials spent more
-/// on the first touch of each new mapping (and its munmap) than on reading
-/// the bytes into memory it had touched before (docs/data-path.md).
+/// reuses, and both read it there. A large one is mapped read-only from the
+/// page cache for its headers and its time column, and its markers and its
+/// digest are read through the descriptor (readAt) into buffers that are
+/// reused. On the machines this runs on a page a process maps or touches for
+/// the first time costs 2-12 us: reading the 1 M-frame trial's markers
+/// through the mapping took 75-95 ms, through pread 25-31 ms, and a batch of
+/// 1.5 MB trials spent more on each new mapping than on reading the bytes
+/// into memory it had touched before (docs/data-path.md).
 class MappedFile {
   public:
-    /// `path` in memory, or nullptr when it cannot be (not a regular file,
-    /// empty, mmap refused, or a read failed: the reader then reports it).
+    /// `path` open, or nullptr when it cannot be (not a regular file, empty,
+    /// mmap refused, or a read failed: the reader then reports it).
     static std::shared_ptr<const MappedFile> open(const std::string& path);
     ~MappedFile();
     MappedFile(const MappedFile&) = delete;
@@ -39,20 +41,24 @@ class MappedFile {
     /// True when the bytes are the page cache's, mapped; false when they
     /// were read into a buffer of this process.
     bool isMapped() const { return buffer_.empty(); }
-    /// calcDigest() of the bytes; afterwards isDigested() is true.
+    /// `bytes` bytes at `offset` into `into`: copied from the buffer, or read
+    /// through the descriptor of a mapped file. Throws Error naming the file
+    /// when the read fails or comes short (the file was truncated).
+    void readAt(void* into, size_t bytes, std::uint64_t offset) const;
+    /// calcFileDigest() of the bytes: from the buffer, or read through the
+    /// descriptor of a mapped file.
     std::string calcDigest(Checksum checksum) const;
-    /// True once calcDigest() has read every byte: pages dropped after that
-    /// are not needed again.
-    bool isDigested() const { return digested_.load(); }
 
   private:
-    MappedFile(void* data, size_t size) : data_(data), size_(size) {}
-    MappedFile(std::vector<unsigned char> buffer, size_t size)
-        : data_(buffer.data()), size_(size), buffer_(std::move(buffer)) {}
+    MappedFile(void* data, size_t size, int fd, std::string path)
+        : data_(data), size_(size), fd_(fd), path_(std::move(path)) {}
+    MappedFile(std::vector<unsigned char> buffer, size_t size, std::string path)
+        : data_(buffer.data()), size_(size), path_(std::move(path)), buffer_(std::move(buffer)) {}
     void* data_;
     size_t size_;
+    int fd_ = -1;  ///< open while mapped
+    std::string path_;
     std::vector<unsigned char> buffer_;  ///< the bytes when read, empty when mapped
-    mutable std::atomic<bool> digested_{false};
 };
 
 /// A .mat v5 trial imported by `spec` whose markers stay in the mapped file.
@@ -84,30 +90,29 @@ class MappedMatTrial final : public MarkerColumnsSource {
     const MarkerTrial& getTrial() const override { return trial_; }
     void fillColumns(int marker, long begin, long count, double* x, double* y,
                      double* z) const override;
-    /// Drops the mapped pages of every marker column before `frame`
-    /// (madvise MADV_DONTNEED, in steps of kReleaseFrames) once the file has
-    /// been digested, so the unmapping of a long trial is spread over its
-    /// kernel instead of waiting at its end. A page read again is mapped
-    /// again from the page cache: only time, never the values, depends on it.
-    void releaseFramesBefore(long frame) const override;
     /// Moves getTrial() out (time, unit, labels) for the caller to keep once
     /// the markers are read; the source must not be used after. Its time
-    /// column is read in place and keeps the mapping; the markers' pages are
-    /// dropped now if the file has been digested and the trial is long
-    /// (kReleaseFrames or more).
-    MarkerTrial releaseTrial();
+    /// column is read in place and keeps the file.
+    MarkerTrial releaseTrial() { return std::move(trial_); }
 
   private:
     MappedMatTrial() = default;
-    void dropMarkerPagesBefore(long frame) const;
+    // The file's values of every marker for frames [begin, begin + count)
+    // and up to kStageFrames after, read into this thread's reused buffer
+    // (or kept there from the call before): [marker][x, y, z][frame from the
+    // buffer's first], and the buffer's frame count.
+    std::pair<const double*, long> stageFrames(long begin, long count) const;
 
-    static constexpr long kReleaseFrames = 1 << 16;  // 512 KB of each column
-    MarkerTrial trial_;                              // no positions
-    std::shared_ptr<const MappedFile> file_;         // the whole file
-    mutable long releasedBefore_ = 0;                // frames last released, per column
-    std::vector<const double*> x_;                   // per marker its x column; y and z follow it
-    double scale_ = 1;                               // metres per file unit
-    Eigen::Matrix3d R_NewOld_;                       // the lab-axes rotation
+    /// Frames of all markers read at once from a mapped file: one block.
+    static constexpr long kStageFrames = 4096;
+    /// Fewer frames than this (the cluster check's samples) are read alone.
+    static constexpr long kAloneFrames = 64;
+    MarkerTrial trial_;                       // no positions
+    std::shared_ptr<const MappedFile> file_;  // the whole file
+    long serial_ = 0;                         // tells this trial's staged frames apart
+    std::vector<std::uint64_t> xAt_;          // per marker the file offset of its x column
+    double scale_ = 1;                        // metres per file unit
+    Eigen::Matrix3d R_NewOld_;                // the lab-axes rotation
     bool identity_ = true;
 };
 

@@ -10,6 +10,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cerrno>
 #include <cmath>
 #include <cstdint>
@@ -20,6 +21,7 @@
 
 #include "formats/mat_v5_check.h"
 #include "formats/mat_v5_reader.h"
+#include "jointkin/error.h"
 #include "jointkin/trial_io.h"
 #include "support/bulk_math.h"
 #include "support/input_file.h"
@@ -189,25 +191,47 @@ std::shared_ptr<const MappedFile> MappedFile::open(const std::string& path) {
             getBufferPool().give(std::move(buffer));
             return nullptr;
         }
-        return std::shared_ptr<const MappedFile>(new MappedFile(std::move(buffer), size));
+        return std::shared_ptr<const MappedFile>(new MappedFile(std::move(buffer), size, path));
     }
     void* data = mmap(nullptr, size, PROT_READ, MAP_PRIVATE, fd, 0);
-    ::close(fd);  // the mapping keeps the file
-    if (data == MAP_FAILED) return nullptr;
-    return std::shared_ptr<const MappedFile>(new MappedFile(data, size));
+    if (data == MAP_FAILED) {
+        ::close(fd);
+        return nullptr;
+    }
+    return std::shared_ptr<const MappedFile>(new MappedFile(data, size, fd, path));
 }
 
 MappedFile::~MappedFile() {
-    if (isMapped())
+    if (isMapped()) {
         munmap(data_, size_);
-    else
+        ::close(fd_);
+    } else {
         getBufferPool().give(std::move(buffer_));
+    }
+}
+
+void MappedFile::readAt(void* into, size_t bytes, std::uint64_t offset) const {
+    if (offset > size_ || bytes > size_ - offset)
+        throw Error({path_, 0, "", -1}, "a read past the end of the file");
+    if (!isMapped()) {
+        std::memcpy(into, data() + offset, bytes);
+        return;
+    }
+    auto* to = static_cast<unsigned char*>(into);
+    for (size_t done = 0; done < bytes;) {
+        const ssize_t n = ::pread(fd_, to + done, bytes - done, static_cast<off_t>(offset + done));
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0)
+            throw Error({path_, 0, "", -1},
+                        n < 0 ? std::string("cannot read the file: ") + std::strerror(errno)
+                              : "the file got shorter while it was read");
+        done += static_cast<size_t>(n);
+    }
 }
 
 std::string MappedFile::calcDigest(Checksum checksum) const {
-    std::string digest = jointkin::calcDigest(data_, size_, checksum);
-    digested_ = true;
-    return digest;
+    if (!isMapped()) return jointkin::calcDigest(data_, size_, checksum);
+    return calcFileDigest(fd_, path_, checksum);
 }
 
 std::shared_ptr<const MappedFile> MappedMatTrial::mapFile(const std::string& path,
@@ -244,6 +268,8 @@ std::unique_ptr<MappedMatTrial> MappedMatTrial::open(const std::string& path,
     options.unit = spec.unit;
     options.unitSource = spec.unitSource;
     std::unique_ptr<MappedMatTrial> mapped(new MappedMatTrial);
+    static std::atomic<long> serials{0};
+    mapped->serial_ = ++serials;
     options.rate_hz = spec.rate_hz;
     options.rateWhere = spec.rateWhere;
     // `time` read in place too, when it is stored as plain doubles.
@@ -260,7 +286,7 @@ std::unique_ptr<MappedMatTrial> MappedMatTrial::open(const std::string& path,
         if (it == data->end() || it->second.type != miDOUBLE || it->second.bytes != 24 * n ||
             it->second.dataAt % alignof(double) != 0)
             return nullptr;
-        mapped->x_.push_back(reinterpret_cast<const double*>(file + it->second.dataAt));
+        mapped->xAt_.push_back(it->second.dataAt);
     }
     applyMarkerMap(mapped->trial_, spec.markerMap);
     mapped->scale_ = metresPer(mapped->trial_.fileUnit);
@@ -273,47 +299,50 @@ std::unique_ptr<MappedMatTrial> MappedMatTrial::open(const std::string& path,
 
 MappedMatTrial::~MappedMatTrial() = default;
 
-void MappedMatTrial::releaseFramesBefore(long frame) const {
-    // Only a mapping's pages can be dropped: a buffer's are the values.
-    if (frame - releasedBefore_ < kReleaseFrames || !file_->isDigested() || !file_->isMapped())
-        return;
-    dropMarkerPagesBefore(frame);
-}
-
-MarkerTrial MappedMatTrial::releaseTrial() {
-    // The markers are read. The pages of a long trial go now, not when the
-    // last copy of the time column read in place lets the mapping go (the
-    // run's report). A short one's are few and go with the mapping: the
-    // madvise calls (one per column) cost more than they give back.
-    if (file_->isDigested() && file_->isMapped() && frameCount() >= kReleaseFrames)
-        dropMarkerPagesBefore(frameCount());
-    return std::move(trial_);
-}
-
-void MappedMatTrial::dropMarkerPagesBefore(long frame) const {
-    const auto page = static_cast<std::uintptr_t>(sysconf(_SC_PAGESIZE));
-    const long n = frameCount();
-    for (const double* x : x_)
-        for (int c = 0; c < 3; ++c) {
-            // From the column's first page to the page before the one holding
-            // `frame`, every time: a fault maps a whole large folio of the page
-            // cache, which may reach back into pages dropped before, and
-            // dropping an unmapped page costs nothing. A frame still to be read
-            // in a dropped page (where two columns share one) is mapped again
-            // when it is read.
-            const auto begin = reinterpret_cast<std::uintptr_t>(x + c * n);
-            const auto end = reinterpret_cast<std::uintptr_t>(x + c * n + frame);
-            const std::uintptr_t from = begin / page * page, to = end / page * page;
-            if (to > from) madvise(reinterpret_cast<void*>(from), to - from, MADV_DONTNEED);
-        }
-    releasedBefore_ = frame;
+std::pair<const double*, long> MappedMatTrial::stageFrames(long begin, long count) const {
+    struct Stage {
+        long serial = 0, begin = 0, count = 0;
+        std::vector<double> values;  // kept by the thread for its next blocks
+    };
+    thread_local Stage stage;
+    if (stage.serial != serial_ || begin < stage.begin ||
+        begin + count > stage.begin + stage.count) {
+        const long n = frameCount();
+        stage.serial = 0;  // until every value is read
+        stage.begin = begin;
+        stage.count = std::max(count, std::min(kStageFrames, n - begin));
+        stage.values.resize(xAt_.size() * 3 * static_cast<size_t>(stage.count));
+        const size_t bytes = static_cast<size_t>(stage.count) * sizeof(double);
+        for (size_t m = 0; m < xAt_.size(); ++m)
+            for (int c = 0; c < 3; ++c)
+                file_->readAt(stage.values.data() + (3 * m + c) * static_cast<size_t>(stage.count),
+                              bytes, xAt_[m] + (c * n + begin) * sizeof(double));
+        stage.serial = serial_;
+    }
+    return {stage.values.data() + (begin - stage.begin), stage.count};
 }
 
 void MappedMatTrial::fillColumns(int marker, long begin, long count, double* x, double* y,
                                  double* z) const {
     const long n = frameCount();
-    const double* fx = x_[static_cast<size_t>(marker)] + begin;
-    const double *fy = fx + n, *fz = fx + 2 * n;
+    const double *fx = x, *fy = y, *fz = z;
+    if (!file_->isMapped()) {  // the whole file in memory
+        fx = reinterpret_cast<const double*>(file_->data() + xAt_[static_cast<size_t>(marker)]) +
+             begin;
+        fy = fx + n;
+        fz = fx + 2 * n;
+    } else if (count < kAloneFrames) {  // a sample: its own reads into the output
+        const size_t bytes = static_cast<size_t>(count) * sizeof(double);
+        const std::uint64_t at = xAt_[static_cast<size_t>(marker)] + begin * sizeof(double);
+        file_->readAt(x, bytes, at);
+        file_->readAt(y, bytes, at + n * sizeof(double));
+        file_->readAt(z, bytes, at + 2 * n * sizeof(double));
+    } else {  // a tile: from the frames this thread has read for its block
+        const auto [staged, stride] = stageFrames(begin, count);
+        fx = staged + 3 * static_cast<size_t>(marker) * static_cast<size_t>(stride);
+        fy = fx + stride;
+        fz = fy + stride;
+    }
     // As readMatTrial() stores a frame (scale, then the NaN rule) and
     // applyLabRotation() then rotates it: the same operations, in order.
     const long vectorised = scaleMarkerColumns(fx, fy, fz, count, scale_, x, y, z);

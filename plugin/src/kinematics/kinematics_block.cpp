@@ -367,7 +367,6 @@ void streamTrialKinematics(const Model& model, const Calibration& calibration,
                                 block, options.storePoses);
             finishKinematicsBlock(model, block, carry);
             sink(block);
-            markers.releaseFramesBefore(block.begin + block.count);
             if (progress) progress(block.begin + block.count, n);
         }
         return;
@@ -416,7 +415,6 @@ void streamTrialKinematics(const Model& model, const Calibration& calibration,
                 finishKinematicsBlock(model, block, carry);
                 sink(block);
                 // Blocks after this one start at or after its end.
-                markers.releaseFramesBefore(block.begin + block.count);
                 if (progress) progress(block.begin + block.count, n);
             } catch (...) {
                 fail(std::current_exception());

@@ -7,6 +7,10 @@
 #include <openssl/evp.h>
 #include <xxhash.h>
 
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 #include <fstream>
 #include <memory>
 #include <stdexcept>
@@ -54,6 +58,24 @@ void readFile(const std::string& path, Use use) {
         use(buffer, static_cast<size_t>(in.gcount()));
     }
     if (in.bad()) throw Error(ErrorContext{path, 0, "", -1}, "cannot read the file to checksum it");
+}
+
+// The same from the open descriptor `fd` (named `path` in errors), from its
+// first byte to its end, with pread.
+template <class Use>
+void readDescriptor(int fd, const std::string& path, Use use) {
+    char buffer[1 << 17];
+    for (off_t at = 0;;) {
+        const ssize_t n = ::pread(fd, buffer, sizeof buffer, at);
+        if (n < 0 && errno == EINTR) continue;
+        if (n < 0)
+            throw Error(
+                ErrorContext{path, 0, "", -1},
+                std::string("cannot read the file to checksum it: ") + std::strerror(errno));
+        if (n == 0) return;
+        use(buffer, static_cast<size_t>(n));
+        at += n;
+    }
 }
 
 class Sha256 {
@@ -127,6 +149,14 @@ std::string calcXxh3(Feed feed) {
 std::string calcFileDigest(const std::string& path, Checksum checksum) {
     if (checksum == Checksum::Sha256) return calcFileSha256(path);
     return calcXxh3([&](auto update) { readFile(path, update); });
+}
+
+std::string calcFileDigest(int fd, const std::string& path, Checksum checksum) {
+    if (checksum == Checksum::Xxh3)
+        return calcXxh3([&](auto update) { readDescriptor(fd, path, update); });
+    Sha256 hash;
+    readDescriptor(fd, path, [&](const char* data, size_t size) { hash.update(data, size); });
+    return hash.finish();
 }
 
 std::string calcDigest(const void* data, size_t size, Checksum checksum) {
