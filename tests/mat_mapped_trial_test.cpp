@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
@@ -352,6 +353,45 @@ TEST(MappedMatTrial, ALargeFileCutShortDuringTheRunIsAnErrorNamingIt) {
     } catch (const Error& e) {
         EXPECT_EQ(e.where().file, fx.path);
         EXPECT_NE(std::string(e.what()).find("got shorter"), std::string::npos) << e.what();
+    }
+}
+
+TEST(MappedMatTrial, AFailureInABlockOrInTheSinkStopsEveryWorkerAndIsRethrown) {
+    // On 2 and 3 threads, blocks of 1500 frames: the sink's own exception at
+    // its 6th block, and a worker's read error (the file cut to 240 kB under
+    // it), come out of the stream; the blocks handed on before are whole and
+    // in frame order.
+    const std::string dir = test::makeTestDir();
+    const Model model = readModelFile(test::sourcePath("models/knee_right.xml"));
+    const Calibration calibration =
+        calcCalibration(model, readMatTrial(test::sourcePath("examples/static_trial.mat"), {}));
+    for (const int threads : {2, 3}) {
+        SCOPED_TRACE(std::to_string(threads) + " threads");
+        const MappedFixture fx = writeFixture(dir, MAT_COMPRESSION_NONE, "fail.mat", 300);
+        const std::unique_ptr<MappedMatTrial> trial = MappedMatTrial::open(fx.path, fx.spec);
+        ASSERT_NE(trial, nullptr);
+        std::vector<long> seen;
+        auto inOrder = [&] {
+            for (size_t k = 0; k < seen.size(); ++k)
+                if (seen[k] != static_cast<long>(k) * 1500) return false;
+            return true;
+        };
+        EXPECT_THROW(streamTrialKinematics(model, calibration, *trial, StreamOptions{1500, threads},
+                                           [&](const KinematicsBlock& b) {
+                                               if (seen.size() == 5) throw std::logic_error("sink");
+                                               seen.push_back(b.begin);
+                                           }),
+                     std::logic_error);
+        EXPECT_EQ(seen.size(), 5u);
+        EXPECT_TRUE(inOrder());
+        seen.clear();
+        ASSERT_EQ(::truncate(fx.path.c_str(), 30000 * 8), 0);
+        EXPECT_THROW(
+            streamTrialKinematics(model, calibration, *trial, StreamOptions{1500, threads},
+                                  [&](const KinematicsBlock& b) { seen.push_back(b.begin); }),
+            Error);
+        EXPECT_LT(seen.size(), 20u);
+        EXPECT_TRUE(inOrder());
     }
 }
 

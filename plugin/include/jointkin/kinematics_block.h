@@ -105,9 +105,10 @@ struct TrialAngleSummary {
 /// Receives each finished block, in frame order, on one thread at a time.
 using BlockSink = std::function<void(const KinematicsBlock& block)>;
 
-/// Every frame of `trial`, block by block: `threads` workers each compute a
-/// block into memory of their own, then finish it and hand it to `sink` in
-/// frame order, so at most `threads` blocks exist at once whatever the trial's
+/// Every frame of `trial`, block by block: `threads` workers each compute
+/// blocks into two buffers of their own, and the blocks are finished and
+/// handed to `sink` in frame order (by whichever worker finds the next one
+/// ready), so at most 2 x `threads` blocks exist at once whatever the trial's
 /// length. The result equals one block of the whole trial exactly (the same
 /// operations on every frame, continuity carried across blocks). Throws Error
 /// if the trial lacks a marker the model needs, naming file and marker; an

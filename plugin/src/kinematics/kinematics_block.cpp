@@ -12,6 +12,7 @@
 #include <condition_variable>
 #include <exception>
 #include <limits>
+#include <map>
 #include <mutex>
 #include <thread>
 
@@ -372,60 +373,80 @@ void streamTrialKinematics(const Model& model, const Calibration& calibration,
         return;
     }
 
-    // Each worker takes the next block, computes it, then waits for its turn
-    // to finish it and hand it on: blocks leave in frame order. The turn is
-    // the only thing under the lock: the worker whose turn it is finishes and
-    // hands on its block unlocked (no other worker has that turn), so the
-    // others start and compute their next blocks meanwhile. Holding the lock
-    // through the hand-on, which writes the block, kept a worker that wanted
-    // its next block waiting for the write.
+    // Blocks leave in frame order, and no worker waits for a turn. Each
+    // worker computes into one of its two buffers and leaves the block with
+    // the ready ones; whoever finds the next block to finish among them
+    // finishes and hands on it and every ready block after it, unlocked (it
+    // is the only one doing so), while the others compute. When each worker
+    // had one buffer and finished its own block in its turn, the two workers
+    // of a 1 M-frame run waited 5-13 and 23-28 ms of about 90 for it.
+    struct Ready {
+        KinematicsBlock* block;
+        bool* pending;  // its worker's flag for that buffer
+    };
     std::atomic<long> next{0};
-    std::atomic<bool> failed{false};
     std::mutex mutex;
-    std::condition_variable turn;
-    long finishing = 0;  // the block whose turn it is
+    std::condition_variable changed;
+    std::map<long, Ready> ready;  // computed, not yet finished
+    long finishing = 0;           // the next block to finish
+    bool draining = false;        // a worker is finishing blocks
+    bool failed = false;
     std::exception_ptr failure;
-    auto fail = [&](std::exception_ptr e) {
-        {
-            std::lock_guard<std::mutex> lock(mutex);
-            if (!failure) failure = e;
-            failed = true;
-        }
-        turn.notify_all();
+    auto fail = [&](std::exception_ptr e) {  // with `mutex` held
+        if (!failure) failure = e;
+        failed = true;
+        changed.notify_all();
     };
     auto work = [&] {
-        static thread_local KinematicsBlock block;
+        static thread_local KinematicsBlock buffers[2];
+        bool pending[2] = {false, false};  // under `mutex`
+        std::unique_lock<std::mutex> lock(mutex);
         for (;;) {
+            changed.wait(lock, [&] { return failed || !pending[0] || !pending[1]; });
             const long b = next.fetch_add(1);
-            if (b >= blocks || failed) return;
+            if (failed || b >= blocks) break;
+            const int k = pending[0] ? 1 : 0;
+            lock.unlock();
             const long begin = b * size;
+            std::exception_ptr error;
             try {
                 calcKinematicsBlock(model, calibration, markers, begin, std::min(size, n - begin),
-                                    block, options.storePoses);
+                                    buffers[k], options.storePoses);
             } catch (...) {
-                fail(std::current_exception());
-                return;
+                error = std::current_exception();
             }
-            {
-                std::unique_lock<std::mutex> lock(mutex);
-                turn.wait(lock, [&] { return finishing == b || failed; });
-                if (failed) return;
-            }
-            try {
-                finishKinematicsBlock(model, block, carry);
-                sink(block);
-                // Blocks after this one start at or after its end.
-                if (progress) progress(block.begin + block.count, n);
-            } catch (...) {
-                fail(std::current_exception());
-                return;
-            }
-            {
-                std::lock_guard<std::mutex> lock(mutex);
+            lock.lock();
+            if (error) fail(error);
+            if (failed) break;
+            pending[k] = true;
+            ready[b] = {&buffers[k], &pending[k]};
+            if (draining) continue;  // the worker finishing blocks takes this one too
+            draining = true;
+            for (auto it = ready.find(finishing); !failed && it != ready.end();
+                 it = ready.find(finishing)) {
+                const Ready done = it->second;
+                ready.erase(it);
+                lock.unlock();
+                try {
+                    finishKinematicsBlock(model, *done.block, carry);
+                    sink(*done.block);
+                    if (progress) progress(done.block->begin + done.block->count, n);
+                } catch (...) {
+                    error = std::current_exception();
+                }
+                lock.lock();
+                if (error) fail(error);
+                *done.pending = false;
                 ++finishing;
+                changed.notify_all();
             }
-            turn.notify_all();
+            draining = false;
+            changed.notify_all();
         }
+        // This thread's buffers go with it: it waits until none is waiting
+        // to be finished, or, once the run has failed, until no worker is
+        // finishing a block (which may be one of them).
+        changed.wait(lock, [&] { return (!pending[0] && !pending[1]) || (failed && !draining); });
     };
     std::vector<std::thread> pool;
     for (int t = 1; t < threads; ++t) pool.emplace_back(work);
