@@ -329,6 +329,20 @@ TEST_F(ResultFileTest, CompressesWhenAskedWithTheSameValues) {
         EXPECT_TRUE(isSameBits(readDoubles(plain.get(), set), readDoubles(packed.get(), set)))
             << set;
     EXPECT_EQ(readBytes(plain.get(), kKnee + "/valid"), readBytes(packed.get(), kKnee + "/valid"));
+    // Uncompressed, a per-frame dataset is contiguous (its rows written to
+    // their place with pwrite); compressed, it is chunked and deflated.
+    auto layoutOf = [](hid_t file, const std::string& set) {
+        const hid_t id = H5Dopen2(file, set.c_str(), H5P_DEFAULT);
+        const hid_t dcpl = H5Dget_create_plist(id);
+        const H5D_layout_t layout = H5Pget_layout(dcpl);
+        H5Pclose(dcpl);
+        H5Dclose(id);
+        return layout;
+    };
+    for (const std::string& set : {kKnee + "/grood_suntay", kKnee + "/valid", kTrial + "/time"}) {
+        EXPECT_EQ(layoutOf(plain.get(), set), H5D_CONTIGUOUS) << set;
+        EXPECT_EQ(layoutOf(packed.get(), set), H5D_CHUNKED) << set;
+    }
 }
 
 TEST_F(ResultFileTest, WritesTheAnglesInDegreesWithTheirConventions) {

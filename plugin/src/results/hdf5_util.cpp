@@ -1,6 +1,10 @@
 #include "results/hdf5_util.h"
 
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
 
 #include "jointkin/error.h"
 
@@ -232,7 +236,9 @@ void writeDoubles(const Location& at, const std::string& name, const std::vector
 
 RowWriter::RowWriter(const Location& at, const std::string& name, hid_t type,
                      const std::vector<hsize_t>& dims, hsize_t chunkRows, int gzip)
-    : at_(at), name_(name), dims_(dims), raw_(gzip == 0) {
+    : at_(at), name_(name), dims_(dims) {
+    static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__,
+                  "rows are written as the file stores them: little-endian");
     const bool isDouble = H5Tequal(type, H5T_IEEE_F64LE) > 0;
     memoryType_ = isDouble ? H5T_NATIVE_DOUBLE : H5T_NATIVE_UCHAR;
     rowBytes_ = isDouble ? sizeof(double) : 1;
@@ -243,41 +249,59 @@ RowWriter::RowWriter(const Location& at, const std::string& name, hid_t type,
     Handle space = makeSpace(dims);
     Handle dcpl = makeDcpl();
     checkId(dcpl.get(), at, name, "cannot create properties");
-    if (dims[0] > 0) {
+    const bool direct = gzip == 0 && dims[0] > 0;
+    if (direct) {
+        // Its whole space now, never filled: every row is written once.
+        check(H5Pset_layout(dcpl.get(), H5D_CONTIGUOUS), at, name, "cannot set the layout");
+        check(H5Pset_alloc_time(dcpl.get(), H5D_ALLOC_TIME_EARLY), at, name,
+              "cannot set the allocation time");
+        check(H5Pset_fill_time(dcpl.get(), H5D_FILL_TIME_NEVER), at, name,
+              "cannot set the fill time");
+    } else if (dims[0] > 0) {
         check(H5Pset_chunk(dcpl.get(), static_cast<int>(chunk.size()), chunk.data()), at, name,
               "cannot set chunks");
-        if (gzip > 0) {
-            check(H5Pset_shuffle(dcpl.get()), at, name, "cannot set the shuffle filter");
-            check(H5Pset_deflate(dcpl.get(), static_cast<unsigned>(gzip)), at, name,
-                  "cannot set deflate");
-        }
+        check(H5Pset_shuffle(dcpl.get()), at, name, "cannot set the shuffle filter");
+        check(H5Pset_deflate(dcpl.get(), static_cast<unsigned>(gzip)), at, name,
+              "cannot set deflate");
     }
     set_ = Handle(checkId(H5Dcreate2(at.id, name.c_str(), type, space.get(), H5P_DEFAULT,
                                      dcpl.get(), H5P_DEFAULT),
                           at, name, "cannot create dataset"),
                   H5Dclose);
+    if (direct) {
+        const haddr_t offset = H5Dget_offset(set_.get());
+        const Handle file(H5Iget_file_id(set_.get()), H5Fclose);
+        void* handle = nullptr;
+        if (offset == HADDR_UNDEF || file.get() < 0 ||
+            H5Fget_vfd_handle(file.get(), H5P_DEFAULT, &handle) < 0 || handle == nullptr)
+            throwError(at.file, at.path + "/" + name, "cannot find where the dataset's values go");
+        offset_ = offset;
+        fd_ = *static_cast<int*>(handle);  // the sec2 driver's descriptor
+    }
 }
 
 void RowWriter::write(hsize_t row, hsize_t rows, const void* data) {
     if (rows == 0) return;
+    if (fd_ >= 0) {
+        const auto* from = static_cast<const unsigned char*>(data);
+        const std::size_t bytes = rowBytes_ * rows;
+        const std::uint64_t at = offset_ + rowBytes_ * row;
+        for (std::size_t done = 0; done < bytes;) {
+            const ssize_t n =
+                ::pwrite(fd_, from + done, bytes - done, static_cast<off_t>(at + done));
+            if (n < 0 && errno == EINTR) continue;
+            if (n <= 0)
+                throwError(at_.file, at_.path + "/" + name_,
+                           std::string("cannot write rows: ") +
+                               (n < 0 ? std::strerror(errno) : "nothing written"));
+            done += static_cast<std::size_t>(n);
+        }
+        return;
+    }
     // HDF5's error printing is per thread (a thread-safe build): blocks are
     // written from the run's threads, whose errors come back as Error too.
     thread_local const bool quiet = H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr) >= 0;
     (void)quiet;
-    if (raw_) {
-        std::vector<hsize_t> offset(dims_.size(), 0);
-        offset[0] = row;
-        const std::size_t chunkBytes = rowBytes_ * chunkRows_;
-        const void* chunk = data;
-        if (rows < chunkRows_) {  // the last chunk: HDF5 keeps whole chunks
-            padded_.assign(chunkBytes, 0);
-            std::copy_n(static_cast<const unsigned char*>(data), rowBytes_ * rows, padded_.data());
-            chunk = padded_.data();
-        }
-        check(H5Dwrite_chunk(set_.get(), H5P_DEFAULT, 0, offset.data(), chunkBytes, chunk), at_,
-              name_, "cannot write chunk");
-        return;
-    }
     Handle space(checkId(H5Dget_space(set_.get()), at_, name_, "cannot get dataspace"), H5Sclose);
     std::vector<hsize_t> start(dims_.size(), 0), edge = dims_;
     start[0] = row;

@@ -6,6 +6,7 @@
 #include <hdf5.h>
 
 #include <cstddef>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -68,10 +69,11 @@ void writeDoubles(const Location& at, const std::string& name, const std::vector
                   const double* data, Handle* dataset = nullptr);
 
 /// A dataset written row block by row block: shape {rows, rest...} of float64
-/// or uint8, chunked by `chunkRows` rows (the last chunk may be partial).
-/// Uncompressed (gzip 0), each whole chunk goes to the file as it is
-/// (H5Dwrite_chunk: no chunk cache, no hyperslab machinery); with gzip 1-9
-/// (and the shuffle filter) HDF5's filter pipeline writes the rows.
+/// or uint8. Uncompressed (gzip 0) it is contiguous, allocated when created,
+/// and each block's rows are written to their place in the file with pwrite
+/// (no HDF5 call, no chunk index). With gzip 1-9 it is chunked by
+/// `chunkRows` rows (the last chunk may be partial) and HDF5's filter
+/// pipeline (shuffle, deflate) writes the rows.
 class RowWriter {
   public:
     RowWriter() = default;
@@ -80,7 +82,12 @@ class RowWriter {
               const std::vector<hsize_t>& dims, hsize_t chunkRows, int gzip);
     /// Writes rows [row, row + rows) from `data` (row-major, native type):
     /// `row` must start a chunk and `rows` fill it (or end the dataset).
+    /// An uncompressed dataset is contiguous, its space allocated when it is
+    /// created, and its rows go straight to the file with pwrite: no HDF5
+    /// call, so no lock is needed (isLockFree()). A compressed one goes
+    /// through HDF5 and must be written under the writer's lock.
     void write(hsize_t row, hsize_t rows, const void* data);
+    bool isLockFree() const { return fd_ >= 0; }
     hid_t get() const { return set_.get(); }
 
   private:
@@ -91,8 +98,8 @@ class RowWriter {
     std::vector<hsize_t> dims_;
     hsize_t chunkRows_ = 0;
     std::size_t rowBytes_ = 0;
-    bool raw_ = true;
-    std::vector<unsigned char> padded_;  // a partial last chunk, padded to a whole one
+    int fd_ = -1;               // the file's descriptor, for a contiguous dataset
+    std::uint64_t offset_ = 0;  // where its values start in the file
 };
 
 /// Writes a uint8 dataset of length n, chunked and deflated when large.

@@ -298,9 +298,12 @@ void TrialStreamImpl::write(const KinematicsBlock& block) {
     const auto row = static_cast<hsize_t>(block.begin);
     const auto rows = static_cast<hsize_t>(block.count);
     const size_t n = static_cast<size_t>(block.count);
-    // Packing and scaling run outside the file's lock; only the writes
-    // themselves are serialised with the other subjects' streams.
+    // Packing and scaling run outside the file's lock. Rows of an
+    // uncompressed dataset go to the file without HDF5, so without the lock
+    // too; only compressed datasets' writes are serialised with the other
+    // subjects' HDF5 calls.
     auto put = [&](h5::RowWriter& writer, const void* data) {
+        if (writer.isLockFree()) return writer.write(row, rows, data);
         std::lock_guard<std::mutex> lock(file_.mutex);
         writer.write(row, rows, data);
     };
