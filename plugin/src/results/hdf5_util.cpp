@@ -271,17 +271,26 @@ RowWriter::RowWriter(const Location& at, const std::string& name, hid_t type,
     if (direct) {
         const haddr_t offset = H5Dget_offset(set_.get());
         const Handle file(H5Iget_file_id(set_.get()), H5Fclose);
+        const Handle access(file.get() < 0 ? -1 : H5Fget_access_plist(file.get()), H5Pclose);
         void* handle = nullptr;
-        if (offset == HADDR_UNDEF || file.get() < 0 ||
-            H5Fget_vfd_handle(file.get(), H5P_DEFAULT, &handle) < 0 || handle == nullptr)
+        if (offset == HADDR_UNDEF || file.get() < 0 || access.get() < 0)
             throwError(at.file, at.path + "/" + name, "cannot find where the dataset's values go");
-        offset_ = offset;
-        fd_ = *static_cast<int*>(handle);  // the sec2 driver's descriptor
+        // The descriptor is the sec2 driver's (createFile's); with another
+        // driver the rows would go through HDF5 (write() below).
+        if (H5Pget_driver(access.get()) == H5FD_SEC2 &&
+            H5Fget_vfd_handle(file.get(), H5P_DEFAULT, &handle) >= 0 && handle != nullptr) {
+            offset_ = offset;
+            fd_ = *static_cast<int*>(handle);
+        }
     }
 }
 
 void RowWriter::write(hsize_t row, hsize_t rows, const void* data) {
     if (rows == 0) return;
+    if (row + rows > dims_[0])
+        throw Error(ErrorContext{at_.file, 0, at_.path + "/" + name_, -1},
+                    "rows " + std::to_string(row) + " to " + std::to_string(row + rows) +
+                        " written to a dataset of " + std::to_string(dims_[0]));
     if (fd_ >= 0) {
         const auto* from = static_cast<const unsigned char*>(data);
         const std::size_t bytes = rowBytes_ * rows;
@@ -290,10 +299,12 @@ void RowWriter::write(hsize_t row, hsize_t rows, const void* data) {
             const ssize_t n =
                 ::pwrite(fd_, from + done, bytes - done, static_cast<off_t>(at + done));
             if (n < 0 && errno == EINTR) continue;
+            // Not throwError(): this runs outside the writer's lock, so it
+            // makes no HDF5 call, not even to read HDF5's error stack.
             if (n <= 0)
-                throwError(at_.file, at_.path + "/" + name_,
-                           std::string("cannot write rows: ") +
-                               (n < 0 ? std::strerror(errno) : "nothing written"));
+                throw Error(ErrorContext{at_.file, 0, at_.path + "/" + name_, -1},
+                            std::string("cannot write rows: ") +
+                                (n < 0 ? std::strerror(errno) : "nothing written"));
             done += static_cast<std::size_t>(n);
         }
         return;

@@ -188,7 +188,14 @@ std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpe
             MarkerTrial done = mapped ? mapped->releaseTrial() : std::move(imported.trial);
             kept.sourceFile = done.sourceFile;
             kept.fileUnit = done.fileUnit;
-            kept.time_s = std::move(done.time_s);
+            // A mapped file's time column stays where it is (its pages and
+            // the descriptor are all it holds). A file read into a pooled
+            // buffer gives the buffer back for the next trial: its times
+            // (a small file's) are copied out.
+            if (file && !file->isMapped() && done.time_s.isInPlace())
+                kept.time_s = done.time_s.toVector();
+            else
+                kept.time_s = std::move(done.time_s);
             trial.markers = &kept;
             work->frames += static_cast<long>(kept.time_s.size());
         }
