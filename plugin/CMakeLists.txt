@@ -11,6 +11,7 @@ add_library(jointkin SHARED
   src/support/text.cpp
   src/support/checksum.cpp
   src/support/checksum_avx2.cpp
+  src/support/file_io.cpp
   src/support/input_file.cpp
   src/support/output_lock.cpp
   src/support/bulk_math.cpp

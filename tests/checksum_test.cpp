@@ -2,7 +2,9 @@
 // code under test: the FIPS 180-4 examples and `sha256sum` of a file.
 #include "jointkin/checksum.h"
 
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <unistd.h>
 #include <xxhash.h>
 
 #include <string>
@@ -126,6 +128,22 @@ TEST(Digest, OfBytesAndOfAMappedFileMatchesXxhsumAndSha256sum) {
     EXPECT_EQ(abc->calcDigest(Checksum::Xxh3), test::kXxh3Abc);
     test::writeTextFile(dir + "/empty.txt", "");
     EXPECT_FALSE(MappedFile::open(dir + "/empty.txt"));  // nothing to map
+}
+
+TEST(Digest, OfAnOpenDescriptorMatchesXxhsumAndSha256sumAndLeavesItsOffset) {
+    // How a mapped (large) trial file is hashed: pread from the first byte,
+    // in pieces, whatever the descriptor's own offset.
+    const std::string dir = test::makeTestDir();
+    test::writeTextFile(dir + "/long.bin", makeLongBytes());
+    const int fd = ::open((dir + "/long.bin").c_str(), O_RDONLY | O_CLOEXEC);
+    ASSERT_GE(fd, 0);
+    ASSERT_EQ(::lseek(fd, 1000, SEEK_SET), 1000);
+    EXPECT_EQ(calcFileDigest(fd, dir + "/long.bin", Checksum::Xxh3), kXxh3LongBytes);
+    EXPECT_EQ(calcFileDigest(fd, dir + "/long.bin", Checksum::Sha256), kSha256LongBytes);
+    EXPECT_EQ(::lseek(fd, 0, SEEK_CUR), 1000);
+    ::close(fd);
+    test::expectError([&] { calcFileDigest(-1, dir + "/gone.bin", Checksum::Xxh3); },
+                      {dir + "/gone.bin", "cannot read the file to checksum it"});
 }
 
 }  // namespace

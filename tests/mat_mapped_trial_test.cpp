@@ -356,6 +356,35 @@ TEST(MappedMatTrial, ALargeFileCutShortDuringTheRunIsAnErrorNamingIt) {
     }
 }
 
+TEST(MappedMatTrial, ALargeFilesMarkersTheModelDoesNotUseAreNotRead) {
+    // The fixture's last variable is EXTRA, which the knee does not use. With
+    // its z column cut off the file, the stream reads only what the model
+    // asks for and gives the whole file's results.
+    const std::string dir = test::makeTestDir();
+    const MappedFixture fx = writeFixture(dir, MAT_COMPRESSION_NONE, "extra.mat", 300);
+    const ImportedTrial imported = importTrial(fx.path, fx.spec, nullptr);
+    const std::unique_ptr<MappedMatTrial> trial = MappedMatTrial::open(fx.path, fx.spec);
+    ASSERT_NE(trial, nullptr);
+    const Model model = readModelFile(test::sourcePath("models/knee_right.xml"));
+    const Calibration calibration =
+        calcCalibration(model, readMatTrial(test::sourcePath("examples/static_trial.mat"), {}));
+    const std::vector<double> whole =
+        streamAll(model, calibration, MarkerTrialColumns(imported.trial), false);
+    const auto size = std::filesystem::file_size(fx.path);
+    const auto n = static_cast<std::uintmax_t>(imported.trial.frameCount());
+    ASSERT_EQ(::truncate(fx.path.c_str(), static_cast<off_t>(size - 8 * n)), 0);
+    const std::vector<double> cut = streamAll(model, calibration, *trial, false);
+    ASSERT_EQ(whole.size(), cut.size());
+    long differing = 0;
+    for (size_t k = 0; k < whole.size(); ++k) differing += !isSameBits(whole[k], cut[k]);
+    EXPECT_EQ(differing, 0);
+    // EXTRA itself is past the new end.
+    std::vector<double> x(100), y(100), z(100);
+    EXPECT_THROW(trial->fillColumns(trial->getTrial().findMarker("EXTRA"), 0, 100, x.data(),
+                                    y.data(), z.data()),
+                 Error);
+}
+
 TEST(MappedMatTrial, AFailureInABlockOrInTheSinkStopsEveryWorkerAndIsRethrown) {
     // On 2 and 3 threads, blocks of 1500 frames: the sink's own exception at
     // its 6th block, and a worker's read error (the file cut to 240 kB under

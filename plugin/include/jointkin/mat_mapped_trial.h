@@ -1,7 +1,8 @@
-// An uncompressed MATLAB v5 trial read in place: the file is mapped from the
-// page cache and each tile of the kernel takes its markers straight from the
-// file's x, y and z columns, converted on the way (docs/data-path.md). No
-// buffer of the whole trial's markers is made.
+// An uncompressed MATLAB v5 trial read in place: each tile of the kernel takes
+// its markers from the file's x, y and z columns, converted on the way, out
+// of a reused buffer holding a small file, or a block of a large one read
+// from the page cache (docs/data-path.md). No buffer of the whole trial's
+// markers is made.
 #pragma once
 
 #include <Eigen/Core>
@@ -97,13 +98,13 @@ class MappedMatTrial final : public MarkerColumnsSource {
 
   private:
     MappedMatTrial() = default;
-    // The file's values of every marker for frames [begin, begin + count)
-    // and up to kStageFrames after, read into this thread's reused buffer
-    // (or kept there from the call before): [marker][x, y, z][frame from the
-    // buffer's first], and the buffer's frame count.
-    std::pair<const double*, long> stageFrames(long begin, long count) const;
+    // The file's values of `marker` for frames [begin, begin + count), read
+    // with up to kStageFrames frames from `begin` into this thread's reused
+    // buffer (or kept there from an earlier call): x, then y and z one
+    // stride further, and the stride.
+    std::pair<const double*, long> stageFrames(int marker, long begin, long count) const;
 
-    /// Frames of all markers read at once from a mapped file: one block.
+    /// Frames of a marker read at once from a mapped file: one block.
     static constexpr long kStageFrames = 4096;
     /// Fewer frames than this (the cluster check's samples) are read alone.
     static constexpr long kAloneFrames = 64;

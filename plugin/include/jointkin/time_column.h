@@ -18,7 +18,7 @@ namespace jointkin {
 /// values alive (the file's mapping), so copies of it stay valid.
 ///
 /// Reading is the same either way, and never copies: elements are read-only.
-/// The first change to a column read in place (push_back, resize, assign)
+/// The first change to a column read in place (push_back, assign, clear)
 /// makes it a column of its own, so the file's values are never written
 /// through. Build a column as a vector and assign it.
 class TimeColumn {
@@ -27,7 +27,8 @@ class TimeColumn {
     TimeColumn(std::vector<double> values) : owned_(std::move(values)) {}  // NOLINT: implicit
     TimeColumn(std::initializer_list<double> values) : owned_(values) {}
 
-    /// `count` times at `values`, which stay valid as long as `keep` lives.
+    /// `count` times at `values`, which stay valid as long as `keep` (not
+    /// null) lives.
     static TimeColumn makeInPlace(const double* values, std::size_t count,
                                   std::shared_ptr<const void> keep);
 
@@ -45,8 +46,6 @@ class TimeColumn {
 
     /// Changes: a column read in place becomes a copy of its own first.
     void push_back(double t) { own().push_back(t); }
-    void resize(std::size_t n) { own().resize(n); }
-    void reserve(std::size_t n) { own().reserve(n); }
     void clear() { *this = TimeColumn(); }
     /// [first, last) may be this column's own values: they are copied
     /// before the column lets go of where they are kept.

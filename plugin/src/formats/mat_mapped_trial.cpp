@@ -1,5 +1,6 @@
-// An uncompressed v5 .mat trial read in place from the page cache
-// (mat_mapped_trial.h). Layout: MathWorks "MAT-File Format" (version 5), as
+// An uncompressed v5 .mat trial read in place (mat_mapped_trial.h): from a
+// reused buffer holding the whole file when it is small, else a block at a
+// time from the page cache. Layout: MathWorks "MAT-File Format" (version 5), as
 // mat_v5_check.cpp walks it; readMatV5Trial() makes every check and reads
 // everything but the marker data, this file only finds where each marker's
 // data lie.
@@ -10,8 +11,8 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
-#include <cerrno>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -24,6 +25,7 @@
 #include "jointkin/error.h"
 #include "jointkin/trial_io.h"
 #include "support/bulk_math.h"
+#include "support/file_io.h"
 #include "support/input_file.h"
 #include "support/numbers.h"
 
@@ -115,10 +117,6 @@ std::optional<std::map<std::string, Element>> findVariableData(const unsigned ch
     return found;
 }
 
-}  // namespace
-
-namespace {
-
 /// Files under this size are read into a reused buffer, not mapped.
 constexpr size_t kReadWholeBytes = 8 << 20;
 /// Buffers kept for the next files: one per subject in flight is enough.
@@ -130,13 +128,15 @@ class BufferPool {
   public:
     std::vector<unsigned char> take(size_t bytes) {
         std::lock_guard<std::mutex> lock(mutex_);
-        // The smallest that holds `bytes`, else the largest, grown.
-        auto best = free_.end();
-        for (auto it = free_.begin(); it != free_.end(); ++it)
-            if (best == free_.end() ||
-                (it->size() >= bytes ? best->size() < bytes || it->size() < best->size()
-                                     : best->size() < bytes && it->size() > best->size()))
-                best = it;
+        // The smallest that holds `bytes`, else the largest (grown below).
+        auto fits = [bytes](const std::vector<unsigned char>& b) { return b.size() >= bytes; };
+        auto better = [&](const std::vector<unsigned char>& a,
+                          const std::vector<unsigned char>& b) {
+            return fits(a) != fits(b) ? fits(a)
+                   : fits(a)          ? a.size() < b.size()
+                                      : a.size() > b.size();
+        };
+        const auto best = std::min_element(free_.begin(), free_.end(), better);
         std::vector<unsigned char> buffer;
         if (best != free_.end()) {
             buffer = std::move(*best);
@@ -160,18 +160,6 @@ BufferPool& getBufferPool() {
     return pool;
 }
 
-// `size` bytes of `fd` from its start into `into`; false on a read error or
-// a file that got shorter.
-bool readWhole(int fd, unsigned char* into, size_t size) {
-    for (size_t done = 0; done < size;) {
-        const ssize_t n = ::pread(fd, into + done, size - done, static_cast<off_t>(done));
-        if (n < 0 && errno == EINTR) continue;
-        if (n <= 0) return false;
-        done += static_cast<size_t>(n);
-    }
-    return true;
-}
-
 }  // namespace
 
 std::shared_ptr<const MappedFile> MappedFile::open(const std::string& path) {
@@ -185,7 +173,7 @@ std::shared_ptr<const MappedFile> MappedFile::open(const std::string& path) {
     const auto size = static_cast<size_t>(st.st_size);
     if (size < kReadWholeBytes) {
         std::vector<unsigned char> buffer = getBufferPool().take(size);
-        const bool read = readWhole(fd, buffer.data(), size);
+        const bool read = readFully(fd, buffer.data(), size, 0) == 0;
         ::close(fd);
         if (!read) {
             getBufferPool().give(std::move(buffer));
@@ -217,16 +205,10 @@ void MappedFile::readAt(void* into, size_t bytes, std::uint64_t offset) const {
         std::memcpy(into, data() + offset, bytes);
         return;
     }
-    auto* to = static_cast<unsigned char*>(into);
-    for (size_t done = 0; done < bytes;) {
-        const ssize_t n = ::pread(fd_, to + done, bytes - done, static_cast<off_t>(offset + done));
-        if (n < 0 && errno == EINTR) continue;
-        if (n <= 0)
-            throw Error({path_, 0, "", -1},
-                        n < 0 ? std::string("cannot read the file: ") + std::strerror(errno)
-                              : "the file got shorter while it was read");
-        done += static_cast<size_t>(n);
-    }
+    if (const int error = readFully(fd_, into, bytes, offset))
+        throw Error({path_, 0, "", -1},
+                    error < 0 ? std::string("the file got shorter while it was read")
+                              : std::string("cannot read the file: ") + std::strerror(error));
 }
 
 std::string MappedFile::calcDigest(Checksum checksum) const {
@@ -299,27 +281,39 @@ std::unique_ptr<MappedMatTrial> MappedMatTrial::open(const std::string& path,
 
 MappedMatTrial::~MappedMatTrial() = default;
 
-std::pair<const double*, long> MappedMatTrial::stageFrames(long begin, long count) const {
+std::pair<const double*, long> MappedMatTrial::stageFrames(int marker, long begin,
+                                                           long count) const {
+    // Per thread, for each marker the kernel asks for, the window of frames
+    // last read: the tiles of a block then come from one read per column.
+    // Markers the model never asks for are never read.
     struct Stage {
-        long serial = 0, begin = 0, count = 0;
-        std::vector<double> values;  // kept by the thread for its next blocks
+        long serial = 0, capacity = 0;  // frames a marker's window can hold
+        std::vector<long> begin, count;
+        std::vector<double> values;  // [marker][x, y, z][capacity]
     };
     thread_local Stage stage;
-    if (stage.serial != serial_ || begin < stage.begin ||
-        begin + count > stage.begin + stage.count) {
-        const long n = frameCount();
-        stage.serial = 0;  // until every value is read
-        stage.begin = begin;
-        stage.count = std::max(count, std::min(kStageFrames, n - begin));
-        stage.values.resize(xAt_.size() * 3 * static_cast<size_t>(stage.count));
-        const size_t bytes = static_cast<size_t>(stage.count) * sizeof(double);
-        for (size_t m = 0; m < xAt_.size(); ++m)
-            for (int c = 0; c < 3; ++c)
-                file_->readAt(stage.values.data() + (3 * m + c) * static_cast<size_t>(stage.count),
-                              bytes, xAt_[m] + (c * n + begin) * sizeof(double));
+    const long n = frameCount();
+    const size_t markers = xAt_.size();
+    if (stage.serial != serial_ || count > stage.capacity) {
         stage.serial = serial_;
+        stage.capacity = std::max(count, kStageFrames);
+        stage.begin.assign(markers, -1);
+        stage.count.assign(markers, 0);
+        stage.values.resize(markers * 3 * static_cast<size_t>(stage.capacity));
     }
-    return {stage.values.data() + (begin - stage.begin), stage.count};
+    const auto m = static_cast<size_t>(marker);
+    double* values = stage.values.data() + 3 * m * static_cast<size_t>(stage.capacity);
+    if (stage.begin[m] < 0 || begin < stage.begin[m] ||
+        begin + count > stage.begin[m] + stage.count[m]) {
+        stage.begin[m] = -1;  // until its values are read
+        const long frames = std::min(stage.capacity, n - begin);
+        for (int c = 0; c < 3; ++c)
+            file_->readAt(values + c * stage.capacity, static_cast<size_t>(frames) * sizeof(double),
+                          xAt_[m] + (c * n + begin) * sizeof(double));
+        stage.begin[m] = begin;
+        stage.count[m] = frames;
+    }
+    return {values + (begin - stage.begin[m]), stage.capacity};
 }
 
 void MappedMatTrial::fillColumns(int marker, long begin, long count, double* x, double* y,
@@ -338,8 +332,8 @@ void MappedMatTrial::fillColumns(int marker, long begin, long count, double* x, 
         file_->readAt(y, bytes, at + n * sizeof(double));
         file_->readAt(z, bytes, at + 2 * n * sizeof(double));
     } else {  // a tile: from the frames this thread has read for its block
-        const auto [staged, stride] = stageFrames(begin, count);
-        fx = staged + 3 * static_cast<size_t>(marker) * static_cast<size_t>(stride);
+        const auto [staged, stride] = stageFrames(marker, begin, count);
+        fx = staged;
         fy = fx + stride;
         fz = fy + stride;
     }

@@ -358,10 +358,12 @@ void streamTrialKinematics(const Model& model, const Calibration& calibration,
     const long blocks = (n + size - 1) / size;
     const int threads = static_cast<int>(std::max(1L, std::min<long>(options.threads, blocks)));
     KinematicsCarry carry;
+    // A thread's blocks, kept from trial to trial: a batch of short trials
+    // would otherwise allocate and initialise a block's memory for each one.
+    // One on a single thread; a worker of several alternates two (below).
+    static thread_local KinematicsBlock buffers[2];
     if (threads <= 1) {
-        // Kept per thread from trial to trial: a batch of short trials would
-        // otherwise allocate and initialise a block's memory for each one.
-        static thread_local KinematicsBlock block;
+        KinematicsBlock& block = buffers[0];
         for (long b = 0; b < blocks; ++b) {
             const long begin = b * size;
             calcKinematicsBlock(model, calibration, markers, begin, std::min(size, n - begin),
@@ -398,7 +400,6 @@ void streamTrialKinematics(const Model& model, const Calibration& calibration,
         changed.notify_all();
     };
     auto work = [&] {
-        static thread_local KinematicsBlock buffers[2];
         bool pending[2] = {false, false};  // under `mutex`
         std::unique_lock<std::mutex> lock(mutex);
         for (;;) {

@@ -1,12 +1,10 @@
 #include "results/hdf5_util.h"
 
-#include <unistd.h>
-
 #include <algorithm>
-#include <cerrno>
 #include <cstring>
 
 #include "jointkin/error.h"
+#include "support/file_io.h"
 
 namespace jointkin::h5 {
 namespace {
@@ -292,21 +290,12 @@ void RowWriter::write(hsize_t row, hsize_t rows, const void* data) {
                     "rows " + std::to_string(row) + " to " + std::to_string(row + rows) +
                         " written to a dataset of " + std::to_string(dims_[0]));
     if (fd_ >= 0) {
-        const auto* from = static_cast<const unsigned char*>(data);
-        const std::size_t bytes = rowBytes_ * rows;
-        const std::uint64_t at = offset_ + rowBytes_ * row;
-        for (std::size_t done = 0; done < bytes;) {
-            const ssize_t n =
-                ::pwrite(fd_, from + done, bytes - done, static_cast<off_t>(at + done));
-            if (n < 0 && errno == EINTR) continue;
-            // Not throwError(): this runs outside the writer's lock, so it
-            // makes no HDF5 call, not even to read HDF5's error stack.
-            if (n <= 0)
-                throw Error(ErrorContext{at_.file, 0, at_.path + "/" + name_, -1},
-                            std::string("cannot write rows: ") +
-                                (n < 0 ? std::strerror(errno) : "nothing written"));
-            done += static_cast<std::size_t>(n);
-        }
+        // Not throwError(): this runs outside the writer's lock, so it makes
+        // no HDF5 call, not even to read HDF5's error stack.
+        if (const int error = writeFully(fd_, data, rowBytes_ * rows, offset_ + rowBytes_ * row))
+            throw Error(ErrorContext{at_.file, 0, at_.path + "/" + name_, -1},
+                        std::string("cannot write rows: ") +
+                            (error < 0 ? "nothing written" : std::strerror(error)));
         return;
     }
     // HDF5's error printing is per thread (a thread-safe build): blocks are

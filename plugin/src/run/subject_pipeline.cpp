@@ -192,7 +192,7 @@ std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpe
             // the descriptor are all it holds). A file read into a pooled
             // buffer gives the buffer back for the next trial: its times
             // (a small file's) are copied out.
-            if (file && !file->isMapped() && done.time_s.isInPlace())
+            if (done.time_s.isInPlace() && !file->isMapped())
                 kept.time_s = done.time_s.toVector();
             else
                 kept.time_s = std::move(done.time_s);

@@ -100,18 +100,6 @@ class Sha256 {
 
 }  // namespace
 
-std::string calcSha256(const std::string& bytes) {
-    Sha256 hash;
-    hash.update(bytes.data(), bytes.size());
-    return hash.finish();
-}
-
-std::string calcFileSha256(const std::string& path) {
-    Sha256 hash;
-    readFile(path, [&](const char* data, size_t size) { hash.update(data, size); });
-    return hash.finish();
-}
-
 const char* toString(Checksum checksum) {
     return checksum == Checksum::Sha256 ? "sha256" : "xxh3";
 }
@@ -144,26 +132,35 @@ std::string calcXxh3(Feed feed) {
     return toHex(canonical.digest, sizeof canonical.digest);
 }
 
+// `checksum` of the bytes `feed` hands to its argument, as hex.
+template <class Feed>
+std::string calcDigestOf(Checksum checksum, Feed feed) {
+    if (checksum == Checksum::Xxh3) return calcXxh3(feed);
+    Sha256 hash;
+    feed([&](const void* data, size_t size) { hash.update(data, size); });
+    return hash.finish();
+}
+
 }  // namespace
 
+std::string calcSha256(const std::string& bytes) {
+    return calcDigest(bytes.data(), bytes.size(), Checksum::Sha256);
+}
+
+std::string calcFileSha256(const std::string& path) {
+    return calcFileDigest(path, Checksum::Sha256);
+}
+
 std::string calcFileDigest(const std::string& path, Checksum checksum) {
-    if (checksum == Checksum::Sha256) return calcFileSha256(path);
-    return calcXxh3([&](auto update) { readFile(path, update); });
+    return calcDigestOf(checksum, [&](auto update) { readFile(path, update); });
 }
 
 std::string calcFileDigest(int fd, const std::string& path, Checksum checksum) {
-    if (checksum == Checksum::Xxh3)
-        return calcXxh3([&](auto update) { readDescriptor(fd, path, update); });
-    Sha256 hash;
-    readDescriptor(fd, path, [&](const char* data, size_t size) { hash.update(data, size); });
-    return hash.finish();
+    return calcDigestOf(checksum, [&](auto update) { readDescriptor(fd, path, update); });
 }
 
 std::string calcDigest(const void* data, size_t size, Checksum checksum) {
-    if (checksum == Checksum::Xxh3) return calcXxh3([&](auto update) { update(data, size); });
-    Sha256 hash;
-    hash.update(data, size);
-    return hash.finish();
+    return calcDigestOf(checksum, [&](auto update) { update(data, size); });
 }
 
 }  // namespace jointkin

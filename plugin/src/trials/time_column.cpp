@@ -1,6 +1,8 @@
 // TimeColumn (time_column.h): the times of a trial, owned or read in place.
 #include "jointkin/time_column.h"
 
+#include <cassert>
+
 namespace jointkin {
 
 TimeColumn TimeColumn::makeInPlace(const double* values, std::size_t count,
@@ -8,8 +10,8 @@ TimeColumn TimeColumn::makeInPlace(const double* values, std::size_t count,
     TimeColumn column;
     column.inPlace_ = values;
     column.inPlaceCount_ = count;
-    // Held even for no times, so that the column says where it came from.
-    column.keep_ = keep ? std::move(keep) : std::make_shared<int>(0);
+    assert(keep && "an in-place column needs what keeps its values");
+    column.keep_ = std::move(keep);
     return column;
 }
 
