@@ -29,6 +29,7 @@ add_library(jointkin SHARED
   src/formats/mat_reader.cpp
   src/formats/mat_mapped_trial.cpp
   src/formats/mat_v5_check.cpp
+  src/formats/mat_v5_elements.cpp
   src/formats/mat_v73_reader.cpp
   src/formats/mat_variables.cpp
   src/formats/trc_reader.cpp

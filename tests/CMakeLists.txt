@@ -79,8 +79,11 @@ foreach(variant IN ITEMS ok wrong_version throws)
 endforeach()
 # frame_columns_test checks a private unit of the kernel (kinematics/frame_columns.h).
 target_include_directories(frame_columns_test PRIVATE ${PROJECT_SOURCE_DIR}/plugin/src)
-# The tests that write .mat files use matio directly as an independent writer.
+# The tests that write .mat files use matio directly as an independent writer;
+# mat_reader_test holds the reader's in-memory path against its matio path
+# (formats/mat_v5_reader.h).
 target_link_libraries(mat_reader_test PRIVATE PkgConfig::MATIO)
+target_include_directories(mat_reader_test PRIVATE ${PROJECT_SOURCE_DIR}/plugin/src)
 target_link_libraries(mat_mapped_trial_test PRIVATE PkgConfig::MATIO jointkin_test_h5)
 # checksum_test holds jointkin's XXH3 against libxxhash's own.
 target_link_libraries(checksum_test PRIVATE PkgConfig::XXHASH)

@@ -17,7 +17,9 @@
 #include <utility>
 #include <vector>
 
+#include "formats/mat_v5_reader.h"
 #include "jointkin/error.h"
+#include "jointkin/mat_mapped_trial.h"
 #include "jointkin/trial_io.h"
 #include "support/test_support.h"
 
@@ -389,14 +391,70 @@ TEST(MatReader, ALongTrialReadOnTwoThreadsEqualsTheWrittenValues) {
         const Eigen::Matrix3Xd& p =
             parallel.positions[parallel.findMarker("M" + std::to_string(m))];
         const Eigen::MatrixXd& written = variables[1 + m].value;
-        for (Eigen::Index f : {Eigen::Index(0), Eigen::Index(1000 + m), kFrames - 1})
-            for (int c = 0; c < 3; ++c) {
-                if (f == 1000 + m) {
-                    EXPECT_TRUE(std::isnan(p(c, f))) << "M" << m << " frame " << f;
-                    continue;
-                }
-                EXPECT_EQ(p(c, f), written(f, c) * 0.001) << "M" << m << " frame " << f;
+        // Every frame: the file is mapped and read a piece at a time.
+        Eigen::Index wrong = 0;
+        for (Eigen::Index f = 0; f < kFrames; ++f)
+            for (int c = 0; c < 3; ++c)
+                wrong += f == 1000 + m ? !std::isnan(p(c, f)) : p(c, f) != written(f, c) * 0.001;
+        EXPECT_EQ(wrong, 0) << "M" << m;
+        EXPECT_TRUE(std::isnan(p(0, 1000 + m)) && std::isnan(p(2, 1000 + m))) << "M" << m;
+    }
+}
+
+// A plain v5 file (uncompressed, doubles as miDOUBLE, ASCII units) is read
+// from the bytes MappedFile holds, not through matio: it still reads after
+// the file is gone, and gives matio's trial to the bit. Small files are read
+// into a buffer, large ones mapped (480 k frames: read on two threads); both
+// with 8- and 16-bit units and a rate variable.
+TEST(MatReaderInMemory, APlainFileReadsFromItsBytesAsMatioReadsIt) {
+    const std::string dir = jointkin::test::makeTestDir();
+    for (const Eigen::Index frames : {Eigen::Index(4), Eigen::Index(480000)}) {
+        for (const bool utf16 : {false, true}) {
+            std::vector<MatVariable> variables;
+            Eigen::MatrixXd time(frames, 1), rate(1, 1);
+            rate << 100.0;
+            for (Eigen::Index f = 0; f < frames; ++f) time(f, 0) = 0.01 * static_cast<double>(f);
+            variables.push_back({"time", time});
+            variables.push_back({"rate", rate});
+            for (int m = 0; m < 3; ++m) {
+                Eigen::MatrixXd p(frames, 3);
+                for (Eigen::Index f = 0; f < frames; ++f)
+                    for (int c = 0; c < 3; ++c)
+                        p(f, c) = 100.0 * (2 - m) + 10.0 * c + 1e-3 * static_cast<double>(f % 997);
+                p(frames / 2, m) = kNaN;
+                variables.push_back({"M" + std::to_string(2 - m), p});
             }
+            const std::string path = dir + "/plain.mat";
+            std::remove(path.c_str());
+            writeMatFile(path, kV5, variables,
+                         utf16 ? std::nullopt : std::optional<std::string>("mm"));
+            if (utf16) {
+                mat_t* mat = Mat_Open(path.c_str(), MAT_ACC_RDWR);
+                ASSERT_NE(mat, nullptr);
+                std::uint16_t text[2] = {'m', 'm'};
+                size_t dims[2] = {1, 2};
+                matvar_t* var = Mat_VarCreate("units", MAT_C_CHAR, MAT_T_UINT16, 2, dims, text, 0);
+                EXPECT_EQ(Mat_VarWrite(mat, var, MAT_COMPRESSION_NONE), 0);
+                Mat_VarFree(var);
+                Mat_Close(mat);
+            }
+            jointkin::TrialReadOptions options;
+            options.threads = 2;
+            const MarkerTrial byMatio = jointkin::readMatV5Trial(path, options, true);
+            const std::shared_ptr<const jointkin::MappedFile> file =
+                jointkin::MappedFile::open(path);
+            ASSERT_NE(file, nullptr);
+            EXPECT_EQ(file->isMapped(), frames > 4) << frames;
+            ASSERT_EQ(std::remove(path.c_str()), 0);
+            const MarkerTrial fromBytes =
+                jointkin::readMatV5Trial(path, options, true, {}, file.get());
+            SCOPED_TRACE(std::to_string(frames) + " frames, utf16 " + std::to_string(utf16));
+            expectSameTrial(byMatio, fromBytes);
+            EXPECT_EQ(fromBytes.rate_hz, 100.0);
+            EXPECT_EQ(fromBytes.fileUnit, LengthUnit::Millimetre);
+            EXPECT_EQ(fromBytes.positions[0](1, 3), findValue(variables, "M0")(3, 1) * 0.001);
+            EXPECT_TRUE(std::isnan(fromBytes.positions[2](0, frames / 2)));
+        }
     }
 }
 
@@ -554,8 +612,8 @@ TEST(MatReaderV73, DamagedRootHeaderIsAnErrorWithoutALeak) {
 // fuzz reproducers of /tmp/fuzz-crashes/mat are all of one of these kinds.
 namespace v5 {
 
-constexpr std::uint32_t miINT8 = 1, miUINT16 = 4, miINT32 = 5, miUINT32 = 6, miDOUBLE = 9,
-                        miMATRIX = 14, miCOMPRESSED = 15;
+constexpr std::uint32_t miINT8 = 1, miINT16 = 3, miUINT16 = 4, miINT32 = 5, miUINT32 = 6,
+                        miDOUBLE = 9, miMATRIX = 14, miCOMPRESSED = 15;
 constexpr std::uint32_t mxCELL = 1, mxSTRUCT = 2, mxCHAR = 4, mxSPARSE = 5, mxDOUBLE = 6,
                         mxFUNCTION = 16, mxOPAQUE = 17;
 
@@ -703,6 +761,24 @@ TEST(MatReaderLayout, HandBuiltFilesReadInEveryByteOrderAndCompression) {
             EXPECT_EQ(trial.positions[0](1, 0), 520.7175 * 1e-3);
         }
     }
+}
+
+// MATLAB may store a double array's values in a smaller integer type. Such a
+// file is not read from memory but by matio, which converts them.
+TEST(MatReaderLayout, DoublesStoredAsIntegersReadAsTheirValues) {
+    const v5::Writer w;
+    std::string stored;
+    for (std::uint32_t v : {264u, 521u, 708u}) stored += w.u32(v).substr(0, 2);
+    const std::string path = v5::writeFile(
+        "int16.mat", w.header() +
+                         w.matrix(w.flags(v5::mxDOUBLE) + w.dims({1, 3}) + w.name("T1") +
+                                  w.element(v5::miINT16, stored)) +
+                         w.doubleVariable("time", 1, 1, {0.0}) + w.charVariable("units", "mm"));
+    const MarkerTrial trial = readMatTrial(path, {});
+    ASSERT_EQ(trial.labels, std::vector<std::string>{"T1"});
+    EXPECT_EQ(trial.positions[0](0, 0), 264 * 0.001);
+    EXPECT_EQ(trial.positions[0](1, 0), 521 * 0.001);
+    EXPECT_EQ(trial.positions[0](2, 0), 708 * 0.001);
 }
 
 // matio stops listing variables at the first element that is neither an

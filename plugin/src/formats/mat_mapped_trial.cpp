@@ -21,6 +21,7 @@
 #include <optional>
 
 #include "formats/mat_v5_check.h"
+#include "formats/mat_v5_elements.h"
 #include "formats/mat_v5_reader.h"
 #include "jointkin/error.h"
 #include "jointkin/trial_io.h"
@@ -33,89 +34,6 @@ namespace jointkin {
 namespace {
 
 constexpr std::uint64_t kHeaderBytes = 128;
-
-// One data element of the mapped file: its type, data and where the next
-// element of its parent starts.
-struct Element {
-    std::uint32_t type = 0;
-    std::uint64_t dataAt = 0, bytes = 0, nextAt = 0;
-};
-
-class ElementReader {
-  public:
-    ElementReader(const unsigned char* file, std::uint64_t size) : file_(file), size_(size) {}
-
-    // The sub-element at `at` inside an array element that ends at `end`
-    // (padded to 8 bytes; a "small" one packed in its tag), or nullopt.
-    std::optional<Element> readSub(std::uint64_t at, std::uint64_t end) const {
-        if (at + 8 > end) return std::nullopt;
-        const std::uint32_t word = read32(at);
-        Element e;
-        if (word >> 16 != 0) {
-            e.type = word & 0xffff;
-            e.bytes = word >> 16;
-            e.dataAt = at + 4;
-            e.nextAt = at + 8;
-            return e.bytes <= 4 ? std::optional(e) : std::nullopt;
-        }
-        e.type = word;
-        e.bytes = read32(at + 4);
-        e.dataAt = at + 8;
-        e.nextAt = e.dataAt + e.bytes + (8 - e.bytes % 8) % 8;
-        if (e.dataAt + e.bytes > end) return std::nullopt;
-        return e;
-    }
-
-    // Top-level elements follow each other without padding (as matio reads
-    // them, mat_v5_check.cpp).
-    std::optional<Element> readTop(std::uint64_t at) const {
-        if (at + 8 > size_) return std::nullopt;
-        Element e;
-        e.type = read32(at);
-        e.bytes = read32(at + 4);
-        e.dataAt = at + 8;
-        e.nextAt = e.dataAt + e.bytes;
-        if (e.nextAt > size_) return std::nullopt;
-        return e;
-    }
-
-    std::uint32_t read32(std::uint64_t at) const {
-        std::uint32_t v;
-        std::memcpy(&v, file_ + at, 4);
-        return v;  // little-endian files only, on a little-endian machine
-    }
-    const unsigned char* at(std::uint64_t offset) const { return file_ + offset; }
-
-  private:
-    const unsigned char* file_;
-    std::uint64_t size_;
-};
-
-// Name -> the real data element of every top-level array in the file (the
-// last of a name; readMatV5Trial refuses a file with two), or nullopt if the file has a
-// compressed variable or an element this walk does not follow.
-std::optional<std::map<std::string, Element>> findVariableData(const unsigned char* file,
-                                                               std::uint64_t size) {
-    const ElementReader reader(file, size);
-    std::map<std::string, Element> found;
-    for (std::uint64_t at = kHeaderBytes; at + 8 <= size;) {
-        const std::optional<Element> top = reader.readTop(at);
-        if (!top || top->type == miCOMPRESSED) return std::nullopt;
-        if (top->type != miMATRIX) break;  // matio stops here too
-        const std::uint64_t end = top->nextAt;
-        const std::optional<Element> flags = reader.readSub(top->dataAt, end);
-        const std::optional<Element> dims = flags ? reader.readSub(flags->nextAt, end) : flags;
-        const std::optional<Element> name = dims ? reader.readSub(dims->nextAt, end) : dims;
-        if (name && name->type == miINT8) {
-            const std::optional<Element> real = reader.readSub(name->nextAt, end);
-            if (real)
-                found[std::string(reinterpret_cast<const char*>(reader.at(name->dataAt)),
-                                  name->bytes)] = *real;
-        }
-        at = end;
-    }
-    return found;
-}
 
 /// Files under this size are read into a reused buffer, not mapped.
 constexpr size_t kReadWholeBytes = 8 << 20;
@@ -240,12 +158,16 @@ std::unique_ptr<MappedMatTrial> MappedMatTrial::open(const std::string& path,
     const unsigned char* file = mapping->data();
     if (file[124] != 0x00 || file[125] != 0x01 || file[126] != 'I' || file[127] != 'M')
         return nullptr;
-    const std::optional<std::map<std::string, Element>> data =
-        findVariableData(file, mapping->size());
-    if (!data) return nullptr;
+    // A compressed or unusual file is declined before the check: importTrial()
+    // then reads (and checks) it.
+    const std::optional<std::vector<MatV5Variable>> listed =
+        listMatV5Variables(file, mapping->size());
+    if (!listed) return nullptr;
+    std::map<std::string, const MatV5Variable*> variables;
+    for (const MatV5Variable& var : *listed) variables.emplace(var.name, &var);
 
     // Every check of the reader, and the import's renames.
-    if (checkMatFileLayout(path) != MatFileFormat::V5) return nullptr;
+    if (checkMatFileLayout(path, file, mapping->size()) != MatFileFormat::V5) return nullptr;
     TrialReadOptions options;
     options.unit = spec.unit;
     options.unitSource = spec.unitSource;
@@ -256,19 +178,21 @@ std::unique_ptr<MappedMatTrial> MappedMatTrial::open(const std::string& path,
     options.rateWhere = spec.rateWhere;
     // `time` read in place too, when it is stored as plain doubles.
     TimeColumn time;
-    if (const auto it = data->find("time"); it != data->end() && it->second.type == miDOUBLE &&
-                                            it->second.dataAt % alignof(double) == 0)
-        time = TimeColumn::makeInPlace(reinterpret_cast<const double*>(file + it->second.dataAt),
-                                       it->second.bytes / sizeof(double), mapping);
-    mapped->trial_ = readMatV5Trial(path, options, false, time);
+    if (const auto it = variables.find("time"); it != variables.end() &&
+                                                it->second->real.type == miDOUBLE &&
+                                                it->second->real.dataAt % alignof(double) == 0)
+        time =
+            TimeColumn::makeInPlace(reinterpret_cast<const double*>(file + it->second->real.dataAt),
+                                    it->second->real.bytes / sizeof(double), mapping);
+    mapped->trial_ = readMatV5Trial(path, options, false, time, mapping.get());
     applySetupRate(options, mapped->trial_);
     const size_t n = mapped->trial_.time_s.size();
     for (const std::string& label : mapped->trial_.labels) {
-        const auto it = data->find(label);
-        if (it == data->end() || it->second.type != miDOUBLE || it->second.bytes != 24 * n ||
-            it->second.dataAt % alignof(double) != 0)
+        const auto it = variables.find(label);
+        if (it == variables.end() || it->second->real.type != miDOUBLE ||
+            it->second->real.bytes != 24 * n || it->second->real.dataAt % alignof(double) != 0)
             return nullptr;
-        mapped->xAt_.push_back(it->second.dataAt);
+        mapped->xAt_.push_back(it->second->real.dataAt);
     }
     applyMarkerMap(mapped->trial_, spec.markerMap);
     mapped->scale_ = metresPer(mapped->trial_.fileUnit);

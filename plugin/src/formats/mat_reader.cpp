@@ -13,21 +13,26 @@
 #include <cstdint>
 #include <exception>
 #include <filesystem>
+#include <functional>
 #include <limits>
 #include <map>
 #include <memory>
 #include <optional>
 #include <set>
+#include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "formats/mat_v5_check.h"
+#include "formats/mat_v5_elements.h"
 #include "formats/mat_v5_reader.h"
 #include "formats/mat_v73_reader.h"
 #include "formats/mat_variables.h"
 #include "jointkin/error.h"
+#include "jointkin/mat_mapped_trial.h"
 #include "jointkin/trial_io.h"
+#include "support/input_file.h"
 #include "support/numbers.h"
 #include "support/text.h"
 
@@ -132,48 +137,53 @@ size_t findCharUnitBytes(matio_types type) {
     }
 }
 
-// Text of a char variable. matio hands chars over as 8-, 16- or 32-bit code
-// units depending on version and writer (MATLAB writes UTF-16); units are
-// ASCII, so anything else becomes '?' and fails the unit parse with the text.
-std::string readCharText(const matvar_t& var, size_t count) {
-    // Never past the data matio holds, whatever the dimensions claim.
-    const size_t unitBytes = findCharUnitBytes(var.data_type);
-    count = std::min(count, var.nbytes / unitBytes);
+// Text of a char variable's first `count` code units of `unitBytes` bytes
+// each (at most what `bytes` holds), or of '?' when `isText` is false. Units
+// are ASCII, so anything else becomes '?' and fails the unit parse with the
+// text.
+std::string decodeCharUnits(const void* data, size_t bytes, size_t unitBytes, bool isText,
+                            size_t count) {
+    count = std::min(count, bytes / unitBytes);
     std::string text;
     text.reserve(count);
     for (size_t i = 0; i < count; ++i) {
-        std::uint32_t code = 0;
-        switch (var.data_type) {
-            case MAT_T_UINT8:
-            case MAT_T_INT8:
-            case MAT_T_UTF8:
-                code = static_cast<const std::uint8_t*>(var.data)[i];
-                break;
-            case MAT_T_UINT16:
-            case MAT_T_INT16:
-            case MAT_T_UTF16:
-                code = static_cast<const std::uint16_t*>(var.data)[i];
-                break;
-            case MAT_T_UINT32:
-            case MAT_T_INT32:
-            case MAT_T_UTF32:
-                code = static_cast<const std::uint32_t*>(var.data)[i];
-                break;
-            default:
-                code = '?';
-                break;
-        }
+        std::uint32_t code = '?';
+        if (isText && unitBytes == 1) code = static_cast<const std::uint8_t*>(data)[i];
+        if (isText && unitBytes == 2) code = static_cast<const std::uint16_t*>(data)[i];
+        if (isText && unitBytes == 4) code = static_cast<const std::uint32_t*>(data)[i];
         text += code < 128 ? static_cast<char>(code) : '?';
     }
     return text::trim(text, text::kWhitespaceOrNul);  // a char matrix may be padded with NULs
+}
+
+// Text of a char variable as matio hands it over: 8-, 16- or 32-bit code
+// units depending on version and writer (MATLAB writes UTF-16).
+std::string readCharText(const matvar_t& var, size_t count) {
+    bool isText = false;
+    switch (var.data_type) {
+        case MAT_T_UINT8:
+        case MAT_T_INT8:
+        case MAT_T_UTF8:
+        case MAT_T_UINT16:
+        case MAT_T_INT16:
+        case MAT_T_UTF16:
+        case MAT_T_UINT32:
+        case MAT_T_INT32:
+        case MAT_T_UTF32:
+            isText = true;
+            break;
+        default:
+            break;
+    }
+    return decodeCharUnits(var.data, var.nbytes, findCharUnitBytes(var.data_type), isText, count);
 }
 
 // The values of a real double matrix, column-major, read through the header
 // `var` the directory pass kept. Mat_VarRead(name) would instead rewind and
 // re-parse every variable before this one, nested cells and structs
 // included, once per marker.
-std::vector<double> readDoubles(mat_t* mat, matvar_t& var, const std::string& path,
-                                const std::string& name) {
+std::vector<double> readMatioDoubles(mat_t* mat, matvar_t& var, const std::string& path,
+                                     const std::string& name) {
     const size_t count = var.rank == 2 ? var.dims[0] * var.dims[1] : 0;
     if (var.rank != 2 || count > static_cast<size_t>(std::numeric_limits<int>::max()))
         throw Error({path, 0, name, -1}, "too large to read");
@@ -204,7 +214,7 @@ void readMarkerPositions(mat_t* mat, matvar_t& var, const std::string& path,
                          Eigen::Matrix3Xd& positions_m, std::vector<double>& piece) {
     constexpr Eigen::Index kPiece = 1 << 13;  // 3 x 64 KB of doubles: stays in the cache
     if (var.compression != MAT_COMPRESSION_NONE || var.rank != 2) {
-        const std::vector<double> data = readDoubles(mat, var, path, name);
+        const std::vector<double> data = readMatioDoubles(mat, var, path, name);
         storeMarkerFrames(data.data(), data.data() + n, data.data() + 2 * n, 0, n, scale,
                           positions_m);
         return;
@@ -227,34 +237,294 @@ bool isIgnoredName(const std::string& name) {
     return name.rfind("__", 0) == 0;
 }
 
+// Runs body(0) here and body(1) ... body(threads - 1) on threads of their
+// own, then rethrows the first failure.
+void runOnThreads(int threads, const std::function<void(int)>& body) {
+    std::vector<std::thread> helpers;
+    std::vector<std::exception_ptr> failures(static_cast<size_t>(threads));
+    for (int t = 1; t < threads; ++t)
+        helpers.emplace_back([&, t] {
+            try {
+                body(t);
+            } catch (...) {
+                failures[static_cast<size_t>(t)] = std::current_exception();
+            }
+        });
+    try {
+        body(0);
+    } catch (...) {
+        failures[0] = std::current_exception();
+    }
+    for (std::thread& helper : helpers) helper.join();
+    for (const std::exception_ptr& failure : failures)
+        if (failure) std::rethrow_exception(failure);
+}
+
+// Where readMatV5Trial() finds a v5 file's variables and reads their values:
+// through matio, or from the file's bytes in memory.
+class V5Variables {
+  public:
+    virtual ~V5Variables() = default;
+    /// The next variable of the file, in file order: its name and shape.
+    /// False after the last.
+    virtual bool readNext(std::string& name, VarInfo& info) = 0;
+    /// Keeps the variable readNext() gave last, for readDoubles() and
+    /// readMarker().
+    virtual void keep() = 0;
+    virtual std::uint64_t getFileSize() const = 0;
+    /// The text of the char variable `name`: its first `count` code units.
+    virtual std::string readText(const std::string& name, size_t count) = 0;
+    /// The values of a kept real double matrix, column-major.
+    virtual std::vector<double> readDoubles(const std::string& name) = 0;
+    /// The kept markers `names` (N x 3 each) in metres into `positions`
+    /// (3 x N each), the k-th on thread k % threads, when the file is
+    /// uncompressed and large enough to be worth the threads.
+    virtual void readMarkers(const std::vector<std::string>& names, Eigen::Index n, double scale,
+                             int threads, std::vector<Eigen::Matrix3Xd>& positions) = 0;
+};
+
+// More marker doubles than this are read on several threads: below 32 MB a
+// thread costs more than it saves.
+constexpr double kParallelDoubles = 1 << 22;
+
+int findReadThreads(bool uncompressed, Eigen::Index n, size_t markers, int threads) {
+    return uncompressed && 3.0 * static_cast<double>(n * static_cast<Eigen::Index>(markers)) >=
+                               kParallelDoubles
+               ? std::max(1, std::min<int>(threads, static_cast<int>(markers)))
+               : 1;
+}
+
+class MatioVariables final : public V5Variables {
+  public:
+    explicit MatioVariables(const std::string& path)
+        : path_(path), mat_(Mat_Open(path.c_str(), MAT_ACC_RDONLY)) {
+        if (!mat_)
+            throw Error({path, 0, "", -1},
+                        "cannot open the file as a MATLAB .mat file (missing, unreadable or "
+                        "not a MAT file)");
+    }
+
+    bool readNext(std::string& name, VarInfo& info) override {
+        last_.reset(Mat_VarReadNextInfo(mat_.get()));
+        if (!last_) return false;
+        name = last_->name ? last_->name : "";
+        info = getInfo(*last_);
+        return true;
+    }
+    void keep() override {
+        const std::string name = last_->name ? last_->name : "";
+        headers_[name] = std::move(last_);
+    }
+    std::uint64_t getFileSize() const override {
+        std::error_code ignored;
+        return std::filesystem::file_size(path_, ignored);
+    }
+    std::string readText(const std::string& name, size_t count) override {
+        const MatVarPtr var = readVariable(mat_.get(), path_, name);
+        return readCharText(*var, count);
+    }
+    std::vector<double> readDoubles(const std::string& name) override {
+        return readMatioDoubles(mat_.get(), *headers_.at(name), path_, name);
+    }
+    // An uncompressed v5 file of a long trial is read on several threads,
+    // each through a handle of its own (matio's reads are not shared).
+    void readMarkers(const std::vector<std::string>& names, Eigen::Index n, double scale,
+                     int threads, std::vector<Eigen::Matrix3Xd>& positions) override {
+        bool uncompressed = Mat_GetVersion(mat_.get()) == MAT_FT_MAT5;
+        for (const auto& [name, var] : headers_)
+            uncompressed = uncompressed && var->compression == MAT_COMPRESSION_NONE;
+        threads = findReadThreads(uncompressed, n, names.size(), threads);
+        const std::set<std::string> wanted(names.begin(), names.end());
+        runOnThreads(threads, [&](int t) {
+            MatFilePtr own;
+            std::map<std::string, MatVarPtr> ownHeaders;
+            if (t > 0) {
+                own.reset(Mat_Open(path_.c_str(), MAT_ACC_RDONLY));
+                if (!own) throw Error({path_, 0, "", -1}, "cannot open the file again to read it");
+                while (MatVarPtr var{Mat_VarReadNextInfo(own.get())})
+                    if (var->name && wanted.count(var->name))
+                        ownHeaders[var->name] = std::move(var);
+            }
+            mat_t* from = t > 0 ? own.get() : mat_.get();
+            std::map<std::string, MatVarPtr>& varHeaders = t > 0 ? ownHeaders : headers_;
+            std::vector<double> piece;
+            for (size_t k = static_cast<size_t>(t); k < names.size();
+                 k += static_cast<size_t>(threads)) {
+                // No huge-page advice: on this machine one run in three of a
+                // compressed million-frame trial then took 1.3-1.8 s instead
+                // of 0.3 (docs/data-path.md).
+                positions[k].resize(3, n);
+                readMarkerPositions(from, *varHeaders.at(names[k]), path_, names[k], n, scale,
+                                    positions[k], piece);
+            }
+        });
+    }
+
+  private:
+    std::string path_;
+    MatFilePtr mat_;
+    MatVarPtr last_;
+    std::map<std::string, MatVarPtr> headers_;
+};
+
+// A file whose every variable readMatV5Trial() may read is stored the plain
+// way (real doubles as miDOUBLE, ASCII text in 8- or 16-bit units, nothing
+// compressed, no name twice), read from its bytes in memory: what matio would
+// give, with no system call for a file in a buffer. make() declines any other
+// file, and matio reads it (and words its errors).
+class MemoryVariables final : public V5Variables {
+  public:
+    static std::unique_ptr<MemoryVariables> make(const MappedFile& file) {
+        std::optional<std::vector<MatV5Variable>> listed =
+            listMatV5Variables(file.data(), file.size());
+        if (!listed) return nullptr;
+        std::set<std::string> seen;
+        for (const MatV5Variable& var : *listed) {
+            if (var.name.empty() || isIgnoredName(var.name)) continue;
+            if (!seen.insert(var.name).second) return nullptr;
+            const bool plain =
+                var.arrayClass == mxCHAR_CLASS ? isPlainText(file, var) : isPlainDoubles(var);
+            if (!plain) return nullptr;
+        }
+        return std::unique_ptr<MemoryVariables>(new MemoryVariables(file, std::move(*listed)));
+    }
+
+    bool readNext(std::string& name, VarInfo& info) override {
+        if (next_ == variables_.size()) return false;
+        const MatV5Variable& var = variables_[next_++];
+        name = var.name;
+        info.classType = static_cast<matio_classes>(var.arrayClass);
+        info.isComplex = var.isComplex;
+        info.dims.assign(var.dims.begin(), var.dims.end());
+        return true;
+    }
+    void keep() override {}
+    std::uint64_t getFileSize() const override { return file_.size(); }
+    std::string readText(const std::string& name, size_t count) override {
+        const MatElement& real = find(name).real;
+        std::vector<unsigned char> bytes(real.bytes);
+        file_.readAt(bytes.data(), bytes.size(), real.dataAt);
+        return decodeCharUnits(bytes.data(), bytes.size(), getTextUnitBytes(real.type), true,
+                               count);
+    }
+    std::vector<double> readDoubles(const std::string& name) override {
+        const MatElement& real = find(name).real;
+        std::vector<double> values(real.bytes / sizeof(double));
+        file_.readAt(values.data(), real.bytes, real.dataAt);
+        return values;
+    }
+    // From the buffer in place, or through the descriptor of a mapped file a
+    // piece at a time into a reused buffer (its x, y and z columns side by
+    // side), so reading a trial touches no fresh memory beyond the positions
+    // themselves, each written once.
+    void readMarkers(const std::vector<std::string>& names, Eigen::Index n, double scale,
+                     int threads, std::vector<Eigen::Matrix3Xd>& positions) override {
+        constexpr Eigen::Index kPiece = 1 << 13;  // 3 x 64 KB of doubles: stays in the cache
+        threads = findReadThreads(true, n, names.size(), threads);
+        runOnThreads(threads, [&](int t) {
+            std::vector<double> piece;
+            for (size_t k = static_cast<size_t>(t); k < names.size();
+                 k += static_cast<size_t>(threads)) {
+                const std::uint64_t xAt = find(names[k]).real.dataAt;
+                positions[k].resize(3, n);
+                if (!file_.isMapped()) {
+                    const auto* x = reinterpret_cast<const double*>(file_.data() + xAt);
+                    storeMarkerFrames(x, x + n, x + 2 * n, 0, n, scale, positions[k]);
+                    continue;
+                }
+                const Eigen::Index size = std::min(kPiece, n);
+                piece.resize(static_cast<size_t>(3 * size));
+                for (Eigen::Index begin = 0; begin < n; begin += kPiece) {
+                    const Eigen::Index count = std::min(kPiece, n - begin);
+                    for (Eigen::Index c = 0; c < 3; ++c)
+                        file_.readAt(
+                            piece.data() + c * size, static_cast<size_t>(count) * sizeof(double),
+                            xAt + static_cast<std::uint64_t>(c * n + begin) * sizeof(double));
+                    storeMarkerFrames(piece.data(), piece.data() + size, piece.data() + 2 * size,
+                                      begin, count, scale, positions[k]);
+                }
+            }
+        });
+    }
+
+  private:
+    MemoryVariables(const MappedFile& file, std::vector<MatV5Variable> variables)
+        : file_(file), variables_(std::move(variables)) {}
+
+    static size_t getTextUnitBytes(std::uint32_t type) { return type == miUINT16 ? 2 : 1; }
+
+    // A real double matrix stored as miDOUBLE: the values as they are.
+    static bool isPlainDoubles(const MatV5Variable& var) {
+        std::uint64_t count = 1;
+        for (std::uint64_t d : var.dims) count *= d;
+        return var.arrayClass == mxDOUBLE_CLASS && !var.isComplex && var.dims.size() == 2 &&
+               var.real.type == miDOUBLE && var.real.bytes == 8 * count &&
+               var.real.dataAt % alignof(double) == 0;
+    }
+    // ASCII text in 8-bit (miUTF8, miUINT8) or 16-bit (miUINT16) units, one
+    // per element.
+    static bool isPlainText(const MappedFile& file, const MatV5Variable& var) {
+        const std::uint32_t type = var.real.type;
+        if (var.isComplex || (type != miUTF8 && type != miUINT8 && type != miUINT16)) return false;
+        std::uint64_t count = 1;
+        for (std::uint64_t d : var.dims) count *= d;
+        const size_t unit = getTextUnitBytes(type);
+        if (var.real.bytes != unit * count || var.real.bytes > 4096) return false;
+        std::vector<unsigned char> bytes(var.real.bytes);
+        file.readAt(bytes.data(), bytes.size(), var.real.dataAt);
+        for (size_t i = 0; i < bytes.size(); i += unit)
+            if (bytes[i] >= 128 || (unit == 2 && bytes[i + 1] != 0)) return false;
+        return true;
+    }
+
+    const MatV5Variable& find(const std::string& name) const {
+        for (const MatV5Variable& var : variables_)
+            if (var.name == name) return var;
+        throw std::logic_error("MemoryVariables: no variable " + name);
+    }
+
+    const MappedFile& file_;
+    std::vector<MatV5Variable> variables_;
+    size_t next_ = 0;
+};
+
 }  // namespace
 
 MarkerTrial readMatTrial(const std::string& path, const TrialReadOptions& options) {
     // v7.3 goes through HDF5 directly (mat_v73_reader.cpp); a v5 file is
-    // checked element by element before matio trusts its sizes.
-    if (checkMatFileLayout(path) == MatFileFormat::V73) return readMatV73Trial(path, options);
-    return readMatV5Trial(path, options, true);
+    // checked element by element before matio trusts its sizes. The file is
+    // read (or, when large, mapped) once, and the check and the reader take
+    // its bytes from there.
+    checkInputFile(path, InputKind::Trial);
+    const std::shared_ptr<const MappedFile> file = MappedFile::open(path);
+    if (!file) {  // empty or unreadable: the check and matio say why
+        if (checkMatFileLayout(path) == MatFileFormat::V73) return readMatV73Trial(path, options);
+        return readMatV5Trial(path, options, true);
+    }
+    if (checkMatFileLayout(path, file->data(), file->size()) == MatFileFormat::V73)
+        return readMatV73Trial(path, options);
+    return readMatV5Trial(path, options, true, {}, file.get());
 }
 
 MarkerTrial readMatV5Trial(const std::string& path, const TrialReadOptions& options,
-                           bool readPositions, const TimeColumn& mappedTime) {
-    MatFilePtr mat(Mat_Open(path.c_str(), MAT_ACC_RDONLY));
-    if (!mat)
-        throw Error({path, 0, "", -1},
-                    "cannot open the file as a MATLAB .mat file (missing, unreadable or "
-                    "not a MAT file)");
+                           bool readPositions, const TimeColumn& mappedTime,
+                           const MappedFile* file) {
+    std::unique_ptr<V5Variables> source;
+    if (file) source = MemoryVariables::make(*file);
+    if (!source) source = std::make_unique<MatioVariables>(path);
 
-    // Directory pass: names and shapes only; the headers of the markers and
-    // of `time` are kept for reading their data. std::map sorts the markers
-    // by name, so the order does not depend on how the file was written.
+    // Directory pass: names and shapes only; the markers, `time` and `rate`
+    // are kept for reading their data. std::map sorts the markers by name, so
+    // the order does not depend on how the file was written.
     std::map<std::string, VarInfo> markers;
-    std::map<std::string, MatVarPtr> headers;
     std::optional<VarInfo> timeInfo, unitsInfo, rateInfo;
     ErrorCollector problems;
     std::set<std::string> seen;
-    while (MatVarPtr var{Mat_VarReadNextInfo(mat.get())}) {
-        const std::string name = var->name ? var->name : "";
-        const VarInfo info = getInfo(*var);
+    std::string varName;
+    VarInfo varInfo;
+    while (source->readNext(varName, varInfo)) {
+        const std::string& name = varName;
+        const VarInfo& info = varInfo;
         // MATLAB never writes two variables of one name; in a damaged file
         // which one is meant is unknowable (and `units` was sized by the
         // last and read from the first: found by fuzz_mat).
@@ -270,7 +540,7 @@ MarkerTrial readMatV5Trial(const std::string& path, const TrialReadOptions& opti
                              "must be a double scalar (frames per second, Hz), got " +
                                  describeVariable(info));
             rateInfo = info;
-            headers[name] = std::move(var);
+            source->keep();
             continue;
         }
         if (name.empty() || isIgnoredName(name)) continue;
@@ -282,7 +552,7 @@ MarkerTrial readMatV5Trial(const std::string& path, const TrialReadOptions& opti
                              "must be a double vector (N x 1 or 1 x N, seconds), got " +
                                  describeVariable(info));
             timeInfo = info;
-            headers[name] = std::move(var);
+            source->keep();
         } else if (name == "units") {
             if (info.classType != MAT_C_CHAR)
                 problems.add({path, 0, name, -1},
@@ -295,16 +565,14 @@ MarkerTrial readMatV5Trial(const std::string& path, const TrialReadOptions& opti
                 "is not a marker (a double N x 3 matrix, N >= 1): got " + describeVariable(info));
         } else {
             markers[name] = info;
-            headers[name] = std::move(var);
+            source->keep();
         }
     }
     // No variable can hold more than the file (times zlib's largest
     // expansion, for compressed v5 and v7.3 data): refuse corrupt dimensions
     // before matio allocates for them.
     {
-        std::error_code ignored;
-        const double limit =
-            1032.0 * static_cast<double>(std::filesystem::file_size(path, ignored)) + (1 << 20);
+        const double limit = 1032.0 * static_cast<double>(source->getFileSize()) + (1 << 20);
         auto checkSize = [&](const std::string& name, const VarInfo& info) {
             double elements = 1;
             for (size_t d : info.dims) elements *= static_cast<double>(d);
@@ -328,10 +596,7 @@ MarkerTrial readMatV5Trial(const std::string& path, const TrialReadOptions& opti
     MarkerTrial trial;
     trial.sourceFile = path;
     std::optional<std::string> declared;
-    if (unitsInfo) {
-        const MatVarPtr var = readVariable(mat.get(), path, "units");
-        declared = readCharText(*var, countElements(*unitsInfo));
-    }
+    if (unitsInfo) declared = source->readText("units", countElements(*unitsInfo));
     resolveTrialUnit(declared, options, {path, 0, "units", -1}, trial);
     const double scale = metresPer(trial.fileUnit);
 
@@ -341,22 +606,20 @@ MarkerTrial readMatV5Trial(const std::string& path, const TrialReadOptions& opti
         // copy into new memory 10-20 ms.
         trial.time_s = mappedTime;
     } else if (timeInfo) {
-        trial.time_s = readDoubles(mat.get(), *headers.at("time"), path, "time");
+        trial.time_s = source->readDoubles("time");
     } else {
         trial.time_s = {0.0};
     }
     std::optional<DeclaredRate> declaredRate;
     if (rateInfo)
-        declaredRate = DeclaredRate{readDoubles(mat.get(), *headers.at("rate"), path, "rate")[0],
-                                    "rate variable",
-                                    {path, 0, "rate", -1}};
+        declaredRate =
+            DeclaredRate{source->readDoubles("rate")[0], "rate variable", {path, 0, "rate", -1}};
     resolveTrialRate(declaredRate, 0, trial);
 
     // NaN stays NaN. A row of three exact zeros is kept as a real position:
     // MATLAB users mark gaps with NaN, and the origin is a legal position.
     // Every marker into its own array; the positions are the only large fresh
-    // memory. An uncompressed v5 file of a long trial is read on several
-    // threads, each through a handle of its own (matio's reads are not shared).
+    // memory.
     std::vector<std::string> names;
     for (const auto& [name, info] : markers) names.push_back(name);
     if (!readPositions) {
@@ -364,52 +627,7 @@ MarkerTrial readMatV5Trial(const std::string& path, const TrialReadOptions& opti
         return trial;
     }
     std::vector<Eigen::Matrix3Xd> positions(names.size());
-    auto readRange = [&](mat_t* from, std::map<std::string, MatVarPtr>& varHeaders, size_t first,
-                         size_t step) {
-        std::vector<double> piece;
-        for (size_t k = first; k < names.size(); k += step) {
-            Eigen::Matrix3Xd& positions_m = positions[k];
-            // No huge-page advice: on this machine one run in three of a
-            // compressed million-frame trial then took 1.3-1.8 s instead of
-            // 0.3 (docs/data-path.md).
-            positions_m.resize(3, n);
-            readMarkerPositions(from, *varHeaders.at(names[k]), path, names[k], n, scale,
-                                positions_m, piece);
-        }
-    };
-    bool uncompressed = Mat_GetVersion(mat.get()) == MAT_FT_MAT5;
-    for (const auto& [name, var] : headers)
-        uncompressed = uncompressed && var->compression == MAT_COMPRESSION_NONE;
-    constexpr double kParallelDoubles = 1 << 22;  // below 32 MB a thread costs more than it saves
-    const int threads =
-        uncompressed && 3.0 * static_cast<double>(n * names.size()) >= kParallelDoubles
-            ? std::max(1, std::min<int>(options.threads, static_cast<int>(names.size())))
-            : 1;
-    std::vector<std::thread> helpers;
-    std::vector<std::exception_ptr> failures(threads);
-    for (int t = 1; t < threads; ++t)
-        helpers.emplace_back([&, t] {
-            try {
-                MatFilePtr own(Mat_Open(path.c_str(), MAT_ACC_RDONLY));
-                if (!own) throw Error({path, 0, "", -1}, "cannot open the file again to read it");
-                std::map<std::string, MatVarPtr> ownHeaders;
-                while (MatVarPtr var{Mat_VarReadNextInfo(own.get())})
-                    if (var->name && markers.count(var->name))
-                        ownHeaders[var->name] = std::move(var);
-                readRange(own.get(), ownHeaders, static_cast<size_t>(t),
-                          static_cast<size_t>(threads));
-            } catch (...) {
-                failures[t] = std::current_exception();
-            }
-        });
-    try {
-        readRange(mat.get(), headers, 0, static_cast<size_t>(threads));
-    } catch (...) {
-        failures[0] = std::current_exception();
-    }
-    for (std::thread& helper : helpers) helper.join();
-    for (const std::exception_ptr& failure : failures)
-        if (failure) std::rethrow_exception(failure);
+    source->readMarkers(names, n, scale, options.threads, positions);
     for (size_t k = 0; k < names.size(); ++k) trial.addMarker(names[k], std::move(positions[k]));
     return trial;
 }

@@ -150,6 +150,37 @@ class ElementStream {
     virtual std::string describeFailure() const = 0;
 };
 
+// The file's bytes as the check reads them: through a stream, or straight
+// from a copy of the file already in memory (a buffer or a mapping).
+class FileBytes {
+  public:
+    explicit FileBytes(std::ifstream& in) : in_(&in) {}
+    FileBytes(const unsigned char* data, std::uint64_t size) : data_(data), size_(size) {}
+
+    /// The bytes in memory, or nullptr when they are read through a stream.
+    const unsigned char* getData() const { return data_; }
+
+    /// Bytes [pos, pos + n) into `out`; false if they cannot all be read.
+    bool read(std::uint64_t pos, unsigned char* out, std::size_t n) {
+        if (data_) {
+            if (pos > size_ || n > size_ - pos) return false;
+            std::copy_n(data_ + pos, n, out);
+            return true;
+        }
+        in_->clear();
+        in_->seekg(static_cast<std::streamoff>(pos));
+        in_->read(reinterpret_cast<char*>(out), static_cast<std::streamsize>(n));
+        const bool ok = static_cast<bool>(*in_);
+        in_->clear();
+        return ok;
+    }
+
+  private:
+    std::ifstream* in_ = nullptr;
+    const unsigned char* data_ = nullptr;
+    std::uint64_t size_ = 0;
+};
+
 // One window of the file, shared by the whole check: the element walk reads
 // headers at increasing offsets, so consecutive headers (every header of a
 // small file) cost one read, and a skipped data block none. A window per
@@ -157,10 +188,12 @@ class ElementStream {
 // of 1.3 KB about 40 system calls.
 class FileWindow {
   public:
-    explicit FileWindow(std::ifstream& in) : in_(in), window_(kFileWindowBytes) {}
+    explicit FileWindow(FileBytes& bytes)
+        : bytes_(bytes), window_(bytes.getData() ? 0 : kFileWindowBytes) {}
 
     // Bytes [pos, pos + n) of the file into `out`; false if they cannot be read.
     bool read(std::uint64_t pos, unsigned char* out, std::size_t n, std::uint64_t end) {
+        if (bytes_.getData()) return n <= end - pos && bytes_.read(pos, out, n);
         while (n > 0) {
             if (pos < windowBegin_ || pos >= windowBegin_ + windowSize_) {
                 if (!fill(pos, end)) return false;
@@ -180,19 +213,14 @@ class FileWindow {
     bool fill(std::uint64_t pos, std::uint64_t end) {
         windowBegin_ = pos;
         windowSize_ = static_cast<std::size_t>(std::min<std::uint64_t>(window_.size(), end - pos));
-        in_.clear();
-        in_.seekg(static_cast<std::streamoff>(pos));
-        in_.read(reinterpret_cast<char*>(window_.data()),
-                 static_cast<std::streamsize>(windowSize_));
-        if (!in_) {
-            in_.clear();
+        if (!bytes_.read(pos, window_.data(), windowSize_)) {
             windowSize_ = 0;
             return false;
         }
         return true;
     }
 
-    std::ifstream& in_;
+    FileBytes& bytes_;
     std::vector<unsigned char> window_;
     std::uint64_t windowBegin_ = 0;
     std::size_t windowSize_ = 0;
@@ -229,23 +257,18 @@ class FileStream : public ElementStream {
 // would never be compared.
 class InflateStream : public ElementStream {
   public:
-    InflateStream(std::ifstream& in, std::uint64_t begin, std::uint64_t end)
-        : in_(in),
+    InflateStream(FileBytes& bytes, std::uint64_t begin, std::uint64_t end)
+        : bytes_(bytes),
           filePos_(begin),
           fileEnd_(end),
           input_(kInflateBufferBytes),
           scratch_(kInflateBufferBytes) {
         unsigned char header[2] = {0, 0};
-        if (end - begin >= 2) {
-            in_.clear();
-            in_.seekg(static_cast<std::streamoff>(begin));
-            in_.read(reinterpret_cast<char*>(header), 2);
-        }
+        const bool read = end - begin >= 2 && bytes_.read(begin, header, 2);
         // Deflate, a window of at most 32 KiB, a valid check value, no preset
         // dictionary.
-        const bool isZlib = in_ && (header[0] & 0x0f) == 8 && (header[0] >> 4) <= 7 &&
+        const bool isZlib = read && (header[0] & 0x0f) == 8 && (header[0] >> 4) <= 7 &&
                             (header[0] << 8 | header[1]) % 31 == 0 && (header[1] & 0x20) == 0;
-        in_.clear();
         if (!isZlib) {
             failure_ = "the compressed data do not start with a zlib header";
             return;
@@ -299,12 +322,7 @@ class InflateStream : public ElementStream {
                 }
                 const auto chunk = static_cast<std::size_t>(
                     std::min<std::uint64_t>(input_.size(), fileEnd_ - filePos_));
-                in_.clear();
-                in_.seekg(static_cast<std::streamoff>(filePos_));
-                in_.read(reinterpret_cast<char*>(input_.data()),
-                         static_cast<std::streamsize>(chunk));
-                if (!in_) {
-                    in_.clear();
+                if (!bytes_.read(filePos_, input_.data(), chunk)) {
                     failure_ = "the file cannot be read there";
                     return false;
                 }
@@ -326,7 +344,7 @@ class InflateStream : public ElementStream {
         return true;
     }
 
-    std::ifstream& in_;
+    FileBytes& bytes_;
     std::uint64_t filePos_, fileEnd_;
     std::vector<unsigned char> input_, scratch_;
     z_stream z_{};
@@ -358,7 +376,7 @@ class LayoutChecker {
     LayoutChecker(std::string path, bool swapped) : path_(std::move(path)), swapped_(swapped) {}
 
     // Checks one top-level data element: its tag at `offset`, `bytes` bytes.
-    void checkTopLevel(std::ifstream& in, FileWindow& window, std::uint64_t offset,
+    void checkTopLevel(FileBytes& file, FileWindow& window, std::uint64_t offset,
                        std::uint32_t type, std::uint64_t bytes) {
         const std::uint64_t begin = offset + 8, end = begin + bytes;
         if (type == miMATRIX) {
@@ -372,7 +390,7 @@ class LayoutChecker {
         assert(type == miCOMPRESSED);
         location_ = "compressed data element at byte " + std::to_string(offset);
         compressed_ = true;
-        InflateStream stream(in, begin, end);
+        InflateStream stream(file, begin, end);
         std::uint64_t left = kSaturated;
         const Tag inner = readTag(stream, left, "", "array element");
         if (inner.isSmall || inner.type != miMATRIX)
@@ -713,20 +731,16 @@ class LayoutChecker {
 
 }  // namespace
 
-MatFileFormat checkMatFileLayout(const std::string& path) {
-    checkInputFile(path, InputKind::Trial);
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw Error({path, 0, "", -1}, "cannot open the file (missing or unreadable)");
-    in.seekg(0, std::ios::end);
-    const auto size = static_cast<std::uint64_t>(in.tellg());
+namespace {
+
+// checkMatFileLayout() of a file of `size` bytes read through `bytes`.
+MatFileFormat checkLayout(const std::string& path, FileBytes& bytes, std::uint64_t size) {
     // Only v5 and v7.3 files are read; anything else (a v4 file has no header,
     // and matio would trust its dimensions) is refused before matio sees it.
     const Error notMat({path, 0, "", -1}, "not a MAT file: no MATLAB v5 or v7.3 header");
     if (size < 128) throw notMat;
     unsigned char header[128];
-    in.seekg(0);
-    in.read(reinterpret_cast<char*>(header), 128);
-    if (!in) throw notMat;
+    if (!bytes.read(0, header, 128)) throw notMat;
     const bool swapped = header[126] == 'M' && header[127] == 'I';  // written big-endian
     const bool native = header[126] == 'I' && header[127] == 'M';
     if (!swapped && !native) throw notMat;
@@ -736,27 +750,45 @@ MatFileFormat checkMatFileLayout(const std::string& path) {
     if (version != 0x0100) throw notMat;
 
     LayoutChecker checker(path, swapped);
-    FileWindow window(in);
+    FileWindow window(bytes);
     std::uint64_t offset = 128;
     while (offset + 8 <= size) {
         unsigned char tag[8];
         if (!window.read(offset, tag, 8, size)) break;
         const std::uint32_t type = read32(tag, swapped);
-        const std::uint64_t bytes = read32(tag + 4, swapped);
+        const std::uint64_t bytesOf = read32(tag + 4, swapped);
         // matio lists variables up to the first element of another type.
         if (type != miMATRIX && type != miCOMPRESSED) break;
-        if (offset + 8 + bytes > size)
+        if (offset + 8 + bytesOf > size)
             throw Error({path, 0, "data element at byte " + std::to_string(offset), -1},
-                        "claims " + std::to_string(bytes) + " bytes but the file ends after " +
+                        "claims " + std::to_string(bytesOf) + " bytes but the file ends after " +
                             std::to_string(size - offset - 8) + ": truncated or corrupt");
         // matio stops where an element would end past 2 GiB.
-        if (offset + 8 + bytes >
+        if (offset + 8 + bytesOf >
             static_cast<std::uint64_t>(std::numeric_limits<std::int32_t>::max()))
             break;
-        checker.checkTopLevel(in, window, offset, type, bytes);
-        offset += 8 + bytes;  // no padding between top-level elements (as matio)
+        checker.checkTopLevel(bytes, window, offset, type, bytesOf);
+        offset += 8 + bytesOf;  // no padding between top-level elements (as matio)
     }
     return MatFileFormat::V5;
+}
+
+}  // namespace
+
+MatFileFormat checkMatFileLayout(const std::string& path) {
+    checkInputFile(path, InputKind::Trial);
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw Error({path, 0, "", -1}, "cannot open the file (missing or unreadable)");
+    in.seekg(0, std::ios::end);
+    const auto size = static_cast<std::uint64_t>(in.tellg());
+    FileBytes bytes(in);
+    return checkLayout(path, bytes, size);
+}
+
+MatFileFormat checkMatFileLayout(const std::string& path, const unsigned char* data,
+                                 std::uint64_t size) {
+    FileBytes bytes(data, size);
+    return checkLayout(path, bytes, size);
 }
 
 }  // namespace jointkin

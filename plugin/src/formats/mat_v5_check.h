@@ -60,4 +60,10 @@ enum class MatFileFormat {
 /// compressed variable's data are cut short.
 MatFileFormat checkMatFileLayout(const std::string& path);
 
+/// checkMatFileLayout() of the file `path` whose `size` bytes are at `data`
+/// (read or mapped by the caller, who has made checkInputFile()'s checks):
+/// the same checks and errors, with no system call.
+MatFileFormat checkMatFileLayout(const std::string& path, const unsigned char* data,
+                                 std::uint64_t size);
+
 }  // namespace jointkin

@@ -25,14 +25,21 @@ inline void storeMarkerSample(double x, double y, double z, double scale, double
     pz = missing ? nan : sz;
 }
 
+class MappedFile;
+
 /// readMatTrial() of a v5 file that checkMatFileLayout() has passed. Without
 /// `readPositions` every check is made and everything is read but the marker
 /// data: `labels` lists the markers (sorted by name, as readMatTrial() adds
 /// them) and `positions` stays empty. `mappedTime`, when not empty, is the
 /// `time` variable's doubles where the mapped file stores them: the trial's
 /// time_s is that column, read in place, when the count is the variable's,
-/// and is read through matio otherwise.
+/// and is read from the file otherwise. With `file` (the file's bytes, read
+/// or mapped) a file whose variables are all stored the plain way
+/// (uncompressed; doubles as miDOUBLE; ASCII text) is read from there, with
+/// no system call when it is in a buffer; any other file is read by matio.
+/// Both give the same trial, and the same errors.
 MarkerTrial readMatV5Trial(const std::string& path, const TrialReadOptions& options,
-                           bool readPositions, const TimeColumn& mappedTime = {});
+                           bool readPositions, const TimeColumn& mappedTime = {},
+                           const MappedFile* file = nullptr);
 
 }  // namespace jointkin
