@@ -131,9 +131,12 @@ Handle makeWholeDatasetDcpl(size_t bytes) {
 // so its cost grows with the cache: with the default cache (2 MB, growing to
 // 32 MB) the flushes of a 100-subject batch took 10-12% of the run, with
 // 256 KB under 1% (perf, docs/data-path.md). The writer only adds objects:
-// an evicted one is written once and not read again, so a small cache costs
-// no extra reads.
-constexpr size_t kMetadataCacheBytes = 256 * 1024;
+// an evicted one is written once and seldom read again, so a small cache
+// costs few extra reads. 64 KB against 256 KB, alternating runs: the
+// 100-subject batch 346 -> 314 ms (--jobs 1), 324 -> 310 ms (--jobs 2), with
+// poses 393 -> 362 ms; 32 KB was slower (350 against 313 ms), a 1 M-frame
+// trial the same.
+constexpr size_t kMetadataCacheBytes = 64 * 1024;
 
 Handle makeWriterAccess(const std::string& file) {
     Handle access(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
