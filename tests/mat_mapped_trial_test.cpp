@@ -560,9 +560,12 @@ TEST(MappedMatTrial, ARunOfTheMappedFileEqualsARunOfItsCompressedCopy) {
     // The run maps the uncompressed trial and reads the compressed one into
     // memory (MappedMatTrial::open refuses it): every dataset and the rate
     // of the two trials must be the same bits, poses included.
+    // 49,400 frames: over 8 MiB, so the plain file is mapped, and, as the
+    // first subject's first trial, opened and hashed ahead (openTrialAhead).
     const std::string dir = test::makeTestDir();
-    const MappedFixture plain = writeFixture(dir, MAT_COMPRESSION_NONE, "run_plain.mat");
-    const MappedFixture zlib = writeFixture(dir, MAT_COMPRESSION_ZLIB, "run_zlib.mat");
+    const MappedFixture plain = writeFixture(dir, MAT_COMPRESSION_NONE, "run_plain.mat", 200);
+    const MappedFixture zlib = writeFixture(dir, MAT_COMPRESSION_ZLIB, "run_zlib.mat", 200);
+    ASSERT_GT(std::filesystem::file_size(plain.path), 8u << 20);
     ASSERT_NE(MappedMatTrial::open(plain.path, plain.spec), nullptr);
     ASSERT_EQ(MappedMatTrial::open(zlib.path, zlib.spec), nullptr);
     writeStaticFixture(dir + "/static.mat", plain.spec.R_LabFile);
@@ -583,7 +586,8 @@ TEST(MappedMatTrial, ARunOfTheMappedFileEqualsARunOfItsCompressedCopy) {
                             "  </MarkerMap>\n" + subjects + "</JointkinSetup>\n");
     const std::string out = dir + "/out.h5";
     // One subject at a time on two threads: the digests and the cluster
-    // checks run beside the kernel, hashed from the mapping for `mapped`.
+    // checks run beside the kernel; `mapped`'s digest from its descriptor,
+    // begun before the output file is created.
     const test::CliResult run = test::runCli({"run", dir + "/setup.xml", "--out", out, "--poses",
                                               "--quiet", "--jobs", "1", "--threads", "2"});
     ASSERT_EQ(run.exitCode, 0) << run.out << run.err;

@@ -100,6 +100,17 @@ RunReport runSetupChecked(const Setup& setup, const std::string& commandLine,
         }
     }
 
+    // Subjects on `jobs` workers, each trial's blocks on the threads left.
+    const int cores = std::max(1, runOptions.threads);
+    const int jobs = std::max(1, std::min<int>(runOptions.jobs > 0 ? runOptions.jobs : cores,
+                                               static_cast<int>(todo.size())));
+    StreamOptions stream;
+    stream.threads = std::max(1, cores / jobs);
+    // With a core to spare, the first subject's first trial is hashed while
+    // the output file is created and the subject calibrated.
+    std::unique_ptr<TrialOpenedAhead> ahead =
+        todo.empty() ? nullptr : openTrialAhead(setup, *todo.front(), stream.threads);
+
     // 3. One output file, written once: resumed subjects are copied in, the
     // others streamed into it block by block as they are computed.
     const SubjectSpec* first = subjects.empty() ? nullptr : subjects.front();
@@ -112,12 +123,7 @@ RunReport runSetupChecked(const Setup& setup, const std::string& commandLine,
         if (const auto it = finished.find(spec->id); it != finished.end())
             file.copySubject(it->second, spec->id);
 
-    // 4. Subjects on `jobs` workers, each trial's blocks on the threads left.
-    const int cores = std::max(1, runOptions.threads);
-    const int jobs = std::max(1, std::min<int>(runOptions.jobs > 0 ? runOptions.jobs : cores,
-                                               static_cast<int>(todo.size())));
-    StreamOptions stream;
-    stream.threads = std::max(1, cores / jobs);
+    // 4. Subjects on `jobs` workers.
     std::vector<InputFile> modelSources;
     for (const SubjectSpec* spec : todo)
         modelSources.push_back({setup.modelFileFor(*spec), modelDigests.find(*spec)});
@@ -137,8 +143,8 @@ RunReport runSetupChecked(const Setup& setup, const std::string& commandLine,
             }
             const SubjectOutput output{file, modelSources[k], stream, shouldStop,
                                        keys.at(todo[k]->id)};
-            std::unique_ptr<SubjectWork> work =
-                computeSubject(setup, *todo[k], callbacks, jobs == 1, output);
+            std::unique_ptr<SubjectWork> work = computeSubject(
+                setup, *todo[k], callbacks, jobs == 1, output, k == 0 ? std::move(ahead) : nullptr);
             if (work->outputFailed) outputFailed.store(true);
             return work;
         });

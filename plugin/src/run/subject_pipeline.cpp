@@ -69,9 +69,27 @@ MarkerTrial readSetupTrial(const Setup& setup, const SubjectSpec& subject,
     return importTrial(path, spec, nullptr).trial;
 }
 
+std::unique_ptr<TrialOpenedAhead> openTrialAhead(const Setup& setup, const SubjectSpec& spec,
+                                                 int threads) {
+    if (threads < 2 || spec.trials.empty()) return nullptr;
+    auto ahead = std::make_unique<TrialOpenedAhead>();
+    ahead->path = spec.trials.front().path;
+    try {
+        ahead->file = MappedMatTrial::mapFile(ahead->path, makeImportSpec(setup, spec));
+    } catch (const Error&) {
+        return nullptr;
+    }
+    if (!ahead->file || !ahead->file->isMapped()) return nullptr;
+    ahead->digest = std::async(std::launch::async, [file = ahead->file, &setup] {
+        return file->calcDigest(setup.checksum);
+    });
+    return ahead;
+}
+
 std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpec& spec,
                                             const RunCallbacks& callbacks, bool reportFrames,
-                                            const SubjectOutput& output) {
+                                            const SubjectOutput& output,
+                                            std::unique_ptr<TrialOpenedAhead> ahead) {
     auto work = std::make_unique<SubjectWork>();
     SubjectResult& subject = work->result;
     subject.id = spec.id;
@@ -123,8 +141,9 @@ std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpe
             // the mapping when the trial is read in place, so its pages are
             // mapped once and no second read copies the file; hashing from
             // the start also overlaps the parsing of the file.
+            const bool isAhead = ahead && &t == &spec.trials.front() && ahead->path == t.path;
             const std::shared_ptr<const MappedFile> file =
-                MappedMatTrial::mapFile(t.path, importSpec);
+                isAhead ? ahead->file : MappedMatTrial::mapFile(t.path, importSpec);
             auto digest = [&t, &setup, file] {
                 return file ? file->calcDigest(setup.checksum)
                             : digestOrEmpty(t.path, setup.checksum);
@@ -132,7 +151,9 @@ std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpe
             // A small file is already in memory (MappedFile reads it whole):
             // hashing it takes less time than starting a thread.
             std::future<std::string> digestSide;
-            if (onTheSide && (!file || file->isMapped()))
+            if (isAhead)
+                digestSide = std::move(ahead->digest);
+            else if (onTheSide && (!file || file->isMapped()))
                 digestSide = std::async(std::launch::async, digest);
             std::unique_ptr<MappedMatTrial> mapped = MappedMatTrial::open(t.path, importSpec, file);
             ImportedTrial imported;

@@ -4,6 +4,7 @@
 
 #include <deque>
 #include <functional>
+#include <future>
 #include <memory>
 #include <string>
 
@@ -33,6 +34,27 @@ struct SubjectOutput {
     std::string resumeKey;             ///< SubjectResult::resumeKey
 };
 
+class MappedFile;
+
+/// A subject's first dynamic trial, opened and its digest begun on a thread
+/// of its own before the run creates its output file.
+struct TrialOpenedAhead {
+    std::string path;
+    std::shared_ptr<const MappedFile> file;  ///< MappedMatTrial::mapFile()'s
+    std::future<std::string> digest;
+};
+
+/// `spec`'s first dynamic trial opened ahead, for a subject that has a core
+/// to spare (`threads` > 1): its digest then runs while the run creates the
+/// output file and the subject reads its static trial and calibrates,
+/// instead of beside the blocks, where it took a core from them. nullptr
+/// when there is no core to spare, no trial, or the trial is not a large
+/// file read in place (a small one is hashed in less time than a thread
+/// takes to start). Nothing here throws: computeSubject() reports what
+/// cannot be opened.
+std::unique_ptr<TrialOpenedAhead> openTrialAhead(const Setup& setup, const SubjectSpec& spec,
+                                                 int threads);
+
 /// Computes `spec` with its model (Setup::modelFor), streaming every trial
 /// into `output.file` block by block as it is computed. A user error (or a
 /// write error) is caught and kept in SubjectWork::error, and what was
@@ -41,6 +63,7 @@ struct SubjectOutput {
 /// frames. `reportFrames`: pass frame progress to callbacks.progress.
 std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpec& spec,
                                             const RunCallbacks& callbacks, bool reportFrames,
-                                            const SubjectOutput& output);
+                                            const SubjectOutput& output,
+                                            std::unique_ptr<TrialOpenedAhead> ahead = nullptr);
 
 }  // namespace jointkin
