@@ -3,7 +3,8 @@
 
 1. 20 subjects, two of them broken (a missing marker, a corrupt static file):
    the 18 others finish, the two are reported with their reasons, exit 3.
-2. --jobs 2 writes the same file as --jobs 1.
+2. --jobs 2, and --threads 1 (HDF5 calls on the subject's thread, not the run's),
+   write the same file as --jobs 1.
 3. A run killed midway and run again writes the same file as one that was not.
 4. Three shards run as parallel processes and merged equal the single run.
 
@@ -131,10 +132,14 @@ def main():
         fail("expected 18 ok and s05, s12 failed, got ok %s failed %s" % (ok, failed))
     print("  20 subjects: 18 finished, s05 and s12 failed with their reasons, exit 3")
 
-    # 2: two jobs.
+    # 2: two jobs; and one core, where the subject's own thread makes the
+    # HDF5 calls instead of the run's thread.
     write_setup(os.path.join(args.work, "jobs.xml"), args.source, data, "jobs.h5")
     run(args.cli, os.path.join(args.work, "jobs.xml"), "--quiet", "--jobs", "2", check_exit=3)
     expect_same(os.path.join(args.work, "jobs.h5"), ref, "--jobs 2")
+    write_setup(os.path.join(args.work, "one.xml"), args.source, data, "one.h5")
+    run(args.cli, os.path.join(args.work, "one.xml"), "--quiet", "--threads", "1", check_exit=3)
+    expect_same(os.path.join(args.work, "one.h5"), ref, "--threads 1")
 
     # 3: killed midway, then run again.
     write_setup(os.path.join(args.work, "kill.xml"), args.source, data, "kill.h5")

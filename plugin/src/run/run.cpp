@@ -141,8 +141,16 @@ RunReport runSetupChecked(const Setup& setup, const std::string& commandLine,
                 skipped->interrupted = true;
                 return skipped;
             }
-            const SubjectOutput output{file, modelSources[k], stream, shouldStop,
-                                       keys.at(todo[k]->id)};
+            SubjectOutput output{file,       modelSources[k],      stream,
+                                 shouldStop, keys.at(todo[k]->id), {}};
+            // With a second core, the subjects' HDF5 calls are made on this
+            // run's thread (takeNext() below runs them) while the workers
+            // compute; on one core the worker makes them.
+            if (cores > 1)
+                output.onRunThread = [&scheduler](std::function<void()> call, bool wait,
+                                                  bool urgent) {
+                    scheduler.runOnCaller(std::move(call), wait, urgent);
+                };
             std::unique_ptr<SubjectWork> work = computeSubject(
                 setup, *todo[k], callbacks, jobs == 1, output, k == 0 ? std::move(ahead) : nullptr);
             if (work->outputFailed) outputFailed.store(true);

@@ -48,6 +48,159 @@ std::string digestOrEmpty(const std::string& path, Checksum checksum) {
     }
 }
 
+// Where computeSubject() sends a subject's calls to the file: straight to
+// it, or through SubjectOutput::onRunThread. There the subject is begun with
+// its first trial (one wait instead of two); the trial's datasets are closed,
+// and the subject finished or removed, without waiting: a failure of those
+// becomes the subject's error on the run's thread, before the run takes the
+// subject's result (SubjectScheduler::takeNext runs the calls posted before
+// it). What those calls use outlives computeSubject(): the file and the model
+// are the run's, the SubjectWork is kept until the run has taken it.
+class SubjectSink {
+  public:
+    SubjectSink(const SubjectOutput& output, SubjectWork& work, const std::string& outputPath)
+        : output_(output), shared_(std::make_shared<Shared>()) {
+        shared_->file = &output.file;
+        shared_->work = &work;
+        shared_->modelSource = output.modelSource;
+        shared_->outputPath = outputPath;
+    }
+
+    void beginSubject(const Model& model) {
+        shared_->model = &model;
+        if (!output_.onRunThread) shared_->beginInFile();  // else with the first trial
+    }
+
+    /// The stream of the trial just added to the result. Through
+    /// onRunThread the trial is begun without waiting: the stream waits for
+    /// it at its first block (or endTrial()), so the first block is computed
+    /// while the datasets are made.
+    TrialStream& beginTrial() {
+        Shared& s = *shared_;
+        const TrialResult& trial = s.work->result.trials.back();
+        if (!output_.onRunThread) {
+            s.beginInFile();
+            stream_ = s.file->beginTrial(s.work->result.id, trial, output_.stream.blockFrames);
+            return *stream_;
+        }
+        auto pending = std::make_shared<PendingStream>();
+        pending->begun = pending->done.get_future().share();
+        output_.onRunThread(
+            [s = shared_, pending, &trial, blockFrames = output_.stream.blockFrames] {
+                try {
+                    s->beginInFile();
+                    pending->stream = s->file->beginTrial(s->work->result.id, trial, blockFrames);
+                    pending->done.set_value();
+                } catch (...) {
+                    pending->done.set_exception(std::current_exception());
+                }
+            },
+            false, true);
+        pending_ = pending;
+        stream_ = std::make_unique<WaitingStream>(pending);
+        return *stream_;
+    }
+
+    /// Waits until the trial begun last has been begun (or failed to), when
+    /// it was begun on the run's thread.
+    void waitForTrial() const noexcept {
+        if (pending_) pending_->begun.wait();
+    }
+
+    /// Through onRunThread: rethrows a failure to begin the trial, and closes
+    /// its datasets on the run's thread.
+    void endTrial() {
+        stream_.reset();
+        if (!pending_) return;
+        const std::shared_ptr<PendingStream> pending = std::move(pending_);
+        pending->begun.get();
+        output_.onRunThread([pending] { pending->stream.reset(); }, false, false);
+    }
+
+    void finishSubject(const std::string& staticDigest, std::vector<std::string> trialDigests) {
+        if (!output_.onRunThread) {
+            shared_->beginInFile();  // a subject without trials
+            shared_->file->finishSubject(shared_->work->result.id, staticDigest, trialDigests);
+            return;
+        }
+        output_.onRunThread(
+            [s = shared_, staticDigest, digests = std::move(trialDigests)] {
+                try {
+                    s->beginInFile();
+                    s->file->finishSubject(s->work->result.id, staticDigest, digests);
+                } catch (const Error& e) {
+                    s->work->error = e.what();
+                    s->work->outputFailed = e.where().file == s->outputPath;
+                    s->discardInFile();
+                }
+            },
+            false, false);
+    }
+
+    /// Removes what is in the file of the subject.
+    void discardSubject() {
+        stream_.reset();
+        if (!output_.onRunThread) {
+            shared_->discardInFile();
+            return;
+        }
+        output_.onRunThread(
+            [s = shared_, pending = std::move(pending_)] {
+                if (pending) pending->stream.reset();
+                s->discardInFile();
+            },
+            false, false);
+    }
+
+  private:
+    // A trial begun on the run's thread: its stream once it is made.
+    struct PendingStream {
+        std::promise<void> done;
+        std::shared_future<void> begun;
+        std::unique_ptr<TrialStream> stream;  // made, and closed, on the run's thread
+    };
+    // The subject's side of a PendingStream: waits for the trial to be begun,
+    // then writes into its stream (rows only: no HDF5 call when uncompressed).
+    class WaitingStream final : public TrialStream {
+      public:
+        explicit WaitingStream(std::shared_ptr<PendingStream> pending)
+            : pending_(std::move(pending)) {}
+        void write(const KinematicsBlock& block) override {
+            pending_->begun.get();
+            pending_->stream->write(block);
+        }
+
+      private:
+        std::shared_ptr<PendingStream> pending_;
+    };
+
+    struct Shared {
+        ResultFile* file = nullptr;
+        SubjectWork* work = nullptr;
+        const Model* model = nullptr;
+        InputFile modelSource;
+        std::string outputPath;
+        bool begun = false;  // in the file
+
+        void beginInFile() {
+            if (begun) return;
+            file->beginSubject(work->result, *model, modelSource);
+            begun = true;
+        }
+        void discardInFile() {
+            if (!begun) return;
+            try {
+                file->discardSubject(work->result.id);
+            } catch (const Error&) {
+            }
+        }
+    };
+    const SubjectOutput& output_;
+    std::shared_ptr<Shared> shared_;
+    std::unique_ptr<TrialStream> stream_;
+    std::shared_ptr<PendingStream> pending_;  // through onRunThread
+};
+
 }  // namespace
 
 ImportSpec makeImportSpec(const Setup& setup, const SubjectSpec& subject) {
@@ -95,7 +248,7 @@ std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpe
     subject.id = spec.id;
     subject.side = spec.side;
     subject.resumeKey = output.resumeKey;
-    bool begun = false;
+    SubjectSink sink(output, *work, setup.outputPath);
     try {
         const Model& model = setup.modelFor(spec);
         subject.staticMarkers = &work->staticTrial;
@@ -120,8 +273,7 @@ std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpe
                                        formatMillimetres(s.rms_m) + ") during the static trial");
             subject.calibration = calcCalibration(model, work->staticTrial);
         }
-        output.file.beginSubject(subject, model, output.modelSource);
-        begun = true;
+        sink.beginSubject(model);
         ImportSpec importSpec = makeImportSpec(setup, spec);
         importSpec.readThreads = output.stream.threads;
         const std::string staticDigest = digestOrEmpty(spec.staticPath, setup.checksum);
@@ -178,8 +330,13 @@ std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpe
             trial.source.path = t.path;
             trial.processing = std::move(imported.processing);
             trial.markers = &markers.getTrial();
-            std::unique_ptr<TrialStream> stream =
-                output.file.beginTrial(spec.id, trial, output.stream.blockFrames);
+            TrialStream& stream = sink.beginTrial();
+            // A trial begun on the run's thread reads this trial's markers
+            // (above): they must outlive that call, whatever happens below.
+            struct WaitForBegin {
+                SubjectSink& sink;
+                ~WaitForBegin() { sink.waitForTrial(); }
+            } waitForBegin{sink};
             StreamOptions streamOptions = output.stream;
             streamOptions.storePoses = setup.writePoses;
             // A short trial's blocks in this thread: a thread of their own
@@ -190,7 +347,7 @@ std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpe
                     model, subject.calibration, markers, streamOptions,
                     [&](const KinematicsBlock& block) {
                         if (output.shouldStop && output.shouldStop()) throw Interrupted{};
-                        stream->write(block);
+                        stream.write(block);
                         trial.summary.add(block);
                     },
                     [&](long done, long total) {
@@ -204,6 +361,7 @@ std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpe
                 throw;
             }
             if (clustersSide.valid()) clustersSide.get();
+            sink.endTrial();
             trialDigests.push_back(digestSide.valid() ? digestSide.get() : digest());
             MarkerTrial& kept = work->trials.emplace_back();  // time and unit, for reports
             MarkerTrial done = mapped ? mapped->releaseTrial() : std::move(imported.trial);
@@ -220,24 +378,14 @@ std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpe
             trial.markers = &kept;
             work->frames += static_cast<long>(kept.time_s.size());
         }
-        output.file.finishSubject(spec.id, staticDigest, trialDigests);
+        sink.finishSubject(staticDigest, std::move(trialDigests));
     } catch (const Interrupted&) {
         work->interrupted = true;
-        if (begun) {
-            try {
-                output.file.discardSubject(spec.id);
-            } catch (const Error&) {
-            }
-        }
+        sink.discardSubject();
     } catch (const Error& e) {
         work->error = e.what();
         work->outputFailed = e.where().file == setup.outputPath;
-        if (begun) {
-            try {
-                output.file.discardSubject(spec.id);
-            } catch (const Error&) {
-            }
-        }
+        sink.discardSubject();
     }
     return work;
 }

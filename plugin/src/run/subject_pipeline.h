@@ -32,6 +32,16 @@ struct SubjectOutput {
     StreamOptions stream;              ///< blocks and threads of each trial
     std::function<bool()> shouldStop;  ///< checked before each block: drop the subject
     std::string resumeKey;             ///< SubjectResult::resumeKey
+    /// When set, every call of the subject to `file` (a subject begun, a
+    /// trial begun and its datasets closed, the subject finished or removed)
+    /// is made through this on the run's thread (SubjectScheduler::
+    /// runOnCaller: `urgent` for the calls the subject will wait for);
+    /// the blocks' rows are still written from the subject's thread. A
+    /// batch's HDF5 calls (about 1 ms a small subject) then overlap the
+    /// computing of the next subjects, with --jobs 1 too, and stay on one
+    /// thread: subjects taking turns on the file's lock moved HDF5's state
+    /// between the cores with each turn (docs/data-path.md, "Sixth pass").
+    std::function<void(std::function<void()> call, bool wait, bool urgent)> onRunThread;
 };
 
 class MappedFile;

@@ -1,19 +1,28 @@
 // The bounded worker pool of a run.
 #include "run/subject_scheduler.h"
 
+#include <future>
+
 namespace jointkin {
 
 SubjectScheduler::SubjectScheduler(std::size_t count, int jobs, Compute compute)
     : count_(count), jobs_(jobs), compute_(std::move(compute)) {
+    working_ = jobs_;
     for (int w = 0; w < jobs_; ++w) workers_.emplace_back([this] { work(); });
 }
 
 SubjectScheduler::~SubjectScheduler() {
-    {
-        std::lock_guard<std::mutex> lock(mutex_);
-        next_ = count_;
-        changed_.notify_all();
+    // No new subject starts; the ones being computed may still post tasks
+    // (and wait for them), so they are run here until every worker is done.
+    std::unique_lock<std::mutex> lock(mutex_);
+    next_ = count_;
+    changed_.notify_all();
+    for (;;) {
+        runTasks(lock);
+        if (working_ == 0) break;
+        changed_.wait(lock, [&] { return working_ == 0 || !tasks_.empty() || !urgent_.empty(); });
     }
+    lock.unlock();
     for (std::thread& t : workers_) t.join();
 }
 
@@ -23,7 +32,11 @@ void SubjectScheduler::work() {
         {
             std::unique_lock<std::mutex> lock(mutex_);
             changed_.wait(lock, [&] { return next_ >= count_ || inFlight_ < 2 * jobs_; });
-            if (next_ >= count_) return;
+            if (next_ >= count_) {
+                --working_;
+                changed_.notify_all();
+                return;
+            }
             k = next_++;
             ++inFlight_;
         }
@@ -34,12 +47,51 @@ void SubjectScheduler::work() {
     }
 }
 
+void SubjectScheduler::runTasks(std::unique_lock<std::mutex>& lock) {
+    while (!urgent_.empty() || !tasks_.empty()) {
+        std::deque<std::function<void()>>& from = urgent_.empty() ? tasks_ : urgent_;
+        std::function<void()> task = std::move(from.front());
+        from.pop_front();
+        lock.unlock();
+        task();  // a task that waits is wrapped to catch; one that does not catches itself
+        lock.lock();
+    }
+}
+
 std::pair<std::size_t, std::unique_ptr<SubjectWork>> SubjectScheduler::takeNext() {
     std::unique_lock<std::mutex> lock(mutex_);
-    changed_.wait(lock, [&] { return !ready_.empty(); });
+    for (;;) {
+        runTasks(lock);
+        if (!ready_.empty()) break;
+        changed_.wait(lock, [&] { return !ready_.empty() || !tasks_.empty() || !urgent_.empty(); });
+    }
     std::pair<std::size_t, std::unique_ptr<SubjectWork>> item = std::move(ready_.front());
     ready_.pop_front();
     return item;
+}
+
+void SubjectScheduler::runOnCaller(std::function<void()> task, bool wait, bool urgent) {
+    if (!wait) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        (urgent ? urgent_ : tasks_).push_back(std::move(task));
+        changed_.notify_all();
+        return;
+    }
+    auto done = std::make_shared<std::promise<void>>();
+    std::future<void> finished = done->get_future();
+    {
+        std::lock_guard<std::mutex> lock(mutex_);
+        (urgent ? urgent_ : tasks_).push_back([task = std::move(task), done] {
+            try {
+                task();
+                done->set_value();
+            } catch (...) {
+                done->set_exception(std::current_exception());
+            }
+        });
+        changed_.notify_all();
+    }
+    finished.get();
 }
 
 void SubjectScheduler::release() {

@@ -37,13 +37,25 @@ class SubjectScheduler {
     SubjectScheduler(const SubjectScheduler&) = delete;
     SubjectScheduler& operator=(const SubjectScheduler&) = delete;
 
-    /// Blocks until a subject is computed: its index and its work.
+    /// Blocks until a subject is computed: its index and its work. While it
+    /// waits it runs the tasks of runOnCaller(), every one posted before the
+    /// subject it returns was done.
     std::pair<std::size_t, std::unique_ptr<SubjectWork>> takeNext();
     /// The caller is done with one taken result: another subject may start.
     void release();
 
+    /// From a worker: runs `task` on the thread that calls takeNext(), in
+    /// the order posted (an `urgent` one, which a worker will wait for,
+    /// before the others), and with `wait` returns once it has run
+    /// (rethrowing what it threw). Without `wait` it returns at once, and
+    /// `task` must catch what it throws. The run writes HDF5 this way: its
+    /// calls then stay on one thread, and HDF5's state in one core's cache
+    /// (docs/data-path.md).
+    void runOnCaller(std::function<void()> task, bool wait, bool urgent = false);
+
   private:
     void work();
+    void runTasks(std::unique_lock<std::mutex>& lock);
 
     std::size_t count_;
     int jobs_;
@@ -51,6 +63,8 @@ class SubjectScheduler {
     std::mutex mutex_;
     std::condition_variable changed_;
     std::deque<std::pair<std::size_t, std::unique_ptr<SubjectWork>>> ready_;
+    std::deque<std::function<void()>> tasks_, urgent_;  // for the caller's thread
+    int working_ = 0;                                   // worker threads not yet returned
     std::size_t next_ = 0;
     int inFlight_ = 0;
     std::vector<std::thread> workers_;
