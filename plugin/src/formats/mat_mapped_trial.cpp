@@ -119,6 +119,7 @@ MappedFile::~MappedFile() {
 void MappedFile::readAt(void* into, size_t bytes, std::uint64_t offset) const {
     if (offset > size_ || bytes > size_ - offset)
         throw Error({path_, 0, "", -1}, "a read past the end of the file");
+    if (bytes == 0) return;  // `into` may be null then (an empty variable's data)
     if (!isMapped()) {
         std::memcpy(into, data() + offset, bytes);
         return;

@@ -492,12 +492,16 @@ class MemoryVariables final : public V5Variables {
 
 MarkerTrial readMatTrial(const std::string& path, const TrialReadOptions& options) {
     // v7.3 goes through HDF5 directly (mat_v73_reader.cpp); a v5 file is
-    // checked element by element before matio trusts its sizes. The file is
-    // read (or, when large, mapped) once, and the check and the reader take
-    // its bytes from there.
+    // checked element by element before matio trusts its sizes. A small
+    // file is read once, and the check and the reader take its bytes from
+    // there.
+    // A large file is read as before, through the stream and matio: a file
+    // cut short while it is read is then an Error, where its mapping would
+    // raise SIGBUS.
     checkInputFile(path, InputKind::Trial);
-    const std::shared_ptr<const MappedFile> file = MappedFile::open(path);
-    if (!file) {  // empty or unreadable: the check and matio say why
+    std::shared_ptr<const MappedFile> file = MappedFile::open(path);
+    if (file && file->isMapped()) file.reset();
+    if (!file) {  // large, empty or unreadable: the check and matio say why
         if (checkMatFileLayout(path) == MatFileFormat::V73) return readMatV73Trial(path, options);
         return readMatV5Trial(path, options, true);
     }

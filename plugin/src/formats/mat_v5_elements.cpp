@@ -63,8 +63,12 @@ std::optional<std::vector<MatV5Variable>> listMatV5Variables(const unsigned char
         var.arrayClass = flagWord & 0xff;
         var.isComplex = (flagWord & kComplexFlag) != 0;
         var.isLogical = (flagWord & kLogicalFlag) != 0;
+        // Before the layout check (MappedMatTrial) the sizes are unchecked:
+        // no more than 13 dimensions and 64 name bytes are taken (the check
+        // refuses more dimensions; longer names go to matio).
         const std::optional<MatElement> dims = readSub(file, flags->nextAt, end);
-        if (!dims || dims->type != miINT32 || dims->bytes % 4 != 0 || dims->bytes < 8)
+        if (!dims || dims->type != miINT32 || dims->bytes % 4 != 0 || dims->bytes < 8 ||
+            dims->bytes > 4 * 13)
             return std::nullopt;
         for (std::uint64_t d = 0; d < dims->bytes; d += 4) {
             const auto dim = static_cast<std::int32_t>(read32(file + dims->dataAt + d));
@@ -72,7 +76,7 @@ std::optional<std::vector<MatV5Variable>> listMatV5Variables(const unsigned char
             var.dims.push_back(static_cast<std::uint64_t>(dim));
         }
         const std::optional<MatElement> name = readSub(file, dims->nextAt, end);
-        if (!name || name->type != miINT8) return std::nullopt;
+        if (!name || name->type != miINT8 || name->bytes > 64) return std::nullopt;
         var.name.assign(reinterpret_cast<const char*>(file + name->dataAt), name->bytes);
         var.name.resize(std::strlen(var.name.c_str()));
         const bool hasValues =

@@ -141,8 +141,8 @@ RunReport runSetupChecked(const Setup& setup, const std::string& commandLine,
                 skipped->interrupted = true;
                 return skipped;
             }
-            SubjectOutput output{file,       modelSources[k],      stream,
-                                 shouldStop, keys.at(todo[k]->id), {}};
+            SubjectOutput output{file, modelSources[k], stream, shouldStop, keys.at(todo[k]->id),
+                                 {},   &outputFailed};
             // With a second core, the subjects' HDF5 calls are made on this
             // run's thread (takeNext() below runs them) while the workers
             // compute; on one core the worker makes them.
@@ -174,6 +174,11 @@ RunReport runSetupChecked(const Setup& setup, const std::string& commandLine,
                 } catch (const Error& e) {
                     work->error +=
                         std::string(" (and its failure could not be written: ") + e.what() + ")";
+                    // The output itself failed: the run stops as on any write error.
+                    if (e.where().file == setup.outputPath) {
+                        outputFailed.store(true);
+                        if (outputError.empty()) outputError = e.what();
+                    }
                 }
             }
             outcome.ok = work->error.empty();

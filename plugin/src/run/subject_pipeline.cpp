@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <future>
 #include <sstream>
+#include <system_error>
 #include <vector>
 
 #include "jointkin/checksum.h"
@@ -64,6 +65,7 @@ class SubjectSink {
         shared_->work = &work;
         shared_->modelSource = output.modelSource;
         shared_->outputPath = outputPath;
+        shared_->runFailed = output.outputFailed;
     }
 
     void beginSubject(const Model& model) {
@@ -129,9 +131,11 @@ class SubjectSink {
                     s->beginInFile();
                     s->file->finishSubject(s->work->result.id, staticDigest, digests);
                 } catch (const Error& e) {
-                    s->work->error = e.what();
-                    s->work->outputFailed = e.where().file == s->outputPath;
-                    s->discardInFile();
+                    s->fail(e.what(), e.where().file == s->outputPath);
+                } catch (const std::exception& e) {
+                    s->fail(
+                        std::string("cannot finish the subject in the output file: ") + e.what(),
+                        true);
                 }
             },
             false, false);
@@ -180,19 +184,29 @@ class SubjectSink {
         const Model* model = nullptr;
         InputFile modelSource;
         std::string outputPath;
-        bool begun = false;  // in the file
+        std::atomic<bool>* runFailed = nullptr;  // SubjectOutput::outputFailed
+        bool begun = false;                      // in the file
 
         void beginInFile() {
             if (begun) return;
             file->beginSubject(work->result, *model, modelSource);
             begun = true;
         }
-        void discardInFile() {
+        void discardInFile() noexcept {
             if (!begun) return;
             try {
                 file->discardSubject(work->result.id);
-            } catch (const Error&) {
+            } catch (...) {  // the subject's own error is the one to report
             }
+        }
+        // On the run's thread: the subject failed to be written.
+        void fail(const std::string& message, bool isOutputs) {
+            work->error = message;
+            if (isOutputs) {
+                work->outputFailed = true;
+                if (runFailed) *runFailed = true;
+            }
+            discardInFile();
         }
     };
     const SubjectOutput& output_;
@@ -233,9 +247,13 @@ std::unique_ptr<TrialOpenedAhead> openTrialAhead(const Setup& setup, const Subje
         return nullptr;
     }
     if (!ahead->file || !ahead->file->isMapped()) return nullptr;
-    ahead->digest = std::async(std::launch::async, [file = ahead->file, &setup] {
-        return file->calcDigest(setup.checksum);
-    });
+    try {
+        ahead->digest = std::async(std::launch::async, [file = ahead->file, &setup] {
+            return file->calcDigest(setup.checksum);
+        });
+    } catch (const std::system_error&) {  // no thread to be had: the trial is hashed later
+        return nullptr;
+    }
     return ahead;
 }
 

@@ -2,6 +2,7 @@
 // and compute every trial, and checksum its files on the side.
 #pragma once
 
+#include <atomic>
 #include <deque>
 #include <functional>
 #include <future>
@@ -20,8 +21,11 @@ struct SubjectWork {
     MarkerTrial staticTrial;
     std::deque<MarkerTrial> trials;  // stable addresses
     std::string error;
-    bool interrupted = false;   ///< stopped by RunOptions::stop; nothing of it kept
-    bool outputFailed = false;  ///< `error` is the output file's: the run cannot go on
+    bool interrupted = false;  ///< stopped by RunOptions::stop; nothing of it kept
+    /// `error` is the output file's: the run cannot go on. Atomic: a call
+    /// made on the run's thread (SubjectOutput::onRunThread) may set it while
+    /// the worker that computed the subject returns.
+    std::atomic<bool> outputFailed{false};
     long frames = 0;
 };
 
@@ -42,6 +46,9 @@ struct SubjectOutput {
     /// thread: subjects taking turns on the file's lock moved HDF5's state
     /// between the cores with each turn (docs/data-path.md, "Sixth pass").
     std::function<void(std::function<void()> call, bool wait, bool urgent)> onRunThread;
+    /// Set, with onRunThread, by a call there that fails on the output file,
+    /// so that the run stops at once as when the worker fails on it.
+    std::atomic<bool>* outputFailed = nullptr;
 };
 
 class MappedFile;
@@ -60,7 +67,8 @@ struct TrialOpenedAhead {
 /// instead of beside the blocks, where it took a core from them. nullptr
 /// when there is no core to spare, no trial, or the trial is not a large
 /// file read in place (a small one is hashed in less time than a thread
-/// takes to start). Nothing here throws: computeSubject() reports what
+/// takes to start). Dropped unused, its digest's future waits for the hash
+/// to end (tens of ms). Nothing here throws: computeSubject() reports what
 /// cannot be opened.
 std::unique_ptr<TrialOpenedAhead> openTrialAhead(const Setup& setup, const SubjectSpec& spec,
                                                  int threads);
