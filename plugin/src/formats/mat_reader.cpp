@@ -203,34 +203,44 @@ void storeMarkerFrames(const double* x, const double* y, const double* z, Eigen:
         storeMarkerSample(x[f], y[f], z[f], scale, out[3 * f], out[3 * f + 1], out[3 * f + 2]);
 }
 
-// The data of a marker variable (N x 3, column-major) in metres into
-// `positions_m` (3 x N), NaN samples made whole. An uncompressed variable is
-// read in pieces of frames (its x, y and z columns side by side) through one
-// small reused buffer, so reading a trial touches no fresh memory beyond the
-// positions themselves, each written once; a compressed one is inflated
-// once, whole.
+// An uncompressed marker variable (N x 3, column-major) in metres into
+// `positions_m` (3 x N), read in pieces of frames (its x, y and z columns
+// side by side) through one small reused buffer, so reading a trial touches
+// no fresh memory beyond the positions themselves, each written once.
+// readColumn(c, begin, count, into) reads `count` values of column c from
+// frame `begin`.
+template <class ReadColumn>
+void readMarkerInPieces(Eigen::Index n, double scale, Eigen::Matrix3Xd& positions_m,
+                        std::vector<double>& piece, ReadColumn readColumn) {
+    constexpr Eigen::Index kPiece = 1 << 13;  // 3 x 64 KB of doubles: stays in the cache
+    const Eigen::Index size = std::min(kPiece, n);
+    piece.resize(static_cast<size_t>(3 * size));
+    for (Eigen::Index begin = 0; begin < n; begin += kPiece) {
+        const Eigen::Index count = std::min(kPiece, n - begin);
+        for (Eigen::Index c = 0; c < 3; ++c) readColumn(c, begin, count, piece.data() + c * size);
+        storeMarkerFrames(piece.data(), piece.data() + size, piece.data() + 2 * size, begin, count,
+                          scale, positions_m);
+    }
+}
+
+// The data of a marker variable through matio, NaN samples made whole: in
+// pieces when uncompressed, a compressed one inflated once, whole.
 void readMarkerPositions(mat_t* mat, matvar_t& var, const std::string& path,
                          const std::string& name, Eigen::Index n, double scale,
                          Eigen::Matrix3Xd& positions_m, std::vector<double>& piece) {
-    constexpr Eigen::Index kPiece = 1 << 13;  // 3 x 64 KB of doubles: stays in the cache
     if (var.compression != MAT_COMPRESSION_NONE || var.rank != 2) {
         const std::vector<double> data = readMatioDoubles(mat, var, path, name);
         storeMarkerFrames(data.data(), data.data() + n, data.data() + 2 * n, 0, n, scale,
                           positions_m);
         return;
     }
-    const Eigen::Index size = std::min(kPiece, n);
-    piece.resize(static_cast<size_t>(3 * size));
-    for (Eigen::Index begin = 0; begin < n; begin += kPiece) {
-        const Eigen::Index count = std::min(kPiece, n - begin);
-        for (Eigen::Index c = 0; c < 3; ++c)
-            if (Mat_VarReadDataLinear(mat, &var, piece.data() + c * size,
-                                      static_cast<int>(c * n + begin), 1,
+    readMarkerInPieces(
+        n, scale, positions_m, piece,
+        [&](Eigen::Index c, Eigen::Index begin, Eigen::Index count, double* into) {
+            if (Mat_VarReadDataLinear(mat, &var, into, static_cast<int>(c * n + begin), 1,
                                       static_cast<int>(count)) != 0)
                 throw Error({path, 0, name, -1}, "cannot read the variable's data");
-        storeMarkerFrames(piece.data(), piece.data() + size, piece.data() + 2 * size, begin, count,
-                          scale, positions_m);
-    }
+        });
 }
 
 bool isIgnoredName(const std::string& name) {
@@ -383,7 +393,7 @@ class MemoryVariables final : public V5Variables {
             if (var.name.empty() || isIgnoredName(var.name)) continue;
             if (!seen.insert(var.name).second) return nullptr;
             const bool plain =
-                var.arrayClass == mxCHAR_CLASS ? isPlainText(file, var) : isPlainDoubles(var);
+                var.arrayClass == mxCHAR ? isPlainText(file, var) : isPlainDoubles(var);
             if (!plain) return nullptr;
         }
         return std::unique_ptr<MemoryVariables>(new MemoryVariables(file, std::move(*listed)));
@@ -419,7 +429,6 @@ class MemoryVariables final : public V5Variables {
     // themselves, each written once.
     void readMarkers(const std::vector<std::string>& names, Eigen::Index n, double scale,
                      int threads, std::vector<Eigen::Matrix3Xd>& positions) override {
-        constexpr Eigen::Index kPiece = 1 << 13;  // 3 x 64 KB of doubles: stays in the cache
         threads = findReadThreads(true, n, names.size(), threads);
         runOnThreads(threads, [&](int t) {
             std::vector<double> piece;
@@ -432,17 +441,13 @@ class MemoryVariables final : public V5Variables {
                     storeMarkerFrames(x, x + n, x + 2 * n, 0, n, scale, positions[k]);
                     continue;
                 }
-                const Eigen::Index size = std::min(kPiece, n);
-                piece.resize(static_cast<size_t>(3 * size));
-                for (Eigen::Index begin = 0; begin < n; begin += kPiece) {
-                    const Eigen::Index count = std::min(kPiece, n - begin);
-                    for (Eigen::Index c = 0; c < 3; ++c)
+                readMarkerInPieces(
+                    n, scale, positions[k], piece,
+                    [&](Eigen::Index c, Eigen::Index begin, Eigen::Index count, double* into) {
                         file_.readAt(
-                            piece.data() + c * size, static_cast<size_t>(count) * sizeof(double),
+                            into, static_cast<size_t>(count) * sizeof(double),
                             xAt + static_cast<std::uint64_t>(c * n + begin) * sizeof(double));
-                    storeMarkerFrames(piece.data(), piece.data() + size, piece.data() + 2 * size,
-                                      begin, count, scale, positions[k]);
-                }
+                    });
             }
         });
     }
@@ -457,7 +462,7 @@ class MemoryVariables final : public V5Variables {
     static bool isPlainDoubles(const MatV5Variable& var) {
         std::uint64_t count = 1;
         for (std::uint64_t d : var.dims) count *= d;
-        return var.arrayClass == mxDOUBLE_CLASS && !var.isComplex && var.dims.size() == 2 &&
+        return var.arrayClass == mxDOUBLE && !var.isComplex && var.dims.size() == 2 &&
                var.real.type == miDOUBLE && var.real.bytes == 8 * count &&
                var.real.dataAt % alignof(double) == 0;
     }

@@ -36,16 +36,6 @@
 namespace jointkin {
 namespace {
 
-// Array classes (table 1-3) and the complex flag of the array flags.
-constexpr std::uint32_t mxCELL = 1;
-constexpr std::uint32_t mxSTRUCT = 2;
-constexpr std::uint32_t mxCHAR = 4;
-constexpr std::uint32_t mxSPARSE = 5;
-constexpr std::uint32_t mxDOUBLE = 6;
-constexpr std::uint32_t mxUINT64 = 15;
-constexpr std::uint32_t mxOPAQUE = 17;
-constexpr std::uint32_t kComplexFlag = 0x0800;
-
 // matio's compressed reader keeps at most 13 dimensions in its tag buffer
 // and loses its place in the stream beyond that.
 constexpr std::uint64_t kMaxRank = 13;

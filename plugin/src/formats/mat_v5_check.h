@@ -32,6 +32,18 @@ constexpr std::uint32_t miUTF8 = 16;
 constexpr std::uint32_t miUTF16 = 17;
 constexpr std::uint32_t miUTF32 = 18;
 
+// Array classes (table 1-3; matio_classes has the same numbers) and the
+// flags of the array flags sub-element.
+constexpr std::uint32_t mxCELL = 1;
+constexpr std::uint32_t mxSTRUCT = 2;
+constexpr std::uint32_t mxCHAR = 4;
+constexpr std::uint32_t mxSPARSE = 5;
+constexpr std::uint32_t mxDOUBLE = 6;
+constexpr std::uint32_t mxUINT64 = 15;
+constexpr std::uint32_t mxOPAQUE = 17;
+constexpr std::uint32_t kComplexFlag = 0x0800;
+constexpr std::uint32_t kLogicalFlag = 0x0200;
+
 /// Which MAT-file format a header announces.
 enum class MatFileFormat {
     V5,   ///< Level 5 (MATLAB v5 to v7, optionally zlib-compressed)

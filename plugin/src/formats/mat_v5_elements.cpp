@@ -13,9 +13,6 @@ namespace jointkin {
 namespace {
 
 constexpr std::uint64_t kHeaderBytes = 128;
-constexpr std::uint32_t kComplexFlag = 0x0800;
-constexpr std::uint32_t kLogicalFlag = 0x0200;
-constexpr std::uint32_t mxUINT64_CLASS = 15;
 
 std::uint32_t read32(const unsigned char* at) {
     std::uint32_t v;
@@ -80,8 +77,7 @@ std::optional<std::vector<MatV5Variable>> listMatV5Variables(const unsigned char
         var.name.assign(reinterpret_cast<const char*>(file + name->dataAt), name->bytes);
         var.name.resize(std::strlen(var.name.c_str()));
         const bool hasValues =
-            var.arrayClass == mxCHAR_CLASS ||
-            (var.arrayClass >= mxDOUBLE_CLASS && var.arrayClass <= mxUINT64_CLASS);
+            var.arrayClass == mxCHAR || (var.arrayClass >= mxDOUBLE && var.arrayClass <= mxUINT64);
         if (hasValues) {
             const std::optional<MatElement> real = readSub(file, name->nextAt, end);
             if (!real) return std::nullopt;

@@ -22,16 +22,11 @@ struct MatElement {
     std::uint64_t dataAt = 0, bytes = 0, nextAt = 0;
 };
 
-/// Array classes (MAT-File Format, table 1-3); matio's matio_classes has the
-/// same numbers.
-constexpr std::uint32_t mxCHAR_CLASS = 4;
-constexpr std::uint32_t mxDOUBLE_CLASS = 6;
-
 /// A top-level array variable: what its array flags, dimensions and name say,
 /// and, for a numeric or char array, the element of its real part.
 struct MatV5Variable {
-    std::string name;  ///< up to its first NUL, as matio keeps it
-    std::uint32_t arrayClass = 0;
+    std::string name;              ///< up to its first NUL, as matio keeps it
+    std::uint32_t arrayClass = 0;  ///< mxDOUBLE, mxCHAR, ... (mat_v5_check.h)
     bool isComplex = false;
     bool isLogical = false;
     std::vector<std::uint64_t> dims;
