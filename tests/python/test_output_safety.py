@@ -196,6 +196,27 @@ def check_full_disk(cli, case, big, work):
         expect_refused(cli, big, big.args(out), "KiB are free", "disk full before the run", mounted)
         if digest(out) != kept:
             fail("disk full before the run: the earlier output changed")
+        os.remove(os.path.join(mounted, "filler"))
+        # A batch of many subjects that fills the disk partway: with two
+        # cores the subjects' HDF5 calls (a finish, its flush) fail on the
+        # run's thread, and must end the run as a failure of the worker does.
+        batch = os.path.join(case.folder, "batch_full.xml")
+        subjects = "".join('  <Subject id="s%02d">\n    <Static path="%s"/>\n'
+                           '    <Trial path="%s" name="jump"/>\n  </Subject>\n'
+                           % (k, case.static, case.trial) for k in range(60))
+        with open(batch, "w") as f:
+            f.write('<JointkinSetup>\n  <JointkinModel file="%s"/>\n  <Output path="%s"/>\n%s'
+                    '</JointkinSetup>\n' % (case.model, out, subjects))
+        fill(mounted, 2 << 20)  # room to start (the run wants about 1 MiB), not for 60 subjects
+        for jobs in ("1", "2"):
+            result = expect_refused(cli, case, [batch, "--quiet", "--poses", "--jobs", jobs],
+                                    "could not write the result file",
+                                    "disk full during a batch, --jobs " + jobs, mounted)
+            if digest(out) != kept:
+                fail("disk full during a batch: the earlier output changed")
+            if result.returncode == 139 or "Segmentation" in result.stderr:
+                fail("disk full during a batch: the run crashed")
+        os.remove(batch)
         print("  full disk: the earlier output is byte for byte the same")
 
 
