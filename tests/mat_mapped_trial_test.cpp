@@ -163,7 +163,10 @@ TEST(MappedMatTrial, EverySampleEqualsTheImportedTrialBitForBit) {
     EXPECT_NE(b.findMarker("EXTRA"), -1);
     EXPECT_EQ(a.time_s, b.time_s);
     EXPECT_FALSE(a.time_s.isInPlace());
-    EXPECT_TRUE(b.time_s.isInPlace());  // not copied: the file's own doubles
+    // A small file is read into a pooled buffer, which goes back to the pool
+    // after its trial: its times are its own (a mapped file's are read in
+    // place: ALargeFilesMarkersAndDigestAreReadNotMapped).
+    EXPECT_FALSE(b.time_s.isInPlace());
     EXPECT_EQ(a.fileUnit, LengthUnit::Millimetre);
     EXPECT_EQ(a.fileUnit, b.fileUnit);
     EXPECT_EQ(a.unitSource, b.unitSource);
@@ -387,8 +390,8 @@ TEST(MappedMatTrial, ALargeFilesMarkersTheModelDoesNotUseAreNotRead) {
 
 TEST(MappedMatTrial, AFailureInABlockOrInTheSinkStopsEveryWorkerAndIsRethrown) {
     // On 2 and 3 threads, blocks of 1500 frames: the sink's own exception at
-    // its 6th block, and a worker's read error (the file cut to 240 kB under
-    // it), come out of the stream; the blocks handed on before are whole and
+    // its 6th block, and a worker's read error (the file cut short under it,
+    // in block 20), come out of the stream; the blocks handed on before are
     // in frame order.
     const std::string dir = test::makeTestDir();
     const Model model = readModelFile(test::sourcePath("models/knee_right.xml"));
@@ -414,12 +417,28 @@ TEST(MappedMatTrial, AFailureInABlockOrInTheSinkStopsEveryWorkerAndIsRethrown) {
         EXPECT_EQ(seen.size(), 5u);
         EXPECT_TRUE(inOrder());
         seen.clear();
-        ASSERT_EQ(::truncate(fx.path.c_str(), 30000 * 8), 0);
+        // Cut inside the z column of the last marker the model uses, at
+        // frame 30,000: EXTRA (unused) follows it in the file, and its array
+        // element starts 48 bytes before its name (tag, flags, dimensions,
+        // the name's tag). Blocks 0-19 can be read, block 20 cannot.
+        const auto n = static_cast<std::uintmax_t>(trial->frameCount());
+        const std::string bytes = test::readTextFile(fx.path);
+        const std::size_t name = bytes.find(std::string("EXTRA\0\0\0", 8));
+        ASSERT_NE(name, std::string::npos);
+        const std::uintmax_t extraAt = name - 48;
+        std::uint32_t tag[2];
+        std::memcpy(tag, bytes.data() + extraAt, 8);
+        ASSERT_EQ(tag[0], 14u);  // miMATRIX
+        ASSERT_EQ(tag[1], 56 + 24 * n);
+        ASSERT_EQ(::truncate(fx.path.c_str(), static_cast<off_t>(extraAt - (n - 30000) * 8)), 0);
         EXPECT_THROW(
             streamTrialKinematics(model, calibration, *trial, StreamOptions{1500, threads},
                                   [&](const KinematicsBlock& b) { seen.push_back(b.begin); }),
             Error);
-        EXPECT_LT(seen.size(), 20u);
+        // Before block 20 fails, the earlier ones come through (each thread
+        // has at most three in flight: two buffers and the block it reads).
+        EXPECT_LE(seen.size(), 20u);
+        EXPECT_GE(seen.size(), 20u - 3 * static_cast<unsigned>(threads));
         EXPECT_TRUE(inOrder());
     }
 }
@@ -456,24 +475,23 @@ TEST(MappedMatTrial, ASmallFileIsReadIntoABufferTheNextFileReuses) {
     EXPECT_FALSE(file->isMapped());
     EXPECT_EQ(file->calcDigest(Checksum::Xxh3), calcFileDigest(a.path, Checksum::Xxh3));
     const unsigned char* bytes = file->data();
-    const std::unique_ptr<MappedMatTrial> trialA = MappedMatTrial::open(a.path, a.spec, file);
+    std::unique_ptr<MappedMatTrial> trialA = MappedMatTrial::open(a.path, a.spec, file);
     ASSERT_NE(trialA, nullptr);
     EXPECT_GE(expectSameSamples(importTrial(a.path, a.spec, nullptr).trial, *trialA), 1);
-    // While trial A's markers (and its time column) hold the buffer, the
-    // next file gets another.
+    // While trial A's markers hold the buffer, the next file gets another.
     std::shared_ptr<const MappedFile> other = MappedMatTrial::mapFile(b.path, b.spec);
     EXPECT_NE(other->data(), bytes);
     const unsigned char* otherBytes = other->data();
     other.reset();
     MarkerTrial kept = trialA->releaseTrial();
     file.reset();
-    EXPECT_TRUE(kept.time_s.isInPlace());  // still holds A's buffer
+    EXPECT_FALSE(kept.time_s.isInPlace());  // the trial kept for the report holds no buffer
     std::shared_ptr<const MappedFile> stillOther = MappedMatTrial::mapFile(b.path, b.spec);
-    EXPECT_EQ(stillOther->data(), otherBytes);  // B's buffer, reused
+    EXPECT_EQ(stillOther->data(), otherBytes);  // B's buffer, reused: A's is still trial A's
     stillOther.reset();
-    kept = MarkerTrial();
-    // A's buffer is free again (B's too): the next file reads into one of
-    // them, and B's bytes are B's whatever the buffer held before.
+    trialA.reset();
+    // A's buffer is free again with trial A gone (B's too): the next file
+    // reads into one of them, and B's bytes are B's whatever it held before.
     const std::shared_ptr<const MappedFile> again = MappedMatTrial::mapFile(b.path, b.spec);
     EXPECT_TRUE(again->data() == bytes || again->data() == otherBytes);
     EXPECT_EQ(again->calcDigest(Checksum::Xxh3), calcFileDigest(b.path, Checksum::Xxh3));

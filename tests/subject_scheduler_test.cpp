@@ -4,6 +4,8 @@
 
 #include <atomic>
 #include <chrono>
+#include <future>
+#include <memory>
 #include <mutex>
 #include <stdexcept>
 #include <thread>
@@ -16,8 +18,8 @@ namespace {
 using jointkin::SubjectScheduler;
 using jointkin::SubjectWork;
 
-// Every task a subject posts, waiting or not, has run on the caller's thread
-// when takeNext() hands over that subject; none runs on a worker.
+// Every task a subject posts has run on the caller's thread when takeNext()
+// hands over that subject; none runs on a worker.
 TEST(SubjectScheduler, ASubjectsCallsRunOnTheCallersThreadBeforeItIsTaken) {
     constexpr std::size_t kSubjects = 40;
     const std::thread::id caller = std::this_thread::get_id();
@@ -29,12 +31,10 @@ TEST(SubjectScheduler, ASubjectsCallsRunOnTheCallersThreadBeforeItIsTaken) {
     SubjectScheduler scheduler(kSubjects, 3, [&](std::size_t k) {
         { std::lock_guard<std::mutex> wait(started); }
         for (int c = 0; c < 3; ++c)
-            self->runOnCaller(
-                [&, k] {
-                    if (std::this_thread::get_id() != caller) ++elsewhere;
-                    ++calls[k];
-                },
-                c == 1, c == 0);
+            self->runOnCaller([&, k] {
+                if (std::this_thread::get_id() != caller) ++elsewhere;
+                ++calls[k];
+            });
         auto work = std::make_unique<SubjectWork>();
         work->frames = static_cast<long>(k);
         return work;
@@ -50,16 +50,25 @@ TEST(SubjectScheduler, ASubjectsCallsRunOnTheCallersThreadBeforeItIsTaken) {
     EXPECT_EQ(elsewhere.load(), 0);
 }
 
-// A waiting call's exception comes back to the worker that posted it.
-TEST(SubjectScheduler, AWaitingCallRethrowsInTheWorker) {
+// A worker that needs a task's result waits on a promise the task keeps (as
+// a subject waits for its trial's datasets), and a failure comes back that
+// way; the tasks of one worker run in the order posted.
+TEST(SubjectScheduler, AWorkerWaitsForItsTaskThroughAPromise) {
+    std::vector<std::vector<int>> order(2);  // written only on the caller's thread
     SubjectScheduler* self = nullptr;
     std::mutex started;
     started.lock();
     SubjectScheduler scheduler(2, 2, [&](std::size_t k) {
         { std::lock_guard<std::mutex> wait(started); }
         auto work = std::make_unique<SubjectWork>();
+        auto done = std::make_shared<std::promise<void>>();
+        for (int c = 1; c <= 3; ++c) self->runOnCaller([&order, k, c] { order[k].push_back(c); });
+        self->runOnCaller([k, done] {
+            done->set_exception(
+                std::make_exception_ptr(std::runtime_error("call " + std::to_string(k))));
+        });
         try {
-            self->runOnCaller([k] { throw std::runtime_error("call " + std::to_string(k)); }, true);
+            done->get_future().get();
         } catch (const std::runtime_error& e) {
             work->error = e.what();
         }
@@ -70,32 +79,9 @@ TEST(SubjectScheduler, AWaitingCallRethrowsInTheWorker) {
     for (int taken = 0; taken < 2; ++taken) {
         auto [k, work] = scheduler.takeNext();
         EXPECT_EQ(work->error, "call " + std::to_string(k));
+        EXPECT_EQ(order[k], (std::vector<int>{1, 2, 3})) << "subject " << k;
         scheduler.release();
     }
-}
-
-// An urgent call (one a worker will wait for) runs before the calls posted
-// ahead of it that are not.
-TEST(SubjectScheduler, AnUrgentCallRunsBeforeTheOthers) {
-    std::vector<int> order;
-    SubjectScheduler* self = nullptr;
-    std::mutex started;
-    std::atomic<bool> posted{false};
-    started.lock();
-    SubjectScheduler scheduler(1, 1, [&](std::size_t) {
-        { std::lock_guard<std::mutex> wait(started); }
-        self->runOnCaller([&] { order.push_back(1); }, false);
-        self->runOnCaller([&] { order.push_back(2); }, false);
-        self->runOnCaller([&] { order.push_back(3); }, false, true);
-        posted = true;
-        return std::make_unique<SubjectWork>();
-    });
-    self = &scheduler;
-    started.unlock();
-    while (!posted) std::this_thread::yield();  // all three wait before the caller takes any
-    scheduler.takeNext();
-    scheduler.release();
-    EXPECT_EQ(order, (std::vector<int>{3, 1, 2}));
 }
 
 // A caller that stops taking results (an error of its own) still runs the
@@ -111,7 +97,12 @@ TEST(SubjectScheduler, ACallerThatStopsTakingStillRunsTheWorkersCalls) {
             ++begun;
             { std::lock_guard<std::mutex> wait(started); }
             std::this_thread::sleep_for(std::chrono::milliseconds(20));
-            self->runOnCaller([&] { ++ran; }, true);
+            auto done = std::make_shared<std::promise<void>>();
+            self->runOnCaller([&ran, done] {
+                ++ran;
+                done->set_value();
+            });
+            done->get_future().get();  // a worker waiting for its task
             return std::make_unique<SubjectWork>();
         });
         self = &scheduler;

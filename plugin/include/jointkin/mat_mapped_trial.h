@@ -30,6 +30,9 @@ namespace jointkin {
 /// into memory it had touched before (docs/data-path.md).
 class MappedFile {
   public:
+    /// Files under this size are read into a buffer; larger ones are mapped.
+    static constexpr size_t kReadWholeBytes = 8 << 20;
+
     /// `path` open, or nullptr when it cannot be (not a regular file, empty,
     /// mmap refused, or a read failed: the reader then reports it).
     static std::shared_ptr<const MappedFile> open(const std::string& path);

@@ -35,8 +35,6 @@ namespace {
 
 constexpr std::uint64_t kHeaderBytes = 128;
 
-/// Files under this size are read into a reused buffer, not mapped.
-constexpr size_t kReadWholeBytes = 8 << 20;
 /// Buffers kept for the next files: one per subject in flight is enough.
 constexpr size_t kPooledBuffers = 4;
 
@@ -177,9 +175,11 @@ std::unique_ptr<MappedMatTrial> MappedMatTrial::open(const std::string& path,
     mapped->serial_ = ++serials;
     options.rate_hz = spec.rate_hz;
     options.rateWhere = spec.rateWhere;
-    // `time` read in place too, when it is stored as plain doubles.
+    // `time` read in place too, when it is stored as plain doubles in a
+    // mapped file. A small file's buffer goes back to the pool for the next
+    // file once its trial is done: its times are read out of it.
     TimeColumn time;
-    if (const auto it = variables.find("time"); it != variables.end() &&
+    if (const auto it = variables.find("time"); mapping->isMapped() && it != variables.end() &&
                                                 it->second->real.type == miDOUBLE &&
                                                 it->second->real.dataAt % alignof(double) == 0)
         time =
@@ -211,23 +211,29 @@ std::pair<const double*, long> MappedMatTrial::stageFrames(int marker, long begi
     // Per thread, for each marker the kernel asks for, the window of frames
     // last read: the tiles of a block then come from one read per column.
     // Markers the model never asks for are never read.
+    // A marker's window is made when it is first asked for, so a thread
+    // touches no memory for markers the model never uses.
     struct Stage {
         long serial = 0, capacity = 0;  // frames a marker's window can hold
         std::vector<long> begin, count;
-        std::vector<double> values;  // [marker][x, y, z][capacity]
+        std::vector<std::vector<double>> values;  // [marker]: [x, y, z][capacity]
     };
     thread_local Stage stage;
     const long n = frameCount();
     const size_t markers = xAt_.size();
     if (stage.serial != serial_ || count > stage.capacity) {
+        const long capacity = std::max(count, kStageFrames);
+        if (capacity != stage.capacity) stage.values.clear();  // windows of another size
         stage.serial = serial_;
-        stage.capacity = std::max(count, kStageFrames);
+        stage.capacity = capacity;
         stage.begin.assign(markers, -1);
         stage.count.assign(markers, 0);
-        stage.values.resize(markers * 3 * static_cast<size_t>(stage.capacity));
+        stage.values.resize(markers);
     }
     const auto m = static_cast<size_t>(marker);
-    double* values = stage.values.data() + 3 * m * static_cast<size_t>(stage.capacity);
+    std::vector<double>& window = stage.values[m];
+    if (window.empty()) window.resize(3 * static_cast<size_t>(stage.capacity));
+    double* values = window.data();
     if (stage.begin[m] < 0 || begin < stage.begin[m] ||
         begin + count > stage.begin[m] + stage.count[m]) {
         stage.begin[m] = -1;  // until its values are read

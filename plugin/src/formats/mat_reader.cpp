@@ -503,10 +503,10 @@ MarkerTrial readMatTrial(const std::string& path, const TrialReadOptions& option
     // A large file is read as before, through the stream and matio: a file
     // cut short while it is read is then an Error, where its mapping would
     // raise SIGBUS.
-    checkInputFile(path, InputKind::Trial);
-    std::shared_ptr<const MappedFile> file = MappedFile::open(path);
-    if (file && file->isMapped()) file.reset();
-    if (!file) {  // large, empty or unreadable: the check and matio say why
+    const std::uint64_t size = checkInputFile(path, InputKind::Trial);
+    const std::shared_ptr<const MappedFile> file =
+        size < MappedFile::kReadWholeBytes ? MappedFile::open(path) : nullptr;
+    if (!file || file->isMapped()) {  // large, empty or unreadable: the check and matio say why
         if (checkMatFileLayout(path) == MatFileFormat::V73) return readMatV73Trial(path, options);
         return readMatV5Trial(path, options, true);
     }

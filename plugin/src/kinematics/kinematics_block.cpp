@@ -7,7 +7,6 @@
 #include "jointkin/kinematics_block.h"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <condition_variable>
 #include <exception>
@@ -386,7 +385,7 @@ void streamTrialKinematics(const Model& model, const Calibration& calibration,
         KinematicsBlock* block;
         bool* pending;  // its worker's flag for that buffer
     };
-    std::atomic<long> next{0};
+    long next = 0;  // the next block to compute, under `mutex`
     std::mutex mutex;
     std::condition_variable changed;
     std::map<long, Ready> ready;  // computed, not yet finished
@@ -404,7 +403,7 @@ void streamTrialKinematics(const Model& model, const Calibration& calibration,
         std::unique_lock<std::mutex> lock(mutex);
         for (;;) {
             changed.wait(lock, [&] { return failed || !pending[0] || !pending[1]; });
-            const long b = next.fetch_add(1);
+            const long b = next++;
             if (failed || b >= blocks) break;
             const int k = pending[0] ? 1 : 0;
             lock.unlock();

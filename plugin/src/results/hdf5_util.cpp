@@ -125,6 +125,21 @@ Handle makeWholeDatasetDcpl(size_t bytes) {
     return dcpl;
 }
 
+// Creation properties of an uncompressed per-frame dataset: contiguous, its
+// whole space allocated now and never filled (every row is written once).
+// The same for every such dataset, so made once, like getGcpl().
+hid_t getDirectDcpl() {
+    static const hid_t dcpl = [] {
+        const hid_t id = H5Pcreate(H5P_DATASET_CREATE);
+        H5Pset_obj_track_times(id, 0);
+        H5Pset_layout(id, H5D_CONTIGUOUS);
+        H5Pset_alloc_time(id, H5D_ALLOC_TIME_EARLY);
+        H5Pset_fill_time(id, H5D_FILL_TIME_NEVER);
+        return id;
+    }();
+    return dcpl;
+}
+
 // File access of the writer: a metadata cache of a fixed kMetadataCacheBytes.
 // A run flushes the file after every subject (the status "ok" must follow
 // its data to disk), and HDF5 1.10's flush walks every entry in the cache,
@@ -235,8 +250,17 @@ void writeDoubles(const Location& at, const std::string& name, const std::vector
     if (dataset) *dataset = std::move(set);
 }
 
+int findDirectDescriptor(hid_t file) {
+    const Handle access(H5Fget_access_plist(file), H5Pclose);
+    void* handle = nullptr;
+    if (access.get() < 0 || H5Pget_driver(access.get()) != H5FD_SEC2 ||
+        H5Fget_vfd_handle(file, H5P_DEFAULT, &handle) < 0 || handle == nullptr)
+        return -1;
+    return *static_cast<int*>(handle);
+}
+
 RowWriter::RowWriter(const Location& at, const std::string& name, hid_t type,
-                     const std::vector<hsize_t>& dims, hsize_t chunkRows, int gzip)
+                     const std::vector<hsize_t>& dims, hsize_t chunkRows, int gzip, int directFd)
     : at_(at), name_(name), dims_(dims) {
     static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__,
                   "rows are written as the file stores them: little-endian");
@@ -244,45 +268,34 @@ RowWriter::RowWriter(const Location& at, const std::string& name, hid_t type,
     memoryType_ = isDouble ? H5T_NATIVE_DOUBLE : H5T_NATIVE_UCHAR;
     rowBytes_ = isDouble ? sizeof(double) : 1;
     for (size_t d = 1; d < dims.size(); ++d) rowBytes_ *= dims[d];
-    chunkRows_ = std::max<hsize_t>(1, std::min(chunkRows, dims[0]));
-    std::vector<hsize_t> chunk = dims;
-    chunk[0] = chunkRows_;
     Handle space = makeSpace(dims);
-    Handle dcpl = makeDcpl();
-    checkId(dcpl.get(), at, name, "cannot create properties");
     const bool direct = gzip == 0 && dims[0] > 0;
-    if (direct) {
-        // Its whole space now, never filled: every row is written once.
-        check(H5Pset_layout(dcpl.get(), H5D_CONTIGUOUS), at, name, "cannot set the layout");
-        check(H5Pset_alloc_time(dcpl.get(), H5D_ALLOC_TIME_EARLY), at, name,
-              "cannot set the allocation time");
-        check(H5Pset_fill_time(dcpl.get(), H5D_FILL_TIME_NEVER), at, name,
-              "cannot set the fill time");
-    } else if (dims[0] > 0) {
-        check(H5Pset_chunk(dcpl.get(), static_cast<int>(chunk.size()), chunk.data()), at, name,
+    Handle chunked;  // a compressed (or empty) dataset's own creation properties
+    if (!direct) {
+        chunked = makeDcpl();
+        checkId(chunked.get(), at, name, "cannot create properties");
+    }
+    if (!direct && dims[0] > 0) {
+        std::vector<hsize_t> chunk = dims;
+        chunk[0] = std::max<hsize_t>(1, std::min(chunkRows, dims[0]));
+        check(H5Pset_chunk(chunked.get(), static_cast<int>(chunk.size()), chunk.data()), at, name,
               "cannot set chunks");
-        check(H5Pset_shuffle(dcpl.get()), at, name, "cannot set the shuffle filter");
-        check(H5Pset_deflate(dcpl.get(), static_cast<unsigned>(gzip)), at, name,
+        check(H5Pset_shuffle(chunked.get()), at, name, "cannot set the shuffle filter");
+        check(H5Pset_deflate(chunked.get(), static_cast<unsigned>(gzip)), at, name,
               "cannot set deflate");
     }
     set_ = Handle(checkId(H5Dcreate2(at.id, name.c_str(), type, space.get(), H5P_DEFAULT,
-                                     dcpl.get(), H5P_DEFAULT),
+                                     direct ? getDirectDcpl() : chunked.get(), H5P_DEFAULT),
                           at, name, "cannot create dataset"),
                   H5Dclose);
-    if (direct) {
+    // With a driver other than sec2 (directFd -1) the rows go through HDF5
+    // (write() below).
+    if (direct && directFd >= 0) {
         const haddr_t offset = H5Dget_offset(set_.get());
-        const Handle file(H5Iget_file_id(set_.get()), H5Fclose);
-        const Handle access(file.get() < 0 ? -1 : H5Fget_access_plist(file.get()), H5Pclose);
-        void* handle = nullptr;
-        if (offset == HADDR_UNDEF || file.get() < 0 || access.get() < 0)
+        if (offset == HADDR_UNDEF)
             throwError(at.file, at.path + "/" + name, "cannot find where the dataset's values go");
-        // The descriptor is the sec2 driver's (createFile's); with another
-        // driver the rows would go through HDF5 (write() below).
-        if (H5Pget_driver(access.get()) == H5FD_SEC2 &&
-            H5Fget_vfd_handle(file.get(), H5P_DEFAULT, &handle) >= 0 && handle != nullptr) {
-            offset_ = offset;
-            fd_ = *static_cast<int*>(handle);
-        }
+        offset_ = offset;
+        fd_ = directFd;
     }
 }
 

@@ -78,10 +78,13 @@ class RowWriter {
   public:
     RowWriter() = default;
     /// Creates `name` in `at`. `type` is H5T_IEEE_F64LE or H5T_STD_U8LE.
+    /// `directFd`: findDirectDescriptor() of the file, found once per file
+    /// (-1: every row is written through HDF5).
     RowWriter(const Location& at, const std::string& name, hid_t type,
-              const std::vector<hsize_t>& dims, hsize_t chunkRows, int gzip);
-    /// Writes rows [row, row + rows) from `data` (row-major, native type):
-    /// `row` must start a chunk and `rows` fill it (or end the dataset).
+              const std::vector<hsize_t>& dims, hsize_t chunkRows, int gzip, int directFd);
+    /// Writes rows [row, row + rows) from `data` (row-major, native type).
+    /// Compressed, `row` should start a chunk and `rows` fill it (or end the
+    /// dataset), or HDF5 reads the chunk back to merge them.
     /// An uncompressed dataset is contiguous, its space allocated when it is
     /// created, and its rows go straight to the file with pwrite: no HDF5
     /// call, so no lock is needed (isLockFree()). A compressed one goes
@@ -96,11 +99,14 @@ class RowWriter {
     Handle set_;
     hid_t memoryType_ = -1;
     std::vector<hsize_t> dims_;
-    hsize_t chunkRows_ = 0;
     std::size_t rowBytes_ = 0;
     int fd_ = -1;               // the file's descriptor, for a contiguous dataset
     std::uint64_t offset_ = 0;  // where its values start in the file
 };
+
+/// The descriptor of `file` when HDF5 writes it with its sec2 driver (as
+/// createFile() makes it), for RowWriter to write rows beside HDF5; else -1.
+int findDirectDescriptor(hid_t file);
 
 /// Writes a uint8 dataset of length n, chunked and deflated when large.
 void writeBytes(const Location& at, const std::string& name, hsize_t n, const unsigned char* data,

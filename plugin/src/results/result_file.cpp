@@ -101,6 +101,7 @@ struct ResultFile::Impl {
     h5::Location models;
     h5::Handle modelsGroup;
     std::mutex mutex;
+    int directFd = -1;                  // h5::findDirectDescriptor() of the file, found once
     const Model* firstModel = nullptr;  // the file's first model, for writeSubject()
     InputFile firstModelSource;
     /// The subjects begun and not yet finished: their model and calibration.
@@ -216,9 +217,10 @@ TrialStreamImpl::TrialStreamImpl(ResultFile::Impl& file, const h5::Location& at,
     const auto n = static_cast<hsize_t>(frames);
     const auto chunk = static_cast<hsize_t>(blockFrames);
     const int gzip = file.options.gzip;
+    const int directFd = file.directFd;
     // Written a block at a time with the angles: one whole write of a long
     // trial's time (8 MB a million frames) held up the start of its kernel.
-    time_ = h5::RowWriter(at, "time", H5T_IEEE_F64LE, {n}, chunk, gzip);
+    time_ = h5::RowWriter(at, "time", H5T_IEEE_F64LE, {n}, chunk, gzip, directFd);
     h5::writeAttribute(time_.get(), at, "units", std::string("s"));
     h5::Handle keepSegments;
     const h5::Location segmentsAt = h5::makeChild(at, "segments", keepSegments);
@@ -228,18 +230,20 @@ TrialStreamImpl::TrialStreamImpl(ResultFile::Impl& file, const h5::Location& at,
         h5::Handle keep;
         const h5::Location seg = h5::makeChild(segmentsAt, model.segments[s].name, keep);
         if (poses_) {
-            segment.poses = h5::RowWriter(seg, "X_GcsAcs", H5T_IEEE_F64LE, {n, 4, 4}, chunk, gzip);
+            segment.poses =
+                h5::RowWriter(seg, "X_GcsAcs", H5T_IEEE_F64LE, {n, 4, 4}, chunk, gzip, directFd);
             h5::writeAttribute(segment.poses.get(), seg, "units", std::string("m"));
             h5::writeAttribute(segment.poses.get(), seg, "meaning",
                                std::string("anatomical frame in the lab per frame; the "
                                            "technical frame is X_GcsAcs * inv(X_LcsAcs)"));
         }
-        segment.flags = h5::RowWriter(seg, "flags", H5T_STD_U8LE, {n}, chunk, gzip);
+        segment.flags = h5::RowWriter(seg, "flags", H5T_STD_U8LE, {n}, chunk, gzip, directFd);
         h5::writeAttribute(segment.flags.get(), seg, "flag_bits", std::string(kSegmentFlagBits));
         // Only rules that fit a cluster have residuals; their static fit has one.
         segment.fitted = std::isfinite(calibration.segments[s].fitResidual_m);
         if (segment.fitted) {
-            segment.residual = h5::RowWriter(seg, "fit_residual", H5T_IEEE_F64LE, {n}, chunk, gzip);
+            segment.residual =
+                h5::RowWriter(seg, "fit_residual", H5T_IEEE_F64LE, {n}, chunk, gzip, directFd);
             h5::writeAttribute(segment.residual.get(), seg, "units", std::string("m"));
             h5::writeAttribute(segment.residual.get(), seg, "meaning",
                                std::string("RMS distance of the cluster markers from the fitted "
@@ -250,9 +254,9 @@ TrialStreamImpl::TrialStreamImpl(ResultFile::Impl& file, const h5::Location& at,
         h5::Handle keepLandmarks;
         const h5::Location landmarksAt = h5::makeChild(at, "landmarks", keepLandmarks);
         for (const CarriedLandmark& l : calibration.carriedLandmarks) {
-            h5::RowWriter& set =
-                landmarks_.emplace_back(landmarksAt, model.landmarks[l.landmark].name,
-                                        H5T_IEEE_F64LE, std::vector<hsize_t>{n, 3}, chunk, gzip);
+            h5::RowWriter& set = landmarks_.emplace_back(
+                landmarksAt, model.landmarks[l.landmark].name, H5T_IEEE_F64LE,
+                std::vector<hsize_t>{n, 3}, chunk, gzip, directFd);
             h5::writeAttribute(set.get(), landmarksAt, "units", std::string("m"));
             h5::writeAttribute(set.get(), landmarksAt, "carried_by",
                                model.segments[l.segment].name);
@@ -271,11 +275,11 @@ TrialStreamImpl::TrialStreamImpl(ResultFile::Impl& file, const h5::Location& at,
         const h5::Location joint = file.makeJointGroup(jointsAt, model, def, keep);
         for (const AngleSetDef& set : def.angleSets) {
             h5::RowWriter& writer = joints_[j].sets.emplace_back(
-                joint, set.name, H5T_IEEE_F64LE, std::vector<hsize_t>{n, 3}, chunk, gzip);
+                joint, set.name, H5T_IEEE_F64LE, std::vector<hsize_t>{n, 3}, chunk, gzip, directFd);
             file.writeAngleAttributes(writer.get(), joint, def, set);
         }
-        joints_[j].valid = h5::RowWriter(joint, "valid", H5T_STD_U8LE, {n}, chunk, gzip);
-        joints_[j].flags = h5::RowWriter(joint, "flags", H5T_STD_U8LE, {n}, chunk, gzip);
+        joints_[j].valid = h5::RowWriter(joint, "valid", H5T_STD_U8LE, {n}, chunk, gzip, directFd);
+        joints_[j].flags = h5::RowWriter(joint, "flags", H5T_STD_U8LE, {n}, chunk, gzip, directFd);
         file.writeValidAttributes(joints_[j].valid.get(), joints_[j].flags.get(), joint);
     }
 }
@@ -381,6 +385,7 @@ ResultFile::ResultFile(const std::string& path, const Model& model, const InputF
                        const ResultOptions& options)
     : impl_(std::make_unique<Impl>(path, options)) {
     const h5::Location root = impl_->file.getRoot();
+    impl_->directFd = h5::findDirectDescriptor(root.id);
     writeRootAttributes(root, toString(options.angleUnit));
 
     h5::Handle keep;

@@ -147,9 +147,8 @@ RunReport runSetupChecked(const Setup& setup, const std::string& commandLine,
             // run's thread (takeNext() below runs them) while the workers
             // compute; on one core the worker makes them.
             if (cores > 1)
-                output.onRunThread = [&scheduler](std::function<void()> call, bool wait,
-                                                  bool urgent) {
-                    scheduler.runOnCaller(std::move(call), wait, urgent);
+                output.onRunThread = [&scheduler](std::function<void()> call) {
+                    scheduler.runOnCaller(std::move(call));
                 };
             std::unique_ptr<SubjectWork> work = computeSubject(
                 setup, *todo[k], callbacks, jobs == 1, output, k == 0 ? std::move(ahead) : nullptr);

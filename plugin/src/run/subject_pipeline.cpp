@@ -96,8 +96,7 @@ class SubjectSink {
                 } catch (...) {
                     pending->done.set_exception(std::current_exception());
                 }
-            },
-            false, true);
+            });
         pending_ = pending;
         stream_ = std::make_unique<WaitingStream>(pending);
         return *stream_;
@@ -116,29 +115,25 @@ class SubjectSink {
         if (!pending_) return;
         const std::shared_ptr<PendingStream> pending = std::move(pending_);
         pending->begun.get();
-        output_.onRunThread([pending] { pending->stream.reset(); }, false, false);
+        output_.onRunThread([pending] { pending->stream.reset(); });
     }
 
     void finishSubject(const std::string& staticDigest, std::vector<std::string> trialDigests) {
         if (!output_.onRunThread) {
-            shared_->beginInFile();  // a subject without trials
             shared_->file->finishSubject(shared_->work->result.id, staticDigest, trialDigests);
             return;
         }
-        output_.onRunThread(
-            [s = shared_, staticDigest, digests = std::move(trialDigests)] {
-                try {
-                    s->beginInFile();
-                    s->file->finishSubject(s->work->result.id, staticDigest, digests);
-                } catch (const Error& e) {
-                    s->fail(e.what(), e.where().file == s->outputPath);
-                } catch (const std::exception& e) {
-                    s->fail(
-                        std::string("cannot finish the subject in the output file: ") + e.what(),
+        output_.onRunThread([s = shared_, staticDigest, digests = std::move(trialDigests)] {
+            try {
+                s->beginInFile();  // a subject without trials is begun here
+                s->file->finishSubject(s->work->result.id, staticDigest, digests);
+            } catch (const Error& e) {
+                s->fail(e.what(), e.where().file == s->outputPath);
+            } catch (const std::exception& e) {
+                s->fail(std::string("cannot finish the subject in the output file: ") + e.what(),
                         true);
-                }
-            },
-            false, false);
+            }
+        });
     }
 
     /// Removes what is in the file of the subject.
@@ -148,12 +143,10 @@ class SubjectSink {
             shared_->discardInFile();
             return;
         }
-        output_.onRunThread(
-            [s = shared_, pending = std::move(pending_)] {
-                if (pending) pending->stream.reset();
-                s->discardInFile();
-            },
-            false, false);
+        output_.onRunThread([s = shared_, pending = std::move(pending_)] {
+            if (pending) pending->stream.reset();
+            s->discardInFile();
+        });
     }
 
   private:
@@ -386,13 +379,8 @@ std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpe
             kept.sourceFile = done.sourceFile;
             kept.fileUnit = done.fileUnit;
             // A mapped file's time column stays where it is (its pages and
-            // the descriptor are all it holds). A file read into a pooled
-            // buffer gives the buffer back for the next trial: its times
-            // (a small file's) are copied out.
-            if (done.time_s.isInPlace() && !file->isMapped())
-                kept.time_s = done.time_s.toVector();
-            else
-                kept.time_s = std::move(done.time_s);
+            // the descriptor are all it holds).
+            kept.time_s = std::move(done.time_s);
             trial.markers = &kept;
             work->frames += static_cast<long>(kept.time_s.size());
         }

@@ -39,13 +39,13 @@ struct SubjectOutput {
     /// When set, every call of the subject to `file` (a subject begun, a
     /// trial begun and its datasets closed, the subject finished or removed)
     /// is made through this on the run's thread (SubjectScheduler::
-    /// runOnCaller: `urgent` for the calls the subject will wait for);
-    /// the blocks' rows are still written from the subject's thread. A
+    /// runOnCaller), without waiting; the blocks' rows are still written
+    /// from the subject's thread. A
     /// batch's HDF5 calls (about 1 ms a small subject) then overlap the
     /// computing of the next subjects, with --jobs 1 too, and stay on one
     /// thread: subjects taking turns on the file's lock moved HDF5's state
     /// between the cores with each turn (docs/data-path.md, "Sixth pass").
-    std::function<void(std::function<void()> call, bool wait, bool urgent)> onRunThread;
+    std::function<void(std::function<void()> call)> onRunThread;
     /// Set, with onRunThread, by a call there that fails on the output file,
     /// so that the run stops at once as when the worker fails on it.
     std::atomic<bool>* outputFailed = nullptr;

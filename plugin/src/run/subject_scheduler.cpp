@@ -1,8 +1,6 @@
 // The bounded worker pool of a run.
 #include "run/subject_scheduler.h"
 
-#include <future>
-
 namespace jointkin {
 
 SubjectScheduler::SubjectScheduler(std::size_t count, int jobs, Compute compute)
@@ -20,7 +18,7 @@ SubjectScheduler::~SubjectScheduler() {
     for (;;) {
         runTasks(lock);
         if (working_ == 0) break;
-        changed_.wait(lock, [&] { return working_ == 0 || !tasks_.empty() || !urgent_.empty(); });
+        changed_.wait(lock, [&] { return working_ == 0 || !tasks_.empty(); });
     }
     lock.unlock();
     for (std::thread& t : workers_) t.join();
@@ -48,12 +46,11 @@ void SubjectScheduler::work() {
 }
 
 void SubjectScheduler::runTasks(std::unique_lock<std::mutex>& lock) {
-    while (!urgent_.empty() || !tasks_.empty()) {
-        std::deque<std::function<void()>>& from = urgent_.empty() ? tasks_ : urgent_;
-        std::function<void()> task = std::move(from.front());
-        from.pop_front();
+    while (!tasks_.empty()) {
+        std::function<void()> task = std::move(tasks_.front());
+        tasks_.pop_front();
         lock.unlock();
-        task();  // a task that waits is wrapped to catch; one that does not catches itself
+        task();
         lock.lock();
     }
 }
@@ -63,35 +60,17 @@ std::pair<std::size_t, std::unique_ptr<SubjectWork>> SubjectScheduler::takeNext(
     for (;;) {
         runTasks(lock);
         if (!ready_.empty()) break;
-        changed_.wait(lock, [&] { return !ready_.empty() || !tasks_.empty() || !urgent_.empty(); });
+        changed_.wait(lock, [&] { return !ready_.empty() || !tasks_.empty(); });
     }
     std::pair<std::size_t, std::unique_ptr<SubjectWork>> item = std::move(ready_.front());
     ready_.pop_front();
     return item;
 }
 
-void SubjectScheduler::runOnCaller(std::function<void()> task, bool wait, bool urgent) {
-    if (!wait) {
-        std::lock_guard<std::mutex> lock(mutex_);
-        (urgent ? urgent_ : tasks_).push_back(std::move(task));
-        changed_.notify_all();
-        return;
-    }
-    auto done = std::make_shared<std::promise<void>>();
-    std::future<void> finished = done->get_future();
-    {
-        std::lock_guard<std::mutex> lock(mutex_);
-        (urgent ? urgent_ : tasks_).push_back([task = std::move(task), done] {
-            try {
-                task();
-                done->set_value();
-            } catch (...) {
-                done->set_exception(std::current_exception());
-            }
-        });
-        changed_.notify_all();
-    }
-    finished.get();
+void SubjectScheduler::runOnCaller(std::function<void()> task) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    tasks_.push_back(std::move(task));
+    changed_.notify_all();
 }
 
 void SubjectScheduler::release() {

@@ -45,13 +45,11 @@ class SubjectScheduler {
     void release();
 
     /// From a worker: runs `task` on the thread that calls takeNext(), in
-    /// the order posted (an `urgent` one, which a worker will wait for,
-    /// before the others), and with `wait` returns once it has run
-    /// (rethrowing what it threw). Without `wait` it returns at once, and
-    /// `task` must catch what it throws. The run writes HDF5 this way: its
-    /// calls then stay on one thread, and HDF5's state in one core's cache
-    /// (docs/data-path.md).
-    void runOnCaller(std::function<void()> task, bool wait, bool urgent = false);
+    /// the order posted, and returns at once; `task` must not throw (it
+    /// catches what it must report). A worker that needs a task's result
+    /// waits for it itself, e.g. on a promise the task keeps. The run writes
+    /// HDF5 this way: its calls then stay on one thread (docs/data-path.md).
+    void runOnCaller(std::function<void()> task);
 
   private:
     void work();
@@ -63,8 +61,8 @@ class SubjectScheduler {
     std::mutex mutex_;
     std::condition_variable changed_;
     std::deque<std::pair<std::size_t, std::unique_ptr<SubjectWork>>> ready_;
-    std::deque<std::function<void()>> tasks_, urgent_;  // for the caller's thread
-    int working_ = 0;                                   // worker threads not yet returned
+    std::deque<std::function<void()>> tasks_;  // for the caller's thread
+    int working_ = 0;                          // worker threads not yet returned
     std::size_t next_ = 0;
     int inFlight_ = 0;
     std::vector<std::thread> workers_;

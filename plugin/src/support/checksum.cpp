@@ -17,6 +17,7 @@
 
 #include "jointkin/error.h"
 #include "support/bulk_math.h"
+#include "support/file_io.h"
 #include "support/input_file.h"
 #include "support/xxh3_avx2.h"
 
@@ -65,16 +66,15 @@ void readFile(const std::string& path, Use use) {
 template <class Use>
 void readDescriptor(int fd, const std::string& path, Use use) {
     char buffer[1 << 17];
-    for (off_t at = 0;;) {
-        const ssize_t n = ::pread(fd, buffer, sizeof buffer, at);
-        if (n < 0 && errno == EINTR) continue;
+    for (std::uint64_t at = 0;;) {
+        const long n = readSome(fd, buffer, sizeof buffer, at);
         if (n < 0)
             throw Error(
                 ErrorContext{path, 0, "", -1},
                 std::string("cannot read the file to checksum it: ") + std::strerror(errno));
         if (n == 0) return;
         use(buffer, static_cast<size_t>(n));
-        at += n;
+        at += static_cast<std::uint64_t>(n);
     }
 }
 

@@ -8,6 +8,10 @@
 
 namespace jointkin {
 
+/// Reads up to `bytes` at `offset` of `fd` into `into`, again after EINTR:
+/// the bytes read (0 at the end of the file), or -1 with errno set.
+long readSome(int fd, void* into, std::size_t bytes, std::uint64_t offset);
+
 /// Reads `bytes` at `offset` of `fd` into `into`, again after a short read
 /// or EINTR. 0 when every byte was read; the errno of a failed read; -1 when
 /// the file ended first.
