@@ -4,7 +4,10 @@ configure_file(include/jointkin/version.h.in
 find_package(Threads REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)
-add_library(jointkin SHARED
+# The library's code is compiled once (jointkin_code) and linked twice: into
+# the plugin libjointkin.so, which the Python package, the tests and
+# extensions link, and into the jointkin tool (below).
+add_library(jointkin_code OBJECT
   # support/: what every layer needs and that knows no biomechanics
   src/support/error.cpp
   src/support/units.cpp
@@ -81,7 +84,6 @@ add_library(jointkin SHARED
   src/run/subject_pipeline.cpp
   src/run/subject_scheduler.cpp
 )
-add_library(jointkin::jointkin ALIAS jointkin)
 # Only these files may use AVX2 or AVX-512; they run only after a run-time check.
 set_source_files_properties(src/support/bulk_math_avx2.cpp PROPERTIES COMPILE_OPTIONS -mavx2)
 set_source_files_properties(src/support/checksum_avx2.cpp PROPERTIES COMPILE_OPTIONS -mavx2)
@@ -89,20 +91,62 @@ set_source_files_properties(src/support/bulk_math_avx512.cpp PROPERTIES COMPILE_
 set_source_files_properties(src/kinematics/frame_columns_avx2.cpp PROPERTIES COMPILE_OPTIONS -mavx2)
 # The kernel's column loops vectorise only if sqrt need not set errno (values unchanged).
 set_source_files_properties(src/kinematics/frame_columns.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
-set_target_properties(jointkin PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
 # Private headers are included by area: "support/bulk_math.h".
-target_include_directories(jointkin PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_include_directories(jointkin_code PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_include_directories(jointkin_code PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/plugin/include>)
+target_include_directories(jointkin_code SYSTEM PRIVATE ${HDF5_C_INCLUDE_DIRS})
+target_compile_definitions(jointkin_code PRIVATE ${HDF5_C_DEFINITIONS})
+# For the compile only: the headers and definitions of what the code uses.
+target_link_libraries(jointkin_code
+  PUBLIC SimTKcommon Eigen3::Eigen
+  PRIVATE tinyxml2::tinyxml2 PkgConfig::MATIO OpenSSL::Crypto PkgConfig::XXHASH jointkin_warnings)
+
+add_library(jointkin SHARED $<TARGET_OBJECTS:jointkin_code>)
+add_library(jointkin::jointkin ALIAS jointkin)
+set_target_properties(jointkin PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
 target_include_directories(jointkin PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/plugin/include>
   $<INSTALL_INTERFACE:include>)
 # Public headers expose SimTK::Transform and Eigen matrices.
+set(jointkin_private_libraries
+  tinyxml2::tinyxml2 mvec ${CMAKE_DL_LIBS} Threads::Threads ZLIB::ZLIB PkgConfig::XXHASH)
 target_link_libraries(jointkin
   PUBLIC SimTKcommon Eigen3::Eigen
-  PRIVATE tinyxml2::tinyxml2 PkgConfig::MATIO ${HDF5_C_LIBRARIES} mvec ${CMAKE_DL_LIBS} Threads::Threads ZLIB::ZLIB
-          OpenSSL::Crypto PkgConfig::XXHASH jointkin_warnings)
-target_include_directories(jointkin SYSTEM PRIVATE ${HDF5_C_INCLUDE_DIRS})
-target_compile_definitions(jointkin PRIVATE ${HDF5_C_DEFINITIONS})
+  PRIVATE ${jointkin_private_libraries} PkgConfig::MATIO ${HDF5_C_LIBRARIES} OpenSSL::Crypto)
+
+# The tool links HDF5, matio and libcrypto statically where Debian ships
+# their archives (libhdf5-dev, libmatio-dev, libssl-dev do). The shared
+# libhdf5 needs libcurl, and with it 30 more libraries: loading the 49
+# libraries of a dynamic tool took 18-21 ms of every run (hyperfine,
+# `jointkin --version`), against 10 ms now; a 100-subject batch ran 9% faster
+# and the 1 M-frame trial 10% (docs/data-path.md, "Seventh pass"). The
+# archives are not position-independent, so the plugin cannot take them.
+option(JOINTKIN_STATIC_TOOL "Link HDF5, matio and libcrypto into the jointkin tool statically" ON)
+set(jointkin_tool_libraries jointkin)
+set(jointkin_tool_objects)
+if(JOINTKIN_STATIC_TOOL)
+  set(jointkin_hdf5_dir)
+  foreach(library IN LISTS HDF5_C_LIBRARIES)
+    if(library MATCHES "/libhdf5(_serial)?\\.so$")
+      get_filename_component(jointkin_hdf5_dir ${library} DIRECTORY)
+    endif()
+  endforeach()
+  find_library(JOINTKIN_HDF5_ARCHIVE NAMES libhdf5.a PATHS ${jointkin_hdf5_dir} NO_DEFAULT_PATH)
+  find_library(JOINTKIN_MATIO_ARCHIVE NAMES libmatio.a)
+  find_library(JOINTKIN_CRYPTO_ARCHIVE NAMES libcrypto.a)
+  find_library(JOINTKIN_SZ_LIBRARY NAMES sz)
+  if(JOINTKIN_HDF5_ARCHIVE AND JOINTKIN_MATIO_ARCHIVE AND JOINTKIN_CRYPTO_ARCHIVE AND JOINTKIN_SZ_LIBRARY)
+    set(jointkin_tool_objects $<TARGET_OBJECTS:jointkin_code>)
+    set(jointkin_tool_libraries SimTKcommon Eigen3::Eigen ${jointkin_private_libraries}
+        ${JOINTKIN_MATIO_ARCHIVE} ${JOINTKIN_HDF5_ARCHIVE} ${JOINTKIN_SZ_LIBRARY} m
+        ${JOINTKIN_CRYPTO_ARCHIVE})
+  else()
+    message(STATUS "jointkin tool: linked to libjointkin.so (no static libhdf5.a, libmatio.a or libcrypto.a)")
+  endif()
+endif()
 
 find_package(CLI11 REQUIRED)  # header-only; the tool's argument parser
 add_executable(jointkin_cli
@@ -113,6 +157,17 @@ add_executable(jointkin_cli
   cli/cmd_inspect.cpp
   cli/cmd_registry.cpp
   cli/cmd_merge.cpp
+  ${jointkin_tool_objects}
 )
 set_target_properties(jointkin_cli PROPERTIES OUTPUT_NAME jointkin)
-target_link_libraries(jointkin_cli PRIVATE jointkin CLI11::CLI11 Threads::Threads jointkin_warnings)
+target_include_directories(jointkin_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include
+                                                ${PROJECT_BINARY_DIR}/plugin/include)
+target_link_libraries(jointkin_cli PRIVATE ${jointkin_tool_libraries} CLI11::CLI11 Threads::Threads
+                                           jointkin_warnings)
+if(jointkin_tool_objects)
+  # An extension (jointkin -L) links libjointkin.so: its calls into jointkin
+  # must reach the tool's own copy, which holds the registry. The tool
+  # exports the library's symbols, and those come first in the lookup.
+  target_link_options(jointkin_cli PRIVATE
+    -Wl,--dynamic-list=${CMAKE_CURRENT_SOURCE_DIR}/cli/exported_symbols.list)
+endif()
