@@ -1,10 +1,18 @@
-// SHA-256 (FIPS 180-4) through libcrypto's EVP interface, which picks the
+// SHA-256 (FIPS 180-4) through libcrypto's SHA256_* functions, which pick the
 // processor's SHA extensions when it has them, and XXH3-128: built for AVX2
 // where the processor has it (checksum_avx2.cpp), else through libxxhash.
+//
+// Not through libcrypto's EVP interface: every run hashes its model, and
+// EVP's first digest loads the configuration file and fetches the default
+// provider, 2.6 ms of each process (hyperfine, a one-digest program: 4.3 ms
+// against 1.7 ms; an empty program 1.5 ms), where the whole 1 M-frame run
+// is 0.1 s. SHA256_* are the same code without that. OpenSSL 3 marks them
+// deprecated in favour of EVP; OPENSSL_SUPPRESS_DEPRECATED keeps the
+// warning out.
+#define OPENSSL_SUPPRESS_DEPRECATED
 #include "jointkin/checksum.h"
 
-#include <openssl/err.h>
-#include <openssl/evp.h>
+#include <openssl/sha.h>
 #include <xxhash.h>
 
 #include <unistd.h>
@@ -23,15 +31,6 @@
 
 namespace jointkin {
 namespace {
-
-// libcrypto fails here only without memory or a SHA-256 provider: not a user
-// mistake, so not an Error.
-void check(int status, const char* call) {
-    if (status == 1) return;
-    char text[256] = "";
-    ERR_error_string_n(ERR_get_error(), text, sizeof text);
-    throw std::runtime_error(std::string("SHA-256: ") + call + " failed: " + text);
-}
 
 std::string toHex(const unsigned char* bytes, size_t size) {
     static const char kHex[] = "0123456789abcdef";
@@ -80,22 +79,16 @@ void readDescriptor(int fd, const std::string& path, Use use) {
 
 class Sha256 {
   public:
-    Sha256() : context_(EVP_MD_CTX_new(), EVP_MD_CTX_free) {
-        if (!context_) throw std::runtime_error("SHA-256: EVP_MD_CTX_new failed");
-        check(EVP_DigestInit_ex(context_.get(), EVP_sha256(), nullptr), "EVP_DigestInit_ex");
-    }
-    void update(const void* data, size_t size) {
-        check(EVP_DigestUpdate(context_.get(), data, size), "EVP_DigestUpdate");
-    }
+    Sha256() { SHA256_Init(&context_); }
+    void update(const void* data, size_t size) { SHA256_Update(&context_, data, size); }
     std::string finish() {
-        unsigned char digest[EVP_MAX_MD_SIZE];
-        unsigned size = 0;
-        check(EVP_DigestFinal_ex(context_.get(), digest, &size), "EVP_DigestFinal_ex");
-        return toHex(digest, size);
+        unsigned char digest[SHA256_DIGEST_LENGTH];
+        SHA256_Final(digest, &context_);
+        return toHex(digest, sizeof digest);
     }
 
   private:
-    std::unique_ptr<EVP_MD_CTX, void (*)(EVP_MD_CTX*)> context_;
+    SHA256_CTX context_;
 };
 
 }  // namespace
