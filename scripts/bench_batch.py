@@ -93,8 +93,10 @@ def main(argv=None):
     for i, subject in enumerate(subjects, start=1):
         bench.make_trial(os.path.join(data, subject), args.frames, TRIAL,
                          ["--anatomy-seed", str(i), "--seed", str(i)])
-    print("subjects: %d x %d frames in %s, ready in %.1f s"
-          % (args.subjects, args.frames, data, time.perf_counter() - t0))
+    bench.settle_page_cache([os.path.join(data, subject, name) for subject in subjects
+                             for name in ("static_trial.mat", "%s_dynamic.mat" % TRIAL)])
+    print("subjects: %d x %d frames in %s, ready in %.1f s (dropped from the page cache "
+          "and read once in order)" % (args.subjects, args.frames, data, time.perf_counter() - t0))
     env, removed = bench.numpy_environment()
     print("numpy environment: %s unset (%s)" % (" and ".join(bench.BLAS_VARS), "were set: "
           + ", ".join(removed) if removed else "neither was set"))

@@ -128,6 +128,26 @@ def make_trial(folder, frames, name, extra=()):
     return path
 
 
+def settle_page_cache(paths):
+    """Puts each input's page cache in the state of a file read once from disk:
+    written back, dropped (POSIX_FADV_DONTNEED) and read once in order. The
+    state a file happens to be in is otherwise measured with it: the 1 M-frame
+    trial of an earlier session, cached for hours after being read piecemeal,
+    was read by pread at 7.9 GB/s, a fresh copy of the same bytes at 11.7
+    GB/s, and jointkin's run took 140 against 121 ms (one thread) and 93
+    against 79 ms (two). Every process of a benchmark, numpy's included,
+    then reads the same cached pages."""
+    for path in paths:
+        fd = os.open(path, os.O_RDONLY)
+        try:
+            os.fsync(fd)
+            os.posix_fadvise(fd, 0, 0, os.POSIX_FADV_DONTNEED)
+            while os.read(fd, 1 << 20):
+                pass
+        finally:
+            os.close(fd)
+
+
 # ---------------------------------------------------------------- output checks
 def list_datasets(path):
     """{dataset name: (shape, dtype, compression)} of an HDF5 file."""
@@ -355,7 +375,9 @@ def main(argv=None):
     trial = make_trial(work, args.frames, "bench")
     static = os.path.join(work, "static_trial.mat")
     _, marker_bytes = count_mat_frames(trial)
-    print("trial: %d frames, %s (%.0f MB file, %.0f MB of markers), ready in %.1f s"
+    settle_page_cache([trial, static])
+    print("trial: %d frames, %s (%.0f MB file, %.0f MB of markers), ready in %.1f s "
+          "(dropped from the page cache and read once in order)"
           % (args.frames, trial, os.path.getsize(trial) / MB, marker_bytes / MB,
              time.perf_counter() - t0))
 
