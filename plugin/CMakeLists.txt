@@ -110,9 +110,9 @@ target_include_directories(jointkin PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/plugin/include>
   $<INSTALL_INTERFACE:include>)
-# Public headers expose SimTK::Transform and Eigen matrices.
 set(jointkin_private_libraries
   tinyxml2::tinyxml2 mvec ${CMAKE_DL_LIBS} Threads::Threads ZLIB::ZLIB PkgConfig::XXHASH)
+# Public headers expose SimTK::Transform and Eigen matrices.
 target_link_libraries(jointkin
   PUBLIC SimTKcommon Eigen3::Eigen
   PRIVATE ${jointkin_private_libraries} PkgConfig::MATIO ${HDF5_C_LIBRARIES} OpenSSL::Crypto)
@@ -121,8 +121,9 @@ target_link_libraries(jointkin
 # their archives (libhdf5-dev, libmatio-dev, libssl-dev do). The shared
 # libhdf5 needs libcurl, and with it 30 more libraries: loading the 49
 # libraries of a dynamic tool took 18-21 ms of every run (hyperfine,
-# `jointkin --version`), against 10 ms now; a 100-subject batch ran 9% faster
-# and the 1 M-frame trial 10% (docs/data-path.md, "Seventh pass"). The
+# `jointkin --version`), against 8.6 ms linked this way; a 100-subject batch
+# ran 9% faster and the 1 M-frame trial 10% (docs/data-path.md, "Seventh
+# pass"). The
 # archives are not position-independent, so the plugin cannot take them.
 option(JOINTKIN_STATIC_TOOL "Link HDF5, matio and libcrypto into the jointkin tool statically" ON)
 set(jointkin_tool_libraries jointkin)
