@@ -374,6 +374,50 @@ TEST(SetupTrialNames, AListedFileThatAPatternFindsIsNamedAsThePatternNamesIt) {
     EXPECT_EQ(listTrialNames(listed), (std::vector<std::string>{"jump", "jump_extra", "hop_fast"}));
 }
 
+// A <SubjectPattern>'s trials are found wherever their folder is: below the
+// static pattern's folder (from the listing made for the statics), through a
+// linked folder that listing does not enter, and in another tree.
+TEST(SetupPatterns, TrialsAreFoundBelowThroughALinkedFolderAndInAnotherTree) {
+    const std::string dir = test::makeTestDir();
+    namespace fs = std::filesystem;
+    for (const char* subject : {"s01", "s02"}) {
+        fs::create_directories(dir + "/data/" + subject);
+        test::writeTextFile(dir + "/data/" + subject + "/static_trial.mat", "");
+        fs::create_directories(dir + "/statics");
+        test::writeTextFile(dir + "/statics/" + subject + ".mat", "");
+    }
+    fs::create_directories(dir + "/data/s01/trials");
+    test::writeTextFile(dir + "/data/s01/trials/jump_dynamic.mat", "");
+    fs::create_directories(dir + "/elsewhere/s02");
+    test::writeTextFile(dir + "/elsewhere/s02/hop_dynamic.mat", "");
+    fs::create_directory_symlink(dir + "/elsewhere/s02", dir + "/data/s02/trials");
+    const std::string root = fs::relative(test::sourcePath(""), dir).string();
+    for (const std::string statics : {"data/{subject}/static_trial.mat", "statics/{subject}.mat"}) {
+        SCOPED_TRACE(statics);
+        test::writeTextFile(
+            dir + "/setup.xml",
+            "<JointkinSetup>\n  <JointkinModel file=\"" + root +
+                "/models/knee_right.xml\"/>\n  <Output path=\"out.h5\"/>\n"
+                "  <SubjectPattern static=\"" +
+                statics +
+                "\"\n"
+                "                  trials=\"data/{subject}/trials/{trial}_dynamic.mat\"/>\n"
+                "</JointkinSetup>\n");
+        const jointkin::Setup setup = readSetupFile(dir + "/setup.xml");
+        ASSERT_EQ(setup.subjects.size(), 2u);
+        EXPECT_EQ(setup.subjects[0].id, "s01");
+        EXPECT_EQ(listTrialNames(setup.subjects[0]), std::vector<std::string>{"jump"});
+        ASSERT_EQ(setup.subjects[0].trials.size(), 1u);
+        EXPECT_TRUE(fs::equivalent(setup.subjects[0].trials[0].path,
+                                   dir + "/data/s01/trials/jump_dynamic.mat"));
+        EXPECT_EQ(setup.subjects[1].id, "s02");
+        EXPECT_EQ(listTrialNames(setup.subjects[1]), std::vector<std::string>{"hop"});
+        ASSERT_EQ(setup.subjects[1].trials.size(), 1u);
+        EXPECT_TRUE(fs::equivalent(setup.subjects[1].trials[0].path,
+                                   dir + "/elsewhere/s02/hop_dynamic.mat"));
+    }
+}
+
 TEST(SetupPatterns, AStaticPatternWithoutSubjectFieldIsAnErrorNamingIt) {
     // Found by fuzz_setup_xml: {trial} alone in the static pattern gave no
     // subject id, and std::map::at threw out of the reader (an abort).

@@ -52,19 +52,33 @@ PathPattern makePathPattern(const std::string& pattern, const ErrorContext& wher
     return p;
 }
 
-// Walks the folder tree below the base of `pattern`: every matching file with
-// its field values (field name -> value), sorted by path.
-std::vector<std::pair<std::string, std::map<std::string, std::string>>> listPatternMatches(
-    const PathPattern& pattern) {
-    std::vector<std::pair<std::string, std::map<std::string, std::string>>> files;
+// The regular files below `base`, as paths relative to it in generic form,
+// sorted: a walk of the folder tree.
+std::vector<std::string> listFilesBelow(const std::filesystem::path& base) {
+    std::vector<std::string> files;
     std::error_code error;
-    if (!std::filesystem::is_directory(pattern.base, error)) return files;
-    std::filesystem::recursive_directory_iterator walk(pattern.base, error), end;
+    if (!std::filesystem::is_directory(base, error)) return files;
+    std::filesystem::recursive_directory_iterator walk(base, error), end;
     for (; !error && walk != end; walk.increment(error)) {
         const std::filesystem::directory_entry& entry = *walk;
         std::error_code ignored;  // an entry that cannot be looked at is no trial
         if (!entry.is_regular_file(ignored)) continue;
-        const std::string relative = entry.path().lexically_relative(pattern.base).generic_string();
+        files.push_back(entry.path().lexically_relative(base).generic_string());
+    }
+    if (error)
+        throw Error(ErrorContext{base.string(), 0, "", -1},
+                    "cannot list the files below this folder: " + error.message() +
+                        "; check its permissions");
+    std::sort(files.begin(), files.end());
+    return files;
+}
+
+// Every file of `relatives` (paths below the base of `pattern`) that matches
+// it, with its field values (field name -> value), sorted by path.
+std::vector<std::pair<std::string, std::map<std::string, std::string>>> matchPattern(
+    const PathPattern& pattern, const std::vector<std::string>& relatives) {
+    std::vector<std::pair<std::string, std::map<std::string, std::string>>> files;
+    for (const std::string& relative : relatives) {
         std::smatch m;
         if (!std::regex_match(relative, m, pattern.regex)) continue;
         std::map<std::string, std::string> values;
@@ -73,13 +87,38 @@ std::vector<std::pair<std::string, std::map<std::string, std::string>>> listPatt
             const auto [it, fresh] = values.emplace(pattern.fields[k], m[k + 1].str());
             consistent = consistent && (fresh || it->second == m[k + 1].str());
         }
-        if (consistent) files.emplace_back(entry.path().string(), values);
+        if (consistent) files.emplace_back((pattern.base / relative).string(), values);
     }
-    if (error)
-        throw Error(ErrorContext{pattern.base, 0, "", -1},
-                    "cannot list the files below this folder: " + error.message() +
-                        "; check its permissions");
     std::sort(files.begin(), files.end());
+    return files;
+}
+
+// The files below `base` out of `listed`, the files below `listedBase`, when
+// `base` is `listedBase` or a folder below it that the walk of `listedBase`
+// went into (no symbolic link on the way: the walk does not follow those,
+// a walk from `base` itself would); nullopt otherwise. A subject's trial
+// folder is most often one the static pattern's walk went through: a second
+// walk of it for each subject was most of the time a 100-subject setup took
+// to read.
+std::optional<std::vector<std::string>> findFilesBelow(const std::filesystem::path& base,
+                                                       const std::filesystem::path& listedBase,
+                                                       const std::vector<std::string>& listed) {
+    const std::filesystem::path inside = base.lexically_relative(listedBase);
+    const std::string prefix = inside.generic_string();
+    if (inside.empty() || prefix == ".." || prefix.rfind("../", 0) == 0) return std::nullopt;
+    if (prefix == ".") return listed;
+    std::filesystem::path step = listedBase;
+    for (const std::filesystem::path& part : inside) {
+        step /= part;
+        std::error_code error;
+        if (part == "." || part == ".." || std::filesystem::is_symlink(step, error) || error)
+            return std::nullopt;
+    }
+    std::vector<std::string> files;
+    const std::string folder = prefix + "/";
+    for (auto it = std::lower_bound(listed.begin(), listed.end(), folder);
+         it != listed.end() && it->compare(0, folder.size(), folder) == 0; ++it)
+        files.push_back(it->substr(folder.size()));
     return files;
 }
 
@@ -136,14 +175,18 @@ std::vector<SubjectSpec> discoverPatternSubjects(const std::string& staticPatter
         throw Error(at.at("static"), "pattern '" + staticPattern +
                                          "' has no {subject} field: it names each subject");
     std::vector<SubjectSpec> subjects;
-    for (const auto& [file, values] : listPatternMatches(statics)) {
+    const std::vector<std::string> listed = listFilesBelow(statics.base);
+    for (const auto& [file, values] : matchPattern(statics, listed)) {
         SubjectSpec s;
         s.id = values.at("subject");
         s.staticPath = file;
         s.where = {at.getFile(), at.getLine()};
         const std::string trials = makeSubjectTrialPattern(trialPattern, s.id);
+        const PathPattern trialFiles = makePathPattern(trials, at.at("trials"));
+        const std::optional<std::vector<std::string>> below =
+            findFilesBelow(trialFiles.base, statics.base, listed);
         for (const auto& [trialFile, trialValues] :
-             listPatternMatches(makePathPattern(trials, at.at("trials")))) {
+             matchPattern(trialFiles, below ? *below : listFilesBelow(trialFiles.base))) {
             if (trialFile == file) continue;  // the static trial may match the trial pattern too
             s.trials.push_back({trialFile, makeTrialName(trialFile, trialValues), s.where});
         }
