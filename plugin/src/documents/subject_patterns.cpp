@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <map>
+#include <memory>
 #include <optional>
 #include <regex>
 
@@ -18,11 +19,18 @@ namespace {
 // the first field.
 struct PathPattern {
     std::filesystem::path base;
-    std::regex regex;
+    std::shared_ptr<const std::regex> regex;
     std::vector<std::string> fields;  // in order of the capture groups
 };
 
-PathPattern makePathPattern(const std::string& pattern, const ErrorContext& where) {
+// Compiled regexes by expression. Every subject's trial pattern differs only
+// in its base when {subject} comes before the file's folder, as it mostly
+// does: one compile serves them all (100 compiles were a third of the time
+// a 100-subject setup took to read).
+using CompiledPatterns = std::map<std::string, std::shared_ptr<const std::regex>>;
+
+PathPattern makePathPattern(const std::string& pattern, const ErrorContext& where,
+                            CompiledPatterns* compiled = nullptr) {
     const size_t firstField = pattern.find('{');
     if (firstField == std::string::npos)
         throw Error(where, "pattern '" + pattern + "' has no {subject} field");
@@ -48,7 +56,13 @@ PathPattern makePathPattern(const std::string& pattern, const ErrorContext& wher
             expression += rest[i];
         }
     }
-    p.regex = std::regex(expression);
+    if (compiled) {
+        std::shared_ptr<const std::regex>& known = (*compiled)[expression];
+        if (!known) known = std::make_shared<const std::regex>(expression);
+        p.regex = known;
+    } else {
+        p.regex = std::make_shared<const std::regex>(expression);
+    }
     return p;
 }
 
@@ -80,7 +94,7 @@ std::vector<std::pair<std::string, std::map<std::string, std::string>>> matchPat
     std::vector<std::pair<std::string, std::map<std::string, std::string>>> files;
     for (const std::string& relative : relatives) {
         std::smatch m;
-        if (!std::regex_match(relative, m, pattern.regex)) continue;
+        if (!std::regex_match(relative, m, *pattern.regex)) continue;
         std::map<std::string, std::string> values;
         bool consistent = true;
         for (size_t k = 0; k < pattern.fields.size(); ++k) {
@@ -156,7 +170,7 @@ std::optional<std::string> findPatternTrialName(const std::string& trialPattern,
             .generic_string();
     if (failed) return std::nullopt;
     std::smatch m;
-    if (relative.empty() || !std::regex_match(relative, m, pattern.regex)) return std::nullopt;
+    if (relative.empty() || !std::regex_match(relative, m, *pattern.regex)) return std::nullopt;
     std::map<std::string, std::string> values;
     for (size_t k = 0; k < pattern.fields.size(); ++k) {
         const auto [it, fresh] = values.emplace(pattern.fields[k], m[k + 1].str());
@@ -175,6 +189,7 @@ std::vector<SubjectSpec> discoverPatternSubjects(const std::string& staticPatter
         throw Error(at.at("static"), "pattern '" + staticPattern +
                                          "' has no {subject} field: it names each subject");
     std::vector<SubjectSpec> subjects;
+    CompiledPatterns compiled;
     const std::vector<std::string> listed = listFilesBelow(statics.base);
     for (const auto& [file, values] : matchPattern(statics, listed)) {
         SubjectSpec s;
@@ -182,7 +197,7 @@ std::vector<SubjectSpec> discoverPatternSubjects(const std::string& staticPatter
         s.staticPath = file;
         s.where = {at.getFile(), at.getLine()};
         const std::string trials = makeSubjectTrialPattern(trialPattern, s.id);
-        const PathPattern trialFiles = makePathPattern(trials, at.at("trials"));
+        const PathPattern trialFiles = makePathPattern(trials, at.at("trials"), &compiled);
         const std::optional<std::vector<std::string>> below =
             findFilesBelow(trialFiles.base, statics.base, listed);
         for (const auto& [trialFile, trialValues] :
