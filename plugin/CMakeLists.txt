@@ -119,25 +119,30 @@ target_link_libraries(jointkin
 
 # The tool links HDF5, matio and libcrypto statically where Debian ships
 # their archives (libhdf5-dev, libmatio-dev, libssl-dev do). The shared
-# libhdf5 needs libcurl, and with it 30 more libraries: loading the 49
-# libraries of a dynamic tool took 18-21 ms of every run (hyperfine,
-# `jointkin --version`), against 8.6 ms linked this way; a 100-subject batch
-# ran 9% faster and the 1 M-frame trial 10% (docs/data-path.md, "Seventh
-# pass"). The
-# archives are not position-independent, so the plugin cannot take them.
+# libhdf5 needs libcurl, and with it 30 more libraries: `jointkin --version`
+# took 20.8 ms with the 49 libraries of a dynamic tool and takes 8.6 ms linked
+# this way (hyperfine); a 100-subject batch ran 9% faster and the 1 M-frame
+# trial 8.6% (docs/data-path.md, "Seventh pass"). The archives are built for
+# executables (-fPIE), not -fPIC, so the plugin cannot take them.
 option(JOINTKIN_STATIC_TOOL "Link HDF5, matio and libcrypto into the jointkin tool statically" ON)
 set(jointkin_tool_libraries jointkin)
 set(jointkin_tool_objects)
 if(JOINTKIN_STATIC_TOOL)
+  # Each archive next to the shared library the code was compiled against.
   set(jointkin_hdf5_dir)
   foreach(library IN LISTS HDF5_C_LIBRARIES)
     if(library MATCHES "/libhdf5(_serial)?\\.so$")
       get_filename_component(jointkin_hdf5_dir ${library} DIRECTORY)
     endif()
   endforeach()
-  find_library(JOINTKIN_HDF5_ARCHIVE NAMES libhdf5.a PATHS ${jointkin_hdf5_dir} NO_DEFAULT_PATH)
-  find_library(JOINTKIN_MATIO_ARCHIVE NAMES libmatio.a)
-  find_library(JOINTKIN_CRYPTO_ARCHIVE NAMES libcrypto.a)
+  get_filename_component(jointkin_crypto_dir "${OPENSSL_CRYPTO_LIBRARY}" DIRECTORY)
+  find_library(JOINTKIN_HDF5_ARCHIVE NAMES libhdf5.a libhdf5_serial.a
+               PATHS ${jointkin_hdf5_dir} NO_DEFAULT_PATH)
+  find_library(JOINTKIN_MATIO_ARCHIVE NAMES libmatio.a PATHS ${MATIO_LIBRARY_DIRS}
+               /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}
+               NO_DEFAULT_PATH)
+  find_library(JOINTKIN_CRYPTO_ARCHIVE NAMES libcrypto.a PATHS ${jointkin_crypto_dir}
+               NO_DEFAULT_PATH)
   find_library(JOINTKIN_SZ_LIBRARY NAMES sz)
   if(JOINTKIN_HDF5_ARCHIVE AND JOINTKIN_MATIO_ARCHIVE AND JOINTKIN_CRYPTO_ARCHIVE AND JOINTKIN_SZ_LIBRARY)
     set(jointkin_tool_objects $<TARGET_OBJECTS:jointkin_code>)
@@ -145,7 +150,8 @@ if(JOINTKIN_STATIC_TOOL)
         ${JOINTKIN_MATIO_ARCHIVE} ${JOINTKIN_HDF5_ARCHIVE} ${JOINTKIN_SZ_LIBRARY} m
         ${JOINTKIN_CRYPTO_ARCHIVE})
   else()
-    message(STATUS "jointkin tool: linked to libjointkin.so (no static libhdf5.a, libmatio.a or libcrypto.a)")
+    message(STATUS "jointkin tool: linked to libjointkin.so (no static libhdf5.a, "
+                   "libmatio.a or libcrypto.a beside the shared ones, or no libsz)")
   endif()
 endif()
 
@@ -171,4 +177,6 @@ if(jointkin_tool_objects)
   # exports the library's symbols, and those come first in the lookup.
   target_link_options(jointkin_cli PRIVATE
     -Wl,--dynamic-list=${CMAKE_CURRENT_SOURCE_DIR}/cli/exported_symbols.list)
+  set_property(TARGET jointkin_cli APPEND PROPERTY LINK_DEPENDS
+               ${CMAKE_CURRENT_SOURCE_DIR}/cli/exported_symbols.list)
 endif()

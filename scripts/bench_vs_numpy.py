@@ -121,7 +121,8 @@ def make_trial(folder, frames, name, extra=()):
     """<folder>/<name>_dynamic.mat and static_trial.mat of `frames` frames, generated
     unless already there with that many frames. Returns the dynamic trial's path."""
     path = os.path.join(folder, "%s_dynamic.mat" % name)
-    if count_mat_frames(path)[0] != frames:
+    if (count_mat_frames(path)[0] != frames
+            or not os.path.isfile(os.path.join(folder, "static_trial.mat"))):
         subprocess.run([PYTHON, TRIAL_MAKER, "--out", folder, "--frames", str(frames),
                         "--cycle-frames", "247", "--name", name, "--no-truth",
                         "--format", "mat"] + list(extra), check=True, stdout=subprocess.DEVNULL)

@@ -418,6 +418,44 @@ TEST(SetupPatterns, TrialsAreFoundBelowThroughALinkedFolderAndInAnotherTree) {
     }
 }
 
+// The trials in the statics' own folder (the statics' listing serves them
+// whole), and an absolute trial pattern with a doubled separator before its
+// field (that folder is walked as it was before the listing served others).
+TEST(SetupPatterns, TrialsBesideTheStaticsAndBehindADoubledSeparatorAreFound) {
+    const std::string dir = test::makeTestDir();
+    namespace fs = std::filesystem;
+    fs::create_directories(dir + "/flat");
+    for (const char* subject : {"s01", "s02"}) {
+        test::writeTextFile(dir + "/flat/" + subject + "_static.mat", "");
+        test::writeTextFile(dir + "/flat/" + subject + "_walk.mat", "");
+        fs::create_directories(dir + "/data/" + subject + "/trials");
+        test::writeTextFile(dir + "/data/" + subject + "/static_trial.mat", "");
+        test::writeTextFile(dir + "/data/" + subject + "/trials/run_dynamic.mat", "");
+    }
+    const std::string root = fs::relative(test::sourcePath(""), dir).string();
+    const std::string model = "<JointkinSetup>\n  <JointkinModel file=\"" + root +
+                              "/models/knee_right.xml\"/>\n  <Output path=\"out.h5\"/>\n";
+    struct Case {
+        std::string statics, trials, trial, file;
+    };
+    for (const Case& c : {Case{"flat/{subject}_static.mat", "flat/{subject}_{trial}.mat", "walk",
+                               "flat/s02_walk.mat"},
+                          Case{dir + "/data/{subject}/static_trial.mat",
+                               dir + "/data/{subject}/trials//{trial}_dynamic.mat", "run",
+                               "data/s02/trials/run_dynamic.mat"}}) {
+        SCOPED_TRACE(c.trials);
+        test::writeTextFile(dir + "/setup.xml", model + "  <SubjectPattern static=\"" + c.statics +
+                                                    "\" trials=\"" + c.trials +
+                                                    "\"/>\n</JointkinSetup>\n");
+        const jointkin::Setup setup = readSetupFile(dir + "/setup.xml");
+        ASSERT_EQ(setup.subjects.size(), 2u);
+        for (const SubjectSpec& subject : setup.subjects)
+            EXPECT_EQ(listTrialNames(subject), std::vector<std::string>{c.trial}) << subject.id;
+        ASSERT_EQ(setup.subjects[1].trials.size(), 1u);
+        EXPECT_TRUE(fs::equivalent(setup.subjects[1].trials[0].path, dir + "/" + c.file));
+    }
+}
+
 TEST(SetupPatterns, AStaticPatternWithoutSubjectFieldIsAnErrorNamingIt) {
     // Found by fuzz_setup_xml: {trial} alone in the static pattern gave no
     // subject id, and std::map::at threw out of the reader (an abort).

@@ -24,9 +24,9 @@ struct PathPattern {
 };
 
 // Compiled regexes by expression. Every subject's trial pattern differs only
-// in its base when {subject} comes before the file's folder, as it mostly
-// does: one compile serves them all (100 compiles were a third of the time
-// a 100-subject setup took to read).
+// in its base when {subject} comes before the folder that holds the first
+// other field, as it mostly does: one compile serves them all (the compiles
+// were 9 of the 25 profile samples of a 100-subject setup's discovery).
 using CompiledPatterns = std::map<std::string, std::shared_ptr<const std::regex>>;
 
 PathPattern makePathPattern(const std::string& pattern, const ErrorContext& where,
@@ -111,9 +111,8 @@ std::vector<std::pair<std::string, std::map<std::string, std::string>>> matchPat
 // `base` is `listedBase` or a folder below it that the walk of `listedBase`
 // went into (no symbolic link on the way: the walk does not follow those,
 // a walk from `base` itself would); nullopt otherwise. A subject's trial
-// folder is most often one the static pattern's walk went through: a second
-// walk of it for each subject was most of the time a 100-subject setup took
-// to read.
+// folder is most often one the static pattern's walk went through; walking
+// it again for each subject cost a 100-subject batch 1,262 system calls.
 std::optional<std::vector<std::string>> findFilesBelow(const std::filesystem::path& base,
                                                        const std::filesystem::path& listedBase,
                                                        const std::vector<std::string>& listed) {
@@ -123,9 +122,12 @@ std::optional<std::vector<std::string>> findFilesBelow(const std::filesystem::pa
     if (prefix == ".") return listed;
     std::filesystem::path step = listedBase;
     for (const std::filesystem::path& part : inside) {
+        // An empty part is a separator at the end ("trials//{trial}"): the
+        // prefix below would then match nothing, so the folder is walked.
         step /= part;
         std::error_code error;
-        if (part == "." || part == ".." || std::filesystem::is_symlink(step, error) || error)
+        if (part.empty() || part == "." || part == ".." ||
+            std::filesystem::is_symlink(step, error) || error)
             return std::nullopt;
     }
     std::vector<std::string> files;
@@ -198,10 +200,10 @@ std::vector<SubjectSpec> discoverPatternSubjects(const std::string& staticPatter
         s.where = {at.getFile(), at.getLine()};
         const std::string trials = makeSubjectTrialPattern(trialPattern, s.id);
         const PathPattern trialFiles = makePathPattern(trials, at.at("trials"), &compiled);
-        const std::optional<std::vector<std::string>> below =
+        std::optional<std::vector<std::string>> below =
             findFilesBelow(trialFiles.base, statics.base, listed);
-        for (const auto& [trialFile, trialValues] :
-             matchPattern(trialFiles, below ? *below : listFilesBelow(trialFiles.base))) {
+        if (!below) below = listFilesBelow(trialFiles.base);
+        for (const auto& [trialFile, trialValues] : matchPattern(trialFiles, *below)) {
             if (trialFile == file) continue;  // the static trial may match the trial pattern too
             s.trials.push_back({trialFile, makeTrialName(trialFile, trialValues), s.where});
         }
