@@ -42,6 +42,7 @@ add_library(jointkin_code OBJECT
   src/formats/csv_writer.cpp
   # kinematics/: sequences, frames, rules, conventions, calibration, the kernel
   src/kinematics/rotation_sequence.cpp
+  src/kinematics/rotation_from_angles.cpp
   src/kinematics/frames.cpp
   src/kinematics/rules.cpp
   src/kinematics/three_marker_frame.cpp
@@ -145,10 +146,15 @@ if(JOINTKIN_STATIC_TOOL)
                NO_DEFAULT_PATH)
   find_library(JOINTKIN_SZ_LIBRARY NAMES sz)
   if(JOINTKIN_HDF5_ARCHIVE AND JOINTKIN_MATIO_ARCHIVE AND JOINTKIN_CRYPTO_ARCHIVE AND JOINTKIN_SZ_LIBRARY)
-    set(jointkin_tool_objects $<TARGET_OBJECTS:jointkin_code>)
-    set(jointkin_tool_libraries SimTKcommon Eigen3::Eigen ${jointkin_private_libraries}
-        ${JOINTKIN_MATIO_ARCHIVE} ${JOINTKIN_HDF5_ARCHIVE} ${JOINTKIN_SZ_LIBRARY} m
-        ${JOINTKIN_CRYPTO_ARCHIVE})
+    # The library's objects from an archive: the tool takes only those it
+    # calls. With --as-needed, libSimTKcommon.so (and LAPACK, BLAS, gfortran
+    # behind it) is loaded only if one of them calls into it; the run uses
+    # Simbody's inline Rotation and Transform code only (4 ms of each start).
+    add_library(jointkin_tool_code STATIC $<TARGET_OBJECTS:jointkin_code>)
+    set(jointkin_tool_objects ON)
+    set(jointkin_tool_libraries jointkin_tool_code -Wl,--as-needed SimTKcommon Eigen3::Eigen
+        ${jointkin_private_libraries} ${JOINTKIN_MATIO_ARCHIVE} ${JOINTKIN_HDF5_ARCHIVE}
+        ${JOINTKIN_SZ_LIBRARY} m ${JOINTKIN_CRYPTO_ARCHIVE})
   else()
     message(STATUS "jointkin tool: linked to libjointkin.so (no static libhdf5.a, "
                    "libmatio.a or libcrypto.a beside the shared ones, or no libsz)")
@@ -164,7 +170,6 @@ add_executable(jointkin_cli
   cli/cmd_inspect.cpp
   cli/cmd_registry.cpp
   cli/cmd_merge.cpp
-  ${jointkin_tool_objects}
 )
 set_target_properties(jointkin_cli PROPERTIES OUTPUT_NAME jointkin)
 target_include_directories(jointkin_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include

@@ -16,6 +16,7 @@
 #include "jointkin/frames.h"
 #include "jointkin/rotation_sequence.h"
 #include "support/bulk_math.h"
+#include "support/numbers.h"
 #include "support/test_support.h"
 
 namespace jointkin {
@@ -92,6 +93,14 @@ void expectTheScalarRule(const std::vector<std::array<SimTK::Vec3, 3>>& triads, 
     EXPECT_GT(flagged[FrameOk], n / 2);
     EXPECT_GT(flagged[FrameMissingMarker], 0);
     EXPECT_GT(flagged[FrameDegenerate], 0);
+}
+
+// The library's pi is Simbody's to the bit: the library takes it from the
+// compile instead of from libSimTKcommon.so (support/numbers.h), and every
+// angle it gives must stay what it was.
+TEST(Numbers, PiIsSimbodysPiToTheBit) {
+    EXPECT_EQ(std::memcmp(&jointkin::kPi, &SimTK::Pi, sizeof(double)), 0);
+    EXPECT_EQ(static_cast<double>(SimTK_PI), SimTK::Pi);
 }
 
 TEST(FrameColumns, ThreeMarkerPosesEqualTheScalarRuleToTheBit) {

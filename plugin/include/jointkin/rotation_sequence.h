@@ -63,8 +63,8 @@ bool isNearGimbalLock(double q2, const RotationSequence& sequence, double margin
 /// The same for a sequence that `isEuler` or not: inline, for loops over
 /// frames.
 inline bool isNearGimbalLock(double q2, bool isEuler, double margin_rad) {
-    if (isEuler) return q2 <= margin_rad || q2 >= SimTK::Pi - margin_rad;
-    return std::abs(q2) >= SimTK::Pi / 2 - margin_rad;
+    if (isEuler) return q2 <= margin_rad || q2 >= static_cast<double>(SimTK_PI) - margin_rad;
+    return std::abs(q2) >= static_cast<double>(SimTK_PI) / 2 - margin_rad;
 }
 
 }  // namespace jointkin

@@ -9,7 +9,7 @@
 namespace jointkin {
 namespace {
 
-const double kMinAxisAngle_rad = SimTK::Pi / 180;
+const double kMinAxisAngle_rad = kPi / 180;
 
 }  // namespace
 

@@ -245,7 +245,7 @@ std::shared_ptr<const TechnicalFrameRule> CgmFrameRule::calibrate(
     if (tibia_ >= 0) {
         s.ankleWidth_m = resolveLength(def_.ankleWidth, staticTrial);
         s.tibialTorsion_rad =
-            findParameterValue(def_.tibialTorsion, staticTrial).value_or(0) * SimTK::Pi / 180;
+            findParameterValue(def_.tibialTorsion, staticTrial).value_or(0) * kPi / 180;
     }
     if (toe_ >= 0) s.flatFoot = findParameterValue(def_.flatFoot, staticTrial).value_or(0) != 0;
     rule->calibrated_ = true;

@@ -108,7 +108,7 @@ bool calcIsbPelvisFrame(const SimTK::Vec3& p_rightAsis, const SimTK::Vec3& p_lef
     if (!((p_rightAsis - p_leftAsis).norm() >= kMinEdge_m &&
           (p_midAsis - p_midPsis).norm() >= kMinEdge_m) ||
         !calcRotationFromTwoAxes(Axis::Z, p_rightAsis - p_leftAsis, Axis::X, p_midAsis - p_midPsis,
-                                 SimTK::Pi / 180, R_GcsPelvis)) {
+                                 kPi / 180, R_GcsPelvis)) {
         X_GcsPelvis = makeNaNTransform();
         return false;
     }

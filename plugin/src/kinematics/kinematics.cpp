@@ -225,8 +225,8 @@ class StaticPosture {
         const SimTK::Vec3 origin = findPoint(a.origin, user);
         SimTK::Rotation R_GcsAcs;
         if (!calcRotationFromTwoAxes(a.primary.label, calcDirection(a.primary, user),
-                                     a.secondary.label, calcDirection(a.secondary, user),
-                                     SimTK::Pi / 180, R_GcsAcs))
+                                     a.secondary.label, calcDirection(a.secondary, user), kPi / 180,
+                                     R_GcsAcs))
             throw Error(
                 ErrorContext{a.where.file, a.where.line, "segment '" + segment.name + "'", -1},
                 "in the static trial the primary axis " + describeAxis(a.primary) +

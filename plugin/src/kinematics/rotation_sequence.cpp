@@ -9,13 +9,6 @@
 #include "support/bulk_math.h"
 
 namespace jointkin {
-namespace {
-
-SimTK::CoordinateAxis toSimTK(Axis axis) {
-    return SimTK::CoordinateAxis(static_cast<int>(axis));
-}
-
-}  // namespace
 
 std::optional<Axis> parseAxis(const std::string& text) {
     if (text.size() != 1) return std::nullopt;
@@ -90,16 +83,6 @@ void calcSequenceAnglesBatch(const SimTK::Mat33* R_PD, std::size_t n,
     calcAtan2(y, x, angle, 3 * n);
     for (std::size_t f = 0; f < n; ++f)
         for (int k = 0; k < 3; ++k) q[3 * f + (order.reversed ? 2 - k : k)] = angle[k * n + f];
-}
-
-SimTK::Rotation calcRotationFromAngles(const SimTK::Vec3& q, const RotationSequence& sequence) {
-    SimTK::Rotation R;
-    R.setRotationFromThreeAnglesThreeAxes(
-        sequence.type == RotationType::BodyFixed ? SimTK::BodyRotationSequence
-                                                 : SimTK::SpaceRotationSequence,
-        q[0], toSimTK(sequence.axes[0]), q[1], toSimTK(sequence.axes[1]), q[2],
-        toSimTK(sequence.axes[2]));
-    return R;
 }
 
 bool isNearGimbalLock(double q2, const RotationSequence& sequence, double margin_rad) {

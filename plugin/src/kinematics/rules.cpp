@@ -27,7 +27,7 @@ std::vector<std::string> TechnicalFrameRule::describeAxes() const {
 void AngleConvention::calcNearestEquivalent(const double* q, const double* previous,
                                             double* nearest) const {
     for (int k = 0; k < 3; ++k)
-        nearest[k] = q[k] + 2 * SimTK::Pi * std::round((previous[k] - q[k]) / (2 * SimTK::Pi));
+        nearest[k] = q[k] + 2 * kPi * std::round((previous[k] - q[k]) / (2 * kPi));
 }
 
 }  // namespace jointkin

@@ -1,5 +1,6 @@
 // Euler/Cardan sequences as an angle convention (sequence_convention.h).
 #include "jointkin/sequence_convention.h"
+#include "support/numbers.h"
 
 #include <algorithm>
 
@@ -28,8 +29,8 @@ void SequenceConvention::calcNearestEquivalent(const double* q, const double* pr
     // about a1 and a3 make one about a2. For an Euler sequence (a3 = a1) the
     // half-turns about a1 reverse a2 and cancel. Space-fixed sequences are the
     // body-fixed ones read backwards, which leaves the pattern unchanged.
-    const double alternative[3] = {q[0] + SimTK::Pi, sequence_.isEuler() ? -q[1] : SimTK::Pi - q[1],
-                                   q[2] + SimTK::Pi};
+    const double alternative[3] = {q[0] + kPi, sequence_.isEuler() ? -q[1] : kPi - q[1],
+                                   q[2] + kPi};
     double first[3], second[3];
     AngleConvention::calcNearestEquivalent(q, previous, first);
     AngleConvention::calcNearestEquivalent(alternative, previous, second);

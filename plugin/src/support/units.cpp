@@ -2,6 +2,7 @@
 
 #include <SimTKcommon.h>
 
+#include "support/numbers.h"
 #include "support/text.h"
 
 namespace jointkin {
@@ -39,7 +40,7 @@ double metresPer(LengthUnit unit) {
 }
 
 double radiansPer(AngleUnit unit) {
-    return unit == AngleUnit::Degree ? SimTK::Pi / 180 : 1.0;
+    return unit == AngleUnit::Degree ? kPi / 180 : 1.0;
 }
 
 const char* toString(LengthUnit unit) {

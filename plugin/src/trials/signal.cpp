@@ -14,7 +14,6 @@
 namespace jointkin {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr int kMaxButterworthOrder = 8;
 
 bool isSampleValid(const Eigen::Matrix3Xd& p, long f) {
