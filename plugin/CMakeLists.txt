@@ -127,7 +127,7 @@ target_link_libraries(jointkin
 # executables (-fPIE), not -fPIC, so the plugin cannot take them.
 option(JOINTKIN_STATIC_TOOL "Link HDF5, matio and libcrypto into the jointkin tool statically" ON)
 set(jointkin_tool_libraries jointkin)
-set(jointkin_tool_objects)
+set(jointkin_tool_is_static OFF)
 if(JOINTKIN_STATIC_TOOL)
   # Each archive next to the shared library the code was compiled against.
   set(jointkin_hdf5_dir)
@@ -151,7 +151,7 @@ if(JOINTKIN_STATIC_TOOL)
     # behind it) is loaded only if one of them calls into it; the run uses
     # Simbody's inline Rotation and Transform code only (4 ms of each start).
     add_library(jointkin_tool_code STATIC $<TARGET_OBJECTS:jointkin_code>)
-    set(jointkin_tool_objects ON)
+    set(jointkin_tool_is_static ON)
     set(jointkin_tool_libraries jointkin_tool_code -Wl,--as-needed SimTKcommon Eigen3::Eigen
         ${jointkin_private_libraries} ${JOINTKIN_MATIO_ARCHIVE} ${JOINTKIN_HDF5_ARCHIVE}
         ${JOINTKIN_SZ_LIBRARY} m ${JOINTKIN_CRYPTO_ARCHIVE})
@@ -176,7 +176,7 @@ target_include_directories(jointkin_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/incl
                                                 ${PROJECT_BINARY_DIR}/plugin/include)
 target_link_libraries(jointkin_cli PRIVATE ${jointkin_tool_libraries} CLI11::CLI11 Threads::Threads
                                            jointkin_warnings)
-if(jointkin_tool_objects)
+if(jointkin_tool_is_static)
   # An extension (jointkin -L) links libjointkin.so: its calls into jointkin
   # must reach the tool's own copy, which holds the registry. The tool
   # exports the library's symbols, and those come first in the lookup.

@@ -56,13 +56,9 @@ PathPattern makePathPattern(const std::string& pattern, const ErrorContext& wher
             expression += rest[i];
         }
     }
-    if (compiled) {
-        std::shared_ptr<const std::regex>& known = (*compiled)[expression];
-        if (!known) known = std::make_shared<const std::regex>(expression);
-        p.regex = known;
-    } else {
-        p.regex = std::make_shared<const std::regex>(expression);
-    }
+    std::shared_ptr<const std::regex>& known = compiled ? (*compiled)[expression] : p.regex;
+    if (!known) known = std::make_shared<const std::regex>(expression);
+    p.regex = known;
     return p;
 }
 
@@ -87,24 +83,46 @@ std::vector<std::string> listFilesBelow(const std::filesystem::path& base) {
     return files;
 }
 
-// Every file of `relatives` (paths below the base of `pattern`) that matches
-// it, with its field values (field name -> value), sorted by path.
-std::vector<std::pair<std::string, std::map<std::string, std::string>>> matchPattern(
-    const PathPattern& pattern, const std::vector<std::string>& relatives) {
-    std::vector<std::pair<std::string, std::map<std::string, std::string>>> files;
-    for (const std::string& relative : relatives) {
-        std::smatch m;
-        if (!std::regex_match(relative, m, *pattern.regex)) continue;
-        std::map<std::string, std::string> values;
-        bool consistent = true;
-        for (size_t k = 0; k < pattern.fields.size(); ++k) {
-            const auto [it, fresh] = values.emplace(pattern.fields[k], m[k + 1].str());
-            consistent = consistent && (fresh || it->second == m[k + 1].str());
-        }
-        if (consistent) files.emplace_back((pattern.base / relative).string(), values);
+// The field values (field name -> value) of `relative`, a path below the
+// base of `pattern`, when it matches the pattern and every field that appears
+// twice has one value; nullopt otherwise.
+std::optional<std::map<std::string, std::string>> matchFields(const PathPattern& pattern,
+                                                              std::string::const_iterator begin,
+                                                              std::string::const_iterator end) {
+    std::smatch m;
+    if (!std::regex_match(begin, end, m, *pattern.regex)) return std::nullopt;
+    std::map<std::string, std::string> values;
+    for (size_t k = 0; k < pattern.fields.size(); ++k) {
+        const auto [it, fresh] = values.emplace(pattern.fields[k], m[k + 1].str());
+        if (!fresh && it->second != m[k + 1].str()) return std::nullopt;
     }
-    std::sort(files.begin(), files.end());
-    return files;
+    return values;
+}
+
+// Files below a folder, out of a sorted listing of relative paths: those of
+// [begin, end), each without its first `skip` characters (the folder's own
+// path within the listing).
+struct Listing {
+    std::vector<std::string>::const_iterator begin, end;
+    size_t skip = 0;
+};
+
+Listing makeListing(const std::vector<std::string>& files) {
+    return {files.begin(), files.end(), 0};
+}
+
+// Every file of `files` that matches `pattern` (whose base they are below),
+// with its field values, sorted by path.
+std::vector<std::pair<std::string, std::map<std::string, std::string>>> matchPattern(
+    const PathPattern& pattern, const Listing& files) {
+    std::vector<std::pair<std::string, std::map<std::string, std::string>>> found;
+    for (auto it = files.begin; it != files.end; ++it)
+        if (auto values =
+                matchFields(pattern, it->begin() + static_cast<long>(files.skip), it->end()))
+            found.emplace_back((pattern.base / it->substr(files.skip)).string(),
+                               std::move(*values));
+    std::sort(found.begin(), found.end());
+    return found;
 }
 
 // The files below `base` out of `listed`, the files below `listedBase`, when
@@ -113,13 +131,13 @@ std::vector<std::pair<std::string, std::map<std::string, std::string>>> matchPat
 // a walk from `base` itself would); nullopt otherwise. A subject's trial
 // folder is most often one the static pattern's walk went through; walking
 // it again for each subject cost a 100-subject batch 1,262 system calls.
-std::optional<std::vector<std::string>> findFilesBelow(const std::filesystem::path& base,
-                                                       const std::filesystem::path& listedBase,
-                                                       const std::vector<std::string>& listed) {
+std::optional<Listing> findFilesBelow(const std::filesystem::path& base,
+                                      const std::filesystem::path& listedBase,
+                                      const std::vector<std::string>& listed) {
     const std::filesystem::path inside = base.lexically_relative(listedBase);
     const std::string prefix = inside.generic_string();
     if (inside.empty() || prefix == ".." || prefix.rfind("../", 0) == 0) return std::nullopt;
-    if (prefix == ".") return listed;
+    if (prefix == ".") return makeListing(listed);
     std::filesystem::path step = listedBase;
     for (const std::filesystem::path& part : inside) {
         // An empty part is a separator at the end ("trials//{trial}"): the
@@ -130,11 +148,12 @@ std::optional<std::vector<std::string>> findFilesBelow(const std::filesystem::pa
             std::filesystem::is_symlink(step, error) || error)
             return std::nullopt;
     }
-    std::vector<std::string> files;
     const std::string folder = prefix + "/";
-    for (auto it = std::lower_bound(listed.begin(), listed.end(), folder);
-         it != listed.end() && it->compare(0, folder.size(), folder) == 0; ++it)
-        files.push_back(it->substr(folder.size()));
+    Listing files{std::lower_bound(listed.begin(), listed.end(), folder), listed.end(),
+                  folder.size()};
+    files.end = std::find_if(files.begin, listed.end(), [&](const std::string& path) {
+        return path.compare(0, folder.size(), folder) != 0;
+    });
     return files;
 }
 
@@ -170,15 +189,10 @@ std::optional<std::string> findPatternTrialName(const std::string& trialPattern,
     const std::string relative =
         std::filesystem::relative(std::filesystem::path(path), pattern.base, failed)
             .generic_string();
-    if (failed) return std::nullopt;
-    std::smatch m;
-    if (relative.empty() || !std::regex_match(relative, m, *pattern.regex)) return std::nullopt;
-    std::map<std::string, std::string> values;
-    for (size_t k = 0; k < pattern.fields.size(); ++k) {
-        const auto [it, fresh] = values.emplace(pattern.fields[k], m[k + 1].str());
-        if (!fresh && it->second != m[k + 1].str()) return std::nullopt;
-    }
-    return makeTrialName(path, values);
+    if (failed || relative.empty()) return std::nullopt;
+    const auto values = matchFields(pattern, relative.begin(), relative.end());
+    if (!values) return std::nullopt;
+    return makeTrialName(path, *values);
 }
 
 std::vector<SubjectSpec> discoverPatternSubjects(const std::string& staticPattern,
@@ -193,16 +207,19 @@ std::vector<SubjectSpec> discoverPatternSubjects(const std::string& staticPatter
     std::vector<SubjectSpec> subjects;
     CompiledPatterns compiled;
     const std::vector<std::string> listed = listFilesBelow(statics.base);
-    for (const auto& [file, values] : matchPattern(statics, listed)) {
+    for (const auto& [file, values] : matchPattern(statics, makeListing(listed))) {
         SubjectSpec s;
         s.id = values.at("subject");
         s.staticPath = file;
         s.where = {at.getFile(), at.getLine()};
         const std::string trials = makeSubjectTrialPattern(trialPattern, s.id);
         const PathPattern trialFiles = makePathPattern(trials, at.at("trials"), &compiled);
-        std::optional<std::vector<std::string>> below =
-            findFilesBelow(trialFiles.base, statics.base, listed);
-        if (!below) below = listFilesBelow(trialFiles.base);
+        std::vector<std::string> walked;  // a folder the statics' walk did not go into
+        std::optional<Listing> below = findFilesBelow(trialFiles.base, statics.base, listed);
+        if (!below) {
+            walked = listFilesBelow(trialFiles.base);
+            below = makeListing(walked);
+        }
         for (const auto& [trialFile, trialValues] : matchPattern(trialFiles, *below)) {
             if (trialFile == file) continue;  // the static trial may match the trial pattern too
             s.trials.push_back({trialFile, makeTrialName(trialFile, trialValues), s.where});
