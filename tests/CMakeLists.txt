@@ -51,6 +51,7 @@ set(JOINTKIN_UNIT_TESTS
   tracked_frame_test
   hip_joint_centre_test
   subject_scheduler_test
+  core_plan_test
 )
 include(GoogleTest)
 foreach(test_name IN LISTS JOINTKIN_UNIT_TESTS)
@@ -82,6 +83,8 @@ endforeach()
 target_include_directories(frame_columns_test PRIVATE ${PROJECT_SOURCE_DIR}/plugin/src)
 # subject_scheduler_test checks a private unit of the run (run/subject_scheduler.h).
 target_include_directories(subject_scheduler_test PRIVATE ${PROJECT_SOURCE_DIR}/plugin/src)
+# core_plan_test checks a private unit of the run's support (support/core_plan.h).
+target_include_directories(core_plan_test PRIVATE ${PROJECT_SOURCE_DIR}/plugin/src)
 # The tests that write .mat files use matio directly as an independent writer;
 # mat_reader_test holds the reader's in-memory path against its matio path
 # (formats/mat_v5_reader.h).

@@ -4,6 +4,7 @@
 // gaps, millimetres, a lab-axes rotation and a marker map, in several blocks.
 #include <gtest/gtest.h>
 #include <matio.h>
+#include <stdlib.h>
 #include <unistd.h>
 
 #include <Eigen/Core>
@@ -13,6 +14,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -640,6 +642,61 @@ TEST(MappedMatTrial, ARunOfTheMappedFileEqualsARunOfItsCompressedCopy) {
               jointkin::calcFileDigest(zlib.path, jointkin::Checksum::Xxh3));
     EXPECT_EQ(test::readStringAttribute(file.get(), "subjects/mapped", "static_xxh3"),
               jointkin::calcFileDigest(dir + "/static.mat", jointkin::Checksum::Xxh3));
+}
+
+TEST(MappedMatTrial, ThreadsPlacedByTheRunGiveTheSameFile) {
+    // A subject on two threads, its threads placed by the run
+    // (JOINTKIN_PIN_THREADS=1, support/core_plan.h: the digest, the cluster
+    // check and the second block worker on one core, held back until the
+    // digest ends) and by the kernel (=0): the same datasets to the bit and
+    // the same digest. 66,690 frames: the trial is mapped, hashed ahead and
+    // computed by two block workers (from 65,536 frames).
+    const std::string dir = test::makeTestDir();
+    const MappedFixture fx = writeFixture(dir, MAT_COMPRESSION_NONE, "long.mat", 270);
+    writeStaticFixture(dir + "/static.mat", fx.spec.R_LabFile);
+    std::string map;
+    for (const auto& [from, to] : fx.spec.markerMap)
+        map += "    <Map from=\"" + from + "\" to=\"" + to + "\"/>\n";
+    test::writeTextFile(dir + "/setup.xml",
+                        "<JointkinSetup format_version=\"1\">\n  <JointkinModel file=\"" +
+                            test::sourcePath("models/knee_right.xml") +
+                            "\"/>\n  <Input lab_axes=\"y-up\"/>\n  <Output path=\"" + dir +
+                            "/unused.h5\"/>\n  <MarkerMap>\n" + map +
+                            "  </MarkerMap>\n  <Subject id=\"s01\">\n    <Static path=\"" + dir +
+                            "/static.mat\"/>\n    <Trial path=\"" + fx.path +
+                            "\" name=\"long\"/>\n  </Subject>\n</JointkinSetup>\n");
+    std::map<std::string, std::string> outs;
+    for (const char* pin : {"1", "0"}) {
+        setenv("JOINTKIN_PIN_THREADS", pin, 1);
+        outs[pin] = dir + "/out_" + pin + ".h5";
+        const test::CliResult run = test::runCli(
+            {"run", dir + "/setup.xml", "--out", outs[pin], "--quiet", "--threads", "2"});
+        unsetenv("JOINTKIN_PIN_THREADS");
+        ASSERT_EQ(run.exitCode, 0) << pin << ": " << run.out << run.err;
+    }
+    const test::H5Id placed = test::openFile(outs["1"]), free = test::openFile(outs["0"]);
+    ASSERT_TRUE(placed.isValid() && free.isValid());
+    const std::string at = "subjects/s01/trials/long/";
+    for (const char* set : {"time", "joints/knee/grood_suntay", "joints/knee/cardan_zyx"}) {
+        const std::vector<double> x = test::readDoubles(placed.get(), at + set);
+        const std::vector<double> y = test::readDoubles(free.get(), at + set);
+        ASSERT_EQ(x.size(), y.size()) << set;
+        ASSERT_GE(x.size(), 66690u) << set;
+        long differing = 0, finite = 0;
+        for (size_t k = 0; k < x.size(); ++k) {
+            differing += !isSameBits(x[k], y[k]);
+            finite += std::isfinite(x[k]);
+        }
+        EXPECT_EQ(differing, 0) << set;
+        EXPECT_GT(finite, static_cast<long>(x.size()) / 2) << set;
+    }
+    for (const char* set : {"joints/knee/flags", "joints/knee/valid", "segments/thigh/flags"})
+        EXPECT_EQ(test::readBytes(placed.get(), at + set), test::readBytes(free.get(), at + set))
+            << set;
+    EXPECT_EQ(test::readStringAttribute(placed.get(), at, "source_xxh3"),
+              jointkin::calcFileDigest(fx.path, jointkin::Checksum::Xxh3));
+    EXPECT_EQ(test::readStringAttribute(free.get(), at, "source_xxh3"),
+              jointkin::calcFileDigest(fx.path, jointkin::Checksum::Xxh3));
 }
 
 }  // namespace

@@ -9,14 +9,17 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <functional>
 #include <limits>
 #include <map>
+#include <mutex>
 #include <random>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "jointkin/c3d_reader.h"
@@ -821,6 +824,47 @@ TEST(Continuity, BlocksAndThreadsGiveTheOneBlockResultBitForBit) {
                     << where << ", segment " << s << " frame " << f;
         }
     }
+}
+
+TEST(Continuity, WorkersPlacedAndHeldBackGiveTheOneBlockResultBitForBit) {
+    // A run places each block worker from the caller's thread and may hold
+    // one back until the trial's digest is done (run/subject_pipeline.cpp):
+    // here worker 1 waits 30 ms (the others most likely take every block
+    // meanwhile, and it finds none left); worker 2 computes beside the caller.
+    const Model model = readInline(kSpinModel);
+    std::mt19937_64 rng(33);
+    const SpinRun run = runWrappingSpinWithGap(model, rng);
+    TrialKinematics one, held;
+    calcTrialKinematics(model, run.calibration, run.trial, one, {}, StreamOptions{200, 1});
+    const std::thread::id caller = std::this_thread::get_id();
+    std::mutex mutex;
+    std::vector<int> placed, started;
+    bool placedOnCaller = true, startedOnWorker = true;
+    StreamOptions options{7, 3};
+    options.placeWorker = [&](std::thread& worker, int index) {
+        std::lock_guard<std::mutex> lock(mutex);
+        placed.push_back(index);
+        placedOnCaller = placedOnCaller && std::this_thread::get_id() == caller &&
+                         worker.get_id() != caller && worker.joinable();
+    };
+    options.beforeFirstBlock = [&](int index) {
+        {
+            std::lock_guard<std::mutex> lock(mutex);
+            started.push_back(index);
+            startedOnWorker = startedOnWorker && std::this_thread::get_id() != caller;
+        }
+        if (index == 1) std::this_thread::sleep_for(std::chrono::milliseconds(30));
+    };
+    calcTrialKinematics(model, run.calibration, run.trial, held, {}, options);
+    std::sort(started.begin(), started.end());
+    EXPECT_EQ(placed, (std::vector<int>{1, 2}));
+    EXPECT_EQ(started, (std::vector<int>{1, 2}));
+    EXPECT_TRUE(placedOnCaller);
+    EXPECT_TRUE(startedOnWorker);
+    for (size_t s = 0; s < one.joints[0].sets.size(); ++s)
+        EXPECT_TRUE(isSameBits(held.joints[0].sets[s].data(), one.joints[0].sets[s].data(), 600))
+            << "angle set " << s;
+    EXPECT_EQ(held.joints[0].flags, one.joints[0].flags);
 }
 
 TEST(Continuity, TheMiddleAngleCrossesGimbalLockThroughTheSecondSolution) {

@@ -9,6 +9,7 @@
 #include <limits>
 #include <memory>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "jointkin/marker_trial.h"
@@ -125,6 +126,15 @@ struct StreamOptions {
     /// Fill KinematicsBlock::Segment::X_GcsAcs; false leaves it empty (for a
     /// writer that leaves the poses out). calcTrialKinematics() always fills it.
     bool storePoses = true;
+    /// Called on the caller's thread for each block worker it starts (1 to
+    /// threads - 1), just started: a run places it on a core there
+    /// (support/core_plan.h). The results are the same wherever it runs.
+    std::function<void(std::thread& worker, int index)> placeWorker = nullptr;
+    /// Called on block worker `index` before it takes its first block: a run
+    /// holds it there while other work of the subject has its core (the
+    /// trial's digest), so that the worker's blocks do not take turns with
+    /// that work while the caller waits for them in frame order.
+    std::function<void(int index)> beforeFirstBlock = nullptr;
 };
 
 /// Progress callback: frames done so far, of total.

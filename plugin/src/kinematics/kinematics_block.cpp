@@ -449,7 +449,13 @@ void streamTrialKinematics(const Model& model, const Calibration& calibration,
         changed.wait(lock, [&] { return (!pending[0] && !pending[1]) || (failed && !draining); });
     };
     std::vector<std::thread> pool;
-    for (int t = 1; t < threads; ++t) pool.emplace_back(work);
+    for (int t = 1; t < threads; ++t) {
+        pool.emplace_back([&, t] {
+            if (options.beforeFirstBlock) options.beforeFirstBlock(t);
+            work();
+        });
+        if (options.placeWorker) options.placeWorker(pool.back(), t);
+    }
     work();
     for (std::thread& t : pool) t.join();
     if (failure) std::rethrow_exception(failure);

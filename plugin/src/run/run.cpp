@@ -16,6 +16,7 @@
 #include "run/resume.h"
 #include "run/subject_pipeline.h"
 #include "run/subject_scheduler.h"
+#include "support/core_plan.h"
 #include "support/output_lock.h"
 
 namespace jointkin {
@@ -106,10 +107,15 @@ RunReport runSetupChecked(const Setup& setup, const std::string& commandLine,
                                                static_cast<int>(todo.size())));
     StreamOptions stream;
     stream.threads = std::max(1, cores / jobs);
+    // One subject at a time on several cores: its threads placed by the run
+    // where the kernel would queue them behind each other (an empty plan
+    // elsewhere). This thread, and with it the subject's, stays on home().
+    const CorePlan corePlan = jobs == 1 ? CorePlan::make(stream.threads) : CorePlan();
     // With a core to spare, the first subject's first trial is hashed while
     // the output file is created and the subject calibrated.
     std::unique_ptr<TrialOpenedAhead> ahead =
-        todo.empty() ? nullptr : openTrialAhead(setup, *todo.front(), stream.threads);
+        todo.empty() ? nullptr : openTrialAhead(setup, *todo.front(), stream.threads, corePlan);
+    const PinnedHome pinned(corePlan);
 
     // 3. One output file, written once: resumed subjects are copied in, the
     // others streamed into it block by block as they are computed.
@@ -141,8 +147,8 @@ RunReport runSetupChecked(const Setup& setup, const std::string& commandLine,
                 skipped->interrupted = true;
                 return skipped;
             }
-            SubjectOutput output{file, modelSources[k], stream, shouldStop, keys.at(todo[k]->id),
-                                 {},   &outputFailed};
+            SubjectOutput output{file, modelSources[k], stream,   shouldStop, keys.at(todo[k]->id),
+                                 {},   &outputFailed,   &corePlan};
             // With a second core, the subjects' HDF5 calls are made on this
             // run's thread (takeNext() below runs them) while the workers
             // compute; on one core the worker makes them.

@@ -230,7 +230,7 @@ MarkerTrial readSetupTrial(const Setup& setup, const SubjectSpec& subject,
 }
 
 std::unique_ptr<TrialOpenedAhead> openTrialAhead(const Setup& setup, const SubjectSpec& spec,
-                                                 int threads) {
+                                                 int threads, const CorePlan& cores) {
     if (threads < 2 || spec.trials.empty()) return nullptr;
     auto ahead = std::make_unique<TrialOpenedAhead>();
     ahead->path = spec.trials.front().path;
@@ -241,9 +241,10 @@ std::unique_ptr<TrialOpenedAhead> openTrialAhead(const Setup& setup, const Subje
     }
     if (!ahead->file || !ahead->file->isMapped()) return nullptr;
     try {
-        ahead->digest = std::async(std::launch::async, [file = ahead->file, &setup] {
-            return file->calcDigest(setup.checksum);
-        });
+        ahead->digest = std::async(std::launch::async, [file = ahead->file, &setup, &cores] {
+                            cores.pinSelf(cores.side(0));
+                            return file->calcDigest(setup.checksum);
+                        }).share();
     } catch (const std::system_error&) {  // no thread to be had: the trial is hashed later
         return nullptr;
     }
@@ -313,11 +314,16 @@ std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpe
             };
             // A small file is already in memory (MappedFile reads it whole):
             // hashing it takes less time than starting a thread.
-            std::future<std::string> digestSide;
+            const CorePlan noPlan;
+            const CorePlan& cores = output.cores ? *output.cores : noPlan;
+            std::shared_future<std::string> digestSide;
             if (isAhead)
-                digestSide = std::move(ahead->digest);
+                digestSide = ahead->digest;
             else if (onTheSide && (!file || file->isMapped()))
-                digestSide = std::async(std::launch::async, digest);
+                digestSide = std::async(std::launch::async, [&cores, digest] {
+                                 cores.pinSelf(cores.side(0));
+                                 return digest();
+                             }).share();
             std::unique_ptr<MappedMatTrial> mapped = MappedMatTrial::open(t.path, importSpec, file);
             ImportedTrial imported;
             if (!mapped) imported = importTrial(t.path, importSpec, callbacks.warn);
@@ -333,7 +339,10 @@ std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpe
             };
             std::future<void> clustersSide;
             if (onTheSide && markers.frameCount() >= kSideCheckFrames)
-                clustersSide = std::async(std::launch::async, checkClusters);
+                clustersSide = std::async(std::launch::async, [&cores, &checkClusters] {
+                    cores.pinSelf(cores.side(0));
+                    checkClusters();
+                });
             else
                 checkClusters();
             TrialResult& trial = subject.trials.emplace_back();
@@ -353,6 +362,21 @@ std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpe
             // A short trial's blocks in this thread: a thread of their own
             // would start, and touch new buffers, for a millisecond of work.
             if (markers.frameCount() < kSideCheckFrames) streamOptions.threads = 1;
+            // With the threads placed by the run, a block worker on the
+            // digest's core starts once the digest is done: taking turns
+            // with it there, its blocks came late, and this thread, which
+            // hands blocks on in frame order, waited 6-8 ms of a 1 M-frame
+            // run for them while its own core idled (docs/data-path.md,
+            // "Eighth pass").
+            if (!cores.empty()) {
+                streamOptions.placeWorker = [&cores](std::thread& worker, int index) {
+                    cores.pin(worker.native_handle(), cores.side(index));
+                };
+                if (digestSide.valid())
+                    streamOptions.beforeFirstBlock = [&cores, digestSide](int index) {
+                        if (cores.side(index) == cores.side(0)) digestSide.wait();
+                    };
+            }
             try {
                 streamTrialKinematics(
                     model, subject.calibration, markers, streamOptions,

@@ -12,6 +12,7 @@
 #include "jointkin/kinematics_block.h"
 #include "jointkin/result_file.h"
 #include "jointkin/run.h"
+#include "support/core_plan.h"
 
 namespace jointkin {
 
@@ -49,6 +50,10 @@ struct SubjectOutput {
     /// Set, with onRunThread, by a call there that fails on the output file,
     /// so that the run stops at once as when the worker fails on it.
     std::atomic<bool>* outputFailed = nullptr;
+    /// The cores of the subject's threads (nullptr or empty: the kernel's
+    /// choice). The subject's own thread is on home() already; its digests,
+    /// cluster checks and block workers go to the side CPUs.
+    const CorePlan* cores = nullptr;
 };
 
 class MappedFile;
@@ -58,7 +63,7 @@ class MappedFile;
 struct TrialOpenedAhead {
     std::string path;
     std::shared_ptr<const MappedFile> file;  ///< MappedMatTrial::mapFile()'s
-    std::future<std::string> digest;
+    std::shared_future<std::string> digest;
 };
 
 /// `spec`'s first dynamic trial opened ahead, for a subject that has a core
@@ -70,8 +75,9 @@ struct TrialOpenedAhead {
 /// takes to start). Dropped unused, its digest's future waits for the hash
 /// to end (tens of ms). Nothing here throws: computeSubject() reports what
 /// cannot be opened.
+/// With a non-empty `cores`, the digest runs on cores.side(0).
 std::unique_ptr<TrialOpenedAhead> openTrialAhead(const Setup& setup, const SubjectSpec& spec,
-                                                 int threads);
+                                                 int threads, const CorePlan& cores);
 
 /// Computes `spec` with its model (Setup::modelFor), streaming every trial
 /// into `output.file` block by block as it is computed. A user error (or a

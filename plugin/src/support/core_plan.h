@@ -1,0 +1,74 @@
+// Which core each thread of a subject runs on, on a machine whose kernel
+// cannot tell (docs/data-path.md, "Eighth pass").
+//
+// Linux wakes a thread on an idle core only among the cores that share a
+// cache with the one it woke on. A guest that reports no caches (no
+// /sys/devices/system/cpu/cpuN/cache) shares none, so a woken thread queues
+// behind a busy one while the other core idles: in about one 1 M-frame run
+// in three, 10-18 ms of its 75. There, the run places its threads itself:
+// the run's thread and the subject's on the core the run started on
+// ("home"), the trial's digest, the cluster check and the second block
+// worker on another ("side").
+#pragma once
+
+#include <pthread.h>
+#include <sched.h>
+
+#include <string>
+#include <vector>
+
+namespace jointkin {
+
+class CorePlan {
+  public:
+    /// No plan: every call does nothing.
+    CorePlan() = default;
+
+    /// A plan for a subject of `threads` threads, from the CPUs the calling
+    /// thread may run on: the one it runs on, then the others in order.
+    /// Empty when `threads` < 2, fewer than two CPUs are allowed, or the
+    /// caller's CPU lists a cache it shares with the next one (the kernel
+    /// then finds idle cores itself). The environment variable
+    /// JOINTKIN_PIN_THREADS=1 makes a plan wherever two CPUs are allowed,
+    /// =0 never.
+    static CorePlan make(int threads);
+
+    bool empty() const { return cpus_.empty(); }
+    int home() const { return empty() ? -1 : cpus_.front(); }
+    /// The CPU of side thread `index` (0 for the digest and the check, k for
+    /// block worker k), taking the other CPUs in turn.
+    int side(int index) const;
+
+    /// Keeps `thread` to CPU `cpu`, or to the mask the plan was made with for
+    /// -1. A thread not yet running is moved before it runs. Does nothing
+    /// for an empty plan; a refusal (a CPU taken away meanwhile) leaves the
+    /// thread where it is: the plan is about speed, not results.
+    void pin(pthread_t thread, int cpu) const;
+    /// pin() for the calling thread.
+    void pinSelf(int cpu) const { pin(pthread_self(), cpu); }
+
+    /// The CPU numbers of a kernel CPU list such as "0-3,8,10-11"; empty
+    /// for text that is not one.
+    static std::vector<int> parseCpuList(const std::string& text);
+
+  private:
+    std::vector<int> cpus_;  // home first
+    cpu_set_t allowed_{};    // the mask when made, which restores a thread
+};
+
+/// Pins the calling thread to the plan's home CPU for its lifetime, then
+/// gives it back the mask the plan was made with.
+class PinnedHome {
+  public:
+    explicit PinnedHome(const CorePlan& plan) : plan_(plan) { plan_.pinSelf(plan_.home()); }
+    ~PinnedHome() {
+        if (!plan_.empty()) plan_.pinSelf(-1);
+    }
+    PinnedHome(const PinnedHome&) = delete;
+    PinnedHome& operator=(const PinnedHome&) = delete;
+
+  private:
+    const CorePlan& plan_;
+};
+
+}  // namespace jointkin
