@@ -67,7 +67,8 @@ TEST(CorePlan, PinsThreadsToHomeAndSideAndGivesTheMaskBack) {
     for (int cpu : {plan.home(), plan.side(0)})
         EXPECT_NE(std::find(allowed.begin(), allowed.end(), cpu), allowed.end()) << cpu;
     {
-        const PinnedHome pinned(plan);
+        PlacedThread placed(plan);
+        placed.moveTo(plan.home());
         EXPECT_EQ(listAllowed(pthread_self()), std::vector<int>{plan.home()});
         EXPECT_EQ(sched_getcpu(), plan.home());
         // A thread started from here inherits home; pinned from here, it runs on the side.
@@ -87,7 +88,7 @@ TEST(CorePlan, PinsThreadsToHomeAndSideAndGivesTheMaskBack) {
         EXPECT_EQ(ranOn, plan.side(0));
         EXPECT_EQ(sideMask, std::vector<int>{plan.side(0)});
     }
-    EXPECT_EQ(listAllowed(pthread_self()), allowed);
+    EXPECT_EQ(listAllowed(pthread_self()), allowed);  // given back as the placement goes
 }
 
 TEST(CorePlan, TakesNoMoreCpusThanThreads) {

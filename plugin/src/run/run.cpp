@@ -109,13 +109,13 @@ RunReport runSetupChecked(const Setup& setup, const std::string& commandLine,
     stream.threads = std::max(1, cores / jobs);
     // One subject at a time on several cores: its threads placed by the run
     // where the kernel would queue them behind each other (an empty plan
-    // elsewhere). This thread, and with it the subject's, stays on home().
+    // elsewhere). The subjects' thread runs on home(), this one beside it.
     const CorePlan corePlan = jobs == 1 ? CorePlan::make(stream.threads) : CorePlan();
+    PlacedThread placed(corePlan);
     // With a core to spare, the first subject's first trial is hashed while
     // the output file is created and the subject calibrated.
     std::unique_ptr<TrialOpenedAhead> ahead =
         todo.empty() ? nullptr : openTrialAhead(setup, *todo.front(), stream.threads, corePlan);
-    const PinnedHome pinned(corePlan);
 
     // 3. One output file, written once: resumed subjects are copied in, the
     // others streamed into it block by block as they are computed.
@@ -141,6 +141,7 @@ RunReport runSetupChecked(const Setup& setup, const std::string& commandLine,
         return (runOptions.stop && runOptions.stop->load() != 0) || outputFailed.load();
     };
     {
+        placed.moveTo(corePlan.home());  // the scheduler's worker starts here, on home()
         SubjectScheduler scheduler(todo.size(), jobs, [&](size_t k) {
             if (shouldStop()) {  // no new subject after a stop
                 auto skipped = std::make_unique<SubjectWork>();
@@ -161,6 +162,12 @@ RunReport runSetupChecked(const Setup& setup, const std::string& commandLine,
             if (work->outputFailed) outputFailed.store(true);
             return work;
         });
+        // In a batch, this thread's HDF5 calls (about 1 ms a subject) then
+        // run beside the next subjects' computing instead of taking turns
+        // with it. One subject's few calls stay on home(): on the side they
+        // took turns with the digest while the subject's first block waited
+        // for its datasets (alternating runs, N=21: 76.7 against 73.9 ms).
+        if (todo.size() > 1) placed.moveTo(corePlan.side(0));
         int done = static_cast<int>(subjects.size() - todo.size());
         for (size_t taken = 0; taken < todo.size(); ++taken) {
             auto [k, work] = scheduler.takeNext();

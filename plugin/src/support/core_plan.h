@@ -6,9 +6,9 @@
 // /sys/devices/system/cpu/cpuN/cache) shares none, so a woken thread queues
 // behind a busy one while the other core idles: in about one 1 M-frame run
 // in three, 10-18 ms of its 75. There, the run places its threads itself:
-// the run's thread and the subject's on the core the run started on
-// ("home"), the trial's digest, the cluster check and the second block
-// worker on another ("side").
+// the subject's thread on the core the run started on ("home"); the run's
+// thread (its HDF5 calls), the trial's digest, the cluster check and the
+// second block worker on another ("side").
 #pragma once
 
 #include <pthread.h>
@@ -56,19 +56,25 @@ class CorePlan {
     cpu_set_t allowed_{};    // the mask when made, which restores a thread
 };
 
-/// Pins the calling thread to the plan's home CPU for its lifetime, then
-/// gives it back the mask the plan was made with.
-class PinnedHome {
+/// Moves the calling thread between the plan's CPUs, and gives it back the
+/// mask the plan was made with when it goes (an exception included).
+class PlacedThread {
   public:
-    explicit PinnedHome(const CorePlan& plan) : plan_(plan) { plan_.pinSelf(plan_.home()); }
-    ~PinnedHome() {
-        if (!plan_.empty()) plan_.pinSelf(-1);
+    explicit PlacedThread(const CorePlan& plan) : plan_(plan) {}
+    ~PlacedThread() {
+        if (moved_) plan_.pinSelf(-1);
     }
-    PinnedHome(const PinnedHome&) = delete;
-    PinnedHome& operator=(const PinnedHome&) = delete;
+    PlacedThread(const PlacedThread&) = delete;
+    PlacedThread& operator=(const PlacedThread&) = delete;
+
+    void moveTo(int cpu) {
+        plan_.pinSelf(cpu);
+        moved_ = !plan_.empty();
+    }
 
   private:
     const CorePlan& plan_;
+    bool moved_ = false;
 };
 
 }  // namespace jointkin
