@@ -550,11 +550,9 @@ void writeStaticFixture(const std::string& path, const SimTK::Rotation& R_LabFil
     }
 }
 
-TEST(MappedMatTrial, AWrongUnitFoundBesideTheKernelIsTheRunsError) {
-    // 74,100 frames in mm declared as m: with a core to spare the cluster
-    // check runs beside the kernel, and its error is the run's, with no file.
-    const std::string dir = test::makeTestDir();
-    const MappedFixture fx = writeFixture(dir, MAT_COMPRESSION_NONE, "long.mat", 300, "m");
+// <dir>/setup.xml: subject s01 with <dir>/static.mat (written here) and the
+// trial `fx`, its markers mapped to the knee model's names.
+void writeOneSubjectSetup(const std::string& dir, const MappedFixture& fx) {
     writeStaticFixture(dir + "/static.mat", fx.spec.R_LabFile);
     std::string map;
     for (const auto& [from, to] : fx.spec.markerMap)
@@ -567,6 +565,14 @@ TEST(MappedMatTrial, AWrongUnitFoundBesideTheKernelIsTheRunsError) {
                             "  </MarkerMap>\n  <Subject id=\"s01\">\n    <Static path=\"" + dir +
                             "/static.mat\"/>\n    <Trial path=\"" + fx.path +
                             "\"/>\n  </Subject>\n</JointkinSetup>\n");
+}
+
+TEST(MappedMatTrial, AWrongUnitFoundBesideTheKernelIsTheRunsError) {
+    // 74,100 frames in mm declared as m: with a core to spare the cluster
+    // check runs beside the kernel, and its error is the run's, with no file.
+    const std::string dir = test::makeTestDir();
+    const MappedFixture fx = writeFixture(dir, MAT_COMPRESSION_NONE, "long.mat", 300, "m");
+    writeOneSubjectSetup(dir, fx);
     const std::string out = dir + "/out.h5";
     const test::CliResult run = test::runCli(
         {"run", dir + "/setup.xml", "--out", out, "--quiet", "--jobs", "1", "--threads", "2"});
@@ -653,18 +659,7 @@ TEST(MappedMatTrial, ThreadsPlacedByTheRunGiveTheSameFile) {
     // computed by two block workers (from 65,536 frames).
     const std::string dir = test::makeTestDir();
     const MappedFixture fx = writeFixture(dir, MAT_COMPRESSION_NONE, "long.mat", 270);
-    writeStaticFixture(dir + "/static.mat", fx.spec.R_LabFile);
-    std::string map;
-    for (const auto& [from, to] : fx.spec.markerMap)
-        map += "    <Map from=\"" + from + "\" to=\"" + to + "\"/>\n";
-    test::writeTextFile(dir + "/setup.xml",
-                        "<JointkinSetup format_version=\"1\">\n  <JointkinModel file=\"" +
-                            test::sourcePath("models/knee_right.xml") +
-                            "\"/>\n  <Input lab_axes=\"y-up\"/>\n  <Output path=\"" + dir +
-                            "/unused.h5\"/>\n  <MarkerMap>\n" + map +
-                            "  </MarkerMap>\n  <Subject id=\"s01\">\n    <Static path=\"" + dir +
-                            "/static.mat\"/>\n    <Trial path=\"" + fx.path +
-                            "\" name=\"long\"/>\n  </Subject>\n</JointkinSetup>\n");
+    writeOneSubjectSetup(dir, fx);
     std::map<std::string, std::string> outs;
     for (const char* pin : {"1", "0"}) {
         setenv("JOINTKIN_PIN_THREADS", pin, 1);
