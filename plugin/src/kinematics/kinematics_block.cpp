@@ -451,6 +451,18 @@ void streamTrialKinematics(const Model& model, const Calibration& calibration,
     std::vector<std::thread> pool;
     for (int t = 1; t < threads; ++t) {
         pool.emplace_back([&, t] {
+            // A new thread's buffers and staged reads are new memory. It
+            // computes the first block once for nothing before it takes a
+            // block number: faulting them in while it held a block, the
+            // others waited 1-1.5 ms for that block to go on in frame order
+            // (alternating runs, N=25, twice: 83.3 and 82.8 ms without this,
+            // 82.5 and 81.8 ms with it). An error here is the block's own,
+            // reported when a worker computes it for real.
+            try {
+                calcKinematicsBlock(model, calibration, markers, 0, std::min(size, n), buffers[1],
+                                    options.storePoses);
+            } catch (...) {
+            }
             if (options.beforeFirstBlock) options.beforeFirstBlock(t);
             work();
         });
