@@ -153,9 +153,26 @@ if(JOINTKIN_STATIC_TOOL)
     # Simbody's inline Rotation and Transform code only (4 ms of each start).
     add_library(jointkin_tool_code STATIC $<TARGET_OBJECTS:jointkin_code>)
     set(jointkin_tool_is_static ON)
+    # zlib, szip (with libaec behind it) and xxhash from their archives too
+    # where Debian ships them (zlib1g-dev, libaec-dev, libxxhash-dev do): 4
+    # libraries fewer to load, 1-1.7 ms of each run (docs/data-path.md,
+    # "Eighth pass"). tinyxml2 and the C++ runtime stay shared: Debian has
+    # no libtinyxml2.a, and it brings libstdc++.so with it.
+    set(jointkin_small_archives)
+    foreach(name IN ITEMS sz aec z xxhash)
+      find_library(JOINTKIN_${name}_ARCHIVE NAMES lib${name}.a
+                   PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE} NO_DEFAULT_PATH)
+      list(APPEND jointkin_small_archives ${JOINTKIN_${name}_ARCHIVE})
+    endforeach()
+    if(JOINTKIN_sz_ARCHIVE AND JOINTKIN_aec_ARCHIVE AND JOINTKIN_z_ARCHIVE AND JOINTKIN_xxhash_ARCHIVE)
+      set(jointkin_tool_private tinyxml2::tinyxml2 mvec ${CMAKE_DL_LIBS} Threads::Threads)
+    else()
+      set(jointkin_tool_private ${jointkin_private_libraries})
+      set(jointkin_small_archives ${JOINTKIN_SZ_LIBRARY})
+    endif()
     set(jointkin_tool_libraries jointkin_tool_code -Wl,--as-needed SimTKcommon Eigen3::Eigen
-        ${jointkin_private_libraries} ${JOINTKIN_MATIO_ARCHIVE} ${JOINTKIN_HDF5_ARCHIVE}
-        ${JOINTKIN_SZ_LIBRARY} m ${JOINTKIN_CRYPTO_ARCHIVE})
+        ${jointkin_tool_private} ${JOINTKIN_MATIO_ARCHIVE} ${JOINTKIN_HDF5_ARCHIVE}
+        ${jointkin_small_archives} m ${JOINTKIN_CRYPTO_ARCHIVE})
   else()
     message(STATUS "jointkin tool: linked to libjointkin.so (no static libhdf5.a, "
                    "libmatio.a or libcrypto.a beside the shared ones, or no libsz)")
