@@ -9,7 +9,8 @@
 #include <stdlib.h>
 
 #include <algorithm>
-#include <chrono>
+#include <future>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -26,11 +27,22 @@ std::vector<int> listAllowed(pthread_t thread) {
     return cpus;
 }
 
-// Sets JOINTKIN_PIN_THREADS for a scope.
+// Sets JOINTKIN_PIN_THREADS for a scope, then puts back what was there.
 class ForcedPlan {
   public:
-    explicit ForcedPlan(const char* value) { setenv("JOINTKIN_PIN_THREADS", value, 1); }
-    ~ForcedPlan() { unsetenv("JOINTKIN_PIN_THREADS"); }
+    explicit ForcedPlan(const char* value) {
+        if (const char* was = getenv("JOINTKIN_PIN_THREADS")) earlier_ = was;
+        setenv("JOINTKIN_PIN_THREADS", value, 1);
+    }
+    ~ForcedPlan() {
+        if (earlier_.empty())
+            unsetenv("JOINTKIN_PIN_THREADS");
+        else
+            setenv("JOINTKIN_PIN_THREADS", earlier_.c_str(), 1);
+    }
+
+  private:
+    std::string earlier_;
 };
 
 TEST(CorePlan, ReadsTheKernelsCpuLists) {
@@ -78,12 +90,14 @@ TEST(CorePlan, PinsThreadsToHomeAndSideAndGivesTheMaskBack) {
         EXPECT_EQ(seen, std::vector<int>{plan.home()});
         int ranOn = -1;
         std::vector<int> sideMask;
-        std::thread side([&] {
-            std::this_thread::sleep_for(std::chrono::milliseconds(20));  // pinned meanwhile
+        std::promise<void> pinned;
+        std::thread side([&, isPinned = pinned.get_future()] {
+            isPinned.wait();
             ranOn = sched_getcpu();
             sideMask = listAllowed(pthread_self());
         });
         plan.pin(side.native_handle(), plan.side(0));
+        pinned.set_value();
         side.join();
         EXPECT_EQ(ranOn, plan.side(0));
         EXPECT_EQ(sideMask, std::vector<int>{plan.side(0)});
@@ -91,19 +105,33 @@ TEST(CorePlan, PinsThreadsToHomeAndSideAndGivesTheMaskBack) {
     EXPECT_EQ(listAllowed(pthread_self()), allowed);  // given back as the placement goes
 }
 
-TEST(CorePlan, TakesNoMoreCpusThanThreads) {
+TEST(CorePlan, TakesNoMoreCpusThanThreadsAndSharesThemEvenly) {
     const std::vector<int> allowed = listAllowed(pthread_self());
     if (allowed.size() < 2) GTEST_SKIP() << "one CPU allowed: no plan to make";
     const ForcedPlan on("1");
-    const CorePlan plan = CorePlan::make(64);
-    ASSERT_FALSE(plan.empty());
-    // Worker k takes the side CPUs in turn: every one of them, each once per round.
-    std::vector<int> sides;
-    for (int k = 1; k < static_cast<int>(allowed.size()); ++k) sides.push_back(plan.side(k));
-    std::sort(sides.begin(), sides.end());
-    EXPECT_EQ(std::adjacent_find(sides.begin(), sides.end()), sides.end());
-    EXPECT_EQ(std::find(sides.begin(), sides.end(), plan.home()), sides.end());
-    EXPECT_EQ(plan.side(static_cast<int>(allowed.size())), plan.side(1));
+    // Two threads: home and one other CPU, whatever the machine has.
+    const CorePlan two = CorePlan::make(2);
+    ASSERT_EQ(two.countCpus(), 2);
+    for (int k = 0; k < 8; k += 2) {
+        EXPECT_EQ(two.side(k + 1), two.side(0)) << k + 1;  // the odd workers beside the digest
+        if (k > 0) {
+            EXPECT_EQ(two.side(k), two.home()) << k;  // the even ones with the caller
+        }
+    }
+    // As many threads as CPUs: workers 0 (the caller) to n - 1 on n CPUs,
+    // each once; the digest with worker 1.
+    const int n = static_cast<int>(std::min<size_t>(allowed.size(), 64));
+    const CorePlan all = CorePlan::make(n);
+    ASSERT_EQ(all.countCpus(), n);
+    std::vector<int> cpus{all.home()};
+    for (int k = 1; k < n; ++k) cpus.push_back(all.side(k));
+    std::sort(cpus.begin(), cpus.end());
+    EXPECT_EQ(std::adjacent_find(cpus.begin(), cpus.end()), cpus.end());
+    for (int cpu : cpus)
+        EXPECT_NE(std::find(allowed.begin(), allowed.end(), cpu), allowed.end()) << cpu;
+    EXPECT_EQ(all.side(0), all.side(1));
+    EXPECT_EQ(all.side(n), all.home());
+    EXPECT_EQ(all.side(n + 1), all.side(1));
 }
 
 }  // namespace

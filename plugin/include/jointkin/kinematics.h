@@ -127,13 +127,15 @@ struct StreamOptions {
     /// writer that leaves the poses out). calcTrialKinematics() always fills it.
     bool storePoses = true;
     /// Called on the caller's thread for each block worker it starts (1 to
-    /// threads - 1), just started: a run places it on a core there
-    /// (support/core_plan.h). The results are the same wherever it runs.
+    /// threads - 1), just started and waiting for this call to return: a run
+    /// places it on a core there (support/core_plan.h). The results are the
+    /// same wherever it runs. Must not throw.
     std::function<void(std::thread& worker, int index)> placeWorker = nullptr;
-    /// Called on block worker `index` before it takes its first block: a run
-    /// holds it there while other work of the subject has its core (the
-    /// trial's digest), so that the worker's blocks do not take turns with
-    /// that work while the caller waits for them in frame order.
+    /// Called on block worker `index` before it takes its first block, on
+    /// several workers at once: a run holds it there while other work of the
+    /// subject has its core (the trial's digest), so that the worker's blocks
+    /// do not take turns with that work while the caller waits for them in
+    /// frame order. Must not throw.
     std::function<void(int index)> beforeFirstBlock = nullptr;
 };
 

@@ -449,24 +449,42 @@ void streamTrialKinematics(const Model& model, const Calibration& calibration,
         changed.wait(lock, [&] { return (!pending[0] && !pending[1]) || (failed && !draining); });
     };
     std::vector<std::thread> pool;
+    // A worker to be placed waits until it is: placed after it had ended,
+    // its thread id would be gone and the call would place the caller.
+    std::mutex placing;
+    std::condition_variable placedChanged;
+    int placed = 0;  // workers 1..placed are placed, under `placing`
     for (int t = 1; t < threads; ++t) {
         pool.emplace_back([&, t] {
+            if (options.placeWorker) {
+                std::unique_lock<std::mutex> lock(placing);
+                placedChanged.wait(lock, [&] { return placed >= t; });
+            }
             // A new thread's buffers and staged reads are new memory. It
-            // computes the first block once for nothing before it takes a
-            // block number: faulting them in while it held a block, the
-            // others waited 1-1.5 ms for that block to go on in frame order
-            // (alternating runs, N=25, twice: 83.3 and 82.8 ms without this,
-            // 82.5 and 81.8 ms with it). An error here is the block's own,
-            // reported when a worker computes it for real.
+            // computes the first block once for nothing, into the buffer its
+            // first block takes, before it takes a block number: faulting
+            // them in while it held a block, the others waited 1-1.5 ms for
+            // that block to go on in frame order (alternating runs, N=25,
+            // twice: 83.3 and 82.8 ms without this, 82.5 and 81.8 ms with
+            // it; a gain near the machine's noise). An error here is the
+            // block's own, reported when a worker computes it for real.
             try {
-                calcKinematicsBlock(model, calibration, markers, 0, std::min(size, n), buffers[1],
+                calcKinematicsBlock(model, calibration, markers, 0, std::min(size, n), buffers[0],
                                     options.storePoses);
+                shapeBlock(model, calibration, size, options.storePoses, buffers[1]);
             } catch (...) {
             }
             if (options.beforeFirstBlock) options.beforeFirstBlock(t);
             work();
         });
-        if (options.placeWorker) options.placeWorker(pool.back(), t);
+        if (options.placeWorker) {
+            options.placeWorker(pool.back(), t);
+            {
+                std::lock_guard<std::mutex> lock(placing);
+                placed = t;
+            }
+            placedChanged.notify_all();
+        }
     }
     work();
     for (std::thread& t : pool) t.join();

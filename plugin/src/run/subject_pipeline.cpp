@@ -326,7 +326,16 @@ std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpe
                              }).share();
             std::unique_ptr<MappedMatTrial> mapped = MappedMatTrial::open(t.path, importSpec, file);
             ImportedTrial imported;
-            if (!mapped) imported = importTrial(t.path, importSpec, callbacks.warn);
+            if (!mapped) {
+                // Its reading threads start from this one and take its
+                // mask: every CPU the run may use for them, home again after.
+                struct Widened {
+                    const CorePlan& cores;
+                    explicit Widened(const CorePlan& c) : cores(c) { cores.pinSelf(-1); }
+                    ~Widened() { cores.pinSelf(cores.home()); }
+                } widened(cores);
+                imported = importTrial(t.path, importSpec, callbacks.warn);
+            }
             const MarkerTrialColumns inMemory(imported.trial);
             const MarkerColumnsSource& markers =
                 mapped ? static_cast<const MarkerColumnsSource&>(*mapped) : inMemory;

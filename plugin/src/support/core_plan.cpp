@@ -65,8 +65,7 @@ CorePlan CorePlan::make(int threads) {
 
 int CorePlan::side(int index) const {
     if (empty()) return -1;
-    const int sides = static_cast<int>(cpus_.size()) - 1;
-    return cpus_[1 + static_cast<size_t>((index > 0 ? index - 1 : 0) % sides)];
+    return cpus_[index > 0 ? static_cast<size_t>(index) % cpus_.size() : 1];
 }
 
 void CorePlan::pin(pthread_t thread, int cpu) const {

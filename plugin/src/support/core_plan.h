@@ -4,11 +4,12 @@
 // Linux wakes a thread on an idle core only among the cores that share a
 // cache with the one it woke on. A guest that reports no caches (no
 // /sys/devices/system/cpu/cpuN/cache) shares none, so a woken thread queues
-// behind a busy one while the other core idles: in about one 1 M-frame run
-// in three, 10-18 ms of its 75. There, the run places its threads itself:
-// the subject's thread on the core the run started on ("home"); the run's
-// thread (its HDF5 calls), the trial's digest, the cluster check and the
-// second block worker on another ("side").
+// behind a busy one while the other core idles: in three of four 1 M-frame
+// runs traced, one core idled 7-18 ms of about 75. There, the run places
+// its threads itself: the subject's thread on the CPU the run's thread was
+// on when the plan was made ("home"); the trial's digest, the cluster check
+// and the second block worker on another ("side"), and in a batch the run's
+// thread (its HDF5 calls) too.
 #pragma once
 
 #include <pthread.h>
@@ -34,9 +35,13 @@ class CorePlan {
     static CorePlan make(int threads);
 
     bool empty() const { return cpus_.empty(); }
+    /// The CPUs of the plan: at most `threads`, home first.
+    int countCpus() const { return static_cast<int>(cpus_.size()); }
     int home() const { return empty() ? -1 : cpus_.front(); }
-    /// The CPU of side thread `index` (0 for the digest and the check, k for
-    /// block worker k), taking the other CPUs in turn.
+    /// The CPU of thread `index`: 0 for the digest and the check (the first
+    /// CPU after home); k for block worker k, the subject's thread being
+    /// worker 0 on home, so that the workers take the plan's CPUs in turn
+    /// (more workers than CPUs share them evenly, as the kernel would).
     int side(int index) const;
 
     /// Keeps `thread` to CPU `cpu`, or to the mask the plan was made with for
