@@ -3,6 +3,8 @@
 // thread and gives it back its mask.
 #include "support/core_plan.h"
 
+#include "jointkin/run.h"
+
 #include <gtest/gtest.h>
 #include <pthread.h>
 #include <sched.h>
@@ -132,6 +134,23 @@ TEST(CorePlan, TakesNoMoreCpusThanThreadsAndSharesThemEvenly) {
     EXPECT_EQ(all.side(0), all.side(1));
     EXPECT_EQ(all.side(n), all.home());
     EXPECT_EQ(all.side(n + 1), all.side(1));
+}
+
+TEST(CorePlan, TheRunsDefaultThreadsAreTheCpusItMayUse) {
+    // A Slurm allocation, taskset or a cpuset: the mask, not the machine.
+    const std::vector<int> allowed = listAllowed(pthread_self());
+    EXPECT_EQ(countUsableCores(), static_cast<int>(allowed.size()));
+    EXPECT_EQ(RunOptions().threads, static_cast<int>(allowed.size()));
+    cpu_set_t one, all;
+    CPU_ZERO(&one);
+    CPU_SET(allowed.front(), &one);
+    ASSERT_EQ(pthread_getaffinity_np(pthread_self(), sizeof all, &all), 0);
+    ASSERT_EQ(pthread_setaffinity_np(pthread_self(), sizeof one, &one), 0);
+    const int usable = countUsableCores();
+    const int threads = RunOptions().threads;
+    ASSERT_EQ(pthread_setaffinity_np(pthread_self(), sizeof all, &all), 0);
+    EXPECT_EQ(usable, 1);
+    EXPECT_EQ(threads, 1);
 }
 
 }  // namespace

@@ -252,7 +252,8 @@ Command addRunCommand(CLI::App& app, const std::string& commandLine) {
                     throw UsageError("--threads '" + text + "' is not a positive number");
                 o->run.threads = *n;
             },
-            "cores to use (default: all): subjects in parallel,\nor the blocks of one trial")
+            "cores to use (default: all it may use): subjects in\nparallel, or the blocks of one "
+            "trial")
         ->type_name("N");
     command->add_flag_callback(
         "--poses", [o] { o->writePoses = true; },

@@ -70,8 +70,7 @@ jk::AngleUnit parseAngle(const std::string& text) {
 }
 
 int defaultThreads(int threads) {
-    return threads > 0 ? threads
-                       : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    return threads > 0 ? threads : jk::countUsableCores();
 }
 
 // ---- trials -----------------------------------------------------------------

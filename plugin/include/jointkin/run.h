@@ -37,14 +37,21 @@ struct RunReport {
     int countFailed() const;
 };
 
+/// The CPUs the calling thread may run on: its affinity mask, which a Slurm
+/// allocation, `taskset` or a container's cpuset sets (at least 1; the
+/// machine's count where the mask cannot be read).
+int countUsableCores();
+
 /// How to run: parallelism, a share of the subjects, resuming.
 struct RunOptions {
     /// Subjects computed at once; 0: as many as `threads` when there are that
     /// many subjects. Every subject streams into the one output file.
     int jobs = 0;
     /// Cores the run uses: `jobs` subjects, each trial's blocks on
-    /// threads / jobs threads. Default: the cores the machine has.
-    int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    /// threads / jobs threads. Default: the cores the run may use
+    /// (countUsableCores()), not the machine's: on a Slurm node, the
+    /// allocation's.
+    int threads = countUsableCores();
     int shardIndex = 1;  ///< with shardCount: process subjects i with i % count == index - 1
     int shardCount = 1;
     bool redo = false;  ///< recompute subjects an earlier (interrupted) run finished

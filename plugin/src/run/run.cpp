@@ -2,6 +2,7 @@
 // file) or computed and streamed into the one output file.
 #include "jointkin/run.h"
 
+#include <sched.h>
 #include <signal.h>
 
 #include <algorithm>
@@ -9,6 +10,7 @@
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <thread>
 
 #include "jointkin/checksum.h"
 #include "jointkin/error.h"
@@ -27,6 +29,14 @@ const char* nameSignal(int signal) {
 }
 
 }  // namespace
+
+int countUsableCores() {
+    cpu_set_t allowed;
+    CPU_ZERO(&allowed);
+    if (sched_getaffinity(0, sizeof allowed, &allowed) == 0 && CPU_COUNT(&allowed) > 0)
+        return CPU_COUNT(&allowed);
+    return static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+}
 
 int RunReport::countFailed() const {
     int failed = 0;
