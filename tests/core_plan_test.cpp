@@ -139,6 +139,7 @@ TEST(CorePlan, TakesNoMoreCpusThanThreadsAndSharesThemEvenly) {
 TEST(CorePlan, TheRunsDefaultThreadsAreTheCpusItMayUse) {
     // A Slurm allocation, taskset or a cpuset: the mask, not the machine.
     const std::vector<int> allowed = listAllowed(pthread_self());
+    ASSERT_FALSE(allowed.empty()) << "a mask larger than cpu_set_t: not read here";
     EXPECT_EQ(countUsableCores(), static_cast<int>(allowed.size()));
     EXPECT_EQ(RunOptions().threads, static_cast<int>(allowed.size()));
     cpu_set_t one, all;

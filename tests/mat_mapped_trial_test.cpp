@@ -4,7 +4,6 @@
 // gaps, millimetres, a lab-axes rotation and a marker map, in several blocks.
 #include <gtest/gtest.h>
 #include <matio.h>
-#include <sched.h>
 #include <stdlib.h>
 #include <unistd.h>
 
@@ -26,6 +25,7 @@
 #include "jointkin/kinematics_block.h"
 #include "jointkin/mat_mapped_trial.h"
 #include "jointkin/model_xml.h"
+#include "jointkin/run.h"
 #include "jointkin/static_checks.h"
 #include "jointkin/trial_io.h"
 #include "support/h5_reader.h"
@@ -658,10 +658,7 @@ TEST(MappedMatTrial, ThreadsPlacedByTheRunGiveTheSameFile) {
     // digest ends) and by the kernel (=0): the same datasets to the bit and
     // the same digest. 66,690 frames: the trial is mapped, hashed ahead and
     // computed by two block workers (from 65,536 frames).
-    cpu_set_t allowed;
-    CPU_ZERO(&allowed);
-    ASSERT_EQ(sched_getaffinity(0, sizeof allowed, &allowed), 0);
-    if (CPU_COUNT(&allowed) < 2) GTEST_SKIP() << "one CPU allowed: nothing to place";
+    if (jointkin::countUsableCores() < 2) GTEST_SKIP() << "one CPU allowed: nothing to place";
     const std::string dir = test::makeTestDir();
     const MappedFixture fx = writeFixture(dir, MAT_COMPRESSION_NONE, "long.mat", 270);
     writeOneSubjectSetup(dir, fx);

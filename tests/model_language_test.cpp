@@ -841,11 +841,17 @@ TEST(Continuity, WorkersPlacedAndHeldBackGiveTheOneBlockResultBitForBit) {
     std::vector<int> placed, started;
     bool placedOnCaller = true, startedOnWorker = true;
     StreamOptions options{7, 3};
+    // A worker waits until it is placed: none has begun while its placing
+    // takes 5 ms.
+    bool begunBeforePlaced = false;
     options.placeWorker = [&](std::thread& worker, int index) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
         std::lock_guard<std::mutex> lock(mutex);
         placed.push_back(index);
         placedOnCaller = placedOnCaller && std::this_thread::get_id() == caller &&
                          worker.get_id() != caller && worker.joinable();
+        begunBeforePlaced =
+            begunBeforePlaced || std::find(started.begin(), started.end(), index) != started.end();
     };
     options.beforeFirstBlock = [&](int index) {
         {
@@ -861,6 +867,7 @@ TEST(Continuity, WorkersPlacedAndHeldBackGiveTheOneBlockResultBitForBit) {
     EXPECT_EQ(started, (std::vector<int>{1, 2}));
     EXPECT_TRUE(placedOnCaller);
     EXPECT_TRUE(startedOnWorker);
+    EXPECT_FALSE(begunBeforePlaced);
     for (size_t s = 0; s < one.joints[0].sets.size(); ++s)
         EXPECT_TRUE(isSameBits(held.joints[0].sets[s].data(), one.joints[0].sets[s].data(), 600))
             << "angle set " << s;

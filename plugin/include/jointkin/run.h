@@ -48,9 +48,9 @@ struct RunOptions {
     /// many subjects. Every subject streams into the one output file.
     int jobs = 0;
     /// Cores the run uses: `jobs` subjects, each trial's blocks on
-    /// threads / jobs threads. Default: the cores the run may use
-    /// (countUsableCores()), not the machine's: on a Slurm node, the
-    /// allocation's.
+    /// threads / jobs threads. Default: countUsableCores() of the thread
+    /// that makes the RunOptions, when it makes them (not the machine's
+    /// count: on a Slurm node, the allocation's).
     int threads = countUsableCores();
     int shardIndex = 1;  ///< with shardCount: process subjects i with i % count == index - 1
     int shardCount = 1;

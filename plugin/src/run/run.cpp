@@ -6,6 +6,7 @@
 #include <signal.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <filesystem>
 #include <map>
@@ -31,10 +32,20 @@ const char* nameSignal(int signal) {
 }  // namespace
 
 int countUsableCores() {
-    cpu_set_t allowed;
-    CPU_ZERO(&allowed);
-    if (sched_getaffinity(0, sizeof allowed, &allowed) == 0 && CPU_COUNT(&allowed) > 0)
-        return CPU_COUNT(&allowed);
+    // A mask as large as the kernel's: it refuses one smaller than its own
+    // count of CPUs (EINVAL), which a host of more than 1024 has.
+    for (int cpus = CPU_SETSIZE; cpus <= (1 << 20); cpus *= 2) {
+        cpu_set_t* allowed = CPU_ALLOC(cpus);
+        if (!allowed) break;
+        const size_t size = CPU_ALLOC_SIZE(cpus);
+        CPU_ZERO_S(size, allowed);
+        const bool read = sched_getaffinity(0, size, allowed) == 0;
+        const int count = read ? CPU_COUNT_S(size, allowed) : 0;
+        const bool tooSmall = !read && errno == EINVAL;
+        CPU_FREE(allowed);
+        if (count > 0) return count;
+        if (!tooSmall) break;
+    }
     return static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
 }
 
