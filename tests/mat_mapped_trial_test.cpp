@@ -686,6 +686,16 @@ TEST(MappedMatTrial, ThreadsPlacedByTheRunGiveTheSameFile) {
         }
         EXPECT_EQ(differing, 0) << set;
         EXPECT_GT(finite, static_cast<long>(x.size()) / 2) << set;
+        // And the angles against the input's own structure: the trial
+        // repeats the example's 247 frames, so after its gaps (to frame
+        // 3100) every frame's angles are the bits of the frame 247 before;
+        // a block of the placed run written to the wrong rows breaks that.
+        if (std::string(set) == "time") continue;
+        const size_t width = x.size() / 66690, period = 247 * width;
+        long unlike = 0;
+        for (size_t k = (3100 + 2 * 247) * width; k + width < x.size(); ++k)
+            unlike += !isSameBits(x[k], x[k - period]);
+        EXPECT_EQ(unlike, 0) << set;
     }
     for (const char* set : {"joints/knee/flags", "joints/knee/valid", "segments/thigh/flags"})
         EXPECT_EQ(test::readBytes(placed.get(), at + set), test::readBytes(free.get(), at + set))

@@ -868,6 +868,12 @@ TEST(Continuity, WorkersPlacedAndHeldBackGiveTheOneBlockResultBitForBit) {
     EXPECT_TRUE(placedOnCaller);
     EXPECT_TRUE(startedOnWorker);
     EXPECT_FALSE(begunBeforePlaced);
+    // The known angles (as in the test above), then the one-block result bit for bit.
+    for (int f = 0; f < 200; ++f) {
+        if (f >= 60 && f <= 70) continue;
+        ASSERT_NEAR(held.joints[0].sets[kXyz](f, 2), -run.q[f][2] + 10 * kDeg, kExactAngle_rad)
+            << "frame " << f;
+    }
     for (size_t s = 0; s < one.joints[0].sets.size(); ++s)
         EXPECT_TRUE(isSameBits(held.joints[0].sets[s].data(), one.joints[0].sets[s].data(), 600))
             << "angle set " << s;

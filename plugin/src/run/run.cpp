@@ -2,11 +2,9 @@
 // file) or computed and streamed into the one output file.
 #include "jointkin/run.h"
 
-#include <sched.h>
 #include <signal.h>
 
 #include <algorithm>
-#include <cerrno>
 #include <chrono>
 #include <filesystem>
 #include <map>
@@ -32,21 +30,9 @@ const char* nameSignal(int signal) {
 }  // namespace
 
 int countUsableCores() {
-    // A mask as large as the kernel's: it refuses one smaller than its own
-    // count of CPUs (EINVAL), which a host of more than 1024 has.
-    for (int cpus = CPU_SETSIZE; cpus <= (1 << 20); cpus *= 2) {
-        cpu_set_t* allowed = CPU_ALLOC(cpus);
-        if (!allowed) break;
-        const size_t size = CPU_ALLOC_SIZE(cpus);
-        CPU_ZERO_S(size, allowed);
-        const bool read = sched_getaffinity(0, size, allowed) == 0;
-        const int count = read ? CPU_COUNT_S(size, allowed) : 0;
-        const bool tooSmall = !read && errno == EINVAL;
-        CPU_FREE(allowed);
-        if (count > 0) return count;
-        if (!tooSmall) break;
-    }
-    return static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    const size_t allowed = listAllowedCpus().size();
+    return allowed > 0 ? static_cast<int>(allowed)
+                       : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
 }
 
 int RunReport::countFailed() const {

@@ -296,6 +296,8 @@ std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpe
         // own would only queue behind the other subject, so they run in this
         // one.
         const bool onTheSide = output.stream.threads > 1;
+        const CorePlan noPlan;
+        const CorePlan& cores = output.cores ? *output.cores : noPlan;
         for (const TrialSpec& t : spec.trials) {
             // One trial's markers at a time: the next import reuses nothing of it.
             // An uncompressed v5 .mat imported without whole-trajectory steps
@@ -314,8 +316,6 @@ std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpe
             };
             // A small file is already in memory (MappedFile reads it whole):
             // hashing it takes less time than starting a thread.
-            const CorePlan noPlan;
-            const CorePlan& cores = output.cores ? *output.cores : noPlan;
             std::shared_future<std::string> digestSide;
             if (isAhead)
                 digestSide = ahead->digest;
@@ -329,11 +329,8 @@ std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpe
             if (!mapped) {
                 // Its reading threads start from this one and take its
                 // mask: every CPU the run may use for them, home again after.
-                struct Widened {
-                    const CorePlan& cores;
-                    explicit Widened(const CorePlan& c) : cores(c) { cores.pinSelf(-1); }
-                    ~Widened() { cores.pinSelf(cores.home()); }
-                } widened(cores);
+                PlacedThread widened(cores, cores.home());
+                widened.moveTo(-1);
                 imported = importTrial(t.path, importSpec, callbacks.warn);
             }
             const MarkerTrialColumns inMemory(imported.trial);

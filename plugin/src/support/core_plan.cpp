@@ -1,6 +1,10 @@
 // Placing a subject's threads on cores where the kernel would not.
 #include "support/core_plan.h"
 
+#include <sched.h>
+
+#include <algorithm>
+#include <cerrno>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
@@ -37,10 +41,29 @@ std::vector<int> CorePlan::parseCpuList(const std::string& text) {
         const std::string last = dash == std::string::npos ? first : range.substr(dash + 1);
         if (first.empty() || last.empty() || last.find('-') != std::string::npos) return {};
         const int a = std::atoi(first.c_str()), b = std::atoi(last.c_str());
-        if (b < a || b >= CPU_SETSIZE) return {};
+        if (b < a || b >= kMaxCpus) return {};
         for (int c = a; c <= b; ++c) cpus.push_back(c);
     }
     return cpus;
+}
+
+std::vector<int> listAllowedCpus() {
+    // A mask as large as the kernel's: it refuses one smaller than its own
+    // count of CPUs (EINVAL), which a host of more than 1024 has.
+    for (int size = CPU_SETSIZE; size <= kMaxCpus; size *= 2) {
+        cpu_set_t* set = CPU_ALLOC(size);
+        if (!set) return {};
+        const size_t bytes = CPU_ALLOC_SIZE(size);
+        CPU_ZERO_S(bytes, set);
+        const bool read = sched_getaffinity(0, bytes, set) == 0;
+        const bool tooSmall = !read && errno == EINVAL;
+        std::vector<int> cpus;
+        for (int c = 0; read && c < size; ++c)
+            if (CPU_ISSET_S(c, bytes, set)) cpus.push_back(c);
+        CPU_FREE(set);
+        if (!tooSmall) return cpus;
+    }
+    return {};
 }
 
 CorePlan CorePlan::make(int threads) {
@@ -48,18 +71,16 @@ CorePlan CorePlan::make(int threads) {
     const char* forced = std::getenv("JOINTKIN_PIN_THREADS");
     const bool force = forced && std::strcmp(forced, "1") == 0;
     if (threads < 2 || (forced && std::strcmp(forced, "0") == 0)) return plan;
-    cpu_set_t allowed;
-    CPU_ZERO(&allowed);
-    if (sched_getaffinity(0, sizeof allowed, &allowed) != 0) return plan;
+    std::vector<int> allowed = listAllowedCpus();
     const int home = sched_getcpu();
-    if (home < 0 || home >= CPU_SETSIZE || !CPU_ISSET(home, &allowed)) return plan;
+    if (std::find(allowed.begin(), allowed.end(), home) == allowed.end()) return plan;
     std::vector<int> cpus{home};
-    for (int c = 0; c < CPU_SETSIZE && static_cast<int>(cpus.size()) < threads; ++c)
-        if (c != home && CPU_ISSET(c, &allowed)) cpus.push_back(c);
+    for (size_t i = 0; i < allowed.size() && static_cast<int>(cpus.size()) < threads; ++i)
+        if (allowed[i] != home) cpus.push_back(allowed[i]);
     if (cpus.size() < 2) return plan;
     if (!force && listsSharedCache(home, cpus[1])) return plan;
     plan.cpus_ = std::move(cpus);
-    plan.allowed_ = allowed;
+    plan.allowed_ = std::move(allowed);
     return plan;
 }
 
@@ -70,14 +91,16 @@ int CorePlan::side(int index) const {
 
 void CorePlan::pin(pthread_t thread, int cpu) const {
     if (empty()) return;
-    cpu_set_t mask;
-    if (cpu < 0) {
-        mask = allowed_;
-    } else {
-        CPU_ZERO(&mask);
-        CPU_SET(cpu, &mask);
-    }
-    pthread_setaffinity_np(thread, sizeof mask, &mask);  // refused: stays where it is
+    const std::vector<int> one{cpu};
+    const std::vector<int>& cpus = cpu < 0 ? allowed_ : one;
+    const int size = *std::max_element(cpus.begin(), cpus.end()) + 1;
+    cpu_set_t* set = CPU_ALLOC(size);
+    if (!set) return;
+    const size_t bytes = CPU_ALLOC_SIZE(size);
+    CPU_ZERO_S(bytes, set);
+    for (int c : cpus) CPU_SET_S(c, bytes, set);
+    pthread_setaffinity_np(thread, bytes, set);  // refused: stays where it is
+    CPU_FREE(set);
 }
 
 }  // namespace jointkin

@@ -13,12 +13,18 @@
 #pragma once
 
 #include <pthread.h>
-#include <sched.h>
 
 #include <string>
 #include <vector>
 
 namespace jointkin {
+
+/// The largest CPU number the plan handles (and the kernel's lists may name).
+constexpr int kMaxCpus = 1 << 20;
+
+/// The CPUs the calling thread may run on (its affinity mask), in order;
+/// empty when the mask cannot be read.
+std::vector<int> listAllowedCpus();
 
 class CorePlan {
   public:
@@ -57,17 +63,19 @@ class CorePlan {
     static std::vector<int> parseCpuList(const std::string& text);
 
   private:
-    std::vector<int> cpus_;  // home first
-    cpu_set_t allowed_{};    // the mask when made, which restores a thread
+    std::vector<int> cpus_;     // home first
+    std::vector<int> allowed_;  // the mask when made, which restores a thread
 };
 
-/// Moves the calling thread between the plan's CPUs, and gives it back the
-/// mask the plan was made with when it goes (an exception included).
+/// Moves the calling thread between the plan's CPUs, and gives it the mask
+/// the plan was made with when it goes (an exception included), or
+/// `restoreTo`'s CPU.
 class PlacedThread {
   public:
-    explicit PlacedThread(const CorePlan& plan) : plan_(plan) {}
+    explicit PlacedThread(const CorePlan& plan, int restoreTo = -1)
+        : plan_(plan), restoreTo_(restoreTo) {}
     ~PlacedThread() {
-        if (moved_) plan_.pinSelf(-1);
+        if (moved_) plan_.pinSelf(restoreTo_);
     }
     PlacedThread(const PlacedThread&) = delete;
     PlacedThread& operator=(const PlacedThread&) = delete;
@@ -79,6 +87,7 @@ class PlacedThread {
 
   private:
     const CorePlan& plan_;
+    const int restoreTo_;
     bool moved_ = false;
 };
 
