@@ -12,7 +12,9 @@ a different anatomy and motion seed per subject), then, --repeats times over, ru
          scripts/reference/jointkin_numpy.py and writing them into one HDF5 file
 each into a new output file (a rerun on an existing output resumes and computes
 nothing), and prints a markdown table of medians with the peak memory (VmHWM,
-largest of the repeats) of each process. Both write the lean datasets (time, per
+from /usr/bin/time, the largest of --memory-repeats runs of its own: the timed runs
+are started directly, see bench_vs_numpy.py) of each process; `--jobs 1` and
+`--jobs 2` take turns at running first. Both write the lean datasets (time, per
 joint the angle sets, valid and flags, per segment flags; the setup says
 <Output poses="false">); --poses makes both write the per-frame poses too. On the
 first repeat it checks that each jointkin file holds the numpy file's datasets and
@@ -70,6 +72,9 @@ def main(argv=None):
     ap.add_argument("--frames", type=int, default=10000)
     ap.add_argument("--repeats", "--repeat", type=int, default=5, help="runs of each process; "
                     "the table shows medians (default %(default)s)")
+    ap.add_argument("--memory-repeats", type=int, default=2,
+                    help="runs of each process under /usr/bin/time for its peak memory, apart "
+                         "from the timed ones (default %(default)s)")
     ap.add_argument("--poses", action="store_true", help="both write the per-frame poses too")
     ap.add_argument("--cli", default=os.path.join(SOURCE, "build", "plugin", "jointkin"),
                     help="jointkin executable (default %(default)s)")
@@ -117,7 +122,8 @@ def main(argv=None):
         return all([bench.check_outputs(s.label, paths[s.label], paths[numpy.label])
                     for s in (one, two)])
 
-    agree = bench.run_repeats([one, two, numpy], args.repeats, work, args.keep_outputs, check)
+    agree = bench.run_repeats([one, two, numpy], args.repeats, work, args.keep_outputs, check,
+                              [(one, two)], args.memory_repeats)
 
     rows = [("`--jobs %d`, %s" % (jobs, "poses" if args.poses else "lean"),
              "%.3f s, %.0f MB" % (s.median(), s.peak_mb()),
@@ -126,8 +132,8 @@ def main(argv=None):
             for jobs, s, goal in ((1, one, ">= 7"), (2, two, ">= 11"))]
     bench.print_table("batch, %d subjects x %d frames, median of %d, each into a new file "
                       "(x numpy = numpy seconds / jointkin seconds; memory: VmHWM, largest of "
-                      "the repeats, 1 MB = 10^6 bytes)"
-                      % (args.subjects, args.frames, args.repeats), rows)
+                      "%d runs of its own, 1 MB = 10^6 bytes)"
+                      % (args.subjects, args.frames, args.repeats, args.memory_repeats), rows)
     print()
     print("second job: %.2fx (--jobs 1 seconds / --jobs 2 seconds)"
           % (one.median() / two.median()))

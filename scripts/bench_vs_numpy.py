@@ -13,11 +13,12 @@ existing output resumes and computes nothing), and reports medians:
       scripts/reference/jointkin_numpy.py --no-poses;
   (b) with poses: jointkin writing poses (its default, or `--poses`) against
       jointkin_numpy.py --poses;
-  (c) peak memory (VmHWM, from /usr/bin/time, the largest over the repeats) of
-      each process of (a) and (b), beside the trial's marker bytes and the
-      target <= 1.2 x marker bytes + 64 MB (MB = 10^6 bytes);
+  (c) peak memory (VmHWM, from /usr/bin/time, the largest of --memory-repeats
+      runs of their own) of each process of (a) and (b), beside the trial's
+      marker bytes and the target <= 1.2 x marker bytes + 64 MB (MB = 10^6 bytes);
   (d) jointkin on 2 threads over 1 thread (lean output), if `jointkin run --help`
-      lists --threads;
+      lists --threads; the two take turns at running first in a repeat (the one
+      right after the numpy peer ran 1.5-3.6 ms slower, December 2026);
   (e) the kernel alone, 1 M frames in memory on one core: the frames/s of
       build/tests/benchmarks/kernel_benchmark --benchmark_filter=Million (built with
       -DJOINTKIN_BUILD_BENCHMARKS=ON; --kernel-bench another path, or none).
@@ -28,8 +29,13 @@ datasets and that every angle set agrees to 1e-9 deg; exit status 1 if not.
 The numpy processes run with OPENBLAS_CORETYPE and OPENBLAS_L2_SIZE removed from
 their environment (nothing set for the C++ side touches the reference).
 
-Without /usr/bin/time, memory comes from os.wait4, whose ru_maxrss also counts
-this script's own resident memory at the moment it starts the child.
+The timed runs are started directly and timed from their start to their end.
+Memory is measured in runs of its own, under /usr/bin/time: the wrapper's own
+start (a fork and an exec more) added 4-5 ms to every run it timed (alternating
+runs, N=15: 66.5 against 71.5 ms on two threads, 106.1 against 110.4 ms on
+one), which is no part of either program. Without /usr/bin/time, memory comes
+from os.wait4, whose ru_maxrss also counts this script's own resident memory at
+the moment it starts the child.
 """
 import argparse
 import os
@@ -60,9 +66,22 @@ def numpy_environment():
             [k for k in BLAS_VARS if k in os.environ])
 
 
+def run_timed(cmd, log_path, env=None):
+    """Run cmd to completion, started directly; its wall seconds. Output goes to
+    log_path. Raises RuntimeError with the log's tail when cmd fails."""
+    with open(log_path, "w") as log:
+        t0 = time.perf_counter()
+        proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, env=env)
+        _, status, _ = os.wait4(proc.pid, 0)
+        seconds = time.perf_counter() - t0
+    check_exit(cmd, os.waitstatus_to_exitcode(status), log_path)
+    return seconds
+
+
 def run_measured(cmd, log_path, env=None):
     """Run cmd to completion; (wall seconds, peak resident bytes VmHWM). Output goes to
-    log_path. Raises RuntimeError with the log's tail when cmd fails."""
+    log_path. The seconds include /usr/bin/time's own start where it is used (about
+    5 ms here): run_timed() times a run alone. Raises RuntimeError when cmd fails."""
     use_time = os.access(TIME, os.X_OK)
     rss_path = log_path + ".rss"
     full = [TIME, "-f", "%M", "-o", rss_path] + cmd if use_time else cmd
@@ -71,11 +90,7 @@ def run_measured(cmd, log_path, env=None):
         proc = subprocess.Popen(full, stdout=log, stderr=subprocess.STDOUT, env=env)
         _, status, usage = os.wait4(proc.pid, 0)
         seconds = time.perf_counter() - t0
-    proc.returncode = os.waitstatus_to_exitcode(status)
-    if proc.returncode != 0:
-        with open(log_path) as log:
-            tail = log.read()[-2000:]
-        raise RuntimeError("exit status %d: %s\n%s" % (proc.returncode, " ".join(cmd), tail))
+    check_exit(cmd, os.waitstatus_to_exitcode(status), log_path)
     if use_time:
         with open(rss_path) as f:
             peak_kib = int(f.read().split()[-1])  # after any "Command exited ..." line
@@ -83,6 +98,14 @@ def run_measured(cmd, log_path, env=None):
     else:
         peak_kib = usage.ru_maxrss
     return seconds, peak_kib * 1024
+
+
+def check_exit(cmd, code, log_path):
+    """Raises RuntimeError with the log's tail when cmd exited with code != 0."""
+    if code != 0:
+        with open(log_path) as log:
+            tail = log.read()[-2000:]
+        raise RuntimeError("exit status %d: %s\n%s" % (code, " ".join(cmd), tail))
 
 
 def read_run_options(cli):
@@ -225,15 +248,27 @@ class Series:
         self.seconds, self.peaks, self.first_cmd = [], [], None
 
     def run(self, out_path, log_path):
+        """One timed run into out_path, a new file."""
+        cmd = self.command(out_path)
+        self.first_cmd = self.first_cmd or cmd
+        self.seconds.append(run_timed(cmd, log_path, self.env))
+        self.check_written(out_path, cmd)
+
+    def measure_peak(self, out_path, log_path):
+        """One run into out_path for its peak memory only."""
+        cmd = self.command(out_path)
+        self.peaks.append(run_measured(cmd, log_path, self.env)[1])
+        self.check_written(out_path, cmd)
+
+    def command(self, out_path):
         if os.path.exists(out_path):
             raise RuntimeError("%s exists: a run on it would resume, not compute" % out_path)
-        cmd = self.make_cmd(out_path)
-        self.first_cmd = self.first_cmd or cmd
-        seconds, peak = run_measured(cmd, log_path, self.env)
+        return self.make_cmd(out_path)
+
+    @staticmethod
+    def check_written(out_path, cmd):
         if not os.path.exists(out_path):
             raise RuntimeError("exited 0 but wrote no %s: %s" % (out_path, " ".join(cmd)))
-        self.seconds.append(seconds)
-        self.peaks.append(peak)
 
     def median(self):
         return statistics.median(self.seconds)
@@ -247,14 +282,21 @@ class Series:
             self.peak_mb())
 
 
-def run_repeats(series, repeats, work, keep, check=None):
-    """Run every Series once per repeat, in turn, each into a new file under work.
+def run_repeats(series, repeats, work, keep, check=None, take_turns=(), memory_repeats=2):
+    """Run every Series once per repeat, in turn, each into a new file under work;
+    the two Series of each pair in take_turns swap places on every other repeat.
     After the first repeat, check(paths by label) runs before the files go (unless
-    keep). Returns check's result."""
+    keep). Then memory_repeats runs of each Series for its peak memory. Returns
+    check's result."""
     result = None
     for r in range(repeats):
+        order = list(series)
+        if r % 2:
+            for a, b in take_turns:
+                i, j = order.index(a), order.index(b)
+                order[i], order[j] = order[j], order[i]
         paths = {}
-        for s in series:
+        for s in order:
             stem = os.path.join(work, "%s-%d" % (re.sub(r"\W+", "_", s.label), r))
             paths[s.label] = stem + ".h5"
             s.run(stem + ".h5", stem + ".log")
@@ -263,6 +305,12 @@ def run_repeats(series, repeats, work, keep, check=None):
         if not keep:
             for p in paths.values():
                 os.remove(p)
+    for r in range(memory_repeats):
+        for s in series:
+            stem = os.path.join(work, "%s-memory-%d" % (re.sub(r"\W+", "_", s.label), r))
+            s.measure_peak(stem + ".h5", stem + ".log")
+            if not keep:
+                os.remove(stem + ".h5")
     return result
 
 
@@ -362,6 +410,9 @@ def main(argv=None):
                     help="model XML (default %(default)s)")
     ap.add_argument("--keep-outputs", action="store_true",
                     help="keep every result file (default: each is removed after its repeat)")
+    ap.add_argument("--memory-repeats", type=int, default=2,
+                    help="runs of each process under /usr/bin/time for its peak memory, "
+                         "apart from the timed ones (default %(default)s)")
     ap.add_argument("--no-floor", action="store_true", help="skip the memory floor measurement")
     ap.add_argument("--kernel-bench", default=KERNEL_BENCH,
                     help="kernel benchmark executable for row (e), run with --benchmark_filter="
@@ -417,7 +468,8 @@ def main(argv=None):
         return all([check_outputs(label, paths[c.label], paths[n.label])
                     for label, c, n in pairs])
 
-    agree = run_repeats(series, args.repeats, work, args.keep_outputs, check)
+    agree = run_repeats(series, args.repeats, work, args.keep_outputs, check,
+                        [threads] if threads else (), args.memory_repeats)
 
     target = 1.2 * marker_bytes / MB + 64
     (a_cli, a_np), (b_cli, b_np) = rows["a"], rows["b"]
@@ -448,8 +500,8 @@ def main(argv=None):
     kernel = run_kernel_bench(args.kernel_bench)
     table.append(kernel_row(kernel))
     print_table("whole run, %d frames, median of %d, each into a new file (x numpy = numpy "
-                "seconds / jointkin seconds; memory: VmHWM, largest of the repeats, "
-                "1 MB = 10^6 bytes)" % (args.frames, args.repeats), table)
+                "seconds / jointkin seconds; memory: VmHWM, largest of %d runs of its own, "
+                "1 MB = 10^6 bytes)" % (args.frames, args.repeats, args.memory_repeats), table)
 
     print()
     for s in series:
