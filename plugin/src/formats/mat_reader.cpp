@@ -32,6 +32,7 @@
 #include "jointkin/error.h"
 #include "jointkin/mat_mapped_trial.h"
 #include "jointkin/trial_io.h"
+#include "support/core_plan.h"
 #include "support/input_file.h"
 #include "support/numbers.h"
 #include "support/text.h"
@@ -254,6 +255,7 @@ void runOnThreads(int threads, const std::function<void(int)>& body) {
     std::vector<std::exception_ptr> failures(static_cast<size_t>(threads));
     for (int t = 1; t < threads; ++t)
         helpers.emplace_back([&, t] {
+            nameThisThread("jk-read" + std::to_string(t));
             try {
                 body(t);
             } catch (...) {

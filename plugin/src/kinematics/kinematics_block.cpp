@@ -13,12 +13,14 @@
 #include <limits>
 #include <map>
 #include <mutex>
+#include <string>
 #include <thread>
 
 #include "jointkin/marker_columns.h"
 #include "jointkin/sequence_convention.h"
 #include "jointkin/three_marker_frame.h"
 #include "kinematics/frame_columns.h"
+#include "support/core_plan.h"
 #include "support/numbers.h"
 
 namespace jointkin {
@@ -456,6 +458,7 @@ void streamTrialKinematics(const Model& model, const Calibration& calibration,
     int placed = 0;  // workers 1..placed are placed, under `placing`
     for (int t = 1; t < threads; ++t) {
         pool.emplace_back([&, t] {
+            nameThisThread("jk-block" + std::to_string(t));
             if (options.placeWorker) {
                 std::unique_lock<std::mutex> lock(placing);
                 placedChanged.wait(lock, [&] { return placed >= t; });

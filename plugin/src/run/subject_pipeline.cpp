@@ -242,6 +242,7 @@ std::unique_ptr<TrialOpenedAhead> openTrialAhead(const Setup& setup, const Subje
     if (!ahead->file || !ahead->file->isMapped()) return nullptr;
     try {
         ahead->digest = std::async(std::launch::async, [file = ahead->file, &setup, &cores] {
+                            nameThisThread("jk-digest");
                             cores.pinSelf(cores.side(0));
                             return file->calcDigest(setup.checksum);
                         }).share();
@@ -321,6 +322,7 @@ std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpe
                 digestSide = ahead->digest;
             else if (onTheSide && (!file || file->isMapped()))
                 digestSide = std::async(std::launch::async, [&cores, digest] {
+                                 nameThisThread("jk-digest");
                                  cores.pinSelf(cores.side(0));
                                  return digest();
                              }).share();
@@ -346,6 +348,7 @@ std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpe
             std::future<void> clustersSide;
             if (onTheSide && markers.frameCount() >= kSideCheckFrames)
                 clustersSide = std::async(std::launch::async, [&cores, &checkClusters] {
+                    nameThisThread("jk-check");
                     cores.pinSelf(cores.side(0));
                     checkClusters();
                 });

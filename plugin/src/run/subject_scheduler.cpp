@@ -1,12 +1,20 @@
 // The bounded worker pool of a run.
 #include "run/subject_scheduler.h"
 
+#include <string>
+
+#include "support/core_plan.h"
+
 namespace jointkin {
 
 SubjectScheduler::SubjectScheduler(std::size_t count, int jobs, Compute compute)
     : count_(count), jobs_(jobs), compute_(std::move(compute)) {
     working_ = jobs_;
-    for (int w = 0; w < jobs_; ++w) workers_.emplace_back([this] { work(); });
+    for (int w = 0; w < jobs_; ++w)
+        workers_.emplace_back([this, w] {
+            nameThisThread("jk-subject" + (jobs_ > 1 ? std::to_string(w + 1) : std::string()));
+            work();
+        });
 }
 
 SubjectScheduler::~SubjectScheduler() {

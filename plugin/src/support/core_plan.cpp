@@ -84,6 +84,10 @@ CorePlan CorePlan::make(int threads) {
     return plan;
 }
 
+void nameThisThread(const std::string& name) {
+    pthread_setname_np(pthread_self(), name.substr(0, 15).c_str());  // refused: keeps its name
+}
+
 int CorePlan::side(int index) const {
     if (empty()) return -1;
     return cpus_[index > 0 ? static_cast<size_t>(index) % cpus_.size() : 1];

@@ -26,6 +26,11 @@ constexpr int kMaxCpus = 1 << 20;
 /// empty when the mask cannot be read.
 std::vector<int> listAllowedCpus();
 
+/// Names the calling thread for `top -H`, `perf` and debuggers (its first 15
+/// characters): "jk-digest", "jk-subject", "jk-block1", ... A name refused
+/// leaves the process's own.
+void nameThisThread(const std::string& name);
+
 class CorePlan {
   public:
     /// No plan: every call does nothing.
