@@ -17,6 +17,7 @@ add_library(jointkin_code OBJECT
   src/support/file_io.cpp
   src/support/input_file.cpp
   src/support/output_lock.cpp
+  src/support/array_memory.cpp
   src/support/core_plan.cpp
   src/support/bulk_math.cpp
   src/support/bulk_math_avx2.cpp

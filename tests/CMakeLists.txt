@@ -52,6 +52,7 @@ set(JOINTKIN_UNIT_TESTS
   hip_joint_centre_test
   subject_scheduler_test
   core_plan_test
+  array_memory_test
 )
 include(GoogleTest)
 foreach(test_name IN LISTS JOINTKIN_UNIT_TESTS)

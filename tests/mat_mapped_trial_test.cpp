@@ -214,10 +214,10 @@ std::vector<double> streamAll(const Model& model, const Calibration& calibration
         }
         for (const KinematicsBlock::Joint& j : b.joints) {
             for (long f = 0; f < b.count; ++f) out.push_back(j.flags[f]);
-            for (const std::vector<double>& set : j.sets)
+            for (const auto& set : j.sets)
                 out.insert(out.end(), set.begin(), set.end());
         }
-        for (const std::vector<double>& p : b.landmarks) out.insert(out.end(), p.begin(), p.end());
+        for (const auto& p : b.landmarks) out.insert(out.end(), p.begin(), p.end());
     });
     return out;
 }

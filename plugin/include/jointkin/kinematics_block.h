@@ -11,35 +11,39 @@
 #include <memory>
 #include <vector>
 
+#include "jointkin/array_memory.h"
 #include "jointkin/kinematics.h"
 #include "jointkin/marker_columns.h"
 
 namespace jointkin {
 
 /// Frames [begin, begin + count) of one trial. Every array holds `count`
-/// frames; the memory is kept from block to block.
+/// frames; the memory is kept from block to block. The arrays are vectors
+/// whose memory comes from the computing thread's huge-page chunks
+/// (array_memory.h): a block worker's first block faults a few pages instead
+/// of hundreds. Read them as any vector (data(), size(), operator[]).
 struct KinematicsBlock {
     long begin = 0;
     long count = 0;
     struct Segment {
         /// NaN where flagged; empty when computed without StreamOptions::storePoses
-        std::vector<SimTK::Transform> X_GcsAcs;
-        std::vector<unsigned char> flags;   ///< FrameFlag bits
-        std::vector<double> fitResidual_m;  ///< NaN where flagged or nothing is fitted
+        ArrayVector<SimTK::Transform> X_GcsAcs;
+        ArrayVector<unsigned char> flags;   ///< FrameFlag bits
+        ArrayVector<double> fitResidual_m;  ///< NaN where flagged or nothing is fitted
     };
     struct Joint {
-        std::vector<unsigned char> flags;  ///< JointFlag bits, gimbal bits included
+        ArrayVector<unsigned char> flags;  ///< JointFlag bits, gimbal bits included
         /// Per angle set, 3 * count values, row-major (frame, column): raw
         /// angles in the convention's principal ranges after
         /// calcKinematicsBlock(), clinical angles (AngleSetDef::angles order,
         /// NaN in invalid frames) after finishKinematicsBlock().
-        std::vector<std::vector<double>> sets;
+        std::vector<ArrayVector<double>> sets;
     };
     std::vector<Segment> segments;  ///< Model::segments order
     std::vector<Joint> joints;      ///< Model::joints order
     /// Per Calibration::carriedLandmarks entry, 3 * count values, row-major
     /// (frame, x/y/z), metres in Gcs; NaN where the carrier is flagged.
-    std::vector<std::vector<double>> landmarks;
+    std::vector<ArrayVector<double>> landmarks;
 
     /// Working memory of calcKinematicsBlock() (private to the library),
     /// made on first use and kept with the block. A copy of a block shares

@@ -23,6 +23,7 @@
 #include "formats/mat_v5_check.h"
 #include "formats/mat_v5_elements.h"
 #include "formats/mat_v5_reader.h"
+#include "jointkin/array_memory.h"
 #include "jointkin/error.h"
 #include "jointkin/trial_io.h"
 #include "support/bulk_math.h"
@@ -216,7 +217,7 @@ std::pair<const double*, long> MappedMatTrial::stageFrames(int marker, long begi
     struct Stage {
         long serial = 0, capacity = 0;  // frames a marker's window can hold
         std::vector<long> begin, count;
-        std::vector<std::vector<double>> values;  // [marker]: [x, y, z][capacity]
+        std::vector<ArrayVector<double>> values;  // [marker]: [x, y, z][capacity]
     };
     thread_local Stage stage;
     const long n = frameCount();
@@ -231,7 +232,7 @@ std::pair<const double*, long> MappedMatTrial::stageFrames(int marker, long begi
         stage.values.resize(markers);
     }
     const auto m = static_cast<size_t>(marker);
-    std::vector<double>& window = stage.values[m];
+    ArrayVector<double>& window = stage.values[m];
     if (window.empty()) window.resize(3 * static_cast<size_t>(stage.capacity));
     double* values = window.data();
     if (stage.begin[m] < 0 || begin < stage.begin[m] ||

@@ -13,6 +13,7 @@
 #include <cstddef>
 #include <vector>
 
+#include "jointkin/array_memory.h"
 #include "jointkin/rotation_sequence.h"
 #include "kinematics/frame_columns_avx2.h"
 
@@ -37,7 +38,7 @@ struct PoseColumns {
     static constexpr int kColumns = 12;
     long n = 0;
     long stride = 0;             ///< calcColumnStride(n)
-    std::vector<double> values;  ///< kColumns * stride
+    ArrayVector<double> values;  ///< kColumns * stride
 
     void resize(long frames) {
         n = frames;
@@ -57,8 +58,8 @@ struct PoseColumns {
 struct TriadColumns {
     long n = 0;
     long stride = 0;
-    std::vector<double> values;  ///< 9 * stride
-    std::vector<double> built;   ///< working memory: 1 where a frame could be built, else 0
+    ArrayVector<double> values;  ///< 9 * stride
+    ArrayVector<double> built;   ///< working memory: 1 where a frame could be built, else 0
 
     void resize(long frames) {
         n = frames;

@@ -59,10 +59,10 @@ void shapeBlock(const Model& model, const Calibration& calibration, long count, 
         KinematicsBlock::Joint& joint = block.joints[j];
         joint.flags.resize(n);
         joint.sets.resize(model.joints[j].angleSets.size());
-        for (std::vector<double>& set : joint.sets) set.resize(3 * n);
+        for (auto& set : joint.sets) set.resize(3 * n);
     }
     block.landmarks.resize(calibration.carriedLandmarks.size());
-    for (std::vector<double>& p : block.landmarks) p.resize(3 * n);
+    for (auto& p : block.landmarks) p.resize(3 * n);
     if (!block.workspace) block.workspace = std::make_shared<KinematicsWorkspace>();
     block.workspace->X_GcsAcs.resize(model.segments.size());
     block.workspace->technical.resize(model.segments.size());
