@@ -91,6 +91,8 @@ target_include_directories(core_plan_test PRIVATE ${PROJECT_SOURCE_DIR}/plugin/s
 # (formats/mat_v5_reader.h).
 target_link_libraries(mat_reader_test PRIVATE PkgConfig::MATIO)
 target_include_directories(mat_reader_test PRIVATE ${PROJECT_SOURCE_DIR}/plugin/src)
+# mat_mapped_trial_test reads what the run began ahead (run/subject_pipeline.h).
+target_include_directories(mat_mapped_trial_test PRIVATE ${PROJECT_SOURCE_DIR}/plugin/src)
 target_link_libraries(mat_mapped_trial_test PRIVATE PkgConfig::MATIO jointkin_test_h5)
 # checksum_test holds jointkin's XXH3 against libxxhash's own.
 target_link_libraries(checksum_test PRIVATE PkgConfig::XXHASH)

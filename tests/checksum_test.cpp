@@ -7,6 +7,7 @@
 #include <unistd.h>
 #include <xxhash.h>
 
+#include <atomic>
 #include <string>
 
 #include "jointkin/mat_mapped_trial.h"
@@ -144,6 +145,22 @@ TEST(Digest, OfAnOpenDescriptorMatchesXxhsumAndSha256sumAndLeavesItsOffset) {
     ::close(fd);
     test::expectError([&] { calcFileDigest(-1, dir + "/gone.bin", Checksum::Xxh3); },
                       {dir + "/gone.bin", "cannot read the file to checksum it"});
+}
+
+TEST(Digest, OfAnOpenDescriptorStopsWhenAskedAndGivesNoDigest) {
+    // A digest begun ahead of a run that turns out not to need it is stopped
+    // (run/subject_pipeline.h): it gives "" rather than a digest of part of
+    // the file, and with the flag down the whole file's digest.
+    const std::string dir = test::makeTestDir();
+    test::writeTextFile(dir + "/long.bin", makeLongBytes());
+    const int fd = ::open((dir + "/long.bin").c_str(), O_RDONLY | O_CLOEXEC);
+    ASSERT_GE(fd, 0);
+    std::atomic<bool> stop{true};
+    EXPECT_EQ(calcFileDigest(fd, dir + "/long.bin", Checksum::Xxh3, &stop), "");
+    EXPECT_EQ(calcFileDigest(fd, dir + "/long.bin", Checksum::Sha256, &stop), "");
+    stop = false;
+    EXPECT_EQ(calcFileDigest(fd, dir + "/long.bin", Checksum::Xxh3, &stop), kXxh3LongBytes);
+    ::close(fd);
 }
 
 }  // namespace

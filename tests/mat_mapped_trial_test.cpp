@@ -28,6 +28,7 @@
 #include "jointkin/run.h"
 #include "jointkin/static_checks.h"
 #include "jointkin/trial_io.h"
+#include "run/subject_pipeline.h"
 #include "support/h5_reader.h"
 #include "support/test_support.h"
 
@@ -214,8 +215,7 @@ std::vector<double> streamAll(const Model& model, const Calibration& calibration
         }
         for (const KinematicsBlock::Joint& j : b.joints) {
             for (long f = 0; f < b.count; ++f) out.push_back(j.flags[f]);
-            for (const auto& set : j.sets)
-                out.insert(out.end(), set.begin(), set.end());
+            for (const auto& set : j.sets) out.insert(out.end(), set.begin(), set.end());
         }
         for (const auto& p : b.landmarks) out.insert(out.end(), p.begin(), p.end());
     });
@@ -649,6 +649,94 @@ TEST(MappedMatTrial, ARunOfTheMappedFileEqualsARunOfItsCompressedCopy) {
               jointkin::calcFileDigest(zlib.path, jointkin::Checksum::Xxh3));
     EXPECT_EQ(test::readStringAttribute(file.get(), "subjects/mapped", "static_xxh3"),
               jointkin::calcFileDigest(dir + "/static.mat", jointkin::Checksum::Xxh3));
+}
+
+// runSetup() of dir/setup.xml (writeOneSubjectSetup) into `out` on two
+// threads, one subject at a time, given `ahead`.
+RunReport runWithAhead(const std::string& dir, const std::string& out,
+                       std::shared_ptr<TrialOpenedAhead> ahead) {
+    Setup setup = readSetupFile(dir + "/setup.xml");
+    setup.outputPath = out;
+    RunOptions options;
+    options.threads = 2;
+    options.jobs = 1;
+    options.trialAhead = std::move(ahead);
+    return runSetup(setup, "jointkin run (test)", {}, options);
+}
+
+TEST(MappedMatTrial, ATrialBegunAheadByTheCallerIsTheRunsTrial) {
+    // `jointkin run --model ... --trial T` begins T's digest before it reads
+    // the model (beginTrialAhead). The run takes it: its file records the
+    // digest of the trial's bytes read from disk, and its angles are the
+    // bits of a run that hashed the trial itself.
+    const std::string dir = test::makeTestDir();
+    const MappedFixture fx = writeFixture(dir, MAT_COMPRESSION_NONE, "ahead.mat", 300);
+    writeOneSubjectSetup(dir, fx);
+    const std::string ownDigest = calcFileDigest(fx.path, Checksum::Xxh3);
+    const std::shared_ptr<TrialOpenedAhead> ahead = beginTrialAhead(fx.path, Checksum::Xxh3);
+    ASSERT_NE(ahead, nullptr);
+    const RunReport withAhead = runWithAhead(dir, dir + "/ahead.h5", ahead);
+    ASSERT_EQ(withAhead.countFailed(), 0) << withAhead.subjects.at(0).error;
+    EXPECT_FALSE(ahead->stop.load());  // taken, not stopped
+    EXPECT_EQ(ahead->digest.get(), ownDigest);
+    const RunReport without = runWithAhead(dir, dir + "/own.h5", nullptr);
+    ASSERT_EQ(without.countFailed(), 0);
+    const test::H5Id a = test::openFile(dir + "/ahead.h5"), b = test::openFile(dir + "/own.h5");
+    const std::string trial = "subjects/s01/trials/ahead/";
+    EXPECT_EQ(test::readStringAttribute(a.get(), trial, "source_xxh3"), ownDigest);
+    EXPECT_EQ(test::readStringAttribute(b.get(), trial, "source_xxh3"), ownDigest);
+    for (const char* set : {"joints/knee/grood_suntay", "joints/knee/cardan_zyx"}) {
+        const std::vector<double> x = test::readDoubles(a.get(), trial + set);
+        const std::vector<double> y = test::readDoubles(b.get(), trial + set);
+        ASSERT_EQ(x.size(), 3u * 74100) << set;
+        ASSERT_EQ(x.size(), y.size());
+        long differing = 0;
+        for (size_t k = 0; k < x.size(); ++k) differing += !isSameBits(x[k], y[k]);
+        EXPECT_EQ(differing, 0) << set;
+    }
+    // Run again on the finished file: the resume check takes the digest
+    // begun ahead instead of hashing the trial, and the subject is taken.
+    const std::shared_ptr<TrialOpenedAhead> again = beginTrialAhead(fx.path, Checksum::Xxh3);
+    const RunReport resumed = runWithAhead(dir, dir + "/ahead.h5", again);
+    ASSERT_EQ(resumed.subjects.size(), 1u);
+    EXPECT_TRUE(resumed.subjects[0].resumed);
+    EXPECT_TRUE(again->stop.load());  // no subject to compute: stopped once the check was done
+}
+
+TEST(MappedMatTrial, ATrialBegunAheadThatNoSubjectReadsIsStopped) {
+    // Another file, or the setup's trial with another checksum: the run
+    // stops that hash (within 128 KiB) and hashes its own trial.
+    const std::string dir = test::makeTestDir();
+    const MappedFixture fx = writeFixture(dir, MAT_COMPRESSION_NONE, "own.mat", 300);
+    const MappedFixture other = writeFixture(dir, MAT_COMPRESSION_NONE, "other.mat", 300);
+    writeOneSubjectSetup(dir, fx);
+    const std::string ownDigest = calcFileDigest(fx.path, Checksum::Xxh3);
+    for (const auto& [path, checksum] :
+         {std::pair<std::string, Checksum>{other.path, Checksum::Xxh3},
+          {fx.path, Checksum::Sha256}}) {
+        const std::shared_ptr<TrialOpenedAhead> ahead = beginTrialAhead(path, checksum);
+        ASSERT_NE(ahead, nullptr);
+        const std::string out = dir + "/out_" + toString(checksum) + ".h5";
+        const RunReport report = runWithAhead(dir, out, ahead);
+        ASSERT_EQ(report.countFailed(), 0);
+        EXPECT_TRUE(ahead->stop.load()) << path << " " << toString(checksum);
+        const test::H5Id file = test::openFile(out);
+        EXPECT_EQ(test::readStringAttribute(file.get(), "subjects/s01/trials/own/", "source_xxh3"),
+                  ownDigest);
+    }
+}
+
+TEST(MappedMatTrial, NoTrialIsBegunAheadWhereTheRunWouldNotMapIt) {
+    const std::string dir = test::makeTestDir();
+    // Under 8 MiB a file is read whole and hashed in less time than a thread
+    // takes to start; a file not there, or of another format, is the run's
+    // to report.
+    const MappedFixture small = writeFixture(dir, MAT_COMPRESSION_NONE, "small.mat", 2);
+    ASSERT_LT(std::filesystem::file_size(small.path), 8u << 20);
+    EXPECT_EQ(beginTrialAhead(small.path, Checksum::Xxh3), nullptr);
+    EXPECT_EQ(beginTrialAhead(dir + "/missing.mat", Checksum::Xxh3), nullptr);
+    test::writeTextFile(dir + "/trial.trc", "PathFileType\t4\t(X/Y/Z)\ttrial.trc\n");
+    EXPECT_EQ(beginTrialAhead(dir + "/trial.trc", Checksum::Xxh3), nullptr);
 }
 
 TEST(MappedMatTrial, ThreadsPlacedByTheRunGiveTheSameFile) {

@@ -2,6 +2,7 @@
 // (libxxhash) by default, SHA-256 (OpenSSL's libcrypto) where asked.
 #pragma once
 
+#include <atomic>
 #include <cstddef>
 #include <optional>
 #include <string>
@@ -26,8 +27,10 @@ std::optional<Checksum> parseChecksum(const std::string& text);
 std::string calcFileDigest(const std::string& path, Checksum checksum);
 
 /// The same for the open file `fd`, read from its first byte with pread
-/// (its own offset is left alone); `path` names it in errors.
-std::string calcFileDigest(int fd, const std::string& path, Checksum checksum);
+/// (its own offset is left alone); `path` names it in errors. Once `*stop`
+/// is true (checked every 128 KiB) it returns "" without reading on.
+std::string calcFileDigest(int fd, const std::string& path, Checksum checksum,
+                           const std::atomic<bool>* stop = nullptr);
 
 /// The digest of `size` bytes at `data` (a file in memory), as calcFileDigest()
 /// gives it for a file of those bytes.

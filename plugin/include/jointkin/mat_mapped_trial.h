@@ -50,8 +50,8 @@ class MappedFile {
     /// when the read fails or comes short (the file was truncated).
     void readAt(void* into, size_t bytes, std::uint64_t offset) const;
     /// calcFileDigest() of the bytes: from the buffer, or read through the
-    /// descriptor of a mapped file.
-    std::string calcDigest(Checksum checksum) const;
+    /// descriptor of a mapped file ("" once `*stop` is true, as there).
+    std::string calcDigest(Checksum checksum, const std::atomic<bool>* stop = nullptr) const;
 
   private:
     MappedFile(void* data, size_t size, int fd, std::string path)
@@ -84,6 +84,9 @@ class MappedMatTrial final : public MarkerColumnsSource {
     /// Mapping first lets a caller hash the file while open() reads it.
     static std::shared_ptr<const MappedFile> mapFile(const std::string& path,
                                                      const ImportSpec& spec);
+    /// Whether mapFile() can apply by the file's name and `spec`'s
+    /// processing alone (it opens nothing).
+    static bool readsInPlace(const std::string& path, const ImportSpec& spec);
     /// open() of the file mapFile() mapped (nullptr gives nullptr).
     static std::unique_ptr<MappedMatTrial> open(const std::string& path, const ImportSpec& spec,
                                                 std::shared_ptr<const MappedFile> file);

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <atomic>
 #include <functional>
+#include <memory>
 #include <string>
 #include <thread>
 #include <vector>
@@ -43,6 +44,19 @@ struct RunReport {
 int countUsableCores();
 
 /// How to run: parallelism, a share of the subjects, resuming.
+struct TrialOpenedAhead;
+
+/// Opens `path`, a dynamic trial, and begins its digest (`checksum`) on a
+/// thread of its own, for runSetup() to take (RunOptions::trialAhead) when
+/// that trial is the first of the first subject it computes, and the setup
+/// asks for that checksum. `jointkin run --model ... --trial T` begins it
+/// before it reads the model: the trial is then hashed while the model is
+/// parsed and the output locked (docs/data-path.md, "Ninth pass"). nullptr
+/// where a run would not take it: a file not read in place (not a large
+/// .mat), or no thread to be had. Never throws: the run reports what cannot
+/// be read.
+std::shared_ptr<TrialOpenedAhead> beginTrialAhead(const std::string& path, Checksum checksum);
+
 struct RunOptions {
     /// Subjects computed at once; 0: as many as `threads` when there are that
     /// many subjects. Every subject streams into the one output file.
@@ -64,6 +78,9 @@ struct RunOptions {
     /// to the output marked interrupted (RunReport::interrupted), or nothing
     /// when none finished. nullptr: never stopped.
     const std::atomic<int>* stop = nullptr;
+    /// beginTrialAhead()'s trial: taken, or its hash stopped once the run
+    /// knows it needs it for no subject.
+    std::shared_ptr<TrialOpenedAhead> trialAhead;
 };
 
 struct RunCallbacks {

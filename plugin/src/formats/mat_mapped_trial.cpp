@@ -129,17 +129,20 @@ void MappedFile::readAt(void* into, size_t bytes, std::uint64_t offset) const {
                               : std::string("cannot read the file: ") + std::strerror(error));
 }
 
-std::string MappedFile::calcDigest(Checksum checksum) const {
+std::string MappedFile::calcDigest(Checksum checksum, const std::atomic<bool>* stop) const {
     if (!isMapped()) return jointkin::calcDigest(data_, size_, checksum);
-    return calcFileDigest(fd_, path_, checksum);
+    return calcFileDigest(fd_, path_, checksum, stop);
+}
+
+bool MappedMatTrial::readsInPlace(const std::string& path, const ImportSpec& spec) {
+    const TrialFormatInfo* format = findTrialFormat(path);
+    return format && format->read == readMatTrial && spec.processing.gapFillMaxFrames <= 0 &&
+           spec.processing.lowpassCutoff_hz <= 0;
 }
 
 std::shared_ptr<const MappedFile> MappedMatTrial::mapFile(const std::string& path,
                                                           const ImportSpec& spec) {
-    const TrialFormatInfo* format = findTrialFormat(path);
-    if (!format || format->read != readMatTrial || spec.processing.gapFillMaxFrames > 0 ||
-        spec.processing.lowpassCutoff_hz > 0)
-        return nullptr;
+    if (!readsInPlace(path, spec)) return nullptr;
     // Refuses a FIFO or device before any open, as the reader does.
     checkInputFile(path, InputKind::Trial);
     return MappedFile::open(path);

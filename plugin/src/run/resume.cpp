@@ -12,6 +12,7 @@
 #include "jointkin/error.h"
 #include "jointkin/result_file.h"
 #include "jointkin/version.h"
+#include "run/subject_pipeline.h"
 
 namespace jointkin {
 
@@ -90,7 +91,8 @@ std::string compareResumeKeys(const std::string& earlier, const std::string& now
 FinishedSubjects findFinishedSubjects(const Setup& setup, const std::vector<std::string>& partials,
                                       ModelDigests& modelDigests,
                                       const std::map<std::string, std::string>& keys,
-                                      const RunCallbacks& callbacks) {
+                                      const RunCallbacks& callbacks,
+                                      const TrialOpenedAhead* ahead) {
     std::map<std::string, const SubjectSpec*> specs;
     for (const SubjectSpec& s : setup.subjects) specs[s.id] = &s;
     // (path, kind) -> digest, computed once: in the kind the earlier file holds.
@@ -100,7 +102,9 @@ FinishedSubjects findFinishedSubjects(const Setup& setup, const std::vector<std:
         if (it == digests.end()) {
             std::string d;
             try {
-                d = calcFileDigest(path, kind);
+                d = ahead && ahead->path == path && ahead->checksum == kind
+                        ? ahead->digest.get()
+                        : calcFileDigest(path, kind);
             } catch (const Error&) {
             }
             it = digests.emplace(std::make_pair(path, kind), d).first;

@@ -54,10 +54,13 @@ struct FinishedSubjects {
 // setup.outputPath and in `partials` (findStalePartials: subjects there are
 // taken only where their status says "ok", which is written after their data
 // are on disk); a file it cannot read is warned about and ignored. `keys`:
-// makeResumeKey() of each subject of the setup, by id.
+// makeResumeKey() of each subject of the setup, by id. The digest of
+// `ahead`'s trial, begun by the caller, is waited for instead of computed
+// again.
 FinishedSubjects findFinishedSubjects(const Setup& setup, const std::vector<std::string>& partials,
                                       ModelDigests& modelDigests,
                                       const std::map<std::string, std::string>& keys,
-                                      const RunCallbacks& callbacks);
+                                      const RunCallbacks& callbacks,
+                                      const TrialOpenedAhead* ahead = nullptr);
 
 }  // namespace jointkin

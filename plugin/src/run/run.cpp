@@ -85,7 +85,8 @@ RunReport runSetupChecked(const Setup& setup, const std::string& commandLine,
         keys[subject.id] = makeResumeKey(setup, subject);
     const FinishedSubjects earlier =
         runOptions.redo ? FinishedSubjects()
-                        : findFinishedSubjects(setup, stale, modelDigests, keys, callbacks);
+                        : findFinishedSubjects(setup, stale, modelDigests, keys, callbacks,
+                                               runOptions.trialAhead.get());
     const std::map<std::string, std::string>& finished = earlier.files;
 
     // 2. This shard's subjects: resumed ones are done, the others to compute.
@@ -120,9 +121,14 @@ RunReport runSetupChecked(const Setup& setup, const std::string& commandLine,
     const CorePlan corePlan = jobs == 1 ? CorePlan::make(stream.threads) : CorePlan();
     PlacedThread placed(corePlan);
     // With a core to spare, the first subject's first trial is hashed while
-    // the output file is created and the subject calibrated.
-    std::unique_ptr<TrialOpenedAhead> ahead =
-        todo.empty() ? nullptr : openTrialAhead(setup, *todo.front(), stream.threads, corePlan);
+    // the output file is created and the subject calibrated: by the caller's
+    // trial begun before the setup was read, when it is that one.
+    std::shared_ptr<TrialOpenedAhead> ahead =
+        todo.empty()
+            ? nullptr
+            : openTrialAhead(setup, *todo.front(), stream.threads, corePlan, runOptions.trialAhead);
+    if (runOptions.trialAhead && ahead != runOptions.trialAhead)
+        runOptions.trialAhead->stop.store(true);  // no subject needs it: its thread stops
 
     // 3. One output file, written once: resumed subjects are copied in, the
     // others streamed into it block by block as they are computed.

@@ -229,33 +229,59 @@ MarkerTrial readSetupTrial(const Setup& setup, const SubjectSpec& subject,
     return importTrial(path, spec, nullptr).trial;
 }
 
-std::unique_ptr<TrialOpenedAhead> openTrialAhead(const Setup& setup, const SubjectSpec& spec,
-                                                 int threads, const CorePlan& cores) {
-    if (threads < 2 || spec.trials.empty()) return nullptr;
-    auto ahead = std::make_unique<TrialOpenedAhead>();
-    ahead->path = spec.trials.front().path;
+TrialOpenedAhead::~TrialOpenedAhead() {
+    stop.store(true);
+    if (hashing.joinable()) hashing.join();
+}
+
+std::shared_ptr<TrialOpenedAhead> beginTrialAhead(const std::string& path, Checksum checksum) {
+    // Read in place only without whole-trajectory steps: openTrialAhead()
+    // takes this one only for a subject whose import has none.
+    if (!MappedMatTrial::readsInPlace(path, ImportSpec())) return nullptr;
+    auto ahead = std::make_shared<TrialOpenedAhead>();
+    ahead->path = path;
+    ahead->checksum = checksum;
     try {
-        ahead->file = MappedMatTrial::mapFile(ahead->path, makeImportSpec(setup, spec));
+        ahead->file = MappedMatTrial::mapFile(path, ImportSpec());
     } catch (const Error&) {
         return nullptr;
     }
     if (!ahead->file || !ahead->file->isMapped()) return nullptr;
+    std::promise<std::string> digest;
+    ahead->digest = digest.get_future().share();
     try {
-        ahead->digest = std::async(std::launch::async, [file = ahead->file, &setup, &cores] {
-                            nameThisThread("jk-digest");
-                            cores.pinSelf(cores.side(0));
-                            return file->calcDigest(setup.checksum);
-                        }).share();
+        ahead->hashing = std::thread([a = ahead.get(), digest = std::move(digest)]() mutable {
+            nameThisThread("jk-digest");
+            try {
+                digest.set_value(a->file->calcDigest(a->checksum, &a->stop));
+            } catch (...) {
+                digest.set_exception(std::current_exception());
+            }
+        });
     } catch (const std::system_error&) {  // no thread to be had: the trial is hashed later
         return nullptr;
     }
     return ahead;
 }
 
+std::shared_ptr<TrialOpenedAhead> openTrialAhead(const Setup& setup, const SubjectSpec& spec,
+                                                 int threads, const CorePlan& cores,
+                                                 const std::shared_ptr<TrialOpenedAhead>& early) {
+    if (threads < 2 || spec.trials.empty()) return nullptr;
+    const std::string& path = spec.trials.front().path;
+    if (!MappedMatTrial::readsInPlace(path, makeImportSpec(setup, spec))) return nullptr;
+    std::shared_ptr<TrialOpenedAhead> ahead =
+        early && early->path == path && early->checksum == setup.checksum
+            ? early
+            : beginTrialAhead(path, setup.checksum);
+    if (ahead) cores.pin(ahead->hashing.native_handle(), cores.side(0));
+    return ahead;
+}
+
 std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpec& spec,
                                             const RunCallbacks& callbacks, bool reportFrames,
                                             const SubjectOutput& output,
-                                            std::unique_ptr<TrialOpenedAhead> ahead) {
+                                            std::shared_ptr<TrialOpenedAhead> ahead) {
     auto work = std::make_unique<SubjectWork>();
     SubjectResult& subject = work->result;
     subject.id = spec.id;

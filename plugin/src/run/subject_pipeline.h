@@ -8,6 +8,7 @@
 #include <future>
 #include <memory>
 #include <string>
+#include <thread>
 
 #include "jointkin/kinematics_block.h"
 #include "jointkin/result_file.h"
@@ -59,25 +60,33 @@ struct SubjectOutput {
 class MappedFile;
 
 /// A subject's first dynamic trial, opened and its digest begun on a thread
-/// of its own before the run creates its output file.
+/// of its own (jk-digest) before it is needed: by the caller of runSetup()
+/// before the setup is read (beginTrialAhead()), or by the run before it
+/// creates its output file. Dropped, or once `stop` is set, its hash ends
+/// within 128 KiB; the destructor waits for the thread.
 struct TrialOpenedAhead {
     std::string path;
+    Checksum checksum = Checksum::Xxh3;
     std::shared_ptr<const MappedFile> file;  ///< MappedMatTrial::mapFile()'s
-    std::shared_future<std::string> digest;
+    std::shared_future<std::string> digest;  ///< "" when stopped first
+    std::atomic<bool> stop{false};
+    std::thread hashing;
+    ~TrialOpenedAhead();
 };
 
 /// `spec`'s first dynamic trial opened ahead, for a subject that has a core
 /// to spare (`threads` > 1): its digest then runs while the run creates the
 /// output file and the subject reads its static trial and calibrates,
-/// instead of beside the blocks, where it took a core from them. nullptr
-/// when there is no core to spare, no trial, or the trial is not a large
-/// file read in place (a small one is hashed in less time than a thread
-/// takes to start). Dropped unused, its digest's future waits for the hash
-/// to end (tens of ms). Nothing here throws: computeSubject() reports what
-/// cannot be opened.
+/// instead of beside the blocks, where it took a core from them. `early`,
+/// begun by the caller, is the one taken when it is that trial with the
+/// setup's checksum; else a new one is begun. nullptr when there is no core
+/// to spare, no trial, or the trial is not a large file read in place (a
+/// small one is hashed in less time than a thread takes to start). Nothing
+/// here throws: computeSubject() reports what cannot be opened.
 /// With a non-empty `cores`, the digest runs on cores.side(0).
-std::unique_ptr<TrialOpenedAhead> openTrialAhead(const Setup& setup, const SubjectSpec& spec,
-                                                 int threads, const CorePlan& cores);
+std::shared_ptr<TrialOpenedAhead> openTrialAhead(const Setup& setup, const SubjectSpec& spec,
+                                                 int threads, const CorePlan& cores,
+                                                 const std::shared_ptr<TrialOpenedAhead>& early);
 
 /// Computes `spec` with its model (Setup::modelFor), streaming every trial
 /// into `output.file` block by block as it is computed. A user error (or a
@@ -88,6 +97,6 @@ std::unique_ptr<TrialOpenedAhead> openTrialAhead(const Setup& setup, const Subje
 std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpec& spec,
                                             const RunCallbacks& callbacks, bool reportFrames,
                                             const SubjectOutput& output,
-                                            std::unique_ptr<TrialOpenedAhead> ahead = nullptr);
+                                            std::shared_ptr<TrialOpenedAhead> ahead = nullptr);
 
 }  // namespace jointkin

@@ -61,17 +61,18 @@ void readFile(const std::string& path, Use use) {
 }
 
 // The same from the open descriptor `fd` (named `path` in errors), from its
-// first byte to its end, with pread.
+// first byte to its end, with pread; false when `*stop` ended it first.
 template <class Use>
-void readDescriptor(int fd, const std::string& path, Use use) {
+bool readDescriptor(int fd, const std::string& path, const std::atomic<bool>* stop, Use use) {
     char buffer[1 << 17];
     for (std::uint64_t at = 0;;) {
+        if (stop && stop->load(std::memory_order_relaxed)) return false;
         const long n = readSome(fd, buffer, sizeof buffer, at);
         if (n < 0)
             throw Error(
                 ErrorContext{path, 0, "", -1},
                 std::string("cannot read the file to checksum it: ") + std::strerror(errno));
-        if (n == 0) return;
+        if (n == 0) return true;
         use(buffer, static_cast<size_t>(n));
         at += static_cast<std::uint64_t>(n);
     }
@@ -148,8 +149,12 @@ std::string calcFileDigest(const std::string& path, Checksum checksum) {
     return calcDigestOf(checksum, [&](auto update) { readFile(path, update); });
 }
 
-std::string calcFileDigest(int fd, const std::string& path, Checksum checksum) {
-    return calcDigestOf(checksum, [&](auto update) { readDescriptor(fd, path, update); });
+std::string calcFileDigest(int fd, const std::string& path, Checksum checksum,
+                           const std::atomic<bool>* stop) {
+    bool whole = true;
+    std::string digest = calcDigestOf(
+        checksum, [&](auto update) { whole = readDescriptor(fd, path, stop, update); });
+    return whole ? digest : std::string();
 }
 
 std::string calcDigest(const void* data, size_t size, Checksum checksum) {
