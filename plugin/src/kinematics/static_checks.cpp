@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -100,14 +101,35 @@ std::string describeUnitSource(const std::string& source) {
 
 // Median of the distance between markers a and b over `frames` of `trial`,
 // NaN when no sampled frame has both.
-double findMedianDistance(const MarkerColumnsSource& markers, int a, int b,
-                          const std::vector<long>& frames) {
+// A marker's positions in the sampled frames, read once for all its pairs:
+// in a mapped trial each position is three reads of its own (a system call
+// each), and a four-marker cluster puts every marker in three pairs.
+class SampledPositions {
+  public:
+    SampledPositions(const MarkerColumnsSource& markers, const std::vector<long>& frames)
+        : markers_(markers), frames_(frames) {}
+
+    const std::vector<Eigen::Vector3d>& of(int marker) {
+        auto [it, added] = positions_.try_emplace(marker);
+        if (added)
+            for (long f : frames_) {
+                Eigen::Vector3d& p = it->second.emplace_back();
+                markers_.fillColumns(marker, f, 1, &p[0], &p[1], &p[2]);
+            }
+        return it->second;
+    }
+
+  private:
+    const MarkerColumnsSource& markers_;
+    const std::vector<long>& frames_;
+    std::map<int, std::vector<Eigen::Vector3d>> positions_;
+};
+
+double findMedianDistance(const std::vector<Eigen::Vector3d>& a,
+                          const std::vector<Eigen::Vector3d>& b) {
     std::vector<double> distances_m;
-    for (long f : frames) {
-        Eigen::Vector3d pa, pb;
-        markers.fillColumns(a, f, 1, &pa[0], &pa[1], &pa[2]);
-        markers.fillColumns(b, f, 1, &pb[0], &pb[1], &pb[2]);
-        const double d = (pa - pb).norm();
+    for (size_t k = 0; k < a.size(); ++k) {
+        const double d = (a[k] - b[k]).norm();
         if (std::isfinite(d)) distances_m.push_back(d);
     }
     if (distances_m.empty()) return std::nan("");
@@ -187,6 +209,7 @@ void checkClusterDistances(const Model& model, const MarkerTrial& staticTrial,
     for (long k = 0; k < samples; ++k)
         frames.push_back(samples == 1 ? 0 : k * (n - 1) / (samples - 1));
     ErrorCollector problems;
+    SampledPositions sampled(markers, frames);
     for (const SegmentDef& segment : model.segments) {
         if (!segment.technical) continue;
         const std::vector<std::string>& cluster = segment.technical->markerNames();
@@ -199,7 +222,7 @@ void checkClusterDistances(const Model& model, const MarkerTrial& staticTrial,
                 if (si < 0 || sj < 0 || di < 0 || dj < 0) continue;
                 const double static_m =
                     (posture.positions[si].col(0) - posture.positions[sj].col(0)).norm();
-                const double distance_m = findMedianDistance(markers, di, dj, frames);
+                const double distance_m = findMedianDistance(sampled.of(di), sampled.of(dj));
                 if (!std::isfinite(static_m) || !std::isfinite(distance_m) ||
                     isWithinClusterTolerance(distance_m, static_m))
                     continue;
