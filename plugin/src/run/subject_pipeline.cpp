@@ -234,7 +234,11 @@ TrialOpenedAhead::~TrialOpenedAhead() {
     if (hashing.joinable()) hashing.join();
 }
 
-std::shared_ptr<TrialOpenedAhead> beginTrialAhead(const std::string& path, Checksum checksum) {
+namespace {
+
+// beginTrialAhead(), its thread placed on cores.side(0) as soon as it exists.
+std::shared_ptr<TrialOpenedAhead> startTrialAhead(const std::string& path, Checksum checksum,
+                                                  const CorePlan& cores) {
     // Read in place only without whole-trajectory steps: openTrialAhead()
     // takes this one only for a subject whose import has none.
     if (!MappedMatTrial::readsInPlace(path, ImportSpec())) return nullptr;
@@ -261,7 +265,19 @@ std::shared_ptr<TrialOpenedAhead> beginTrialAhead(const std::string& path, Check
     } catch (const std::system_error&) {  // no thread to be had: the trial is hashed later
         return nullptr;
     }
+    cores.pin(ahead->hashing.native_handle(), cores.side(0));
     return ahead;
+}
+
+}  // namespace
+
+std::shared_ptr<TrialOpenedAhead> beginTrialAhead(const std::string& path, Checksum checksum) {
+    // Begun before the run makes its plan, the thread is placed by one of its
+    // own, away from the caller's core: on a guest that lists no shared
+    // cache the kernel queued it behind the caller, which was reading the
+    // model, while the other core idled 4-10 ms (perf sched, two of three
+    // runs).
+    return startTrialAhead(path, checksum, CorePlan::make(2));
 }
 
 std::shared_ptr<TrialOpenedAhead> openTrialAhead(const Setup& setup, const SubjectSpec& spec,
@@ -270,12 +286,11 @@ std::shared_ptr<TrialOpenedAhead> openTrialAhead(const Setup& setup, const Subje
     if (threads < 2 || spec.trials.empty()) return nullptr;
     const std::string& path = spec.trials.front().path;
     if (!MappedMatTrial::readsInPlace(path, makeImportSpec(setup, spec))) return nullptr;
-    std::shared_ptr<TrialOpenedAhead> ahead =
-        early && early->path == path && early->checksum == setup.checksum
-            ? early
-            : beginTrialAhead(path, setup.checksum);
-    if (ahead) cores.pin(ahead->hashing.native_handle(), cores.side(0));
-    return ahead;
+    if (early && early->path == path && early->checksum == setup.checksum) {
+        cores.pin(early->hashing.native_handle(), cores.side(0));  // the run's side, now
+        return early;
+    }
+    return startTrialAhead(path, setup.checksum, cores);
 }
 
 std::unique_ptr<SubjectWork> computeSubject(const Setup& setup, const SubjectSpec& spec,
