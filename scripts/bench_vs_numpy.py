@@ -66,31 +66,35 @@ def numpy_environment():
             [k for k in BLAS_VARS if k in os.environ])
 
 
-def run_timed(cmd, log_path, env=None):
-    """Run cmd to completion, started directly; its wall seconds. Output goes to
-    log_path. Raises RuntimeError with the log's tail when cmd fails."""
+def spawn(cmd, log_path, env=None):
+    """Run cmd to completion, output to log_path: (wall seconds from its start to
+    its end, its rusage). Raises RuntimeError with the log's tail when cmd fails."""
     with open(log_path, "w") as log:
         t0 = time.perf_counter()
         proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, env=env)
-        _, status, _ = os.wait4(proc.pid, 0)
+        _, status, usage = os.wait4(proc.pid, 0)
         seconds = time.perf_counter() - t0
-    check_exit(cmd, os.waitstatus_to_exitcode(status), log_path)
-    return seconds
+    code = os.waitstatus_to_exitcode(status)
+    if code != 0:
+        with open(log_path) as log:
+            tail = log.read()[-2000:]
+        raise RuntimeError("exit status %d: %s\n%s" % (code, " ".join(cmd), tail))
+    return seconds, usage
+
+
+def run_timed(cmd, log_path, env=None):
+    """The wall seconds of cmd, started directly (spawn())."""
+    return spawn(cmd, log_path, env)[0]
 
 
 def run_measured(cmd, log_path, env=None):
-    """Run cmd to completion; (wall seconds, peak resident bytes VmHWM). Output goes to
-    log_path. The seconds include /usr/bin/time's own start where it is used (about
-    5 ms here): run_timed() times a run alone. Raises RuntimeError when cmd fails."""
+    """Run cmd to completion; (wall seconds, peak resident bytes VmHWM). The
+    seconds include /usr/bin/time's own start where it is used (about 5 ms here):
+    run_timed() times a run alone."""
     use_time = os.access(TIME, os.X_OK)
     rss_path = log_path + ".rss"
-    full = [TIME, "-f", "%M", "-o", rss_path] + cmd if use_time else cmd
-    with open(log_path, "w") as log:
-        t0 = time.perf_counter()
-        proc = subprocess.Popen(full, stdout=log, stderr=subprocess.STDOUT, env=env)
-        _, status, usage = os.wait4(proc.pid, 0)
-        seconds = time.perf_counter() - t0
-    check_exit(cmd, os.waitstatus_to_exitcode(status), log_path)
+    seconds, usage = spawn([TIME, "-f", "%M", "-o", rss_path] + cmd if use_time else cmd,
+                           log_path, env)
     if use_time:
         with open(rss_path) as f:
             peak_kib = int(f.read().split()[-1])  # after any "Command exited ..." line
@@ -98,14 +102,6 @@ def run_measured(cmd, log_path, env=None):
     else:
         peak_kib = usage.ru_maxrss
     return seconds, peak_kib * 1024
-
-
-def check_exit(cmd, code, log_path):
-    """Raises RuntimeError with the log's tail when cmd exited with code != 0."""
-    if code != 0:
-        with open(log_path) as log:
-            tail = log.read()[-2000:]
-        raise RuntimeError("exit status %d: %s\n%s" % (code, " ".join(cmd), tail))
 
 
 def read_run_options(cli):
