@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -220,6 +221,49 @@ std::vector<double> streamAll(const Model& model, const Calibration& calibration
         for (const auto& p : b.landmarks) out.insert(out.end(), p.begin(), p.end());
     });
     return out;
+}
+
+// Mappings of this process advised as huge pages (VmFlags "hg"): the block
+// workers' array chunks (jointkin/array_memory.h).
+int countHugePageMappings() {
+    std::ifstream smaps("/proc/self/smaps");
+    std::string line;
+    int count = 0;
+    while (std::getline(smaps, line))
+        if (line.rfind("VmFlags:", 0) == 0 && (line + " ").find(" hg ") != std::string::npos)
+            ++count;
+    return count;
+}
+
+TEST(MappedMatTrial, BlockWorkersGiveBackTheirMemoryWhenTheyEnd) {
+    // Every trial of two threads starts a block worker, whose blocks and
+    // staged reads live in its chunks; they must go when the worker ends. A
+    // worker that reached its caller's thread_local blocks unconstructed
+    // never freed them: a chunk more for every trial.
+    std::ifstream thp("/sys/kernel/mm/transparent_hugepage/enabled");
+    std::string mode;
+    std::getline(thp, mode);
+    const char* advice = std::getenv("JOINTKIN_HUGE_PAGES");
+    if (mode.empty() || mode.find("[never]") != std::string::npos ||
+        (advice && std::string(advice) == "0"))
+        GTEST_SKIP() << "no huge pages asked for here, nothing to count";
+    const std::string dir = test::makeTestDir();
+    const MappedFixture fx = writeFixture(dir, MAT_COMPRESSION_NONE, "workers.mat");
+    const Model model = readModelFile(test::sourcePath("models/knee_right.xml"));
+    const MarkerTrial still = readMatTrial(test::sourcePath("examples/static_trial.mat"), {});
+    const Calibration calibration = calcCalibration(model, still);
+    const std::unique_ptr<MappedMatTrial> mapped = MappedMatTrial::open(fx.path, fx.spec);
+    ASSERT_NE(mapped, nullptr);
+    ASSERT_GT(mapped->frameCount(), 2 * 1500);  // streamAll's blocks: two workers
+    const std::vector<double> first = streamAll(model, calibration, *mapped, false);
+    const int after1 = countHugePageMappings();
+    EXPECT_GT(after1, 0);  // the caller's own blocks, kept for its next trial
+    for (int k = 0; k < 20; ++k) {
+        const std::vector<double> again = streamAll(model, calibration, *mapped, false);
+        ASSERT_EQ(again.size(), first.size());  // the same bits (NaN included)
+        ASSERT_EQ(std::memcmp(again.data(), first.data(), first.size() * sizeof(double)), 0);
+    }
+    EXPECT_LE(countHugePageMappings(), after1) << "chunks of ended workers are still mapped";
 }
 
 TEST(MappedMatTrial, KinematicsInSeveralBlocksEqualTheImportedTrialBitForBit) {

@@ -344,6 +344,21 @@ void TrialAngleSummary::add(const KinematicsBlock& block) {
     frames += block.count;
 }
 
+namespace {
+
+// A thread's two blocks, kept from trial to trial: a batch of short trials
+// would otherwise allocate and initialise a block's memory for each one.
+// A function-local thread_local is made (and its destructor registered) by
+// a thread that passes its declaration, so every thread asks for its own
+// here: a worker that named one declared in its caller's frame reached it
+// unconstructed and never freed its memory when it ended.
+KinematicsBlock* findThreadBlocks() {
+    static thread_local KinematicsBlock blocks[2];
+    return blocks;
+}
+
+}  // namespace
+
 void streamTrialKinematics(const Model& model, const Calibration& calibration,
                            const MarkerTrial& trial, const StreamOptions& options,
                            const BlockSink& sink, const ProgressFn& progress) {
@@ -359,12 +374,9 @@ void streamTrialKinematics(const Model& model, const Calibration& calibration,
     const long blocks = (n + size - 1) / size;
     const int threads = static_cast<int>(std::max(1L, std::min<long>(options.threads, blocks)));
     KinematicsCarry carry;
-    // A thread's blocks, kept from trial to trial: a batch of short trials
-    // would otherwise allocate and initialise a block's memory for each one.
-    // One on a single thread; a worker of several alternates two (below).
-    static thread_local KinematicsBlock buffers[2];
+    // One block on a single thread; a worker of several alternates two (below).
     if (threads <= 1) {
-        KinematicsBlock& block = buffers[0];
+        KinematicsBlock& block = findThreadBlocks()[0];
         for (long b = 0; b < blocks; ++b) {
             const long begin = b * size;
             calcKinematicsBlock(model, calibration, markers, begin, std::min(size, n - begin),
@@ -401,6 +413,7 @@ void streamTrialKinematics(const Model& model, const Calibration& calibration,
         changed.notify_all();
     };
     auto work = [&] {
+        KinematicsBlock* const buffers = findThreadBlocks();
         bool pending[2] = {false, false};  // under `mutex`
         std::unique_lock<std::mutex> lock(mutex);
         for (;;) {
@@ -472,9 +485,10 @@ void streamTrialKinematics(const Model& model, const Calibration& calibration,
             // it; a gain near the machine's noise). An error here is the
             // block's own, reported when a worker computes it for real.
             try {
-                calcKinematicsBlock(model, calibration, markers, 0, std::min(size, n), buffers[0],
+                KinematicsBlock* const own = findThreadBlocks();
+                calcKinematicsBlock(model, calibration, markers, 0, std::min(size, n), own[0],
                                     options.storePoses);
-                shapeBlock(model, calibration, size, options.storePoses, buffers[1]);
+                shapeBlock(model, calibration, size, options.storePoses, own[1]);
             } catch (...) {
             }
             if (options.beforeFirstBlock) options.beforeFirstBlock(t);
