@@ -708,23 +708,38 @@ RunReport runWithAhead(const std::string& dir, const std::string& out,
     return runSetup(setup, "jointkin run (test)", {}, options);
 }
 
+// A copy of `from` put at `to` by a rename, as an editor or a copy tool
+// saves a file: a new file there, the one opened before left as it was.
+void replaceFile(const std::string& from, const std::string& to) {
+    std::filesystem::copy_file(from, to + ".new",
+                               std::filesystem::copy_options::overwrite_existing);
+    std::filesystem::rename(to + ".new", to);
+}
+
 TEST(MappedMatTrial, ATrialBegunAheadByTheCallerIsTheRunsTrial) {
     // `jointkin run --model ... --trial T` begins T's digest before it reads
-    // the model (beginTrialAhead). The run takes it: its file records the
-    // digest of the trial's bytes read from disk, and its angles are the
-    // bits of a run that hashed the trial itself.
+    // the model (beginTrialAhead). To show that the run takes that trial,
+    // its file and its digest, another file is renamed to T's path once the
+    // digest is done: the run still reads the file opened ahead, records
+    // their digest (the one of the file read from disk before), and its
+    // angles are the bits of a run of the original file.
     const std::string dir = test::makeTestDir();
     const MappedFixture fx = writeFixture(dir, MAT_COMPRESSION_NONE, "ahead.mat", 300);
+    const MappedFixture other = writeFixture(dir, MAT_COMPRESSION_NONE, "other.mat", 299);
     writeOneSubjectSetup(dir, fx);
+    std::filesystem::copy_file(fx.path, dir + "/original.mat");
     const std::string ownDigest = calcFileDigest(fx.path, Checksum::Xxh3);
+    ASSERT_NE(calcFileDigest(other.path, Checksum::Xxh3), ownDigest);
+    const RunReport without = runWithAhead(dir, dir + "/own.h5", nullptr);
+    ASSERT_EQ(without.countFailed(), 0) << without.subjects.at(0).error;
+
     const std::shared_ptr<TrialOpenedAhead> ahead = beginTrialAhead(fx.path, Checksum::Xxh3);
     ASSERT_NE(ahead, nullptr);
+    EXPECT_EQ(ahead->digest.get(), ownDigest);
+    replaceFile(other.path, fx.path);
     const RunReport withAhead = runWithAhead(dir, dir + "/ahead.h5", ahead);
     ASSERT_EQ(withAhead.countFailed(), 0) << withAhead.subjects.at(0).error;
     EXPECT_FALSE(ahead->stop.load());  // taken, not stopped
-    EXPECT_EQ(ahead->digest.get(), ownDigest);
-    const RunReport without = runWithAhead(dir, dir + "/own.h5", nullptr);
-    ASSERT_EQ(without.countFailed(), 0);
     const test::H5Id a = test::openFile(dir + "/ahead.h5"), b = test::openFile(dir + "/own.h5");
     const std::string trial = "subjects/s01/trials/ahead/";
     EXPECT_EQ(test::readStringAttribute(a.get(), trial, "source_xxh3"), ownDigest);
@@ -738,13 +753,21 @@ TEST(MappedMatTrial, ATrialBegunAheadByTheCallerIsTheRunsTrial) {
         for (size_t k = 0; k < x.size(); ++k) differing += !isSameBits(x[k], y[k]);
         EXPECT_EQ(differing, 0) << set;
     }
-    // Run again on the finished file: the resume check takes the digest
-    // begun ahead instead of hashing the trial, and the subject is taken.
+
+    // Run again on the finished file, the original back at T's path while
+    // the digest is begun and the other file there when the run checks:
+    // the resume check takes the digest begun ahead instead of hashing the
+    // trial again, and the subject is taken. No subject is left to compute,
+    // so that digest is then stopped.
+    replaceFile(dir + "/original.mat", fx.path);
     const std::shared_ptr<TrialOpenedAhead> again = beginTrialAhead(fx.path, Checksum::Xxh3);
+    ASSERT_NE(again, nullptr);
+    EXPECT_EQ(again->digest.get(), ownDigest);
+    replaceFile(other.path, fx.path);
     const RunReport resumed = runWithAhead(dir, dir + "/ahead.h5", again);
     ASSERT_EQ(resumed.subjects.size(), 1u);
-    EXPECT_TRUE(resumed.subjects[0].resumed);
-    EXPECT_TRUE(again->stop.load());  // no subject to compute: stopped once the check was done
+    EXPECT_TRUE(resumed.subjects[0].resumed) << resumed.subjects[0].notResumedBecause;
+    EXPECT_TRUE(again->stop.load());
 }
 
 TEST(MappedMatTrial, ATrialBegunAheadThatNoSubjectReadsIsStopped) {

@@ -102,9 +102,8 @@ FinishedSubjects findFinishedSubjects(const Setup& setup, const std::vector<std:
         if (it == digests.end()) {
             std::string d;
             try {
-                d = ahead && ahead->path == path && ahead->checksum == kind
-                        ? ahead->digest.get()
-                        : calcFileDigest(path, kind);
+                if (ahead && ahead->isFor(path, kind)) d = ahead->digest.get();
+                if (d.empty()) d = calcFileDigest(path, kind);  // not begun, or stopped
             } catch (const Error&) {
             }
             it = digests.emplace(std::make_pair(path, kind), d).first;

@@ -2,6 +2,7 @@
 #include "run/subject_pipeline.h"
 
 #include <algorithm>
+#include <filesystem>
 #include <future>
 #include <sstream>
 #include <system_error>
@@ -234,14 +235,25 @@ TrialOpenedAhead::~TrialOpenedAhead() {
     if (hashing.joinable()) hashing.join();
 }
 
-namespace {
+void TrialOpenedAhead::place(const CorePlan& cores) {
+    const std::lock_guard<std::mutex> lock(placing_);
+    if (!ended_) cores.pin(hashing.native_handle(), cores.side(0));
+}
+
+bool TrialOpenedAhead::isFor(const std::string& trialPath, Checksum kind) const {
+    return trialPath == path && kind == checksum && !stop.load();
+}
 
 // beginTrialAhead(), its thread placed on cores.side(0) as soon as it exists.
 std::shared_ptr<TrialOpenedAhead> startTrialAhead(const std::string& path, Checksum checksum,
                                                   const CorePlan& cores) {
     // Read in place only without whole-trajectory steps: openTrialAhead()
-    // takes this one only for a subject whose import has none.
-    if (!MappedMatTrial::readsInPlace(path, ImportSpec())) return nullptr;
+    // takes this one only for a subject whose import has none. A small file
+    // is read whole and hashed in less time than a thread takes to start.
+    std::error_code error;
+    if (!MappedMatTrial::readsInPlace(path, ImportSpec()) ||
+        std::filesystem::file_size(path, error) < MappedFile::kReadWholeBytes || error)
+        return nullptr;
     auto ahead = std::make_shared<TrialOpenedAhead>();
     ahead->path = path;
     ahead->checksum = checksum;
@@ -261,15 +273,15 @@ std::shared_ptr<TrialOpenedAhead> startTrialAhead(const std::string& path, Check
             } catch (...) {
                 digest.set_exception(std::current_exception());
             }
+            const std::lock_guard<std::mutex> lock(a->placing_);
+            a->ended_ = true;
         });
     } catch (const std::system_error&) {  // no thread to be had: the trial is hashed later
         return nullptr;
     }
-    cores.pin(ahead->hashing.native_handle(), cores.side(0));
+    ahead->place(cores);
     return ahead;
 }
-
-}  // namespace
 
 std::shared_ptr<TrialOpenedAhead> beginTrialAhead(const std::string& path, Checksum checksum) {
     // Begun before the run makes its plan, the thread is placed by one of its
@@ -286,8 +298,8 @@ std::shared_ptr<TrialOpenedAhead> openTrialAhead(const Setup& setup, const Subje
     if (threads < 2 || spec.trials.empty()) return nullptr;
     const std::string& path = spec.trials.front().path;
     if (!MappedMatTrial::readsInPlace(path, makeImportSpec(setup, spec))) return nullptr;
-    if (early && early->path == path && early->checksum == setup.checksum) {
-        cores.pin(early->hashing.native_handle(), cores.side(0));  // the run's side, now
+    if (early && early->isFor(path, setup.checksum)) {
+        early->place(cores);  // the run's side, now
         return early;
     }
     return startTrialAhead(path, setup.checksum, cores);

@@ -7,6 +7,7 @@
 #include <functional>
 #include <future>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <thread>
 
@@ -72,6 +73,18 @@ struct TrialOpenedAhead {
     std::atomic<bool> stop{false};
     std::thread hashing;
     ~TrialOpenedAhead();
+    /// Keeps the hashing thread to cores.side(0), if it is still running.
+    /// (Its id would read 0 once it has ended, and the call would move the
+    /// caller: the thread waits on `placing` before it ends.)
+    void place(const CorePlan& cores);
+    /// Whether `digest` can serve for `path` and `checksum`: not stopped.
+    bool isFor(const std::string& path, Checksum checksum) const;
+
+  private:
+    friend std::shared_ptr<TrialOpenedAhead> startTrialAhead(const std::string&, Checksum,
+                                                             const CorePlan&);
+    std::mutex placing_;
+    bool ended_ = false;  // under placing_
 };
 
 /// `spec`'s first dynamic trial opened ahead, for a subject that has a core
