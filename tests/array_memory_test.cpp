@@ -12,6 +12,7 @@
 
 #include <cerrno>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -69,7 +70,8 @@ std::string readThpMode() {
 
 TEST(ArrayMemory, LargeArraysAreAlignedApartAndKeepTheirBytes) {
     std::vector<std::pair<unsigned char*, std::size_t>> arrays;
-    for (std::size_t bytes : {kChunkArrayBytes, std::size_t{100000}, std::size_t{700} << 10,
+    for (std::size_t bytes : {std::size_t{24}, std::size_t{1000}, kChunkArrayBytes - 8,
+                              kChunkArrayBytes, std::size_t{100000}, std::size_t{700} << 10,
                               std::size_t{3} * kMiB, kChunkArrayBytes + 1}) {
         auto* p = static_cast<unsigned char*>(allocateArrayMemory(bytes));
         EXPECT_EQ(address(p) % 64, 0u) << bytes;
@@ -96,10 +98,14 @@ TEST(ArrayMemory, BytesReleasedLastAreTakenAgain) {
     releaseArrayMemory(b, 256 << 10);
     void* c = allocateArrayMemory(256 << 10);
     EXPECT_EQ(c, b);  // the last array's bytes
-    releaseArrayMemory(c, 256 << 10);
+    // Released first to last, so that only emptying the chunk gives `a`'s
+    // bytes back: every array of the chunk released, it is taken from its
+    // start again, and sizes that come and go do not eat chunk after chunk.
     releaseArrayMemory(a, 256 << 10);
-    // Every array of the chunk released: it is taken from its start again,
-    // so sizes that come and go do not eat chunk after chunk.
+    void* held = allocateArrayMemory(256 << 10);
+    EXPECT_NE(held, a) << "bytes of a live chunk taken again";  // c still holds the chunk
+    releaseArrayMemory(held, 256 << 10);
+    releaseArrayMemory(c, 256 << 10);
     void* d = allocateArrayMemory(256 << 10);
     EXPECT_EQ(d, a);
     for (int k = 0; k < 100; ++k) {
@@ -143,6 +149,8 @@ TEST(ArrayMemory, ChunksAreAdvisedToBeHugePages) {
     const std::string mode = readThpMode();
     if (mode.find("[never]") != std::string::npos || mode.empty())
         GTEST_SKIP() << "transparent huge pages are off here: " << mode;
+    const char* advice = std::getenv("JOINTKIN_HUGE_PAGES");
+    if (advice && std::string(advice) == "0") GTEST_SKIP() << "JOINTKIN_HUGE_PAGES=0";
     void* p = allocateArrayMemory(64 << 10);
     const std::string flags = findVmFlags(p);
     EXPECT_NE(flags.find(" hg"), std::string::npos) << flags;  // VM_HUGEPAGE: MADV_HUGEPAGE given

@@ -67,15 +67,18 @@ ChunkHeader* findChunk(void* p) {
 struct ThreadChunk {
     ChunkHeader* chunk;
     std::size_t used;  // bytes taken from its start, the header's included
+    bool ended;        // the owner below is gone: no chunk is the thread's now
 };
-thread_local ThreadChunk current{nullptr, 0};
+thread_local ThreadChunk current{nullptr, 0, false};
 
 // Drops the thread's reference to its chunk when the thread ends; the chunk
-// goes once its last array has been released.
+// goes once its last array has been released. An array asked for after
+// that (by another thread_local object's destructor) gets a chunk of its
+// own, which goes with it.
 struct ThreadChunkOwner {
     ~ThreadChunkOwner() {
         if (current.chunk) dropChunk(current.chunk);
-        current = {nullptr, 0};
+        current = {nullptr, 0, true};
     }
 };
 thread_local ThreadChunkOwner owner;
@@ -87,19 +90,19 @@ std::size_t roundUp(std::size_t bytes, std::size_t to) {
 }  // namespace
 
 void* allocateArrayMemory(std::size_t bytes) {
-    if (bytes < kChunkArrayBytes) return ::operator new(bytes);
+    if (bytes < kChunkArrayBytes) return ::operator new (bytes, std::align_val_t{kAlignBytes});
     const std::size_t need = roundUp(bytes, kAlignBytes);
-    if (need > kChunkBytes - kHeaderBytes)  // a chunk of its own, referenced by the array
+    ThreadChunk& t = current;
+    if (need > kChunkBytes - kHeaderBytes || t.ended)  // a chunk of its own, the array's
         return reinterpret_cast<char*>(mapChunk(roundUp(kHeaderBytes + need, kChunkBytes))) +
                kHeaderBytes;
-    ThreadChunk& t = current;
     if (t.chunk && t.chunk->refs.load(std::memory_order_acquire) == 1)
         t.used = kHeaderBytes;  // all its arrays released: taken again from the start
     if (!t.chunk || t.used + need > kChunkBytes) {
         (void)&owner;  // constructs the thread's owner, which drops the last chunk
         ChunkHeader* fresh = mapChunk(kChunkBytes);
         if (t.chunk) dropChunk(t.chunk);
-        t = {fresh, kHeaderBytes};
+        t = {fresh, kHeaderBytes, false};
     }
     void* p = reinterpret_cast<char*>(t.chunk) + t.used;
     t.used += need;
@@ -110,7 +113,7 @@ void* allocateArrayMemory(std::size_t bytes) {
 void releaseArrayMemory(void* p, std::size_t bytes) noexcept {
     if (!p) return;
     if (bytes < kChunkArrayBytes) {
-        ::operator delete(p);
+        ::operator delete (p, std::align_val_t{kAlignBytes});
         return;
     }
     ChunkHeader* chunk = findChunk(p);
