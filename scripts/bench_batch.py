@@ -13,8 +13,10 @@ a different anatomy and motion seed per subject), then, --repeats times over, ru
 each into a new output file (a rerun on an existing output resumes and computes
 nothing), and prints a markdown table of medians with the peak memory (VmHWM,
 from /usr/bin/time, the largest of --memory-repeats runs of its own: the timed runs
-are started directly, see bench_vs_numpy.py) of each process; `--jobs 1` and
-`--jobs 2` take turns at running first. Both write the lean datasets (time, per
+are started directly, see bench_vs_numpy.py) of each process. Each repeat runs
+numpy first, then each jointkin variant twice: `--jobs 1`, `--jobs 2`, `--jobs 2`,
+`--jobs 1` (a run right after a numpy process runs slower; here that falls on one
+of the four). Both write the lean datasets (time, per
 joint the angle sets, valid and flags, per segment flags; the setup says
 <Output poses="false">); --poses makes both write the per-frame poses too. On the
 first repeat it checks that each jointkin file holds the numpy file's datasets and
@@ -85,6 +87,8 @@ def main(argv=None):
                     help="keep every result file (default: each is removed after its repeat)")
     ap.add_argument("--numpy-batch", nargs=2, metavar=("DATA", "OUT"), help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
+    if args.memory_repeats < 1:
+        ap.error("--memory-repeats must be 1 or more")
     subjects = subject_names(args.subjects)
     if args.numpy_batch:  # the timed numpy process, started by the benchmark below
         run_numpy_batch(*args.numpy_batch, subjects, args.model, args.poses)
@@ -123,7 +127,7 @@ def main(argv=None):
                     for s in (one, two)])
 
     agree = bench.run_repeats([one, two, numpy], args.repeats, work, args.keep_outputs, check,
-                              [(one, two)], args.memory_repeats)
+                              [numpy, one, two, two, one], args.memory_repeats)
 
     rows = [("`--jobs %d`, %s" % (jobs, "poses" if args.poses else "lean"),
              "%.3f s, %.0f MB" % (s.median(), s.peak_mb()),

@@ -17,8 +17,10 @@ existing output resumes and computes nothing), and reports medians:
       runs of their own) of each process of (a) and (b), beside the trial's
       marker bytes and the target <= 1.2 x marker bytes + 64 MB (MB = 10^6 bytes);
   (d) jointkin on 2 threads over 1 thread (lean output), if `jointkin run --help`
-      lists --threads; the two take turns at running first in a repeat (the one
-      right after the numpy peer ran 1.5-3.6 ms slower, December 2026);
+      lists --threads. Each repeat runs the numpy peers first, then jointkin
+      with poses, lean, 2 threads, lean, 1 thread: a run right after the numpy
+      peer took 1.5-3.6 ms longer (December 2026), and each of the pair then
+      follows the same kind of run (the lean row gets two runs a repeat);
   (e) the kernel alone, 1 M frames in memory on one core: the frames/s of
       build/tests/benchmarks/kernel_benchmark --benchmark_filter=Million (built with
       -DJOINTKIN_BUILD_BENCHMARKS=ON; --kernel-bench another path, or none).
@@ -278,28 +280,26 @@ class Series:
             self.peak_mb())
 
 
-def run_repeats(series, repeats, work, keep, check=None, take_turns=(), memory_repeats=2):
-    """Run every Series once per repeat, in turn, each into a new file under work;
-    the two Series of each pair in take_turns swap places on every other repeat.
-    After the first repeat, check(paths by label) runs before the files go (unless
-    keep). Then memory_repeats runs of each Series for its peak memory. Returns
-    check's result."""
+def run_repeats(series, repeats, work, keep, check=None, order=None, memory_repeats=2):
+    """Run the Series of `order` (default: `series`; one may come more than once)
+    in turn, once per repeat, each into a new file under work. After the first
+    repeat, check(paths by label) runs before the files go (unless keep). Then
+    memory_repeats runs of each Series for its peak memory. Returns check's
+    result."""
+    order = order or series
     result = None
     for r in range(repeats):
-        order = list(series)
-        if r % 2:
-            for a, b in take_turns:
-                i, j = order.index(a), order.index(b)
-                order[i], order[j] = order[j], order[i]
-        paths = {}
-        for s in order:
-            stem = os.path.join(work, "%s-%d" % (re.sub(r"\W+", "_", s.label), r))
-            paths[s.label] = stem + ".h5"
+        paths, written = {}, []
+        for k, s in enumerate(order):
+            turn = "-%d" % (order[:k].count(s) + 1) if s in order[:k] else ""
+            stem = os.path.join(work, "%s-%d%s" % (re.sub(r"\W+", "_", s.label), r, turn))
             s.run(stem + ".h5", stem + ".log")
+            paths.setdefault(s.label, stem + ".h5")
+            written.append(stem + ".h5")
         if r == 0 and check:
             result = check(paths)
         if not keep:
-            for p in paths.values():
+            for p in written:
                 os.remove(p)
     for r in range(memory_repeats):
         for s in series:
@@ -414,6 +414,8 @@ def main(argv=None):
                     help="kernel benchmark executable for row (e), run with --benchmark_filter="
                          "Million (default %(default)s where it is built; 'none' to skip)")
     args = ap.parse_args(argv)
+    if args.memory_repeats < 1:
+        ap.error("--memory-repeats must be 1 or more")
     if not (os.path.isfile(args.cli) and os.access(args.cli, os.X_OK)):
         ap.error("--cli %s is not an executable" % args.cli)
     work = args.work or tempfile.mkdtemp(prefix="jointkin_bench_")
@@ -464,11 +466,17 @@ def main(argv=None):
         return all([check_outputs(label, paths[c.label], paths[n.label])
                     for label, c, n in pairs])
 
-    agree = run_repeats(series, args.repeats, work, args.keep_outputs, check,
-                        [threads] if threads else (), args.memory_repeats)
+    # A run right after the numpy peer took 1.5-3.6 ms longer, and what runs
+    # before a run moves it: the peers run first, and each of the threads'
+    # pair right after a lean run (twice a repeat then, both timed for (a)).
+    (a_cli, a_np), (b_cli, b_np) = rows["a"], rows["b"]
+    order = [a_np, b_np, b_cli, a_cli]
+    if threads:
+        order += [threads[0], a_cli, threads[1]]
+    agree = run_repeats(series, args.repeats, work, args.keep_outputs, check, order,
+                        args.memory_repeats)
 
     target = 1.2 * marker_bytes / MB + 64
-    (a_cli, a_np), (b_cli, b_np) = rows["a"], rows["b"]
 
     def memory_cell(s):
         mb = s.peak_mb()
