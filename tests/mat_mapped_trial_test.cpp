@@ -4,6 +4,7 @@
 // gaps, millimetres, a lab-axes rotation and a marker map, in several blocks.
 #include <gtest/gtest.h>
 #include <matio.h>
+#include <sched.h>
 #include <stdlib.h>
 #include <unistd.h>
 
@@ -106,6 +107,8 @@ Eigen::Matrix3d toEigen(const SimTK::Rotation& R) {
 MappedFixture writeFixture(const std::string& dir, matio_compression compression,
                            const std::string& name, long repeats = kRepeats,
                            const std::string& units = "mm") {
+    if (repeats * 247 <= 3100)
+        throw std::invalid_argument("writeFixture: its gaps need 3,101 frames");
     MappedFixture fx;
     fx.path = dir + "/" + name;
     fx.spec.R_LabFile = *parseLabAxes("y-up");
@@ -793,12 +796,54 @@ TEST(MappedMatTrial, ATrialBegunAheadThatNoSubjectReadsIsStopped) {
     }
 }
 
+// The CPUs the calling thread may run on.
+std::vector<int> listOwnCpus() {
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    sched_getaffinity(0, sizeof set, &set);
+    std::vector<int> cpus;
+    for (int c = 0; c < CPU_SETSIZE; ++c)
+        if (CPU_ISSET(c, &set)) cpus.push_back(c);
+    return cpus;
+}
+
+TEST(MappedMatTrial, ATrialBegunAheadKeepsItsCallerOnItsCpuUntilTheRunBegins) {
+    // Where the run places threads (forced here), beginTrialAhead() puts
+    // the digest on another CPU and keeps the caller on its own until
+    // runSetup() begins, which gives the caller its CPUs back; a trial
+    // dropped unused gives them back too.
+    const std::vector<int> before = listOwnCpus();
+    if (before.size() < 2) GTEST_SKIP() << "one CPU: no plan to make";
+    setenv("JOINTKIN_PIN_THREADS", "1", 1);
+    struct Unset {
+        ~Unset() { unsetenv("JOINTKIN_PIN_THREADS"); }
+    } unset;
+    const std::string dir = test::makeTestDir();
+    const MappedFixture fx = writeFixture(dir, MAT_COMPRESSION_NONE, "held.mat", 300);
+    writeOneSubjectSetup(dir, fx);
+    {
+        std::shared_ptr<TrialOpenedAhead> ahead = beginTrialAhead(fx.path, Checksum::Xxh3);
+        ASSERT_NE(ahead, nullptr);
+        EXPECT_EQ(listOwnCpus().size(), 1u);
+        const RunReport report = runWithAhead(dir, dir + "/held.h5", ahead);
+        EXPECT_EQ(report.countFailed(), 0);
+        EXPECT_EQ(listOwnCpus(), before) << "the run left its caller pinned";
+    }
+    {
+        std::shared_ptr<TrialOpenedAhead> unused = beginTrialAhead(fx.path, Checksum::Xxh3);
+        ASSERT_NE(unused, nullptr);
+        EXPECT_EQ(listOwnCpus().size(), 1u);
+        unused.reset();
+        EXPECT_EQ(listOwnCpus(), before) << "a trial dropped unused left its caller pinned";
+    }
+}
+
 TEST(MappedMatTrial, NoTrialIsBegunAheadWhereTheRunWouldNotMapIt) {
     const std::string dir = test::makeTestDir();
     // Under 8 MiB a file is read whole and hashed in less time than a thread
     // takes to start; a file not there, or of another format, is the run's
     // to report.
-    const MappedFixture small = writeFixture(dir, MAT_COMPRESSION_NONE, "small.mat", 2);
+    const MappedFixture small = writeFixture(dir, MAT_COMPRESSION_NONE, "small.mat", 13);
     ASSERT_LT(std::filesystem::file_size(small.path), 8u << 20);
     EXPECT_EQ(beginTrialAhead(small.path, Checksum::Xxh3), nullptr);
     EXPECT_EQ(beginTrialAhead(dir + "/missing.mat", Checksum::Xxh3), nullptr);

@@ -51,10 +51,13 @@ struct TrialOpenedAhead;
 /// that trial is the first of the first subject it computes, and the setup
 /// asks for that checksum. `jointkin run --model ... --trial T` begins it
 /// before it reads the model: the trial is then hashed while the model is
-/// parsed and the output locked (docs/data-path.md, "Ninth pass"). nullptr
-/// where a run would not take it: a file not read in place (not a large
-/// .mat), or no thread to be had. Never throws: the run reports what cannot
-/// be read.
+/// parsed and the output locked (docs/data-path.md, "Ninth pass"). On a
+/// machine where the run places its threads (support/core_plan.h), the
+/// digest's thread goes to another CPU than the caller's, and the caller is
+/// kept on its own until runSetup() begins (or, unused, until it drops the
+/// trial on the same thread). nullptr where a run would not take it: a file
+/// not read in place (not a large .mat), or no thread to be had. Never
+/// throws: the run reports what cannot be read.
 std::shared_ptr<TrialOpenedAhead> beginTrialAhead(const std::string& path, Checksum checksum);
 
 struct RunOptions {

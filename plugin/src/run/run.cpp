@@ -65,6 +65,8 @@ RunReport runSetupChecked(const Setup& setup, const std::string& commandLine,
     options.commandLine = commandLine;
     options.setupText = setup.sourceText;
     ModelDigests modelDigests(setup);
+    // The caller's CPUs back before the run reads them for its own plan.
+    if (runOptions.trialAhead) runOptions.trialAhead->releaseCaller();
 
     // 1. Where the output goes, checked before any work, and held against
     // other runs; then what an earlier run already finished: the output

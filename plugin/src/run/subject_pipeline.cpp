@@ -233,6 +233,13 @@ MarkerTrial readSetupTrial(const Setup& setup, const SubjectSpec& subject,
 TrialOpenedAhead::~TrialOpenedAhead() {
     stop.store(true);
     if (hashing.joinable()) hashing.join();
+    releaseCaller();
+}
+
+void TrialOpenedAhead::releaseCaller() {
+    if (callerPlan_.empty() || std::this_thread::get_id() != caller_) return;
+    callerPlan_.pinSelf(-1);  // the mask it had
+    callerPlan_ = CorePlan();
 }
 
 void TrialOpenedAhead::place(const CorePlan& cores) {
@@ -288,8 +295,17 @@ std::shared_ptr<TrialOpenedAhead> beginTrialAhead(const std::string& path, Check
     // own, away from the caller's core: on a guest that lists no shared
     // cache the kernel queued it behind the caller, which was reading the
     // model, while the other core idled 4-10 ms (perf sched, two of three
-    // runs).
-    return startTrialAhead(path, checksum, CorePlan::make(2));
+    // runs). The caller is kept on its own core until the run begins: the
+    // kernel once moved it onto the digest's, and the two took turns there
+    // for 4 ms while the other core idled (one run in three).
+    const CorePlan cores = CorePlan::make(2);
+    std::shared_ptr<TrialOpenedAhead> ahead = startTrialAhead(path, checksum, cores);
+    if (ahead && !cores.empty()) {
+        cores.pinSelf(cores.home());
+        ahead->callerPlan_ = cores;
+        ahead->caller_ = std::this_thread::get_id();
+    }
+    return ahead;
 }
 
 std::shared_ptr<TrialOpenedAhead> openTrialAhead(const Setup& setup, const SubjectSpec& spec,

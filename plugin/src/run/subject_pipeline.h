@@ -79,12 +79,18 @@ struct TrialOpenedAhead {
     void place(const CorePlan& cores);
     /// Whether `digest` can serve for `path` and `checksum`: not stopped.
     bool isFor(const std::string& path, Checksum checksum) const;
+    /// Gives the thread that called beginTrialAhead() back the CPUs it had
+    /// (runSetup() does, first thing). Does nothing on another thread.
+    void releaseCaller();
 
   private:
     friend std::shared_ptr<TrialOpenedAhead> startTrialAhead(const std::string&, Checksum,
                                                              const CorePlan&);
+    friend std::shared_ptr<TrialOpenedAhead> beginTrialAhead(const std::string&, Checksum);
     std::mutex placing_;
-    bool ended_ = false;  // under placing_
+    bool ended_ = false;   // under placing_
+    CorePlan callerPlan_;  // beginTrialAhead()'s, its caller kept on home()
+    std::thread::id caller_;
 };
 
 /// `spec`'s first dynamic trial opened ahead, for a subject that has a core
