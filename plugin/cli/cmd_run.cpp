@@ -177,10 +177,10 @@ std::vector<std::string> listModelWarnings(const Setup& setup) {
 int run(const CommandOptions& o, const std::string& commandLine) {
     // The one subject's first trial is hashed from here on, beside the model's
     // reading and the output's lock, on the core the start leaves idle. The
-    // run takes it if its setup asks for that checksum (the default's here).
+    // run takes it if its setup asks for that checksum.
     std::shared_ptr<TrialOpenedAhead> ahead;
     if (o.setupFile.empty() && !o.trials.empty() && o.run.threads > 1)
-        ahead = beginTrialAhead(o.trials.front(), o.checksum.value_or(Checksum::Xxh3));
+        ahead = beginTrialAhead(o.trials.front(), o.checksum.value_or(kDefaultChecksum));
     Setup setup = o.setupFile.empty() ? makeCommandLineSetup(o) : readSetupFile(o.setupFile);
     if (!o.setupFile.empty() && !o.out.empty()) setup.outputPath = o.out;
     // A shard without --out writes a file that says which share it holds.

@@ -15,6 +15,8 @@ namespace jointkin {
 /// runs at 1.5-2 GB/s and took a core for a tenth of a second per 150 MB
 /// trial. SHA-256 is for labs whose provenance must be cryptographic.
 enum class Checksum { Xxh3, Sha256 };
+/// The checksum a setup asks for when it names none.
+constexpr Checksum kDefaultChecksum = Checksum::Xxh3;
 
 /// "xxh3" or "sha256": the suffix of the digest attributes (source_xxh3).
 const char* toString(Checksum checksum);

@@ -60,7 +60,7 @@ struct ResultOptions {
     /// little (about 10-20 %) at a large cost in run time.
     int gzip = 0;
     /// The digest of each input file: attributes static_<kind>, source_<kind>.
-    Checksum checksum = Checksum::Xxh3;
+    Checksum checksum = kDefaultChecksum;
     std::string commandLine;  ///< how the run was started
     std::string setupText;    ///< setup document text, if any
 };

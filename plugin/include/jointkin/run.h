@@ -43,7 +43,6 @@ struct RunReport {
 /// machine's count where the mask cannot be read).
 int countUsableCores();
 
-/// How to run: parallelism, a share of the subjects, resuming.
 struct TrialOpenedAhead;
 
 /// Opens `path`, a dynamic trial, and begins its digest (`checksum`) on a
@@ -60,6 +59,7 @@ struct TrialOpenedAhead;
 /// throws: the run reports what cannot be read.
 std::shared_ptr<TrialOpenedAhead> beginTrialAhead(const std::string& path, Checksum checksum);
 
+/// How to run: parallelism, a share of the subjects, resuming.
 struct RunOptions {
     /// Subjects computed at once; 0: as many as `threads` when there are that
     /// many subjects. Every subject streams into the one output file.

@@ -69,9 +69,9 @@ struct Setup {
     ProcessingSpec processing;  ///< of the dynamic trials (the static one is averaged)
     std::string outputPath;
     AngleUnit angleUnit = AngleUnit::Degree;
-    bool writePoses = false;             ///< <Output poses="true">: per-frame segment poses
-    Checksum checksum = Checksum::Xxh3;  ///< <Output checksums=...>: input digests
-    int outputGzip = 0;                  ///< <Output compression="gzip">: its gzip_level; 0 none
+    bool writePoses = false;               ///< <Output poses="true">: per-frame segment poses
+    Checksum checksum = kDefaultChecksum;  ///< <Output checksums=...>: input digests
+    int outputGzip = 0;                    ///< <Output compression="gzip">: its gzip_level; 0 none
     std::vector<SubjectSpec> subjects;
 
     /// The model `subject` is computed with, and the file its text came from.

@@ -476,21 +476,6 @@ void streamTrialKinematics(const Model& model, const Calibration& calibration,
                 std::unique_lock<std::mutex> lock(placing);
                 placedChanged.wait(lock, [&] { return placed >= t; });
             }
-            // A new thread's buffers and staged reads are new memory. It
-            // computes the first block once for nothing, into the buffer its
-            // first block takes, before it takes a block number: faulting
-            // them in while it held a block, the others waited 1-1.5 ms for
-            // that block to go on in frame order (alternating runs, N=25,
-            // twice: 83.3 and 82.8 ms without this, 82.5 and 81.8 ms with
-            // it; a gain near the machine's noise). An error here is the
-            // block's own, reported when a worker computes it for real.
-            try {
-                KinematicsBlock* const own = findThreadBlocks();
-                calcKinematicsBlock(model, calibration, markers, 0, std::min(size, n), own[0],
-                                    options.storePoses);
-                shapeBlock(model, calibration, size, options.storePoses, own[1]);
-            } catch (...) {
-            }
             if (options.beforeFirstBlock) options.beforeFirstBlock(t);
             work();
         });

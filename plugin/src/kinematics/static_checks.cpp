@@ -99,11 +99,9 @@ std::string describeUnitSource(const std::string& source) {
     return "given by " + source;
 }
 
-// Median of the distance between markers a and b over `frames` of `trial`,
-// NaN when no sampled frame has both.
 // A marker's positions in the sampled frames, read once for all its pairs:
 // in a mapped trial each position is three reads of its own (a system call
-// each), and a four-marker cluster puts every marker in three pairs.
+// each), and a cluster of n markers puts every marker in n - 1 pairs.
 class SampledPositions {
   public:
     SampledPositions(const MarkerColumnsSource& markers, const std::vector<long>& frames)
@@ -125,6 +123,8 @@ class SampledPositions {
     std::map<int, std::vector<Eigen::Vector3d>> positions_;
 };
 
+// Median of the distance between two markers over the sampled frames (their
+// SampledPositions), NaN when no sampled frame has both.
 double findMedianDistance(const std::vector<Eigen::Vector3d>& a,
                           const std::vector<Eigen::Vector3d>& b) {
     std::vector<double> distances_m;

@@ -236,6 +236,29 @@ TrialOpenedAhead::~TrialOpenedAhead() {
     releaseCaller();
 }
 
+void TrialOpenedAhead::startHashing(const CorePlan& cores) {
+    std::promise<std::string> result;
+    digest = result.get_future().share();
+    hashing = std::thread([this, result = std::move(result)]() mutable {
+        nameThisThread("jk-digest");
+        try {
+            result.set_value(file->calcDigest(checksum, &stop));
+        } catch (...) {
+            result.set_exception(std::current_exception());
+        }
+        const std::lock_guard<std::mutex> lock(placing_);
+        ended_ = true;
+    });
+    place(cores);
+}
+
+void TrialOpenedAhead::holdCaller(const CorePlan& cores) {
+    if (cores.empty()) return;
+    cores.pinSelf(cores.home());
+    callerPlan_ = cores;
+    caller_ = std::this_thread::get_id();
+}
+
 void TrialOpenedAhead::releaseCaller() {
     if (callerPlan_.empty() || std::this_thread::get_id() != caller_) return;
     callerPlan_.pinSelf(-1);  // the mask it had
@@ -250,6 +273,8 @@ void TrialOpenedAhead::place(const CorePlan& cores) {
 bool TrialOpenedAhead::isFor(const std::string& trialPath, Checksum kind) const {
     return trialPath == path && kind == checksum && !stop.load();
 }
+
+namespace {
 
 // beginTrialAhead(), its thread placed on cores.side(0) as soon as it exists.
 std::shared_ptr<TrialOpenedAhead> startTrialAhead(const std::string& path, Checksum checksum,
@@ -270,25 +295,15 @@ std::shared_ptr<TrialOpenedAhead> startTrialAhead(const std::string& path, Check
         return nullptr;
     }
     if (!ahead->file || !ahead->file->isMapped()) return nullptr;
-    std::promise<std::string> digest;
-    ahead->digest = digest.get_future().share();
     try {
-        ahead->hashing = std::thread([a = ahead.get(), digest = std::move(digest)]() mutable {
-            nameThisThread("jk-digest");
-            try {
-                digest.set_value(a->file->calcDigest(a->checksum, &a->stop));
-            } catch (...) {
-                digest.set_exception(std::current_exception());
-            }
-            const std::lock_guard<std::mutex> lock(a->placing_);
-            a->ended_ = true;
-        });
+        ahead->startHashing(cores);
     } catch (const std::system_error&) {  // no thread to be had: the trial is hashed later
         return nullptr;
     }
-    ahead->place(cores);
     return ahead;
 }
+
+}  // namespace
 
 std::shared_ptr<TrialOpenedAhead> beginTrialAhead(const std::string& path, Checksum checksum) {
     // Begun before the run makes its plan, the thread is placed by one of its
@@ -300,11 +315,7 @@ std::shared_ptr<TrialOpenedAhead> beginTrialAhead(const std::string& path, Check
     // for 4 ms while the other core idled (one run in three).
     const CorePlan cores = CorePlan::make(2);
     std::shared_ptr<TrialOpenedAhead> ahead = startTrialAhead(path, checksum, cores);
-    if (ahead && !cores.empty()) {
-        cores.pinSelf(cores.home());
-        ahead->callerPlan_ = cores;
-        ahead->caller_ = std::this_thread::get_id();
-    }
+    if (ahead) ahead->holdCaller(cores);
     return ahead;
 }
 

@@ -67,29 +67,31 @@ class MappedFile;
 /// within 128 KiB; the destructor waits for the thread.
 struct TrialOpenedAhead {
     std::string path;
-    Checksum checksum = Checksum::Xxh3;
+    Checksum checksum = kDefaultChecksum;
     std::shared_ptr<const MappedFile> file;  ///< MappedMatTrial::mapFile()'s
     std::shared_future<std::string> digest;  ///< "" when stopped first
     std::atomic<bool> stop{false};
     std::thread hashing;
     ~TrialOpenedAhead();
+    /// Begins hashing `file` on `hashing`, placed on cores.side(0); throws
+    /// std::system_error when no thread is to be had.
+    void startHashing(const CorePlan& cores);
     /// Keeps the hashing thread to cores.side(0), if it is still running.
     /// (Its id would read 0 once it has ended, and the call would move the
     /// caller: the thread waits on `placing` before it ends.)
     void place(const CorePlan& cores);
     /// Whether `digest` can serve for `path` and `checksum`: not stopped.
     bool isFor(const std::string& path, Checksum checksum) const;
-    /// Gives the thread that called beginTrialAhead() back the CPUs it had
+    /// Keeps the calling thread on cores.home() until releaseCaller().
+    void holdCaller(const CorePlan& cores);
+    /// Gives the thread that called holdCaller() back the CPUs it had
     /// (runSetup() does, first thing). Does nothing on another thread.
     void releaseCaller();
 
   private:
-    friend std::shared_ptr<TrialOpenedAhead> startTrialAhead(const std::string&, Checksum,
-                                                             const CorePlan&);
-    friend std::shared_ptr<TrialOpenedAhead> beginTrialAhead(const std::string&, Checksum);
     std::mutex placing_;
     bool ended_ = false;   // under placing_
-    CorePlan callerPlan_;  // beginTrialAhead()'s, its caller kept on home()
+    CorePlan callerPlan_;  // holdCaller()'s, its caller kept on home()
     std::thread::id caller_;
 };
 
